@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.22)
+project(tipgrasp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TIPGRASP_WERROR "Treat warnings as errors" OFF)
+option(TIPGRASP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TIPGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TIPGRASP_BUILD_BENCH "Build the Google Benchmark harness" ON)
+option(TIPGRASP_TEST_KDL "Test kinematics against Orocos KDL (kdl_parser)" ON)
+
+# Debian's ROS-flavoured CMake configs (kdl_parser) run the python3 they find; pyenv's has none of Debian's modules.
+if(EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian's python3")
+endif()
+
+# One flag set for everything (no -march=native: Debian's PCL is built for baseline x86-64; BUILD-NOTES gotcha 1).
+add_library(tipgrasp_warnings INTERFACE)
+target_compile_options(tipgrasp_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(TIPGRASP_WERROR)
+  target_compile_options(tipgrasp_warnings INTERFACE -Werror)
+endif()
+if(TIPGRASP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  # PCL + ASan crash in Eigen::aligned_free without this (BUILD-NOTES gotcha 2).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
+# Where the bundled data lives; overridable at run time with TIPGRASP_DATA_DIR.
+set(TIPGRASP_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/datasets" CACHE PATH "Bundled data directory")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(kinematics)
+add_subdirectory(grasping)
+add_subdirectory(learning)
+add_subdirectory(perception)
+add_subdirectory(robot_io)
+add_subdirectory(apps)
+
+if(TIPGRASP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TIPGRASP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

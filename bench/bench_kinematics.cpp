@@ -1,0 +1,85 @@
+// Kinematics speed figures for later work to report ratios against. Run: build/release/bench/bench_kinematics
+#include <benchmark/benchmark.h>
+
+#include "tipgrasp/core/grasp_code.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/kinematics/configuration_sampling.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::kinematics;
+
+const HandModel& sdh() {
+  static const HandModel m = HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
+  return m;
+}
+
+std::vector<Eigen::VectorXd> randomConfigurations(int n) {
+  Rng rng(1);
+  std::vector<Eigen::VectorXd> qs;
+  for (int i = 0; i < n; ++i) qs.push_back(sampleUniformConfiguration(sdh(), rng));
+  return qs;
+}
+
+void BM_ForwardKinematics(benchmark::State& state) {
+  const auto qs = randomConfigurations(1024);
+  HandData d(sdh());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    forwardKinematics(sdh(), qs[i++ & 1023], d);
+    benchmark::DoNotOptimize(d.X_HL.data());
+  }
+}
+BENCHMARK(BM_ForwardKinematics);
+
+void BM_FingertipContactsAndGraspCode(benchmark::State& state) {
+  const auto qs = randomConfigurations(1024);
+  HandData d(sdh());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto tips = fingertipContacts(sdh(), qs[i++ & 1023], d);
+    benchmark::DoNotOptimize(computeGraspCode(tips).values.data());
+  }
+}
+BENCHMARK(BM_FingertipContactsAndGraspCode);
+
+void BM_FingertipJacobians(benchmark::State& state) {
+  const auto qs = randomConfigurations(1024);
+  HandData d(sdh());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    forwardKinematics(sdh(), qs[i++ & 1023], d);
+    for (int f = 0; f < 3; ++f) benchmark::DoNotOptimize(fingertipJacobian(sdh(), d, f).J_p.data());
+  }
+}
+BENCHMARK(BM_FingertipJacobians);
+
+void BM_SelfCollisionCheck(benchmark::State& state) {
+  const auto qs = randomConfigurations(1024);
+  std::vector<HandData> ds(1024, HandData(sdh()));
+  for (int i = 0; i < 1024; ++i) forwardKinematics(sdh(), qs[i], ds[i]);
+  const SelfCollisionChecker checker(sdh());
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(checker.inCollision(ds[i++ & 1023]));
+}
+BENCHMARK(BM_SelfCollisionCheck);
+
+void BM_FreeSamples(benchmark::State& state) {
+  const SelfCollisionChecker checker(sdh());
+  Rng rng(2);
+  std::size_t attempts = 0, kept = 0;
+  for (auto _ : state) {
+    const auto r = sampleFreeConfigurations(sdh(), checker, 1000, rng);
+    attempts += r.attempts;
+    kept += static_cast<std::size_t>(r.samples.cols());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(kept));
+  state.counters["rejection_rate"] = 1.0 - static_cast<double>(kept) / static_cast<double>(attempts);
+}
+BENCHMARK(BM_FreeSamples)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,9 @@
+add_library(tipgrasp_core
+  src/error.cpp
+  src/types.cpp
+  src/grasp_code.cpp
+  src/rng.cpp
+  src/json.cpp)
+add_library(tipgrasp::core ALIAS tipgrasp_core)
+target_include_directories(tipgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tipgrasp_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE tipgrasp_warnings)

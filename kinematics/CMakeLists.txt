@@ -1,0 +1,15 @@
+find_package(urdfdom REQUIRED)
+find_package(fcl REQUIRED)
+find_package(assimp REQUIRED)
+
+add_library(tipgrasp_kinematics
+  src/hand_model.cpp
+  src/forward_kinematics.cpp
+  src/self_collision.cpp
+  src/configuration_sampling.cpp
+  src/mesh_io.cpp)
+add_library(tipgrasp::kinematics ALIAS tipgrasp_kinematics)
+target_include_directories(tipgrasp_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tipgrasp_kinematics
+  PUBLIC tipgrasp::core
+  PRIVATE urdfdom::urdfdom_model fcl assimp::assimp tipgrasp_warnings)

@@ -1,0 +1,62 @@
+#include "tipgrasp/kinematics/mesh_io.hpp"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <functional>
+#include <vector>
+
+#include "tipgrasp/core/error.hpp"
+
+namespace tipgrasp::kinematics {
+
+TriangleMesh loadTriangleMesh(const std::filesystem::path& file, const Eigen::Vector3d& scale) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw FileError(
+        describeMismatch(file.string(), "an existing mesh file (STL, PLY, OBJ, DAE)", "no such file"));
+  Assimp::Importer importer;
+  // Keep the file's own coordinates: no pre-transform beyond the node hierarchy, no re-centring.
+  const aiScene* scene = importer.ReadFile(
+      file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (!scene || !scene->mRootNode)
+    throw FileError(describeMismatch(file.string(), "a mesh Assimp can read",
+                                     std::string("an error: ") + importer.GetErrorString()));
+
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<Eigen::Vector3i> tris;
+  std::function<void(const aiNode*, const aiMatrix4x4&)> visit = [&](const aiNode* node,
+                                                                     const aiMatrix4x4& parent) {
+    const aiMatrix4x4 T = parent * node->mTransformation;
+    for (unsigned mi = 0; mi < node->mNumMeshes; ++mi) {
+      const aiMesh* mesh = scene->mMeshes[node->mMeshes[mi]];
+      const int base = static_cast<int>(verts.size());
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D p = T * mesh->mVertices[v];
+        verts.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+      }
+      for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+        const aiFace& face = mesh->mFaces[f];
+        if (face.mNumIndices != 3) continue;  // points and lines
+        tris.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                          base + static_cast<int>(face.mIndices[1]),
+                          base + static_cast<int>(face.mIndices[2]));
+      }
+    }
+    for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T);
+  };
+  visit(scene->mRootNode, aiMatrix4x4());
+  if (tris.empty()) throw FileError(describeMismatch(file.string(), "a mesh with triangles", "no triangles"));
+
+  TriangleMesh m;
+  m.vertices.resize(3, static_cast<Eigen::Index>(verts.size()));
+  for (std::size_t i = 0; i < verts.size(); ++i) m.vertices.col(static_cast<Eigen::Index>(i)) = verts[i];
+  m.triangles.resize(3, static_cast<Eigen::Index>(tris.size()));
+  for (std::size_t i = 0; i < tris.size(); ++i) m.triangles.col(static_cast<Eigen::Index>(i)) = tris[i];
+  if (!m.vertices.allFinite())
+    throw FileError(describeMismatch(file.string(), "finite vertex coordinates", "NaN or inf"));
+  return m;
+}
+
+}  // namespace tipgrasp::kinematics

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# tipgrasp_add_test(<name> SOURCES ... LIBS ...)
+function(tipgrasp_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main tipgrasp_warnings)
+  target_compile_definitions(${name} PRIVATE
+    TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}"
+    TIPGRASP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+tipgrasp_add_test(test_core
+  SOURCES core/test_grasp_code.cpp core/test_rng.cpp core/test_json.cpp
+  LIBS tipgrasp::core)
+
+tipgrasp_add_test(test_kinematics
+  SOURCES kinematics/test_hand_model.cpp kinematics/test_forward_kinematics.cpp kinematics/test_self_collision.cpp
+          kinematics/test_configuration_sampling.cpp kinematics/test_four_finger_hand.cpp
+          kinematics/test_collision_shapes.cpp
+  LIBS tipgrasp::kinematics)
+
+tipgrasp_add_test(test_apps
+  SOURCES apps/test_hand_commands.cpp
+  LIBS tipgrasp::cli)
+
+# Forward kinematics against a second implementation: Orocos KDL through kdl_parser (ROS-flavoured CMake config:
+# kept in its own folder so its add_definitions do not leak; C++17 as ROS headers need).
+if(TIPGRASP_TEST_KDL)
+  add_subdirectory(kinematics/kdl)
+endif()

@@ -1,0 +1,79 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "tipgrasp/core/rng.hpp"
+
+namespace {
+
+using tipgrasp::Rng;
+
+TEST(Rng, SameSeedSameSequenceDifferentSeedDifferent) {
+  Rng a(42), b(42), c(43);
+  int differ = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const double x = a.uniform01(), y = b.uniform01(), z = c.uniform01();
+    EXPECT_EQ(x, y);
+    differ += x != z;
+  }
+  EXPECT_GT(differ, 990);
+}
+
+TEST(Rng, Mt19937_64IsTheStandardEngine) {
+  // The standard fixes the 10000th output of a default-seeded mt19937_64 (seed 5489).
+  Rng r(5489);
+  std::uint64_t x = 0;
+  for (int i = 0; i < 10000; ++i) x = r.nextSeed();
+  EXPECT_EQ(x, 9981545732273789042ULL);
+}
+
+TEST(Rng, UniformMomentsMatchTheory) {
+  // Over n = 200000 draws, mean 1/2 (sd 1/sqrt(12 n) = 6.5e-4) and variance 1/12.
+  Rng r(1);
+  const int n = 200000;
+  double s = 0, s2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = r.uniform01();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    s += u;
+    s2 += u * u;
+  }
+  const double mean = s / n, var = s2 / n - mean * mean;
+  EXPECT_NEAR(mean, 0.5, 5 * 6.5e-4);
+  EXPECT_NEAR(var, 1.0 / 12.0, 2e-3);
+}
+
+TEST(Rng, NormalMomentsMatchTheory) {
+  Rng r(2);
+  const int n = 200000;
+  double s = 0, s2 = 0, s4 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.normal();
+    s += x;
+    s2 += x * x;
+    s4 += x * x * x * x;
+  }
+  EXPECT_NEAR(s / n, 0.0, 5 / std::sqrt(n));
+  EXPECT_NEAR(s2 / n, 1.0, 0.02);
+  EXPECT_NEAR(s4 / n, 3.0, 0.1);  // kurtosis of a Gaussian
+}
+
+TEST(Rng, UniformIndexPassesChiSquare) {
+  // 10 bins, 100000 draws: chi-square with 9 dof has its 99.9% quantile at 27.88.
+  Rng r(3);
+  const int n = 100000, bins = 10;
+  std::vector<int> count(bins, 0);
+  for (int i = 0; i < n; ++i) {
+    const auto k = r.uniformIndex(bins);
+    ASSERT_LT(k, static_cast<std::uint64_t>(bins));
+    ++count[k];
+  }
+  double chi2 = 0;
+  for (int c : count) chi2 += (c - n / bins) * (c - n / bins) / double(n / bins);
+  EXPECT_LT(chi2, 27.88);
+  EXPECT_EQ(r.uniformIndex(1), 0u);
+}
+
+}  // namespace
