@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "tipgrasp/apps/grasp_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 
@@ -32,6 +33,20 @@ int run(int argc, char** argv) {
                                   "configuration's fingertips (JSON)");
   demo->add_option("--hand", hand, "Bundled hand name or URDF path")->capture_default_str();
 
+  std::string contacts_file;
+  grasping::GraspQualityOptions quality;
+  auto* qual = app.add_subcommand("quality", "Ferrari-Canny Q1 of point contacts with friction (JSON)");
+  qual->add_option("--contacts", contacts_file,
+                   "JSON {\"contacts\": [{\"p\": [x,y,z], \"n\": [x,y,z]}...], \"com\": [x,y,z]}: metres, "
+                   "outward normals")
+      ->required();
+  qual->add_option("--mu", quality.friction_coefficient, "Friction coefficient")->capture_default_str();
+  qual->add_option("--edges", quality.cone_edges, "Friction pyramid edges")->capture_default_str();
+  qual->add_option("--torque-scale", quality.torque_scale, "Torque scale lambda (1/m)")
+      ->capture_default_str();
+  qual->add_flag("--normalize-edges", quality.normalize_edges,
+                 "Unit-length pyramid edges (default: unit normal part)");
+
   CLI11_PARSE(app, argc, argv);
 
   if (*fk) {
@@ -40,6 +55,8 @@ int run(int argc, char** argv) {
     std::cout << formatJson(apps::forwardKinematicsReport(model, q)) << "\n";
   } else if (*describe) {
     std::cout << formatJson(apps::handDescription(apps::loadHand(hand))) << "\n";
+  } else if (*qual) {
+    std::cout << formatJson(apps::qualityReport(apps::readContactsFile(contacts_file), quality)) << "\n";
   } else if (*demo) {
     const auto model = apps::loadHand(hand);
     Json out = apps::handDescription(model);

@@ -1,0 +1,53 @@
+#pragma once
+/// The Ferrari–Canny grasp quality Q1 (paper Sec. III-A; DESIGN.md "Q1").
+///
+/// Each contact's friction cone is a pyramid of k edges f_ij = −n_i + μ (cos φ_j t1 + sin φ_j t2), n_i the
+/// OUTWARD surface normal (the force pushes into the object). The wrench of an edge is w = [f; λ (p − c) ×
+/// f], c the centre (the object's centre of mass). Q1 is the distance from the origin to the nearest facet of
+/// the convex hull of all wrenches when the origin is strictly inside, else 0 and not force closure.
+///
+/// Defaults (the one place they are stated; every result prints the values it used):
+///   μ = 1.0 (the HFTS reference while searching; it validates with μ = 2), k = 8 edges,
+///   λ = 1 (HFTS reference; GraspIt uses 1/r_max — the planner can set that per object),
+///   edges unnormalized (unit normal component, as in the HFTS reference).
+
+#include <Eigen/Core>
+#include <span>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/types.hpp"
+
+namespace tipgrasp::grasping {
+
+struct GraspQualityOptions {
+  /// Coulomb friction coefficient μ ≥ 0.
+  double friction_coefficient = 1.0;
+  /// Number of friction-pyramid edges k ≥ 3.
+  int cone_edges = 8;
+  /// Torque scale λ (1/m) > 0: torques are λ (p − c) × f.
+  double torque_scale = 1.0;
+  /// false: every edge has unit normal component (length sqrt(1 + μ²)); true: every edge has unit length.
+  bool normalize_edges = false;
+};
+
+struct GraspQuality {
+  /// Distance from the origin to the nearest facet of the wrench hull; 0 unless force closure.
+  double q1 = 0.0;
+  /// The origin lies strictly inside the hull.
+  bool force_closure = false;
+};
+
+/// Q1 of point contacts with friction. Thread-safe (reentrant qhull). Contacts and centre share one frame.
+/// Throws InvalidArgument for non-finite input, fewer than 1 contact, or invalid options.
+GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,
+                       const GraspQualityOptions& options = {});
+
+/// The 6 × (k·f) wrenches used by computeQ1 (for tests and diagnostics).
+Eigen::Matrix<double, 6, Eigen::Dynamic> contactWrenches(std::span<const Contact> contacts,
+                                                         const Eigen::Vector3d& centre,
+                                                         const GraspQualityOptions& options = {});
+
+/// {"friction_coefficient", "cone_edges", "torque_scale", "normalize_edges"}
+Json toJson(const GraspQualityOptions& options);
+
+}  // namespace tipgrasp::grasping

@@ -1,0 +1,93 @@
+#pragma once
+/// ObjectModel: an immutable object to grasp. A triangle mesh (object frame = the mesh file's coordinates,
+/// metres), its centre of mass, area-weighted surface samples with unit outward normals, and an FCL BVH.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/core/types.hpp"
+
+namespace fcl {
+template <typename S>
+class CollisionGeometry;
+}
+
+namespace tipgrasp::grasping {
+
+/// What the loader changed to make a scanned mesh usable.
+struct MeshRepairReport {
+  std::size_t unreferenced_vertices_removed = 0;
+  std::size_t degenerate_triangles_removed = 0;  ///< zero area or repeated vertex
+  std::size_t components = 0;                    ///< connected pieces of surface
+  std::size_t components_flipped = 0;            ///< pieces re-oriented so normals point outward
+  bool watertight = false;                       ///< every edge shared by exactly two triangles
+};
+
+struct ObjectModelOptions {
+  /// Metres per file unit (1 for m, 0.001 for mm). Applied to the file's coordinates.
+  double unit_scale = 1.0;
+  /// A uniform scale applied after the unit (rivellabig = rivella × 4).
+  double extra_scale = 1.0;
+  /// Plausible largest bounding-box side for a graspable object, metres. Outside it the load is refused
+  /// with a message naming the likely unit fix.
+  double max_plausible_size = 1.5;
+  double min_plausible_size = 0.003;
+  /// Number of area-weighted surface samples (the HFTS input, N ≤ 10 000 in the reference).
+  std::size_t num_surface_samples = 5000;
+  /// Seed of the surface sampling.
+  std::uint64_t sampling_seed = 1;
+  /// Centre of mass in the object frame (metres, after scaling); default: the volume centroid of a watertight
+  /// mesh, else the area-weighted surface centroid.
+  std::optional<Eigen::Vector3d> com;
+};
+
+class ObjectModel {
+ public:
+  /// Builds from a mesh given in file units. Throws ModelError for an empty or fully degenerate mesh and for
+  /// an implausible size.
+  static ObjectModel fromMesh(const std::string& name, TriangleMesh mesh,
+                              const ObjectModelOptions& options = {});
+  /// Loads a mesh file (PLY, STL, OBJ) through Assimp and builds the model.
+  static ObjectModel fromFile(const std::string& name, const std::filesystem::path& file,
+                              const ObjectModelOptions& options = {});
+
+  const std::string& name() const { return name_; }
+  const TriangleMesh& mesh() const { return *mesh_; }
+  const Eigen::Vector3d& centerOfMass() const { return com_; }
+  const Eigen::Vector3d& boundingBoxMin() const { return bbox_min_; }
+  const Eigen::Vector3d& boundingBoxMax() const { return bbox_max_; }
+  Eigen::Vector3d size() const { return bbox_max_ - bbox_min_; }
+  /// Largest distance from the centre of mass to a surface sample (GraspIt's r_max), metres.
+  double maxRadius() const { return max_radius_; }
+  /// 3 × N surface points and unit outward normals, object frame.
+  const Eigen::Matrix3Xd& surfacePoints() const { return *points_; }
+  const Eigen::Matrix3Xd& surfaceNormals() const { return *normals_; }
+  const MeshRepairReport& repairReport() const { return repair_; }
+  /// FNV-1a of the mesh (after scaling), the com and the sampling options: keys on-disk caches.
+  std::uint64_t contentHash() const { return hash_; }
+  /// The object's collision geometry (FCL BVH over the mesh), object frame.
+  const std::shared_ptr<fcl::CollisionGeometry<double>>& collisionGeometry() const { return bvh_; }
+
+  /// {"name", "size_m", "com", "surface_samples", "repair": {...}}
+  Json describe() const;
+
+ private:
+  ObjectModel() = default;
+  std::string name_;
+  std::shared_ptr<const TriangleMesh> mesh_;
+  Eigen::Vector3d com_ = Eigen::Vector3d::Zero(), bbox_min_ = Eigen::Vector3d::Zero(),
+                  bbox_max_ = Eigen::Vector3d::Zero();
+  double max_radius_ = 0.0;
+  std::shared_ptr<const Eigen::Matrix3Xd> points_, normals_;
+  MeshRepairReport repair_;
+  std::uint64_t hash_ = 0;
+  std::shared_ptr<fcl::CollisionGeometry<double>> bvh_;
+};
+
+}  // namespace tipgrasp::grasping

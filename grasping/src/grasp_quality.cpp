@@ -1,0 +1,114 @@
+#include "tipgrasp/grasping/grasp_quality.hpp"
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <vector>
+
+#include "tipgrasp/core/error.hpp"
+
+namespace tipgrasp::grasping {
+namespace {
+
+void checkOptions(const GraspQualityOptions& o) {
+  if (!(o.friction_coefficient >= 0) || !std::isfinite(o.friction_coefficient))
+    throw InvalidArgument(describeMismatch("Q1 friction_coefficient", "a finite μ ≥ 0",
+                                           std::to_string(o.friction_coefficient)));
+  if (o.cone_edges < 3)
+    throw InvalidArgument(
+        describeMismatch("Q1 cone_edges", "at least 3 edges", std::to_string(o.cone_edges)));
+  if (!(o.torque_scale > 0) || !std::isfinite(o.torque_scale))
+    throw InvalidArgument(
+        describeMismatch("Q1 torque_scale", "a finite λ > 0 (1/m)", std::to_string(o.torque_scale)));
+}
+
+// One shared sink for qhull's messages on degenerate input (stdio serializes concurrent writers).
+FILE* qhullErrorSink() {
+  static FILE* sink = std::fopen("/dev/null", "w");
+  return sink;
+}
+
+}  // namespace
+
+Json toJson(const GraspQualityOptions& o) {
+  return Json{{"friction_coefficient", o.friction_coefficient},
+              {"cone_edges", o.cone_edges},
+              {"torque_scale", o.torque_scale},
+              {"normalize_edges", o.normalize_edges}};
+}
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> contactWrenches(std::span<const Contact> contacts,
+                                                         const Eigen::Vector3d& centre,
+                                                         const GraspQualityOptions& options) {
+  checkOptions(options);
+  if (contacts.empty()) throw InvalidArgument(describeMismatch("Q1", "at least one contact", "none"));
+  if (!centre.allFinite())
+    throw InvalidArgument(describeMismatch("Q1 centre", "finite coordinates", "NaN or inf"));
+  const int k = options.cone_edges;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> W(6, static_cast<Eigen::Index>(contacts.size()) * k);
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const Contact& c = contacts[i];
+    const double len = c.n.norm();
+    if (!c.p.allFinite() || !c.n.allFinite() || !(len > 1e-12))
+      throw InvalidArgument(describeMismatch("Q1 contact " + std::to_string(i),
+                                             "a finite point and a non-zero normal",
+                                             "NaN, inf or a zero normal"));
+    const Eigen::Vector3d n = c.n / len;
+    // Tangent basis orthogonal to n.
+    const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d t1 = n.cross(a).normalized(), t2 = n.cross(t1);
+    const Eigen::Vector3d r = c.p - centre;
+    for (int j = 0; j < k; ++j) {
+      const double phi = 2 * std::numbers::pi * j / k;
+      Eigen::Vector3d f = -n + options.friction_coefficient * (std::cos(phi) * t1 + std::sin(phi) * t2);
+      if (options.normalize_edges) f.normalize();
+      const auto col = static_cast<Eigen::Index>(i) * k + j;
+      W.block<3, 1>(0, col) = f;
+      W.block<3, 1>(3, col) = options.torque_scale * r.cross(f);
+    }
+  }
+  return W;
+}
+
+GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,
+                       const GraspQualityOptions& options) {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> W = contactWrenches(contacts, centre, options);
+  const int n = static_cast<int>(W.cols());
+  if (n < 7) return {};  // a 6-D hull needs 7 points
+
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  qh_zero(qh, qhullErrorSink());
+  // "Qt": triangulated output; "Pp": no precision warnings. A degenerate (flat) wrench set makes qhull fail:
+  // its hull has no interior, so the origin is not strictly inside: not force closure.
+  char options_text[] = "qhull Qt Pp";
+  const int exitcode = qh_new_qhull(qh, 6, n, W.data(), False, options_text, nullptr, qhullErrorSink());
+  GraspQuality result;
+  if (exitcode == 0) {
+    double min_distance = std::numeric_limits<double>::infinity();
+    bool inside = true;
+    facetT* facet;
+    FORALLfacets {
+      // Facet hyperplane: normal·x + offset = 0, normal outward; the origin's signed distance is offset.
+      if (facet->offset >= 0) {
+        inside = false;
+        break;
+      }
+      min_distance = std::min(min_distance, -facet->offset);
+    }
+    if (inside && std::isfinite(min_distance)) {
+      result.force_closure = true;
+      result.q1 = min_distance;
+    }
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  return result;
+}
+
+}  // namespace tipgrasp::grasping

@@ -1,0 +1,265 @@
+#include "tipgrasp/grasping/object_model.hpp"
+
+#include <fcl/fcl.h>
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/kinematics/mesh_io.hpp"
+
+namespace tipgrasp::grasping {
+namespace {
+
+std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::string formatSize(const Eigen::Vector3d& s, double factor, const char* unit) {
+  std::ostringstream o;
+  o.precision(4);
+  o << s.x() * factor << " x " << s.y() * factor << " x " << s.z() * factor << " " << unit;
+  return o.str();
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(static_cast<std::size_t>(n)) {
+    std::iota(parent.begin(), parent.end(), 0);
+  }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace
+
+ObjectModel ObjectModel::fromFile(const std::string& name, const std::filesystem::path& file,
+                                  const ObjectModelOptions& options) {
+  return fromMesh(name, kinematics::loadTriangleMesh(file), options);
+}
+
+ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
+                                  const ObjectModelOptions& options) {
+  const std::string where = "object '" + name + "'";
+  if (!(options.unit_scale > 0) || !(options.extra_scale > 0))
+    throw InvalidArgument(
+        describeMismatch(where, "positive unit and extra scales",
+                         std::to_string(options.unit_scale) + ", " + std::to_string(options.extra_scale)));
+  if (mesh.numTriangles() == 0 || mesh.numVertices() == 0)
+    throw ModelError(describeMismatch(where, "a mesh with triangles", "an empty mesh"));
+  if (!mesh.vertices.allFinite())
+    throw ModelError(describeMismatch(where, "finite vertex coordinates", "NaN or inf"));
+  const int nv_in = static_cast<int>(mesh.numVertices());
+  if (mesh.triangles.minCoeff() < 0 || mesh.triangles.maxCoeff() >= nv_in)
+    throw ModelError(describeMismatch(where, "triangle indices within the vertex list",
+                                      "an index outside [0, " + std::to_string(nv_in) + ")"));
+
+  ObjectModel m;
+  m.name_ = name;
+  MeshRepairReport& rep = m.repair_;
+  const double scale = options.unit_scale * options.extra_scale;
+
+  // Merge vertices at identical positions (STL stores every triangle's corners separately).
+  std::map<std::array<double, 3>, int> unique;
+  std::vector<int> remap(static_cast<std::size_t>(nv_in));
+  std::vector<Eigen::Vector3d> verts;
+  for (int i = 0; i < nv_in; ++i) {
+    const Eigen::Vector3d v = mesh.vertices.col(i) * scale;
+    const auto [it, inserted] =
+        unique.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<int>(verts.size()));
+    if (inserted) verts.push_back(v);
+    remap[i] = it->second;
+  }
+  // Drop degenerate triangles.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& v : verts) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double diag = (hi - lo).norm();
+  std::vector<Eigen::Vector3i> tris;
+  for (Eigen::Index t = 0; t < mesh.triangles.cols(); ++t) {
+    const Eigen::Vector3i tri(remap[mesh.triangles(0, t)], remap[mesh.triangles(1, t)],
+                              remap[mesh.triangles(2, t)]);
+    const double twice_area = (verts[tri[1]] - verts[tri[0]]).cross(verts[tri[2]] - verts[tri[0]]).norm();
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || !(twice_area > 1e-12 * diag * diag)) {
+      ++rep.degenerate_triangles_removed;
+      continue;
+    }
+    tris.push_back(tri);
+  }
+  if (tris.empty())
+    throw ModelError(describeMismatch(where, "a mesh with non-degenerate triangles",
+                                      std::to_string(mesh.numTriangles()) + " triangles, all of zero area"));
+  // Drop unreferenced vertices.
+  std::vector<int> used(verts.size(), -1);
+  std::vector<Eigen::Vector3d> kept;
+  for (auto& tri : tris)
+    for (int c = 0; c < 3; ++c) {
+      if (used[tri[c]] < 0) {
+        used[tri[c]] = static_cast<int>(kept.size());
+        kept.push_back(verts[tri[c]]);
+      }
+      tri[c] = used[tri[c]];
+    }
+  rep.unreferenced_vertices_removed = verts.size() - kept.size();
+  verts.swap(kept);
+
+  lo = Eigen::Vector3d::Constant(1e300);
+  hi = -lo;
+  for (const auto& v : verts) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const Eigen::Vector3d size = hi - lo;
+  const double largest = size.maxCoeff();
+  if (largest > options.max_plausible_size) {
+    const double per_mm = 1.0 / (0.001 / options.unit_scale);
+    throw ModelError(describeMismatch(
+        where, "a graspable object no larger than " + std::to_string(options.max_plausible_size) + " m",
+        formatSize(size, 1.0, "m") + " read with a unit of " + std::to_string(options.unit_scale) +
+            " m. If the file is in millimetres, load it with unit mm (--unit mm), which makes it " +
+            formatSize(size, 1.0 / per_mm, "m")));
+  }
+  if (largest < options.min_plausible_size)
+    throw ModelError(describeMismatch(
+        where, "an object at least " + std::to_string(options.min_plausible_size) + " m across",
+        formatSize(size, 1.0, "m") + ". If the file is in metres, do not load it with unit mm"));
+
+  // Connected components and watertightness.
+  const int nv = static_cast<int>(verts.size());
+  UnionFind uf(nv);
+  std::unordered_map<std::uint64_t, int> edge_count;
+  for (const auto& tri : tris)
+    for (int c = 0; c < 3; ++c) {
+      const int a = tri[c], b = tri[(c + 1) % 3];
+      uf.unite(a, b);
+      ++edge_count[(static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+                   static_cast<std::uint64_t>(std::max(a, b))];
+    }
+  rep.watertight =
+      std::all_of(edge_count.begin(), edge_count.end(), [](const auto& e) { return e.second == 2; });
+
+  // Orient each component outward: its signed volume about the surface centroid must be positive.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double area_total = 0;
+  for (const auto& tri : tris) {
+    const double a = 0.5 * (verts[tri[1]] - verts[tri[0]]).cross(verts[tri[2]] - verts[tri[0]]).norm();
+    centroid += a * (verts[tri[0]] + verts[tri[1]] + verts[tri[2]]) / 3.0;
+    area_total += a;
+  }
+  centroid /= area_total;
+  std::map<int, double> component_volume;
+  for (const auto& tri : tris)
+    component_volume[uf.find(tri[0])] +=
+        (verts[tri[0]] - centroid).dot((verts[tri[1]] - centroid).cross(verts[tri[2]] - centroid));
+  rep.components = component_volume.size();
+  for (auto& tri : tris)
+    if (component_volume[uf.find(tri[0])] < 0) std::swap(tri[1], tri[2]);
+  for (const auto& [c, v] : component_volume) rep.components_flipped += v < 0;
+
+  auto out = std::make_shared<TriangleMesh>();
+  out->vertices.resize(3, nv);
+  for (int i = 0; i < nv; ++i) out->vertices.col(i) = verts[i];
+  out->triangles.resize(3, static_cast<Eigen::Index>(tris.size()));
+  for (std::size_t t = 0; t < tris.size(); ++t) out->triangles.col(static_cast<Eigen::Index>(t)) = tris[t];
+
+  // Centre of mass.
+  if (options.com) {
+    m.com_ = *options.com;
+  } else if (rep.watertight) {
+    double vol = 0;
+    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+    for (const auto& tri : tris) {
+      const double v6 = verts[tri[0]].dot(verts[tri[1]].cross(verts[tri[2]]));
+      vol += v6;
+      acc += v6 * (verts[tri[0]] + verts[tri[1]] + verts[tri[2]]) / 4.0;
+    }
+    m.com_ = std::abs(vol) > 0 ? Eigen::Vector3d(acc / vol) : centroid;
+  } else {
+    m.com_ = centroid;
+  }
+
+  // Area-weighted surface samples.
+  std::vector<double> cdf(tris.size());
+  std::vector<Eigen::Vector3d> face_normal(tris.size());
+  double acc = 0;
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const Eigen::Vector3d c =
+        (verts[tris[t][1]] - verts[tris[t][0]]).cross(verts[tris[t][2]] - verts[tris[t][0]]);
+    acc += 0.5 * c.norm();
+    cdf[t] = acc;
+    face_normal[t] = c.normalized();
+  }
+  Rng rng(options.sampling_seed);
+  const auto n = static_cast<Eigen::Index>(std::max<std::size_t>(options.num_surface_samples, 1));
+  auto points = std::make_shared<Eigen::Matrix3Xd>(3, n);
+  auto normals = std::make_shared<Eigen::Matrix3Xd>(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double r = rng.uniform01() * acc;
+    const auto t = static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(std::upper_bound(cdf.begin(), cdf.end(), r) - cdf.begin(),
+                                 static_cast<std::ptrdiff_t>(cdf.size()) - 1));
+    double u = rng.uniform01(), v = rng.uniform01();
+    if (u + v > 1) {
+      u = 1 - u;
+      v = 1 - v;
+    }
+    const auto& tri = tris[t];
+    points->col(i) =
+        verts[tri[0]] + u * (verts[tri[1]] - verts[tri[0]]) + v * (verts[tri[2]] - verts[tri[0]]);
+    normals->col(i) = face_normal[t];
+  }
+  m.points_ = points;
+  m.normals_ = normals;
+  m.bbox_min_ = lo;
+  m.bbox_max_ = hi;
+  m.max_radius_ = 0;
+  for (const auto& v : verts) m.max_radius_ = std::max(m.max_radius_, (v - m.com_).norm());
+
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Triangle> ftris;
+  for (const auto& tri : tris) ftris.emplace_back(tri[0], tri[1], tri[2]);
+  bvh->beginModel();
+  bvh->addSubModel(verts, ftris);
+  bvh->endModel();
+  m.bvh_ = bvh;
+
+  std::uint64_t h = 1469598103934665603ULL;
+  h = fnv(h, out->vertices.data(), sizeof(double) * static_cast<std::size_t>(out->vertices.size()));
+  h = fnv(h, out->triangles.data(), sizeof(int) * static_cast<std::size_t>(out->triangles.size()));
+  h = fnv(h, m.com_.data(), sizeof(double) * 3);
+  h = fnv(h, &options.num_surface_samples, sizeof(options.num_surface_samples));
+  h = fnv(h, &options.sampling_seed, sizeof(options.sampling_seed));
+  m.hash_ = h;
+  m.mesh_ = out;
+  return m;
+}
+
+Json ObjectModel::describe() const {
+  return Json{{"name", name_},
+              {"size_m", toJson(size())},
+              {"com", toJson(com_)},
+              {"max_radius_m", max_radius_},
+              {"triangles", mesh_->numTriangles()},
+              {"surface_samples", points_->cols()},
+              {"repair",
+               {{"unreferenced_vertices_removed", repair_.unreferenced_vertices_removed},
+                {"degenerate_triangles_removed", repair_.degenerate_triangles_removed},
+                {"components", repair_.components},
+                {"components_flipped", repair_.components_flipped},
+                {"watertight", repair_.watertight}}}};
+}
+
+}  // namespace tipgrasp::grasping

@@ -1,0 +1,204 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <numeric>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/grasp_quality.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::grasping;
+
+Contact onSphere(const Eigen::Vector3d& dir, double r = 0.05) {
+  const Eigen::Vector3d n = dir.normalized();
+  return Contact{r * n, n};
+}
+
+std::vector<Contact> tetrahedron(double r = 0.05) {
+  return {onSphere({1, 1, 1}, r), onSphere({1, -1, -1}, r), onSphere({-1, 1, -1}, r),
+          onSphere({-1, -1, 1}, r)};
+}
+
+std::vector<Contact> equatorTriple(double r = 0.05) {
+  std::vector<Contact> cs;
+  for (int i = 0; i < 3; ++i)
+    cs.push_back(onSphere({std::cos(2 * M_PI * i / 3), std::sin(2 * M_PI * i / 3), 0}, r));
+  return cs;
+}
+
+// Independent upper bound: Q1 = min over unit u of h(u) = max_i u·w_i (the support function of the wrench
+// hull). 100 000 random directions; from the best ones a shrinking random local search; and a polish step:
+// the 6 wrenches most extreme along u span a candidate facet a·w = 1, and if no wrench lies beyond it, it is
+// a facet of the hull, at distance 1/|a| from the origin.
+double supportFunctionMin(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W, Rng& rng) {
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  auto h = [&](const Vec6& u) { return (u.transpose() * W).maxCoeff(); };
+  auto random_unit = [&] {
+    Vec6 u;
+    for (int k = 0; k < 6; ++k) u[k] = rng.normal();
+    return Vec6(u.normalized());
+  };
+  auto polish = [&](const Vec6& u) {
+    std::vector<int> idx(static_cast<std::size_t>(W.cols()));
+    std::iota(idx.begin(), idx.end(), 0);
+    const Eigen::RowVectorXd proj = u.transpose() * W;
+    std::partial_sort(idx.begin(), idx.begin() + 6, idx.end(),
+                      [&](int a, int b) { return proj[a] > proj[b]; });
+    Eigen::Matrix<double, 6, 6> A;
+    for (int r = 0; r < 6; ++r) A.row(r) = W.col(idx[r]).transpose();
+    const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(A);
+    if (!lu.isInvertible()) return std::numeric_limits<double>::infinity();
+    const Vec6 a = lu.solve(Vec6::Ones());
+    return (a.transpose() * W).maxCoeff() <= 1 + 1e-9 ? 1.0 / a.norm()
+                                                      : std::numeric_limits<double>::infinity();
+  };
+  std::vector<std::pair<double, Vec6>> starts;
+  for (int s = 0; s < 100000; ++s) {
+    const auto u = random_unit();
+    starts.emplace_back(h(u), u);
+  }
+  std::partial_sort(starts.begin(), starts.begin() + 30, starts.end(),
+                    [](const auto& a, const auto& b) { return a.first < b.first; });
+  double best = starts[0].first;
+  for (int s = 0; s < 30; ++s) {
+    Vec6 u = starts[s].second;
+    double hu = starts[s].first, step = 0.2;
+    for (int it = 0; it < 3000; ++it) {
+      const Vec6 v = (u + step * random_unit()).normalized();
+      const double hv = h(v);
+      if (hv < hu) {
+        u = v;
+        hu = hv;
+      } else if (it % 30 == 29) {
+        step *= 0.8;
+      }
+    }
+    best = std::min({best, hu, polish(u)});
+  }
+  return best;
+}
+
+TEST(Q1, TwoAntipodalContactsCannotResistTorsionAboutTheirAxis) {
+  // Any force at p1, p2 on the x-axis has zero torque about x: the wrenches span no x-torque, Q1 = 0.
+  const std::vector<Contact> cs = {onSphere({1, 0, 0}), onSphere({-1, 0, 0})};
+  const auto q = computeQ1(cs, Eigen::Vector3d::Zero(), GraspQualityOptions{2.0});
+  EXPECT_FALSE(q.force_closure);
+  EXPECT_EQ(q.q1, 0.0);
+  const auto W = contactWrenches(cs, Eigen::Vector3d::Zero());
+  EXPECT_LT(W.row(3).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(Q1, FrictionlessContactsOnASphereAreNotForceClosure) {
+  // With μ = 0 every force passes through the centre: no torque at all.
+  GraspQualityOptions o;
+  o.friction_coefficient = 0.0;
+  EXPECT_FALSE(computeQ1(tetrahedron(), Eigen::Vector3d::Zero(), o).force_closure);
+}
+
+TEST(Q1, SymmetricContactsOnASphereAreForceClosureAndAgreeWithTheSupportFunction) {
+  Rng rng(1);
+  for (const auto& cs : {tetrahedron(), equatorTriple()}) {
+    for (double mu : {0.5, 1.0}) {
+      GraspQualityOptions o;
+      o.friction_coefficient = mu;
+      o.torque_scale = 1.0 / 0.05;
+      const auto q = computeQ1(cs, Eigen::Vector3d::Zero(), o);
+      ASSERT_TRUE(q.force_closure) << "f = " << cs.size() << ", mu = " << mu;
+      const double bound = supportFunctionMin(contactWrenches(cs, Eigen::Vector3d::Zero(), o), rng);
+      EXPECT_LE(q.q1, bound + 1e-12);
+      EXPECT_GE(q.q1, 0.99 * bound) << "hull distance " << q.q1 << " vs support-function minimum " << bound;
+    }
+  }
+}
+
+TEST(Q1, RandomGraspsSitAtOrUnderTheSupportFunctionBound) {
+  Rng rng(2), oracle_rng(20);
+  int closed = 0, exact = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<Contact> cs;
+    for (int i = 0; i < 3 + trial % 2; ++i)
+      cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    const auto q = computeQ1(cs, Eigen::Vector3d(0.005, -0.003, 0.002), GraspQualityOptions{0.8, 8, 20.0});
+    if (!q.force_closure) continue;
+    ++closed;
+    const double bound = supportFunctionMin(
+        contactWrenches(cs, Eigen::Vector3d(0.005, -0.003, 0.002), GraspQualityOptions{0.8, 8, 20.0}),
+        oracle_rng);
+    EXPECT_LE(q.q1, bound + 1e-9);
+    // The sampled minimum over a 5-sphere of directions can miss the nearest facet; it is rarely far off.
+    EXPECT_GE(q.q1, 0.8 * bound);
+    exact += std::abs(q.q1 - bound) < 1e-9 * bound;
+  }
+  EXPECT_GT(closed, 5);
+  EXPECT_GE(3 * exact, 2 * closed)
+      << "the polished support-function minimum should usually hit Q1's facet exactly";
+}
+
+TEST(Q1, InvariantUnderRigidTransformsAndContactPermutations) {
+  Rng rng(3);
+  const auto cs = tetrahedron();
+  const Eigen::Vector3d c(0.004, 0.002, -0.001);
+  const double q0 = computeQ1(cs, c).q1;
+  ASSERT_GT(q0, 0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Pose X = Pose::Identity();
+    X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                     .normalized()
+                     .toRotationMatrix();
+    X.translation() << rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1);
+    std::vector<Contact> moved;
+    for (const auto& k : cs) moved.push_back(transform(X, k));
+    // Rotating the friction pyramid's edges about n changes the polytope slightly; with 8 edges the change is
+    // far below this tolerance only if the edge basis moves with the contact — it need not, so compare
+    // loosely for the rotation and exactly for the permutation below.
+    EXPECT_NEAR(computeQ1(moved, X * c).q1, q0, 0.03 * q0);
+  }
+  std::vector<int> perm = {0, 1, 2, 3};
+  while (std::next_permutation(perm.begin(), perm.end())) {
+    std::vector<Contact> p;
+    for (int i : perm) p.push_back(cs[i]);
+    EXPECT_NEAR(computeQ1(p, c).q1, q0, 1e-12);
+  }
+}
+
+TEST(Q1, MonotoneInFriction) {
+  // A larger pyramid contains the smaller one (its edges are convex combinations of the larger's and the
+  // normal), so the hull grows and Q1 cannot fall.
+  for (const auto& cs : {tetrahedron(), equatorTriple()}) {
+    double last = 0;
+    for (double mu = 0.1; mu <= 2.0; mu += 0.1) {
+      const double q = computeQ1(cs, Eigen::Vector3d::Zero(), GraspQualityOptions{mu, 8, 20.0}).q1;
+      EXPECT_GE(q, last - 1e-12) << "mu = " << mu;
+      last = q;
+    }
+    EXPECT_GT(last, 0);
+  }
+}
+
+TEST(Q1, BadInputIsRefused) {
+  auto cs = tetrahedron();
+  EXPECT_THROW(computeQ1(std::span<const Contact>(), Eigen::Vector3d::Zero()), InvalidArgument);
+  EXPECT_THROW(computeQ1(cs, Eigen::Vector3d::Zero(), GraspQualityOptions{-1.0}), InvalidArgument);
+  EXPECT_THROW(computeQ1(cs, Eigen::Vector3d::Zero(), GraspQualityOptions{1.0, 2}), InvalidArgument);
+  EXPECT_THROW(computeQ1(cs, Eigen::Vector3d::Zero(), GraspQualityOptions{1.0, 8, 0.0}), InvalidArgument);
+  cs[2].n.setZero();
+  EXPECT_THROW(computeQ1(cs, Eigen::Vector3d::Zero()), InvalidArgument);
+  cs = tetrahedron();
+  cs[1].p.y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(computeQ1(cs, Eigen::Vector3d::Zero()), InvalidArgument);
+  EXPECT_THROW(computeQ1(tetrahedron(), Eigen::Vector3d::Constant(std::nan(""))), InvalidArgument);
+}
+
+TEST(Q1, ParamsArePrintable) {
+  const Json j = toJson(GraspQualityOptions{});
+  EXPECT_EQ(j["friction_coefficient"], 1.0);
+  EXPECT_EQ(j["cone_edges"], 8);
+  EXPECT_EQ(j["torque_scale"], 1.0);
+  EXPECT_EQ(j["normalize_edges"], false);
+}
+
+}  // namespace
