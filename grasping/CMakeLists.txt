@@ -5,7 +5,8 @@ add_library(tipgrasp_grasping
   src/object_model.cpp
   src/object_catalog.cpp
   src/primitive_shapes.cpp
-  src/grasp_quality.cpp)
+  src/grasp_quality.cpp
+  src/hfts.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_grasping

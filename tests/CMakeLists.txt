@@ -33,5 +33,5 @@ if(TIPGRASP_TEST_KDL)
 endif()
 
 tipgrasp_add_test(test_grasping
-  SOURCES grasping/test_object_model.cpp grasping/test_grasp_quality.cpp
+  SOURCES grasping/test_object_model.cpp grasping/test_grasp_quality.cpp grasping/test_hfts.cpp
   LIBS tipgrasp::grasping)

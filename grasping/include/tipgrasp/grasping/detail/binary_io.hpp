@@ -1,0 +1,87 @@
+#pragma once
+// Small helpers for the binary cache files (internal): a checksummed writer and a bounds-checked reader.
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace tipgrasp::grasping::detail {
+
+inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ULL) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+class BinaryWriter {
+ public:
+  template <class T>
+  void put(const T& v) {
+    const auto* p = reinterpret_cast<const char*>(&v);
+    buf_.insert(buf_.end(), p, p + sizeof(T));
+  }
+  void putBytes(const void* data, std::size_t n) {
+    const auto* p = static_cast<const char*>(data);
+    buf_.insert(buf_.end(), p, p + n);
+  }
+  /// Appends the checksum and writes atomically (temp file + rename). Returns false on failure.
+  bool commit(const std::filesystem::path& file) {
+    const std::uint64_t sum = fnv1a(buf_.data(), buf_.size());
+    put(sum);
+    std::error_code ec;
+    std::filesystem::create_directories(file.parent_path(), ec);
+    const auto tmp = file.string() + ".tmp" + std::to_string(reinterpret_cast<std::uintptr_t>(this));
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      if (!out) return false;
+      out.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+      if (!out) return false;
+    }
+    std::filesystem::rename(tmp, file, ec);
+    if (ec) std::filesystem::remove(tmp, ec);
+    return !ec;
+  }
+
+ private:
+  std::vector<char> buf_;
+};
+
+class BinaryReader {
+ public:
+  /// Reads the whole file and verifies the trailing checksum; ok() is false if absent or corrupt.
+  explicit BinaryReader(const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return;
+    buf_.assign(std::istreambuf_iterator<char>(in), {});
+    if (buf_.size() < sizeof(std::uint64_t)) return;
+    std::uint64_t sum;
+    std::memcpy(&sum, buf_.data() + buf_.size() - sizeof(sum), sizeof(sum));
+    buf_.resize(buf_.size() - sizeof(sum));
+    ok_ = fnv1a(buf_.data(), buf_.size()) == sum;
+  }
+  bool ok() const { return ok_; }
+  template <class T>
+  bool get(T& v) {
+    return getBytes(&v, sizeof(T));
+  }
+  bool getBytes(void* out, std::size_t n) {
+    if (!ok_ || n > buf_.size() - pos_) return ok_ = false;
+    std::memcpy(out, buf_.data() + pos_, n);
+    pos_ += n;
+    return true;
+  }
+  bool atEnd() const { return pos_ == buf_.size(); }
+
+ private:
+  std::vector<char> buf_;
+  std::size_t pos_ = 0;
+  bool ok_ = false;
+};
+
+}  // namespace tipgrasp::grasping::detail
