@@ -6,7 +6,11 @@ add_library(tipgrasp_grasping
   src/object_catalog.cpp
   src/primitive_shapes.cpp
   src/grasp_quality.cpp
-  src/hfts.cpp)
+  src/hfts.cpp
+  src/hand_pose_fit.cpp
+  src/grasp_validation.cpp
+  src/planner.cpp
+  src/scene_export.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_grasping

@@ -1,6 +1,8 @@
-# tipgrasp::learning — GMM, regression forest, heuristics R and R*, dreaming, the memory store (issue #4). Until its sources land it is an interface target that fixes the module's
-# place in the dependency graph (DESIGN.md): it may depend on core kinematics grasping only.
-add_library(tipgrasp_learning INTERFACE)
+find_package(nanoflann REQUIRED)
+
+add_library(tipgrasp_learning src/kdtree_heuristic.cpp)
 add_library(tipgrasp::learning ALIAS tipgrasp_learning)
-target_include_directories(tipgrasp_learning INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tipgrasp_learning INTERFACE tipgrasp::core tipgrasp::kinematics tipgrasp::grasping )
+target_include_directories(tipgrasp_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tipgrasp_learning
+  PUBLIC tipgrasp::grasping tipgrasp::kinematics tipgrasp::core
+  PRIVATE nanoflann::nanoflann tipgrasp_warnings)

@@ -34,4 +34,9 @@ endif()
 
 tipgrasp_add_test(test_grasping
   SOURCES grasping/test_object_model.cpp grasping/test_grasp_quality.cpp grasping/test_hfts.cpp
-  LIBS tipgrasp::grasping)
+          grasping/test_hand_pose_fit.cpp grasping/test_planner.cpp
+  LIBS tipgrasp::grasping tipgrasp::learning)
+
+tipgrasp_add_test(test_learning
+  SOURCES learning/test_kdtree_heuristic.cpp
+  LIBS tipgrasp::learning)

@@ -80,34 +80,45 @@ GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d&
   const int n = static_cast<int>(W.cols());
   if (n < 7) return {};  // a 6-D hull needs 7 points
 
-  qhT qh_storage;
-  qhT* qh = &qh_storage;
-  qh_zero(qh, qhullErrorSink());
-  // "Qt": triangulated output; "Pp": no precision warnings. A degenerate (flat) wrench set makes qhull fail:
-  // its hull has no interior, so the origin is not strictly inside: not force closure.
-  char options_text[] = "qhull Qt Pp";
-  const int exitcode = qh_new_qhull(qh, 6, n, W.data(), False, options_text, nullptr, qhullErrorSink());
+  // Quick rejection: if every wrench has a positive component along their mean, they all lie in an open half
+  // space and the origin cannot be inside their hull.
+  const Eigen::Matrix<double, 6, 1> mean = W.rowwise().mean();
+  if (mean.norm() > 1e-12 && ((mean.transpose() * W).array() > 0).all()) return {};
+
   GraspQuality result;
-  if (exitcode == 0) {
-    double min_distance = std::numeric_limits<double>::infinity();
-    bool inside = true;
-    facetT* facet;
-    FORALLfacets {
-      // Facet hyperplane: normal·x + offset = 0, normal outward; the origin's signed distance is offset.
-      if (facet->offset >= 0) {
-        inside = false;
-        break;
+  // "Q0" (no pre-merging) is ~3x faster than qhull's default for 6-D input; if it reports a precision problem
+  // we retry with the default merging. "Pp": no precision warnings. A degenerate (flat) wrench set makes both
+  // fail: its hull has no interior, so the origin is not strictly inside: not force closure.
+  for (const char* options_text : {"qhull Q0 Pp", "qhull Pp"}) {
+    qhT qh_storage;
+    qhT* qh = &qh_storage;
+    qh_zero(qh, qhullErrorSink());
+    char command[32];
+    std::snprintf(command, sizeof(command), "%s", options_text);
+    const int exitcode = qh_new_qhull(qh, 6, n, W.data(), False, command, nullptr, qhullErrorSink());
+    bool done = exitcode == 0;
+    if (done) {
+      double min_distance = std::numeric_limits<double>::infinity();
+      bool inside = true;
+      facetT* facet;
+      FORALLfacets {
+        // Facet hyperplane: normal·x + offset = 0, normal outward; the origin's signed distance is offset.
+        if (facet->offset >= 0) {
+          inside = false;
+          break;
+        }
+        min_distance = std::min(min_distance, -facet->offset);
       }
-      min_distance = std::min(min_distance, -facet->offset);
+      if (inside && std::isfinite(min_distance)) {
+        result.force_closure = true;
+        result.q1 = min_distance;
+      }
     }
-    if (inside && std::isfinite(min_distance)) {
-      result.force_closure = true;
-      result.q1 = min_distance;
-    }
+    qh_freeqhull(qh, !qh_ALL);
+    int curlong = 0, totlong = 0;
+    qh_memfreeshort(qh, &curlong, &totlong);
+    if (done) break;
   }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
   return result;
 }
 

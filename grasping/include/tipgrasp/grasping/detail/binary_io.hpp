@@ -23,12 +23,14 @@ class BinaryWriter {
  public:
   template <class T>
   void put(const T& v) {
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buf_.insert(buf_.end(), p, p + sizeof(T));
+    putBytes(&v, sizeof(T));
   }
+  // resize + memcpy rather than insert: gcc 12 at -O3 warns falsely (-Wstringop-overflow) on vector::insert.
   void putBytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const char*>(data);
-    buf_.insert(buf_.end(), p, p + n);
+    if (n == 0) return;
+    const std::size_t at = buf_.size();
+    buf_.resize(at + n);
+    std::memcpy(buf_.data() + at, data, n);
   }
   /// Appends the checksum and writes atomically (temp file + rename). Returns false on failure.
   bool commit(const std::filesystem::path& file) {

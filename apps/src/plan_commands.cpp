@@ -1,0 +1,174 @@
+#include "tipgrasp/apps/plan_commands.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/grasping/scene_export.hpp"
+
+namespace tipgrasp::apps {
+
+PlanningSession::PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir,
+                                 const learning::KdTreeHeuristicOptions& heuristic)
+    : hand_(loadHand(hand)), checker_(hand_), cache_dir_(cache_dir) {
+  heuristic_ = learning::KdTreeHeuristic::loadOrBuild(hand_, checker_, heuristic, cache_dir_);
+  planner_ = std::make_unique<grasping::GraspPlanner>(hand_, checker_, *heuristic_);
+}
+
+grasping::Hfts PlanningSession::hfts(const grasping::ObjectModel& object) const {
+  return grasping::Hfts::loadOrBuild(object, {}, cache_dir_);
+}
+
+std::filesystem::path catalogPath() {
+  return dataDirectory() / "objects" / "catalog.json";
+}
+
+grasping::ObjectModel loadObjectArgument(const std::string& object, const std::optional<std::string>& unit) {
+  const auto catalog = grasping::ObjectCatalog::load(catalogPath());
+  if (catalog.contains(object)) {
+    const auto& e = catalog.find(object);
+    if (unit && grasping::unitScale(*unit) != e.unit_scale)
+      throw InvalidArgument(describeMismatch("--unit " + *unit + " for catalog object '" + object + "'",
+                                             "the catalog's own unit, or no --unit", "a different unit"));
+    return catalog.loadObject(object);
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(object, ec)) {
+    std::string names;
+    for (const auto& e : catalog.entries()) names += (names.empty() ? "" : ", ") + e.name;
+    throw InvalidArgument(describeMismatch(
+        "--object", "a catalog name (" + names + ") or a mesh file (PLY, STL, OBJ)", "'" + object + "'"));
+  }
+  grasping::ObjectModelOptions o;
+  o.unit_scale = grasping::unitScale(unit.value_or("m"));
+  return grasping::ObjectModel::fromFile(std::filesystem::path(object).stem().string(), object, o);
+}
+
+Json planReport(const PlanningSession& session, const grasping::ObjectModel& object,
+                const grasping::PlanResult& r, const grasping::PlannerOptions& options, std::uint64_t seed) {
+  auto contacts = [](const std::vector<Contact>& cs) {
+    Json a = Json::array();
+    for (const auto& c : cs) a.push_back(toJson(c));
+    return a;
+  };
+  Json failures = Json::object();
+  for (int k = 1; k < static_cast<int>(r.stats.validation_failures.size()); ++k)
+    failures[grasping::toString(static_cast<grasping::ValidationFailure>(k))] =
+        r.stats.validation_failures[k];
+  Json out{{"status", grasping::toString(r.status)},
+           {"hand", session.hand().name()},
+           {"object", object.name()},
+           {"frame", "object (mesh file coordinates, metres)"},
+           {"contacts", contacts(r.contacts)},
+           {"q", r.found() ? toJson(r.q) : Json::array()},
+           {"X_OH", r.found() ? toJson(r.X_OH) : Json::array()},
+           {"fingertips_achieved", contacts(r.fingertips_achieved)},
+           {"achieved_contacts", contacts(r.achieved_contacts)},
+           {"com", toJson(object.centerOfMass())},
+           {"q1", r.q1},
+           {"epsilon_cm", 100 * r.epsilon},
+           {"epsilon_fit_cm", 100 * r.epsilon_fit},
+           {"time_s", r.time_s},
+           {"params",
+            {{"seed", seed},
+             {"heuristic", session.heuristic().name()},
+             {"heuristic_params", learning::toJson(learning::KdTreeHeuristicOptions{})},
+             {"hfts", grasping::toJson(grasping::HftsOptions{})},
+             {"planner", grasping::toJson(options)},
+             {"torque_scale_used", options.torque_scale_from_object ? 1.0 / object.maxRadius()
+                                                                    : options.search_quality.torque_scale}}},
+           {"stats",
+            {{"restarts", r.stats.restarts},
+             {"q1_evaluations", r.stats.q1_evaluations},
+             {"q1_time_s", r.stats.q1_time_s},
+             {"heuristic_time_s", r.stats.heuristic_time_s},
+             {"post_optimization_time_s", r.stats.post_optimization_time_s},
+             {"validation_time_s", r.stats.validation_time_s},
+             {"validation_failures", failures}}}};
+  return out;
+}
+
+namespace {
+
+struct MeanStd {
+  double mean = 0, std = 0;
+};
+MeanStd meanStd(const std::vector<double>& x) {
+  MeanStd m;
+  if (x.empty()) return m;
+  for (double v : x) m.mean += v;
+  m.mean /= double(x.size());
+  for (double v : x) m.std += (v - m.mean) * (v - m.mean);
+  m.std = x.size() > 1 ? std::sqrt(m.std / double(x.size() - 1)) : 0.0;
+  return m;
+}
+
+std::string pm(const MeanStd& m, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f +- %.*f", digits, m.mean, digits, m.std);
+  return buf;
+}
+
+}  // namespace
+
+Json runDemo(const PlanningSession& session, const DemoOptions& o, std::ostream& table) {
+  if (o.grasps_per_object < 1)
+    throw InvalidArgument(
+        describeMismatch("demo --grasps", "at least 1", std::to_string(o.grasps_per_object)));
+  Json rows = Json::array();
+  table << "Fig. 9-style table: " << o.grasps_per_object << " grasps per object, hand "
+        << session.hand().name() << ", heuristic " << session.heuristic().name() << ", alpha "
+        << o.planner.alpha << ", time limit " << o.planner.time_limit << " s, seed " << o.seed << "\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-10s %-18s %-18s %-18s %s\n", "Object", "Err(cm)", "Q", "Time(s)",
+                "Success");
+  table << line;
+  for (const auto& name : o.objects) {
+    const auto object = loadObjectArgument(name, std::nullopt);
+    const auto hfts = session.hfts(object);
+    Rng rng(o.seed);
+    std::vector<double> err, q, time;
+    int found = 0;
+    std::filesystem::path scene;
+    for (int i = 0; i < o.grasps_per_object; ++i) {
+      const auto r = session.planner().plan(object, hfts, o.planner, rng);
+      time.push_back(r.time_s);
+      if (!r.found()) continue;
+      ++found;
+      err.push_back(100 * r.epsilon);
+      q.push_back(r.q1);
+      if (scene.empty()) {
+        scene = o.out_dir / (name + "_grasp.ply");
+        grasping::writeGraspScenePly(scene, object, session.hand(), r.q, r.X_OH, r.contacts);
+      }
+    }
+    const auto e = meanStd(err), qq = meanStd(q), t = meanStd(time);
+    std::snprintf(line, sizeof(line), "%-10s %-18s %-18s %-18s %d/%d\n", name.c_str(), pm(e, 3).c_str(),
+                  pm(qq, 3).c_str(), pm(t, 3).c_str(), found, o.grasps_per_object);
+    table << line;
+    rows.push_back({{"object", name},
+                    {"grasps", o.grasps_per_object},
+                    {"found", found},
+                    {"success_rate", double(found) / o.grasps_per_object},
+                    {"epsilon_cm", {{"mean", e.mean}, {"std", e.std}}},
+                    {"q1", {{"mean", qq.mean}, {"std", qq.std}}},
+                    {"time_s", {{"mean", t.mean}, {"std", t.std}}},
+                    {"scene_file", scene.string()}});
+  }
+  Json out{{"hand", session.hand().name()},
+           {"heuristic", session.heuristic().name()},
+           {"seed", o.seed},
+           {"planner", grasping::toJson(o.planner)},
+           {"objects", rows}};
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  std::ofstream(o.out_dir / "demo.json") << formatJson(out) << "\n";
+  table << "Scenes and demo.json in " << o.out_dir.string()
+        << " (PLY: object grey, hand blue, contacts red)\n";
+  return out;
+}
+
+}  // namespace tipgrasp::apps

@@ -1,0 +1,80 @@
+#pragma once
+/// Validation of a hand at (q, X_OH) on an object: the checks a found grasp must pass (DESIGN.md "HFTS
+/// planner").
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/grasping/grasp_quality.hpp"
+#include "tipgrasp/grasping/object_model.hpp"
+#include "tipgrasp/kinematics/hand_model.hpp"
+#include "tipgrasp/kinematics/self_collision.hpp"
+
+namespace tipgrasp::grasping {
+
+struct ValidationOptions {
+  /// Largest positioning error ε (norm of the stacked fingertip offsets), metres.
+  double max_position_error = 0.01;
+  /// Largest angle between a pad normal and the inward surface normal at its contact, radians (45°).
+  double max_normal_angle = 0.7853981633974483;
+  /// Penetration depth allowed for the links that carry a fingertip pad (their pad is meant to touch),
+  /// metres.
+  double fingertip_link_penetration = 0.005;
+  /// Penetration depth allowed for every other link, metres.
+  double other_link_penetration = 0.001;
+  /// Quality at the contacts the hand achieves (the surface samples nearest the fingertips); must be force
+  /// closure.
+  GraspQualityOptions quality;
+};
+
+Json toJson(const ValidationOptions& options);
+
+enum class ValidationFailure {
+  None,
+  PositionError,
+  NormalMisaligned,
+  SelfCollision,
+  NotForceClosure,
+  ObjectPenetration
+};
+const char* toString(ValidationFailure f);
+
+struct ValidationResult {
+  ValidationFailure failure = ValidationFailure::None;
+  bool valid() const { return failure == ValidationFailure::None; }
+  double epsilon = 0.0;
+  /// The achieved contacts: surface samples nearest each fingertip, object frame.
+  std::vector<Contact> achieved_contacts;
+  GraspQuality quality;
+  /// Deepest penetration of any link into the object and which link, metres.
+  double max_penetration = 0.0;
+  std::string deepest_link;
+};
+
+/// Immutable per-hand validator. Const methods are thread-safe.
+class GraspValidator {
+ public:
+  GraspValidator(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker);
+
+  /// Checks the hand at q (within limits) and X_OH against `object`; `contacts_O` are the planned contacts.
+  /// Stops at the first failed check (cheapest first) unless `all_checks`.
+  ValidationResult validate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
+                            const std::vector<Contact>& contacts_O, const ValidationOptions& options,
+                            bool all_checks = false) const;
+
+  /// Deepest penetration of each link with collision geometry into the object (0 if apart), metres.
+  std::vector<double> linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
+                                       const Pose& X_OH) const;
+
+  /// Links that carry a fingertip pad (nearest ancestor of each fingertip frame with collision geometry).
+  const std::vector<int>& fingertipLinks() const { return fingertip_links_; }
+
+ private:
+  const kinematics::HandModel* hand_;
+  const kinematics::SelfCollisionChecker* checker_;
+  std::vector<int> fingertip_links_;
+};
+
+}  // namespace tipgrasp::grasping

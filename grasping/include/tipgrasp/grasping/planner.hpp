@@ -1,0 +1,106 @@
+#pragma once
+/// The HFTS fingertip grasp planner: maximize Γ(γ) = Q(γ) + α R(γ) over the object's HFTS by stochastic hill
+/// climbing per level, then turn the contacts into a hand (code match, pose fit, joint refinement) and
+/// validate; re-plan on failure until a grasp is found or a limit is hit (paper Sec. III-A, prior work [14]).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/grasp_quality.hpp"
+#include "tipgrasp/grasping/grasp_validation.hpp"
+#include "tipgrasp/grasping/hand_pose_fit.hpp"
+#include "tipgrasp/grasping/hfts.hpp"
+#include "tipgrasp/grasping/object_model.hpp"
+#include "tipgrasp/grasping/reachability_heuristic.hpp"
+
+namespace tipgrasp::grasping {
+
+struct PlannerOptions {
+  /// α: weight of the reachability score R against Q1 in Γ = Q + αR. 0 plans on quality alone.
+  double alpha = 1.0;
+  /// Hill-climbing proposals per HFTS level (reference: 40).
+  int iterations_per_level = 40;
+  /// Probability that a proposal moves a given finger to a random sibling (at least one always moves).
+  double move_probability = 0.5;
+  /// Wall-clock budget for one plan, seconds. Limits are checked between restarts and levels.
+  double time_limit = 1.0;
+  /// Largest number of restarts (searches from the top level); 0 = limited by time only.
+  int max_restarts = 0;
+  /// After a search, the best this-many distinct leaf tuples (by Γ) are turned into hands and validated in
+  /// turn before restarting: a failed validation (mostly a link hitting the object) is far cheaper to retry
+  /// there.
+  int leaf_candidates = 4;
+  /// Q1 while searching: 4 pyramid edges (a qhull call is ~6x cheaper than with 8; the validation and every
+  /// reported Q1 use 8). Its torque scale is replaced by 1/r_max of the object when torque_scale_from_object.
+  GraspQualityOptions search_quality{1.0, 4};
+  bool torque_scale_from_object = true;
+  LeastSquaresOptions least_squares;
+  /// Validation; its quality's torque scale follows the same rule.
+  ValidationOptions validation;
+};
+
+Json toJson(const PlannerOptions& options);
+
+enum class PlanStatus { Found, TimeLimitReached, RestartLimitReached };
+const char* toString(PlanStatus s);
+
+struct PlanStatistics {
+  int restarts = 0;
+  long q1_evaluations = 0;
+  double q1_time_s = 0.0;
+  long heuristic_evaluations = 0;
+  double heuristic_time_s = 0.0;
+  double post_optimization_time_s = 0.0;
+  double validation_time_s = 0.0;
+  /// Failed validations by reason (index = ValidationFailure).
+  std::vector<int> validation_failures = std::vector<int>(6, 0);
+  /// For object-penetration failures: how often each link was the deepest.
+  std::map<std::string, int> penetrating_links;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::RestartLimitReached;
+  bool found() const { return status == PlanStatus::Found; }
+  /// γ: planned contacts (surface samples) in the hand's fingertip order, object frame, outward normals.
+  std::vector<Contact> contacts;
+  Eigen::VectorXd q;
+  Pose X_OH = Pose::Identity();
+  /// Fingertip points and pad normals at (q, X_OH), object frame.
+  std::vector<Contact> fingertips_achieved;
+  /// The surface samples nearest the fingertips, and Q1 there (validation quality).
+  std::vector<Contact> achieved_contacts;
+  double q1 = 0.0;
+  /// Γ terms of the chosen contacts during search.
+  double search_q1 = 0.0, reachability = 0.0;
+  double epsilon = 0.0;
+  /// ε before the joint refinement: Θ from the heuristic matched to the code, H from the closed-form fit. It
+  /// measures how good the heuristic's Θ_γ was (the paper's ε), metres.
+  double epsilon_fit = 0.0;
+  double time_s = 0.0;
+  PlanStatistics stats;
+};
+
+/// A planner bound to one hand and one heuristic. Immutable; plan() is const and thread-safe.
+class GraspPlanner {
+ public:
+  GraspPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
+               const ReachabilityHeuristic& heuristic);
+
+  /// Plans one grasp on `object` over its hierarchy `hfts`. Expected outcomes (time-out, no valid grasp
+  /// within the restart limit) are statuses.
+  PlanResult plan(const ObjectModel& object, const Hfts& hfts, const PlannerOptions& options, Rng& rng) const;
+
+  const GraspValidator& validator() const { return validator_; }
+
+ private:
+  const kinematics::HandModel* hand_;
+  const ReachabilityHeuristic* heuristic_;
+  GraspValidator validator_;
+};
+
+}  // namespace tipgrasp::grasping

@@ -1,0 +1,144 @@
+#include "tipgrasp/grasping/grasp_validation.hpp"
+
+#include <fcl/fcl.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+
+namespace tipgrasp::grasping {
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> linkShape(const kinematics::CollisionShape& s) {
+  using T = kinematics::CollisionShape::Type;
+  switch (s.type) {
+    case T::Box:
+      return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+    case T::Cylinder:
+      return std::make_shared<fcl::Cylinderd>(s.size[0], s.size[1]);
+    case T::Sphere:
+      return std::make_shared<fcl::Sphered>(s.size[0]);
+    case T::Mesh: {
+      auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      std::vector<fcl::Vector3d> v;
+      for (Eigen::Index i = 0; i < s.mesh->vertices.cols(); ++i) v.emplace_back(s.mesh->vertices.col(i));
+      std::vector<fcl::Triangle> t;
+      for (Eigen::Index i = 0; i < s.mesh->triangles.cols(); ++i)
+        t.emplace_back(s.mesh->triangles(0, i), s.mesh->triangles(1, i), s.mesh->triangles(2, i));
+      bvh->beginModel();
+      bvh->addSubModel(v, t);
+      bvh->endModel();
+      return bvh;
+    }
+  }
+  return nullptr;
+}
+
+// Deepest contact between a shape at X_OS and the object mesh (object frame), 0 if apart.
+double penetration(const fcl::CollisionGeometryd* shape, const Pose& X_OS, const ObjectModel& object) {
+  fcl::CollisionRequestd request(64, true);
+  fcl::CollisionResultd result;
+  if (fcl::collide(shape, X_OS, object.collisionGeometry().get(), Pose::Identity(), request, result) == 0)
+    return 0.0;
+  double depth = 0.0;
+  for (std::size_t i = 0; i < result.numContacts(); ++i)
+    depth = std::max(depth, result.getContact(i).penetration_depth);
+  return std::max(depth, 1e-12);  // touching counts as (a hair of) penetration
+}
+
+}  // namespace
+
+Json toJson(const ValidationOptions& o) {
+  return Json{{"max_position_error_m", o.max_position_error},
+              {"max_normal_angle_rad", o.max_normal_angle},
+              {"fingertip_link_penetration_m", o.fingertip_link_penetration},
+              {"other_link_penetration_m", o.other_link_penetration},
+              {"quality", toJson(o.quality)}};
+}
+
+const char* toString(ValidationFailure f) {
+  switch (f) {
+    case ValidationFailure::None:
+      return "none";
+    case ValidationFailure::PositionError:
+      return "position_error";
+    case ValidationFailure::NormalMisaligned:
+      return "normal_misaligned";
+    case ValidationFailure::SelfCollision:
+      return "self_collision";
+    case ValidationFailure::NotForceClosure:
+      return "not_force_closure";
+    case ValidationFailure::ObjectPenetration:
+      return "object_penetration";
+  }
+  return "unknown";
+}
+
+GraspValidator::GraspValidator(const kinematics::HandModel& hand,
+                               const kinematics::SelfCollisionChecker& checker)
+    : hand_(&hand), checker_(&checker) {
+  for (const auto& f : hand.fingertips()) {
+    int link = f.link;
+    while (hand.links()[link].collision.empty() && hand.links()[link].parent_joint >= 0)
+      link = hand.joints()[hand.links()[link].parent_joint].parent_link;
+    fingertip_links_.push_back(link);
+  }
+}
+
+std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
+                                                     const Pose& X_OH) const {
+  kinematics::HandData data(*hand_);
+  kinematics::forwardKinematics(*hand_, q, data);
+  std::vector<double> depth(hand_->links().size(), 0.0);
+  for (std::size_t l = 0; l < hand_->links().size(); ++l)
+    for (const auto& s : hand_->links()[l].collision) {
+      const auto g = linkShape(s);
+      depth[l] = std::max(depth[l], penetration(g.get(), X_OH * data.X_HL[l] * s.X_LS, object));
+    }
+  return depth;
+}
+
+ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen::VectorXd& q,
+                                          const Pose& X_OH, const std::vector<Contact>& contacts,
+                                          const ValidationOptions& o, bool all_checks) const {
+  ValidationResult r;
+  auto fail = [&](ValidationFailure f) {
+    if (r.failure == ValidationFailure::None) r.failure = f;
+    return !all_checks;
+  };
+  kinematics::HandData data(*hand_);
+  const auto tips_H = kinematics::fingertipContacts(*hand_, q, data);
+  double e2 = 0, worst_angle = 0;
+  for (std::size_t i = 0; i < tips_H.size(); ++i) {
+    const Contact t = transform(X_OH, tips_H[i]);
+    e2 += (t.p - contacts[i].p).squaredNorm();
+    worst_angle = std::max(worst_angle, std::acos(std::clamp(-t.n.dot(contacts[i].n), -1.0, 1.0)));
+    // Achieved contact: the surface sample nearest the fingertip.
+    const auto& P = object.surfacePoints();
+    Eigen::Index best = 0;
+    (P.colwise() - t.p).colwise().squaredNorm().minCoeff(&best);
+    r.achieved_contacts.push_back(Contact{P.col(best), object.surfaceNormals().col(best)});
+  }
+  r.epsilon = std::sqrt(e2);
+  if (r.epsilon > o.max_position_error && fail(ValidationFailure::PositionError)) return r;
+  if (worst_angle > o.max_normal_angle && fail(ValidationFailure::NormalMisaligned)) return r;
+  if (checker_->inCollision(data) && fail(ValidationFailure::SelfCollision)) return r;
+  r.quality = computeQ1(r.achieved_contacts, object.centerOfMass(), o.quality);
+  if (!r.quality.force_closure && fail(ValidationFailure::NotForceClosure)) return r;
+  const auto depth = linkPenetrations(object, q, X_OH);
+  bool penetrates = false;
+  for (std::size_t l = 0; l < depth.size(); ++l) {
+    const bool tip = std::find(fingertip_links_.begin(), fingertip_links_.end(), static_cast<int>(l)) !=
+                     fingertip_links_.end();
+    if (depth[l] > (tip ? o.fingertip_link_penetration : o.other_link_penetration)) penetrates = true;
+    if (depth[l] > r.max_penetration) {
+      r.max_penetration = depth[l];
+      r.deepest_link = hand_->links()[l].name;
+    }
+  }
+  if (penetrates) fail(ValidationFailure::ObjectPenetration);
+  return r;
+}
+
+}  // namespace tipgrasp::grasping

@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/hand_pose_fit.hpp"
+#include "tipgrasp/kinematics/configuration_sampling.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::grasping;
+
+const kinematics::HandModel& sdh() {
+  static const auto m =
+      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
+  return m;
+}
+
+Pose randomPose(Rng& rng) {
+  Pose X = Pose::Identity();
+  X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                   .normalized()
+                   .toRotationMatrix();
+  X.translation() << rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3);
+  return X;
+}
+
+// Contacts a hand realizes exactly: fingertips at (q, X_OH), surface normals opposing the pads.
+std::vector<Contact> contactsOf(const Eigen::VectorXd& q, const Pose& X_OH) {
+  kinematics::HandData d(sdh());
+  std::vector<Contact> out;
+  for (const auto& t : kinematics::fingertipContacts(sdh(), q, d)) {
+    Contact c = transform(X_OH, t);
+    c.n = -c.n;
+    out.push_back(c);
+  }
+  return out;
+}
+
+TEST(HandPoseFit, KabschRecoversAKnownPoseExactly) {
+  Rng rng(1);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(sdh(), rng);
+    const Pose X = randomPose(rng);
+    kinematics::HandData d(sdh());
+    const auto tips = kinematics::fingertipContacts(sdh(), q, d);
+    const Pose fit = fitHandPose(tips, contactsOf(q, X), 0.005);
+    EXPECT_LT((fit.matrix() - X.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(HandPoseFit, CodeMatchDrivesTheCodeResidualDown) {
+  Rng rng(2);
+  const GraspCodeOptions co{10.0};
+  int improved = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(sdh(), rng);
+    const auto target = computeGraspCode(contactsOf(q_true, Pose::Identity()), co);
+    Eigen::VectorXd q0 = q_true + 0.15 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); });
+    const auto r = matchGraspCode(sdh(), q0, target, co);
+    EXPECT_LE(r.final_residual, r.initial_residual + 1e-15);
+    improved += r.final_residual < 1e-3 * (1 + r.initial_residual);
+    for (int k = 0; k < 7; ++k) {
+      EXPECT_GE(r.q[k], sdh().lowerLimits()[k]);
+      EXPECT_LE(r.q[k], sdh().upperLimits()[k]);
+    }
+  }
+  EXPECT_GE(improved, 20);  // the code has symmetries and limits; most starts reach a zero residual
+}
+
+TEST(HandPoseFit, JointRefinementReachesReachableContacts) {
+  // From a perturbed start, joints and pose are refined until the fingertips sit on contacts that some
+  // configuration reaches exactly: ε → 0 (to well under a millimetre).
+  Rng rng(3);
+  int solved = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(sdh(), rng);
+    const Pose X = randomPose(rng);
+    const auto contacts = contactsOf(q_true, X);
+    const Eigen::VectorXd q0 = (q_true + 0.1 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); }))
+                                   .cwiseMax(sdh().lowerLimits())
+                                   .cwiseMin(sdh().upperLimits());
+    kinematics::HandData d(sdh());
+    const Pose X0 = fitHandPose(kinematics::fingertipContacts(sdh(), q0, d), contacts, 0.005);
+    const auto r = refineGrasp(sdh(), q0, X0, contacts);
+    solved += r.epsilon < 1e-4;
+    // ε is what it says: the stacked fingertip offsets.
+    double e2 = 0;
+    for (int i = 0; i < 3; ++i) e2 += (r.fingertips_O[i].p - contacts[i].p).squaredNorm();
+    EXPECT_NEAR(r.epsilon, std::sqrt(e2), 1e-15);
+  }
+  EXPECT_GE(solved, 27);
+}
+
+TEST(HandPoseFit, MismatchedSizesAreRefused) {
+  std::vector<Contact> two(2), three(3);
+  EXPECT_THROW(fitHandPose(two, three, 0.0), InvalidArgument);
+  EXPECT_THROW(refineGrasp(sdh(), sdh().openConfiguration(), Pose::Identity(), two), InvalidArgument);
+  EXPECT_THROW(matchGraspCode(sdh(), sdh().openConfiguration(), GraspCode{Eigen::VectorXd::Zero(4)}, {}),
+               InvalidArgument);
+}
+
+}  // namespace

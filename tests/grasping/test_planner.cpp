@@ -1,0 +1,145 @@
+// The planner end to end on box, ball and rivella with the kd-tree heuristic (small, for test speed), and the
+// validator on hands placed by hand.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/grasping/primitive_shapes.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+#include "tipgrasp/learning/kdtree_heuristic.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::grasping;
+
+struct Fixture {
+  kinematics::HandModel hand =
+      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
+  kinematics::SelfCollisionChecker checker{hand};
+  std::shared_ptr<const learning::KdTreeHeuristic> heuristic =
+      learning::KdTreeHeuristic::build(hand, checker, learning::KdTreeHeuristicOptions{20000, 1, 10.0});
+  GraspPlanner planner{hand, checker, *heuristic};
+  ObjectCatalog catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
+};
+
+const Fixture& fx() {
+  static const Fixture f;
+  return f;
+}
+
+PlannerOptions testOptions() {
+  PlannerOptions o;
+  o.time_limit = 30.0;  // generous: sanitizer builds are slow; the restart limit ends hopeless searches
+  o.max_restarts = 200;
+  return o;
+}
+
+class PlannerOnObject : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PlannerOnObject, FoundGraspsPassTheValidatorIndependentlyAndHaveSmallError) {
+  const auto object = fx().catalog.loadObject(GetParam());
+  const Hfts hfts = Hfts::build(object);
+  const PlannerOptions o = testOptions();
+  Rng rng(7);
+  int found = 0;
+  for (int i = 0; i < 4; ++i) {
+    const auto r = fx().planner.plan(object, hfts, o, rng);
+    if (!r.found()) continue;
+    ++found;
+    EXPECT_LE(r.epsilon, o.validation.max_position_error);
+    EXPECT_GT(r.q1, 0.0);
+    // Re-validate from scratch, every check, with the options the planner used.
+    ValidationOptions v = o.validation;
+    v.quality.torque_scale = 1.0 / object.maxRadius();
+    const auto check = fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, true);
+    EXPECT_TRUE(check.valid()) << toString(check.failure);
+    EXPECT_NEAR(check.epsilon, r.epsilon, 1e-12);
+    // Contacts are surface samples, in fingertip order; the hand's fingertips sit on them.
+    for (std::size_t k = 0; k < r.contacts.size(); ++k) {
+      EXPECT_LE((r.fingertips_achieved[k].p - r.contacts[k].p).norm(), r.epsilon + 1e-12);
+      EXPECT_NEAR(r.contacts[k].n.norm(), 1.0, 1e-12);
+    }
+    kinematics::HandData d(fx().hand);
+    kinematics::forwardKinematics(fx().hand, r.q, d);
+    EXPECT_FALSE(fx().checker.inCollision(d));
+    EXPECT_NO_THROW(fx().hand.checkConfiguration(r.q));
+  }
+  EXPECT_GE(found, 3) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperObjects, PlannerOnObject, ::testing::Values("box", "ball", "rivella"));
+
+TEST(Planner, SameSeedSameGrasp) {
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o = testOptions();
+  o.time_limit =
+      1e6;  // only the restart limit may end a search, so wall-clock time cannot change the outcome
+  Rng a(11), b(11);
+  const auto ra = fx().planner.plan(object, hfts, o, a), rb = fx().planner.plan(object, hfts, o, b);
+  ASSERT_EQ(ra.status, rb.status);
+  ASSERT_TRUE(ra.found());
+  EXPECT_EQ(ra.q, rb.q);
+  EXPECT_EQ(ra.X_OH.matrix(), rb.X_OH.matrix());
+  for (std::size_t k = 0; k < ra.contacts.size(); ++k) EXPECT_EQ(ra.contacts[k].p, rb.contacts[k].p);
+}
+
+TEST(Planner, ObjectFarTooLargeForTheHandGivesNoValidGrasp) {
+  // A 1.2 m cube: no fingertip grasp of the SDH spans it. An expected outcome: a status, not an exception.
+  const auto big = ObjectModel::fromMesh("crate", makeBox(Eigen::Vector3d(1.2, 1.2, 1.2)));
+  PlannerOptions o = testOptions();
+  o.max_restarts = 10;
+  Rng rng(1);
+  const auto r = fx().planner.plan(big, Hfts::build(big), o, rng);
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.status, PlanStatus::RestartLimitReached);
+  EXPECT_EQ(r.stats.restarts, 10);
+}
+
+TEST(Planner, TimeLimitIsAStatus) {
+  const auto big = ObjectModel::fromMesh("crate", makeBox(Eigen::Vector3d(1.2, 1.2, 1.2)));
+  PlannerOptions o;
+  o.time_limit = 0.05;
+  Rng rng(1);
+  const auto r = fx().planner.plan(big, Hfts::build(big), o, rng);
+  EXPECT_EQ(r.status, PlanStatus::TimeLimitReached);
+}
+
+TEST(Planner, BadOptionsAreRefused) {
+  const auto object = fx().catalog.loadObject("ball");
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o;
+  o.iterations_per_level = 0;
+  Rng rng(1);
+  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
+}
+
+TEST(Validator, HandInsideTheObjectPenetrates) {
+  // The open hand with its palm at the centre of a 10 cm box: links are inside the box.
+  const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.1, 0.1)));
+  const auto depth =
+      fx().planner.validator().linkPenetrations(box, fx().hand.openConfiguration(), Pose::Identity());
+  EXPECT_GT(depth[fx().hand.linkIndex("sdh_palm_link")], 0.01);
+  Pose far = Pose::Identity();
+  far.translation() << 1.0, 0, 0;
+  for (double d : fx().planner.validator().linkPenetrations(box, fx().hand.openConfiguration(), far))
+    EXPECT_EQ(d, 0.0);
+}
+
+TEST(Validator, FarContactsFailOnPositionError) {
+  const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.05, 0.05, 0.05)));
+  Pose far = Pose::Identity();
+  far.translation() << 0.5, 0, 0;
+  const std::vector<Contact> contacts = {
+      {{0.025, 0, 0}, {1, 0, 0}}, {{-0.025, 0, 0}, {-1, 0, 0}}, {{0, 0.025, 0}, {0, 1, 0}}};
+  const auto v =
+      fx().planner.validator().validate(box, fx().hand.openConfiguration(), far, contacts, {}, true);
+  EXPECT_EQ(v.failure, ValidationFailure::PositionError);
+  EXPECT_GT(v.epsilon, 0.4);
+}
+
+}  // namespace

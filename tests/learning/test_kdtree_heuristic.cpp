@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/kinematics/configuration_sampling.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+#include "tipgrasp/learning/kdtree_heuristic.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::learning;
+
+const std::string kUrdf = std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf";
+
+struct Hand {
+  kinematics::HandModel model = kinematics::HandModel::fromUrdfFile(kUrdf);
+  kinematics::SelfCollisionChecker checker{model};
+};
+const Hand& hand() {
+  static const Hand h;
+  return h;
+}
+
+TEST(KdTreeHeuristic, NearestNeighbourMatchesBruteForce) {
+  const auto h = KdTreeHeuristic::build(hand().model, hand().checker, {3000, 2, 10.0});
+  ASSERT_EQ(h->numSamples(), 3000u);
+  Rng rng(3);
+  kinematics::HandData d(hand().model);
+  for (int trial = 0; trial < 200; ++trial) {
+    // Query codes of fresh random configurations.
+    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(hand().model, rng);
+    const GraspCode code =
+        computeGraspCode(kinematics::fingertipContacts(hand().model, q, d), h->codeOptions());
+    Eigen::Index best;
+    const double d2 = (h->codes().colwise() - code.values).colwise().squaredNorm().minCoeff(&best);
+    const auto est = h->evaluate(code);
+    EXPECT_NEAR(est.score, -std::sqrt(d2), 1e-12);
+    EXPECT_EQ(est.q, Eigen::VectorXd(h->configurations().col(best)));
+  }
+}
+
+TEST(KdTreeHeuristic, StoredCodesAreTheCodesOfStoredConfigurationsAndAllAreFree) {
+  const auto h = KdTreeHeuristic::build(hand().model, hand().checker, {500, 4, 10.0});
+  kinematics::HandData d(hand().model);
+  for (Eigen::Index i = 0; i < h->configurations().cols(); ++i) {
+    const Eigen::VectorXd q = h->configurations().col(i);
+    const auto tips = kinematics::fingertipContacts(hand().model, q, d);
+    EXPECT_FALSE(hand().checker.inCollision(d));
+    EXPECT_LT((computeGraspCode(tips, h->codeOptions()).values - h->codes().col(i)).norm(), 1e-12);
+    // A stored configuration is its own nearest neighbour: R = 0.
+    EXPECT_NEAR(h->evaluate(computeGraspCode(tips, h->codeOptions())).score, 0.0, 1e-12);
+  }
+  EXPECT_GT(h->rejectionRate(), 0.3);
+}
+
+TEST(KdTreeHeuristic, CacheIsKeyedByTheHandsContent) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tipgrasp_kd_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  bool loaded = true;
+  const KdTreeHeuristicOptions o{800, 5, 10.0};
+  const auto a = KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
+  EXPECT_FALSE(loaded);
+  const auto b = KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
+  EXPECT_TRUE(loaded);
+  EXPECT_EQ(a->configurations(), b->configurations());
+  EXPECT_EQ(a->codes(), b->codes());
+  // A changed URDF (one link length) never reuses the stale cache.
+  std::ifstream in(kUrdf);
+  std::string urdf((std::istreambuf_iterator<char>(in)), {});
+  urdf.replace(urdf.find("0.0865"), 6, "0.0900");
+  std::ifstream sin(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.hand.json");
+  const std::string side((std::istreambuf_iterator<char>(sin)), {});
+  const auto changed = kinematics::HandModel::fromUrdfString(urdf, side);
+  const kinematics::SelfCollisionChecker cc(changed);
+  KdTreeHeuristic::loadOrBuild(changed, cc, o, dir, &loaded);
+  EXPECT_FALSE(loaded);
+  // Corrupt files are rebuilt, not trusted.
+  for (const auto& e : std::filesystem::directory_iterator(dir)) std::filesystem::resize_file(e.path(), 100);
+  KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
+  EXPECT_FALSE(loaded);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(KdTreeHeuristic, WrongCodeSizeIsRefused) {
+  const auto h = KdTreeHeuristic::build(hand().model, hand().checker, {100, 1, 10.0});
+  EXPECT_THROW(h->evaluate(GraspCode{Eigen::VectorXd::Zero(12)}), InvalidArgument);
+  EXPECT_THROW(KdTreeHeuristic::build(hand().model, hand().checker, {0, 1, 10.0}), InvalidArgument);
+}
+
+}  // namespace
