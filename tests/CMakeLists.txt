@@ -23,7 +23,7 @@ tipgrasp_add_test(test_kinematics
   LIBS tipgrasp::kinematics)
 
 tipgrasp_add_test(test_apps
-  SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp
+  SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
   LIBS tipgrasp::cli)
 
 # Forward kinematics against a second implementation: Orocos KDL through kdl_parser (ROS-flavoured CMake config:

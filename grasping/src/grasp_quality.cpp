@@ -74,9 +74,19 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> contactWrenches(std::span<const Contact
   return W;
 }
 
+double q1UpperBound(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W) {
+  if (W.cols() == 0) return 0.0;
+  const double bound = std::min(W.rowwise().maxCoeff().minCoeff(), (-W).rowwise().maxCoeff().minCoeff());
+  return std::max(bound, 0.0);
+}
+
 GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,
                        const GraspQualityOptions& options) {
-  Eigen::Matrix<double, 6, Eigen::Dynamic> W = contactWrenches(contacts, centre, options);
+  return computeQ1(contactWrenches(contacts, centre, options));
+}
+
+GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W_in) {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> W = W_in;  // qhull takes a non-const pointer
   const int n = static_cast<int>(W.cols());
   if (n < 7) return {};  // a 6-D hull needs 7 points
 
@@ -107,11 +117,16 @@ GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d&
           inside = false;
           break;
         }
-        min_distance = std::min(min_distance, -facet->offset);
+        if (-facet->offset < min_distance) {
+          min_distance = -facet->offset;
+          for (int k = 0; k < 6; ++k) result.weakest_direction[k] = facet->normal[k];
+        }
       }
       if (inside && std::isfinite(min_distance)) {
         result.force_closure = true;
         result.q1 = min_distance;
+      } else {
+        result.weakest_direction.setZero();
       }
     }
     qh_freeqhull(qh, !qh_ALL);

@@ -84,9 +84,16 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     double gamma = -std::numeric_limits<double>::infinity();
     double q1 = 0, reach = 0;
     Eigen::VectorXd q;
+    bool pruned = false;  ///< gamma is only an upper bound (Q1 not computed): it could not beat the threshold
+    Eigen::Matrix<double, 6, 1> weakest = Eigen::Matrix<double, 6, 1>::Zero();
   };
   std::vector<Contact> contacts(static_cast<std::size_t>(f));
-  auto evaluate = [&](const std::vector<int>& tuple, bool leaf) {
+  // Γ of a node tuple. Q1 is skipped when even its upper bound cannot lift Γ above `threshold` (the search
+  // only accepts improvements, so this pruning never changes its course). The bound: the 12 axis directions,
+  // and the weakest direction of the incumbent (most proposals move one or two fingertips, so the incumbent's
+  // nearest facet still bounds the new hull tightly).
+  auto evaluate = [&](const std::vector<int>& tuple, bool leaf, double threshold,
+                      const Eigen::Matrix<double, 6, 1>& incumbent_weakest) {
     Eval e;
     for (int i = 0; i < f; ++i) {
       for (int j = 0; j < i; ++j)
@@ -96,23 +103,35 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
           leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
                : Contact{nd.p, nd.n};
     }
-    const auto a = Clock::now();
-    const auto q = computeQ1(contacts, object.centerOfMass(), o.search_quality);
-    const auto b = Clock::now();
-    ++st.q1_evaluations;
-    st.q1_time_s += seconds(a, b);
-    e.q1 = q.q1;
-    e.gamma = q.q1;
     if (o.alpha != 0.0 || leaf) {
+      const auto a = Clock::now();
       const auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options));
       ++st.heuristic_evaluations;
-      st.heuristic_time_s += seconds(b, Clock::now());
+      st.heuristic_time_s += seconds(a, Clock::now());
       e.reach = est.score;
       e.q = est.q;
-      e.gamma += o.alpha * est.score;
     }
+    const auto a = Clock::now();
+    const auto W = contactWrenches(contacts, object.centerOfMass(), o.search_quality);
+    double q1_bound = q1UpperBound(W);
+    if (incumbent_weakest.squaredNorm() > 0.5)
+      q1_bound = std::min(q1_bound, std::max(0.0, (incumbent_weakest.transpose() * W).maxCoeff()));
+    const double bound = q1_bound + o.alpha * e.reach;
+    if (bound <= threshold) {
+      e.gamma = bound;
+      e.pruned = true;
+      ++st.q1_pruned;
+    } else {
+      const auto q = computeQ1(W);
+      ++st.q1_evaluations;
+      e.q1 = q.q1;
+      e.weakest = q.weakest_direction;
+      e.gamma = q.q1 + o.alpha * e.reach;
+    }
+    st.q1_time_s += seconds(a, Clock::now());
     return e;
   };
+  constexpr double kNoThreshold = -std::numeric_limits<double>::infinity();
 
   auto time_left = [&] { return seconds(t0, Clock::now()) < o.time_limit; };
   while (true) {
@@ -145,7 +164,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
               static_cast<int>(rng.uniformIndex(static_cast<std::uint64_t>(nd.child_end - nd.child_begin)));
         }
       std::unordered_map<std::uint64_t, std::pair<std::vector<int>, Eval>> seen;
-      best = evaluate(tuple, leaf);
+      best = evaluate(tuple, leaf, kNoThreshold, Eigen::Matrix<double, 6, 1>::Zero());
       seen.emplace(tupleKey(tuple), std::make_pair(tuple, best));
       for (int it = 0; it < o.iterations_per_level; ++it) {
         std::vector<int> proposal = tuple;
@@ -168,7 +187,9 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         const Eval e =
             it_seen != seen.end()
                 ? it_seen->second.second
-                : seen.emplace(key, std::make_pair(proposal, evaluate(proposal, leaf))).first->second.second;
+                : seen.emplace(key,
+                               std::make_pair(proposal, evaluate(proposal, leaf, best.gamma, best.weakest)))
+                      .first->second.second;
         if (e.gamma > best.gamma) {
           best = e;
           tuple = proposal;

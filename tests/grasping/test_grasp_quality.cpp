@@ -202,3 +202,22 @@ TEST(Q1, ParamsArePrintable) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Q1, AxisUpperBoundHoldsOnRandomGrasps) {
+  tipgrasp::Rng rng(5);
+  int closed = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<tipgrasp::Contact> cs;
+    for (int i = 0; i < 3; ++i) cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    const auto W = tipgrasp::grasping::contactWrenches(cs, Eigen::Vector3d::Zero(), {1.0, 4, 20.0});
+    const auto q = tipgrasp::grasping::computeQ1(W);
+    closed += q.force_closure;
+    EXPECT_LE(q.q1, tipgrasp::grasping::q1UpperBound(W) + 1e-12);
+    EXPECT_GE(tipgrasp::grasping::q1UpperBound(W), 0.0);
+  }
+  EXPECT_GT(closed, 20);
+}
+
+}  // namespace

@@ -184,6 +184,19 @@ TEST(ObjectModel, UnreferencedVerticesAreDroppedAndCounted) {
   EXPECT_NEAR(box.size().maxCoeff(), 0.05, 1e-15);
 }
 
+TEST(ObjectModel, NonManifoldMeshLoadsAsNotWatertight) {
+  // A box with a fin: one extra triangle on an existing edge makes that edge shared by three triangles.
+  TriangleMesh m = makeBox(Eigen::Vector3d(0.05, 0.05, 0.05));
+  m.vertices.conservativeResize(3, m.vertices.cols() + 1);
+  m.vertices.col(m.vertices.cols() - 1) << 0.0, -0.06, -0.025;
+  m.triangles.conservativeResize(3, m.triangles.cols() + 1);
+  m.triangles.col(m.triangles.cols() - 1) << 0, 1, static_cast<int>(m.vertices.cols() - 1);
+  const auto o = ObjectModel::fromMesh("finned", m);
+  EXPECT_FALSE(o.repairReport().watertight);
+  EXPECT_TRUE(o.surfaceNormals().allFinite());
+  EXPECT_TRUE(o.centerOfMass().allFinite());
+}
+
 TEST(ObjectModel, DegenerateTrianglesAreDroppedAndCounted) {
   TriangleMesh m = makeBox(Eigen::Vector3d(0.05, 0.05, 0.05));
   m.triangles.conservativeResize(3, m.triangles.cols() + 2);

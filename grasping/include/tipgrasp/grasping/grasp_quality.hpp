@@ -35,6 +35,9 @@ struct GraspQuality {
   double q1 = 0.0;
   /// The origin lies strictly inside the hull.
   bool force_closure = false;
+  /// Unit outward normal of the nearest facet (zero unless force closure): the wrench direction the grasp
+  /// resists worst. For any other wrench set W', max_i u·w'_i bounds its Q1 from above.
+  Eigen::Matrix<double, 6, 1> weakest_direction = Eigen::Matrix<double, 6, 1>::Zero();
 };
 
 /// Q1 of point contacts with friction. Thread-safe (reentrant qhull). Contacts and centre share one frame.
@@ -46,6 +49,14 @@ GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d&
 Eigen::Matrix<double, 6, Eigen::Dynamic> contactWrenches(std::span<const Contact> contacts,
                                                          const Eigen::Vector3d& centre,
                                                          const GraspQualityOptions& options = {});
+
+/// Q1 of given wrenches (the columns of W, e.g. from contactWrenches).
+GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W);
+
+/// A cheap upper bound of Q1 (no hull): Q1 = min over unit u of max_i u·w_i, so the 12 axis directions ±e_k
+/// bound it from above; 0 when some axis has every wrench on one side. Exact pruning for searches that only
+/// accept improvements.
+double q1UpperBound(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W);
 
 /// {"friction_coefficient", "cone_edges", "torque_scale", "normalize_edges"}
 Json toJson(const GraspQualityOptions& options);

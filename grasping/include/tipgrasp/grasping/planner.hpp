@@ -51,7 +51,10 @@ const char* toString(PlanStatus s);
 
 struct PlanStatistics {
   int restarts = 0;
+  /// Q1 computed with qhull, and Q1 skipped because its cheap upper bound could not win.
   long q1_evaluations = 0;
+  long q1_pruned = 0;
+  /// Time in Q1 (wrenches, bound and hull).
   double q1_time_s = 0.0;
   long heuristic_evaluations = 0;
   double heuristic_time_s = 0.0;

@@ -1,0 +1,112 @@
+// Planner figures (issue #3): per object of the paper's six, success within the 1 s budget, median plan time,
+// mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality only) and the
+// kd-tree heuristic (α = 1), side by side in one run; and the time of one Q1 evaluation. Run:
+// build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50)
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/grasp_quality.hpp"
+#include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/learning/kdtree_heuristic.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::grasping;
+
+struct Setup {
+  kinematics::HandModel hand =
+      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
+  kinematics::SelfCollisionChecker checker{hand};
+  std::shared_ptr<const learning::KdTreeHeuristic> kdtree =
+      learning::KdTreeHeuristic::loadOrBuild(hand, checker, {}, defaultCacheDirectory());
+  GraspPlanner planner{hand, checker, *kdtree};
+  ObjectCatalog catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
+};
+Setup& setup() {
+  static Setup s;
+  return s;
+}
+
+int plansPerCase() {
+  const char* e = std::getenv("PLANS_PER_CASE");
+  return e ? std::max(1, std::atoi(e)) : 50;
+}
+
+void BM_Plan(benchmark::State& state, const std::string& object_name, double alpha) {
+  const auto object = setup().catalog.loadObject(object_name);
+  const Hfts hfts = Hfts::loadOrBuild(object, {}, defaultCacheDirectory());
+  PlannerOptions o;
+  o.alpha = alpha;
+  o.time_limit = 1.0;
+  const int n = plansPerCase();
+  for (auto _ : state) {
+    Rng rng(1);
+    std::vector<double> times;
+    double eps = 0, q1 = 0, q1_time = 0, total = 0;
+    long q1_evals = 0;
+    int found = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto r = setup().planner.plan(object, hfts, o, rng);
+      times.push_back(r.time_s);
+      total += r.time_s;
+      q1_time += r.stats.q1_time_s;
+      q1_evals += r.stats.q1_evaluations;
+      if (!r.found()) continue;
+      ++found;
+      eps += r.epsilon;
+      q1 += r.q1;
+    }
+    std::sort(times.begin(), times.end());
+    state.counters["success"] = double(found) / n;
+    state.counters["median_ms"] = 1000 * times[times.size() / 2];
+    state.counters["eps_cm"] = found ? 100 * eps / found : 0;
+    state.counters["q1"] = found ? q1 / found : 0;
+    state.counters["q1_evals"] = double(q1_evals) / n;
+    state.counters["q1_share"] = q1_time / total;
+  }
+}
+
+void registerPlans() {
+  for (const char* obj : {"rivella", "box", "pen", "jug", "ball", "key"})
+    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 1.0}})
+      benchmark::RegisterBenchmark(
+          (std::string("BM_Plan/") + obj + "/" + label).c_str(),
+          [obj = std::string(obj), alpha = alpha](benchmark::State& s) { BM_Plan(s, obj, alpha); })
+          ->Iterations(1)
+          ->Unit(benchmark::kMillisecond);
+}
+
+void BM_Q1(benchmark::State& state) {
+  const auto ball = setup().catalog.loadObject("box");
+  Rng rng(2);
+  std::vector<std::vector<Contact>> grasps;
+  for (int i = 0; i < 256; ++i) {
+    std::vector<Contact> cs;
+    for (int k = 0; k < 3; ++k) {
+      const auto j = static_cast<Eigen::Index>(rng.uniformIndex(ball.surfacePoints().cols()));
+      cs.push_back({ball.surfacePoints().col(j), ball.surfaceNormals().col(j)});
+    }
+    grasps.push_back(cs);
+  }
+  GraspQualityOptions o;
+  o.cone_edges = static_cast<int>(state.range(0));
+  o.torque_scale = 1.0 / ball.maxRadius();
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], ball.centerOfMass(), o).q1);
+}
+BENCHMARK(BM_Q1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  registerPlans();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
