@@ -1,6 +1,7 @@
 #include "tipgrasp/grasping/object_model.hpp"
 
 #include <fcl/fcl.h>
+#include <octomap/octomap.h>
 
 #include <algorithm>
 #include <map>
@@ -46,7 +47,97 @@ struct UnionFind {
 
 ObjectModel ObjectModel::fromFile(const std::string& name, const std::filesystem::path& file,
                                   const ObjectModelOptions& options) {
-  return fromMesh(name, kinematics::loadTriangleMesh(file), options);
+  try {
+    return fromMesh(name, kinematics::loadTriangleMesh(file), options);
+  } catch (const FileError& e) {
+    // No triangles: a point cloud, if it carries normals.
+    if (std::string(e.what()).find("no triangles") == std::string::npos) throw;
+    const auto cloud = kinematics::loadPointCloud(file);
+    if (cloud.normals.cols() == 0)
+      throw FileError(describeMismatch(file.string(),
+                                       "a mesh with triangles, or a point cloud with normals (nx, ny, nz)",
+                                       "points without normals"));
+    return fromCloud(name, cloud.points, cloud.normals, options);
+  }
+}
+
+ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3Xd& points_in,
+                                   const Eigen::Matrix3Xd& normals_in, const ObjectModelOptions& options) {
+  const std::string where = "object '" + name + "' (point cloud)";
+  if (points_in.cols() != normals_in.cols())
+    throw InvalidArgument(describeMismatch(
+        where, "one normal per point",
+        std::to_string(points_in.cols()) + " points, " + std::to_string(normals_in.cols()) + " normals"));
+  const double scale = options.unit_scale * options.extra_scale;
+  if (!(scale > 0))
+    throw InvalidArgument(describeMismatch(where, "a positive unit scale", std::to_string(scale)));
+  ObjectModel m;
+  m.name_ = name;
+  std::vector<Eigen::Vector3d> pts, nrm;
+  for (Eigen::Index i = 0; i < points_in.cols(); ++i) {
+    if (!points_in.col(i).allFinite()) {
+      ++m.repair_.invalid_points_removed;
+      continue;
+    }
+    const Eigen::Vector3d n = normals_in.col(i);
+    const double len = n.norm();
+    if (!n.allFinite() || !(len > 1e-9))
+      throw InvalidArgument(describeMismatch(where + " point " + std::to_string(i),
+                                             "a finite non-zero normal",
+                                             n.allFinite() ? "a zero normal" : "NaN or inf in its normal"));
+    pts.push_back(scale * points_in.col(i));
+    nrm.push_back(n / len);
+  }
+  if (pts.empty())
+    throw ModelError(describeMismatch(where, "at least one point with finite coordinates",
+                                      points_in.cols() == 0 ? "an empty cloud" : "only NaN points"));
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo, centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    centroid += p;
+  }
+  centroid /= double(pts.size());
+  const Eigen::Vector3d size = hi - lo;
+  if (size.maxCoeff() > options.max_plausible_size)
+    throw ModelError(describeMismatch(
+        where, "a graspable object no larger than " + std::to_string(options.max_plausible_size) + " m",
+        formatSize(size, 1.0, "m") + ". If the cloud is in millimetres, load it with unit mm"));
+  if (size.maxCoeff() < options.min_plausible_size)
+    throw ModelError(describeMismatch(
+        where, "an object at least " + std::to_string(options.min_plausible_size) + " m across",
+        formatSize(size, 1.0, "m")));
+  // Samples: all points, or a seeded random subset.
+  std::vector<std::size_t> idx(pts.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  const std::size_t n = std::min(pts.size(), std::max<std::size_t>(options.num_surface_samples, 1));
+  Rng rng(options.sampling_seed);
+  for (std::size_t i = 0; i < n; ++i) std::swap(idx[i], idx[i + rng.uniformIndex(idx.size() - i)]);
+  auto points = std::make_shared<Eigen::Matrix3Xd>(3, static_cast<Eigen::Index>(n));
+  auto normals = std::make_shared<Eigen::Matrix3Xd>(3, static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    points->col(static_cast<Eigen::Index>(i)) = pts[idx[i]];
+    normals->col(static_cast<Eigen::Index>(i)) = nrm[idx[i]];
+  }
+  m.points_ = points;
+  m.normals_ = normals;
+  m.mesh_ = std::make_shared<TriangleMesh>();
+  m.com_ = options.com ? *options.com : centroid;
+  m.bbox_min_ = lo;
+  m.bbox_max_ = hi;
+  for (const auto& p : pts) m.max_radius_ = std::max(m.max_radius_, (p - m.com_).norm());
+  m.repair_.components = 0;
+  auto tree = std::make_shared<octomap::OcTree>(options.cloud_voxel_size);
+  for (const auto& p : pts)
+    tree->updateNode(octomap::point3d(float(p.x()), float(p.y()), float(p.z())), true);
+  tree->updateInnerOccupancy();
+  m.bvh_ = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree));
+  std::uint64_t h = 1469598103934665603ULL;
+  h = fnv(h, points->data(), sizeof(double) * static_cast<std::size_t>(points->size()));
+  h = fnv(h, normals->data(), sizeof(double) * static_cast<std::size_t>(normals->size()));
+  h = fnv(h, m.com_.data(), sizeof(double) * 3);
+  m.hash_ = h;
+  return m;
 }
 
 ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
@@ -259,7 +350,8 @@ Json ObjectModel::describe() const {
                 {"degenerate_triangles_removed", repair_.degenerate_triangles_removed},
                 {"components", repair_.components},
                 {"components_flipped", repair_.components_flipped},
-                {"watertight", repair_.watertight}}}};
+                {"watertight", repair_.watertight},
+                {"invalid_points_removed", repair_.invalid_points_removed}}}};
 }
 
 }  // namespace tipgrasp::grasping

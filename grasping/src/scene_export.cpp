@@ -29,7 +29,20 @@ void writeGraspScenePly(const std::filesystem::path& file, const ObjectModel& ob
                         const kinematics::HandModel& hand, const Eigen::VectorXd& q, const Pose& X_OH,
                         const std::vector<Contact>& contacts) {
   ColouredMesh scene;
-  scene.add(object.mesh(), Pose::Identity(), {170, 170, 170});
+  if (object.hasMesh()) {
+    scene.add(object.mesh(), Pose::Identity(), {170, 170, 170});
+  } else {  // a cloud: one 2 mm triangle per point, in its tangent plane
+    for (Eigen::Index i = 0; i < object.surfacePoints().cols(); ++i) {
+      const Eigen::Vector3d p = object.surfacePoints().col(i), n = object.surfaceNormals().col(i);
+      const Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+      TriangleMesh tri;
+      tri.vertices.resize(3, 3);
+      tri.vertices << p + 0.001 * a, p - 0.0005 * a + 0.00087 * b, p - 0.0005 * a - 0.00087 * b;
+      tri.triangles = Eigen::Matrix3Xi(3, 1);
+      tri.triangles << 0, 1, 2;
+      scene.add(tri, Pose::Identity(), {170, 170, 170});
+    }
+  }
   kinematics::HandData data(hand);
   kinematics::forwardKinematics(hand, q, data);
   using T = kinematics::CollisionShape::Type;

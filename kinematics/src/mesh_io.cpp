@@ -60,3 +60,38 @@ TriangleMesh loadTriangleMesh(const std::filesystem::path& file, const Eigen::Ve
 }
 
 }  // namespace tipgrasp::kinematics
+
+namespace tipgrasp::kinematics {
+
+PointCloudWithNormals loadPointCloud(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw FileError(
+        describeMismatch(file.string(), "an existing point-cloud file (PLY with normals)", "no such file"));
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(file.string(), 0);
+  if (!scene || !scene->mRootNode)
+    throw FileError(describeMismatch(file.string(), "a point cloud Assimp can read",
+                                     std::string("an error: ") + importer.GetErrorString()));
+  std::vector<Eigen::Vector3d> p, n;
+  bool all_normals = true;
+  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+    const aiMesh* mesh = scene->mMeshes[mi];
+    all_normals = all_normals && mesh->HasNormals();
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      p.emplace_back(mesh->mVertices[v].x, mesh->mVertices[v].y, mesh->mVertices[v].z);
+      if (mesh->HasNormals()) n.emplace_back(mesh->mNormals[v].x, mesh->mNormals[v].y, mesh->mNormals[v].z);
+    }
+  }
+  if (p.empty()) throw FileError(describeMismatch(file.string(), "a point cloud with points", "no vertices"));
+  PointCloudWithNormals out;
+  out.points.resize(3, static_cast<Eigen::Index>(p.size()));
+  for (std::size_t i = 0; i < p.size(); ++i) out.points.col(static_cast<Eigen::Index>(i)) = p[i];
+  if (all_normals && n.size() == p.size()) {
+    out.normals.resize(3, static_cast<Eigen::Index>(n.size()));
+    for (std::size_t i = 0; i < n.size(); ++i) out.normals.col(static_cast<Eigen::Index>(i)) = n[i];
+  }
+  return out;
+}
+
+}  // namespace tipgrasp::kinematics

@@ -27,6 +27,7 @@ struct MeshRepairReport {
   std::size_t components = 0;                    ///< connected pieces of surface
   std::size_t components_flipped = 0;            ///< pieces re-oriented so normals point outward
   bool watertight = false;                       ///< every edge shared by exactly two triangles
+  std::size_t invalid_points_removed = 0;  ///< clouds: points with NaN/inf coordinates (no sensor return)
 };
 
 struct ObjectModelOptions {
@@ -43,8 +44,10 @@ struct ObjectModelOptions {
   /// Seed of the surface sampling.
   std::uint64_t sampling_seed = 1;
   /// Centre of mass in the object frame (metres, after scaling); default: the volume centroid of a watertight
-  /// mesh, else the area-weighted surface centroid.
+  /// mesh, else the area-weighted surface centroid (clouds: the centroid of the points).
   std::optional<Eigen::Vector3d> com;
+  /// Clouds: the voxel size of the OctoMap that stands in for the surface in collision checks, metres.
+  double cloud_voxel_size = 0.004;
 };
 
 class ObjectModel {
@@ -53,9 +56,20 @@ class ObjectModel {
   /// an implausible size.
   static ObjectModel fromMesh(const std::string& name, TriangleMesh mesh,
                               const ObjectModelOptions& options = {});
-  /// Loads a mesh file (PLY, STL, OBJ) through Assimp and builds the model.
+  /// Builds from a point cloud with unit outward normals (3 × N each, file units), e.g. a segmented object
+  /// seen by a depth camera. Points with NaN/inf coordinates are dropped and counted (a Kinect writes them
+  /// for missing returns); a non-finite or zero normal at a valid point is refused with InvalidArgument. The
+  /// surface samples are the points (a seeded random subset if there are more than num_surface_samples);
+  /// collisions are checked against an OctoMap of the points. There is no mesh.
+  static ObjectModel fromCloud(const std::string& name, const Eigen::Matrix3Xd& points,
+                               const Eigen::Matrix3Xd& normals, const ObjectModelOptions& options = {});
+  /// Loads a mesh file (PLY, STL, OBJ) through Assimp and builds the model; a face-less file with vertex
+  /// normals (a PLY point cloud) is loaded with fromCloud.
   static ObjectModel fromFile(const std::string& name, const std::filesystem::path& file,
                               const ObjectModelOptions& options = {});
+
+  /// False for models built from a point cloud (mesh() is then empty).
+  bool hasMesh() const { return mesh_->numTriangles() > 0; }
 
   const std::string& name() const { return name_; }
   const TriangleMesh& mesh() const { return *mesh_; }

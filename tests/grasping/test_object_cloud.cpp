@@ -1,0 +1,108 @@
+// Objects given as point clouds with normals (a depth camera's view): loading, bad input, collision,
+// planning.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/object_model.hpp"
+#include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/grasping/primitive_shapes.hpp"
+#include "tipgrasp/learning/kdtree_heuristic.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::grasping;
+
+ObjectModel ballCloud(int n = 3000) {
+  ObjectModelOptions o;
+  o.num_surface_samples = static_cast<std::size_t>(n);
+  const auto mesh = ObjectModel::fromMesh("ball", makeSphere(0.0335), o);
+  return ObjectModel::fromCloud("ball_cloud", mesh.surfacePoints(), mesh.surfaceNormals());
+}
+
+TEST(ObjectCloud, SamplesAreThePointsAndComIsTheirCentroid) {
+  const auto c = ballCloud();
+  EXPECT_FALSE(c.hasMesh());
+  EXPECT_EQ(c.surfacePoints().cols(), 3000);
+  EXPECT_LT((c.centerOfMass() - c.surfacePoints().rowwise().mean()).norm(), 1e-15);
+  EXPECT_NEAR(c.size().maxCoeff(), 0.067, 0.002);
+}
+
+TEST(ObjectCloud, NanPointsAreDroppedAndCountedNanNormalsRefused) {
+  Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, 100) * 0.05, n = Eigen::Matrix3Xd::Random(3, 100);
+  p(0, 3) = std::numeric_limits<double>::quiet_NaN();  // no return, as a Kinect writes it
+  p(2, 50) = std::numeric_limits<double>::quiet_NaN();
+  const auto c = ObjectModel::fromCloud("c", p, n);
+  EXPECT_EQ(c.repairReport().invalid_points_removed, 2u);
+  EXPECT_EQ(c.surfacePoints().cols(), 98);
+  n(1, 7) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    ObjectModel::fromCloud("c", p, n);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("point 7"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ObjectModel::fromCloud("c", Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xd(3, 0)), ModelError);
+  EXPECT_THROW(ObjectModel::fromCloud("c", p, Eigen::Matrix3Xd::Ones(3, 5)), InvalidArgument);
+  Eigen::Matrix3Xd all_nan = Eigen::Matrix3Xd::Constant(3, 10, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_THROW(ObjectModel::fromCloud("c", all_nan, Eigen::Matrix3Xd::Ones(3, 10)), ModelError);
+  ObjectModelOptions mm;
+  mm.unit_scale = 1.0;
+  // A cloud in millimetres read as metres is implausibly large.
+  EXPECT_THROW(ObjectModel::fromCloud("c", p * 1000, Eigen::Matrix3Xd::Ones(3, 100), mm), ModelError);
+}
+
+TEST(ObjectCloud, PlyPointCloudFileLoadsWithNormalsAndWithoutIsRefused) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tipgrasp_cloud_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto c = ballCloud(500);
+  auto write = [&](const std::filesystem::path& f, bool normals) {
+    std::ofstream out(f);
+    out << "ply\nformat ascii 1.0\nelement vertex " << c.surfacePoints().cols()
+        << "\nproperty float x\nproperty float y\nproperty float z\n";
+    if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
+    out << "end_header\n";
+    for (Eigen::Index i = 0; i < c.surfacePoints().cols(); ++i) {
+      out << c.surfacePoints().col(i).transpose();
+      if (normals) out << ' ' << c.surfaceNormals().col(i).transpose();
+      out << '\n';
+    }
+  };
+  write(dir / "with.ply", true);
+  write(dir / "without.ply", false);
+  const auto loaded = ObjectModel::fromFile("with", dir / "with.ply");
+  EXPECT_FALSE(loaded.hasMesh());
+  EXPECT_EQ(loaded.surfacePoints().cols(), 500);
+  EXPECT_LT((loaded.surfaceNormals().colwise().norm().array() - 1).abs().maxCoeff(), 1e-6);
+  EXPECT_THROW(ObjectModel::fromFile("without", dir / "without.ply"), FileError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ObjectCloud, PlannerFindsValidatedGraspsOnACloud) {
+  const auto hand =
+      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
+  const kinematics::SelfCollisionChecker checker(hand);
+  const auto kd = learning::KdTreeHeuristic::build(hand, checker, {20000, 1, 10.0});
+  const GraspPlanner planner(hand, checker, *kd);
+  const auto cloud = ballCloud();
+  PlannerOptions o;
+  o.time_limit = 30;
+  o.max_restarts = 200;
+  Rng rng(4);
+  const auto r = planner.plan(cloud, Hfts::build(cloud), o, rng);
+  ASSERT_TRUE(r.found());
+  EXPECT_LE(r.epsilon, o.validation.max_position_error);
+  // The OctoMap stands in for the surface: the open hand with its palm in the ball's centre collides.
+  const auto depth = planner.validator().linkPenetrations(
+      cloud, hand.openConfiguration(),
+      Pose(Eigen::Translation3d(cloud.centerOfMass() - Eigen::Vector3d(0, 0, 0.09))));
+  double deepest = 0;
+  for (double d : depth) deepest = std::max(deepest, d);
+  EXPECT_GT(deepest, 0.0);
+}
+
+}  // namespace
