@@ -1,6 +1,6 @@
 // Planner figures (issue #3): per object of the paper's six, success within the 1 s budget, median plan time,
 // mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality only) and the
-// kd-tree heuristic (α = 1), side by side in one run; and the time of one Q1 evaluation. Run:
+// kd-tree heuristic (α = 3, the default), side by side in one run; and the time of one Q1 evaluation. Run:
 // build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50)
 #include <benchmark/benchmark.h>
 
@@ -73,7 +73,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, double alp
 
 void registerPlans() {
   for (const char* obj : {"rivella", "box", "pen", "jug", "ball", "key"})
-    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 1.0}})
+    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 3.0}})
       benchmark::RegisterBenchmark(
           (std::string("BM_Plan/") + obj + "/" + label).c_str(),
           [obj = std::string(obj), alpha = alpha](benchmark::State& s) { BM_Plan(s, obj, alpha); })

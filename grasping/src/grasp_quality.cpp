@@ -4,6 +4,7 @@ extern "C" {
 #include <libqhull_r/qhull_ra.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -108,8 +109,9 @@ GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W_in) {
     const int exitcode = qh_new_qhull(qh, 6, n, W.data(), False, command, nullptr, qhullErrorSink());
     bool done = exitcode == 0;
     if (done) {
-      double min_distance = std::numeric_limits<double>::infinity();
       bool inside = true;
+      // The nearest few facets, kept sorted by distance (a tiny insertion list).
+      std::vector<std::pair<double, const facetT*>> nearest;
       facetT* facet;
       FORALLfacets {
         // Facet hyperplane: normal·x + offset = 0, normal outward; the origin's signed distance is offset.
@@ -117,16 +119,19 @@ GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W_in) {
           inside = false;
           break;
         }
-        if (-facet->offset < min_distance) {
-          min_distance = -facet->offset;
-          for (int k = 0; k < 6; ++k) result.weakest_direction[k] = facet->normal[k];
+        const double d = -facet->offset;
+        if (static_cast<int>(nearest.size()) < GraspQuality::kWeakDirections || d < nearest.back().first) {
+          auto at = std::upper_bound(nearest.begin(), nearest.end(), d,
+                                     [](double v, const auto& e) { return v < e.first; });
+          nearest.insert(at, {d, facet});
+          if (static_cast<int>(nearest.size()) > GraspQuality::kWeakDirections) nearest.pop_back();
         }
       }
-      if (inside && std::isfinite(min_distance)) {
+      if (inside && !nearest.empty()) {
         result.force_closure = true;
-        result.q1 = min_distance;
-      } else {
-        result.weakest_direction.setZero();
+        result.q1 = nearest.front().first;
+        for (const auto& [d, fct] : nearest)
+          result.weakest_directions.push_back(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(fct->normal));
       }
     }
     qh_freeqhull(qh, !qh_ALL);

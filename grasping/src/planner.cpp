@@ -85,7 +85,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     double q1 = 0, reach = 0;
     Eigen::VectorXd q;
     bool pruned = false;  ///< gamma is only an upper bound (Q1 not computed): it could not beat the threshold
-    Eigen::Matrix<double, 6, 1> weakest = Eigen::Matrix<double, 6, 1>::Zero();
+    std::vector<Eigen::Matrix<double, 6, 1>> weakest;
   };
   std::vector<Contact> contacts(static_cast<std::size_t>(f));
   // Γ of a node tuple. Q1 is skipped when even its upper bound cannot lift Γ above `threshold` (the search
@@ -93,7 +93,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   // and the weakest direction of the incumbent (most proposals move one or two fingertips, so the incumbent's
   // nearest facet still bounds the new hull tightly).
   auto evaluate = [&](const std::vector<int>& tuple, bool leaf, double threshold,
-                      const Eigen::Matrix<double, 6, 1>& incumbent_weakest) {
+                      const std::vector<Eigen::Matrix<double, 6, 1>>& incumbent_weakest) {
     Eval e;
     for (int i = 0; i < f; ++i) {
       for (int j = 0; j < i; ++j)
@@ -114,8 +114,8 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     const auto a = Clock::now();
     const auto W = contactWrenches(contacts, object.centerOfMass(), o.search_quality);
     double q1_bound = q1UpperBound(W);
-    if (incumbent_weakest.squaredNorm() > 0.5)
-      q1_bound = std::min(q1_bound, std::max(0.0, (incumbent_weakest.transpose() * W).maxCoeff()));
+    for (const auto& u : incumbent_weakest)
+      q1_bound = std::min(q1_bound, std::max(0.0, (u.transpose() * W).maxCoeff()));
     const double bound = q1_bound + o.alpha * e.reach;
     if (bound <= threshold) {
       e.gamma = bound;
@@ -125,7 +125,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       const auto q = computeQ1(W);
       ++st.q1_evaluations;
       e.q1 = q.q1;
-      e.weakest = q.weakest_direction;
+      e.weakest = q.weakest_directions;
       e.gamma = q.q1 + o.alpha * e.reach;
     }
     st.q1_time_s += seconds(a, Clock::now());
@@ -164,7 +164,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
               static_cast<int>(rng.uniformIndex(static_cast<std::uint64_t>(nd.child_end - nd.child_begin)));
         }
       std::unordered_map<std::uint64_t, std::pair<std::vector<int>, Eval>> seen;
-      best = evaluate(tuple, leaf, kNoThreshold, Eigen::Matrix<double, 6, 1>::Zero());
+      best = evaluate(tuple, leaf, kNoThreshold, {});
       seen.emplace(tupleKey(tuple), std::make_pair(tuple, best));
       for (int it = 0; it < o.iterations_per_level; ++it) {
         std::vector<int> proposal = tuple;

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <span>
+#include <vector>
 
 #include "tipgrasp/core/json.hpp"
 #include "tipgrasp/core/types.hpp"
@@ -35,9 +36,11 @@ struct GraspQuality {
   double q1 = 0.0;
   /// The origin lies strictly inside the hull.
   bool force_closure = false;
-  /// Unit outward normal of the nearest facet (zero unless force closure): the wrench direction the grasp
-  /// resists worst. For any other wrench set W', max_i u·w'_i bounds its Q1 from above.
-  Eigen::Matrix<double, 6, 1> weakest_direction = Eigen::Matrix<double, 6, 1>::Zero();
+  /// Unit outward normals of the (up to kWeakDirections) nearest facets, nearest first; empty unless force
+  /// closure: the wrench directions the grasp resists worst. For any other wrench set W', max_i u·w'_i over
+  /// each such u bounds its Q1 from above (used to prune a search).
+  static constexpr int kWeakDirections = 6;
+  std::vector<Eigen::Matrix<double, 6, 1>> weakest_directions;
 };
 
 /// Q1 of point contacts with friction. Thread-safe (reentrant qhull). Contacts and centre share one frame.

@@ -22,8 +22,10 @@ struct ValidationOptions {
   /// Penetration depth allowed for the links that carry a fingertip pad (their pad is meant to touch),
   /// metres.
   double fingertip_link_penetration = 0.005;
-  /// Penetration depth allowed for every other link, metres.
-  double other_link_penetration = 0.001;
+  /// Penetration depth allowed for every other link, metres. 3 mm: the SDH's collision boxes are the bounding
+  /// boxes of its rounded link meshes, so their edges and corners stand several millimetres proud of the real
+  /// links; a stricter bound rejects grasps the real hand makes (measured: at 1 mm, 2-3x more re-plans).
+  double other_link_penetration = 0.003;
   /// Quality at the contacts the hand achieves (the surface samples nearest the fingertips); must be force
   /// closure.
   GraspQualityOptions quality;

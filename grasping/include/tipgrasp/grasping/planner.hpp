@@ -21,8 +21,12 @@
 namespace tipgrasp::grasping {
 
 struct PlannerOptions {
-  /// α: weight of the reachability score R against Q1 in Γ = Q + αR. 0 plans on quality alone.
-  double alpha = 1.0;
+  /// α: weight of the reachability score R against Q1 in Γ = Q + αR. 0 plans on quality alone. With the
+  /// kd-tree heuristic (R = −code distance, position weight 10/m) α = 3 makes a 1 cm fingertip-distance
+  /// mismatch cost 0.3 of Q1 (Q1 with λ = 1/r_max is ~0.1–0.5 for good grasps). Measured on the six paper
+  /// objects (bench_planner): α = 3 re-plans least; α = 0.3–1 gives ~10–30% higher Q1 but up to 2x the plan
+  /// time.
+  double alpha = 3.0;
   /// Hill-climbing proposals per HFTS level (reference: 40).
   int iterations_per_level = 40;
   /// Probability that a proposal moves a given finger to a random sibling (at least one always moves).
