@@ -7,7 +7,8 @@ add_library(tipgrasp_kinematics
   src/forward_kinematics.cpp
   src/self_collision.cpp
   src/configuration_sampling.cpp
-  src/mesh_io.cpp)
+  src/mesh_io.cpp
+  src/fcl_geometry.cpp)
 add_library(tipgrasp::kinematics ALIAS tipgrasp_kinematics)
 target_include_directories(tipgrasp_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_kinematics

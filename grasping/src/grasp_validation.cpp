@@ -5,35 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tipgrasp/kinematics/fcl_geometry.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 
 namespace tipgrasp::grasping {
 namespace {
-
-std::shared_ptr<fcl::CollisionGeometryd> linkShape(const kinematics::CollisionShape& s) {
-  using T = kinematics::CollisionShape::Type;
-  switch (s.type) {
-    case T::Box:
-      return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
-    case T::Cylinder:
-      return std::make_shared<fcl::Cylinderd>(s.size[0], s.size[1]);
-    case T::Sphere:
-      return std::make_shared<fcl::Sphered>(s.size[0]);
-    case T::Mesh: {
-      auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      std::vector<fcl::Vector3d> v;
-      for (Eigen::Index i = 0; i < s.mesh->vertices.cols(); ++i) v.emplace_back(s.mesh->vertices.col(i));
-      std::vector<fcl::Triangle> t;
-      for (Eigen::Index i = 0; i < s.mesh->triangles.cols(); ++i)
-        t.emplace_back(s.mesh->triangles(0, i), s.mesh->triangles(1, i), s.mesh->triangles(2, i));
-      bvh->beginModel();
-      bvh->addSubModel(v, t);
-      bvh->endModel();
-      return bvh;
-    }
-  }
-  return nullptr;
-}
 
 // Deepest contact between a shape at X_OS and the object mesh (object frame), 0 if apart.
 double penetration(const fcl::CollisionGeometryd* shape, const Pose& X_OS, const ObjectModel& object) {
@@ -84,6 +60,10 @@ GraspValidator::GraspValidator(const kinematics::HandModel& hand,
       link = hand.joints()[hand.links()[link].parent_joint].parent_link;
     fingertip_links_.push_back(link);
   }
+  link_shapes_.resize(hand.links().size());
+  for (std::size_t l = 0; l < hand.links().size(); ++l)
+    for (const auto& shape : hand.links()[l].collision)
+      link_shapes_[l].push_back(kinematics::makeFclGeometry(shape));
 }
 
 std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
@@ -91,11 +71,12 @@ std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, 
   kinematics::HandData data(*hand_);
   kinematics::forwardKinematics(*hand_, q, data);
   std::vector<double> depth(hand_->links().size(), 0.0);
-  for (std::size_t l = 0; l < hand_->links().size(); ++l)
-    for (const auto& s : hand_->links()[l].collision) {
-      const auto g = linkShape(s);
-      depth[l] = std::max(depth[l], penetration(g.get(), X_OH * data.X_HL[l] * s.X_LS, object));
-    }
+  for (std::size_t l = 0; l < hand_->links().size(); ++l) {
+    const auto& shapes = hand_->links()[l].collision;
+    for (std::size_t k = 0; k < shapes.size(); ++k)
+      depth[l] = std::max(
+          depth[l], penetration(link_shapes_[l][k].get(), X_OH * data.X_HL[l] * shapes[k].X_LS, object));
+  }
   return depth;
 }
 
@@ -124,8 +105,6 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   if (r.epsilon > o.max_position_error && fail(ValidationFailure::PositionError)) return r;
   if (worst_angle > o.max_normal_angle && fail(ValidationFailure::NormalMisaligned)) return r;
   if (checker_->inCollision(data) && fail(ValidationFailure::SelfCollision)) return r;
-  r.quality = computeQ1(r.achieved_contacts, object.centerOfMass(), o.quality);
-  if (!r.quality.force_closure && fail(ValidationFailure::NotForceClosure)) return r;
   const auto depth = linkPenetrations(object, q, X_OH);
   bool penetrates = false;
   for (std::size_t l = 0; l < depth.size(); ++l) {
@@ -137,7 +116,10 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
       r.deepest_link = hand_->links()[l].name;
     }
   }
-  if (penetrates) fail(ValidationFailure::ObjectPenetration);
+  if (penetrates && fail(ValidationFailure::ObjectPenetration)) return r;
+  // Q1 with 8 edges (~0.5 ms) last: most rejected hands fail the cheaper checks above.
+  r.quality = computeQ1(r.achieved_contacts, object.centerOfMass(), o.quality);
+  if (!r.quality.force_closure) fail(ValidationFailure::NotForceClosure);
   return r;
 }
 

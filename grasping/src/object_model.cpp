@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/kinematics/fcl_geometry.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 
 namespace tipgrasp::grasping {
@@ -319,13 +320,7 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   m.max_radius_ = 0;
   for (const auto& v : verts) m.max_radius_ = std::max(m.max_radius_, (v - m.com_).norm());
 
-  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-  std::vector<fcl::Triangle> ftris;
-  for (const auto& tri : tris) ftris.emplace_back(tri[0], tri[1], tri[2]);
-  bvh->beginModel();
-  bvh->addSubModel(verts, ftris);
-  bvh->endModel();
-  m.bvh_ = bvh;
+  m.bvh_ = kinematics::makeFclMesh(*out);
 
   std::uint64_t h = 1469598103934665603ULL;
   h = fnv(h, out->vertices.data(), sizeof(double) * static_cast<std::size_t>(out->vertices.size()));

@@ -1,8 +1,8 @@
 #include "tipgrasp/kinematics/self_collision.hpp"
 
-#include <fcl/fcl.h>
-
 #include <algorithm>
+
+#include "tipgrasp/kinematics/fcl_geometry.hpp"
 
 namespace tipgrasp::kinematics {
 namespace {
@@ -18,37 +18,22 @@ ShapeGeometry makeGeometry(const CollisionShape& s) {
   ShapeGeometry g;
   g.X_LS = s.X_LS;
   g.centre_S.setZero();
+  g.geometry = makeFclGeometry(s);
   switch (s.type) {
     case CollisionShape::Type::Box:
-      g.geometry = std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
       g.radius = 0.5 * s.size.norm();
       break;
     case CollisionShape::Type::Cylinder:
-      g.geometry = std::make_shared<fcl::Cylinderd>(s.size[0], s.size[1]);
       g.radius = std::hypot(s.size[0], 0.5 * s.size[1]);
       break;
     case CollisionShape::Type::Sphere:
-      g.geometry = std::make_shared<fcl::Sphered>(s.size[0]);
       g.radius = s.size[0];
       break;
     case CollisionShape::Type::Mesh: {
-      auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      std::vector<fcl::Vector3d> verts(s.mesh->numVertices());
-      for (std::size_t i = 0; i < verts.size(); ++i)
-        verts[i] = s.mesh->vertices.col(static_cast<Eigen::Index>(i));
-      std::vector<fcl::Triangle> tris(s.mesh->numTriangles());
-      for (std::size_t i = 0; i < tris.size(); ++i) {
-        const auto t = s.mesh->triangles.col(static_cast<Eigen::Index>(i));
-        tris[i] = fcl::Triangle(t[0], t[1], t[2]);
-      }
-      bvh->beginModel();
-      bvh->addSubModel(verts, tris);
-      bvh->endModel();
       const Eigen::Vector3d lo = s.mesh->vertices.rowwise().minCoeff(),
                             hi = s.mesh->vertices.rowwise().maxCoeff();
       g.centre_S = 0.5 * (lo + hi);
       g.radius = 0.5 * (hi - lo).norm();
-      g.geometry = bvh;
       break;
     }
   }

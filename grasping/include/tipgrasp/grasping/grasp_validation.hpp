@@ -3,6 +3,7 @@
 /// planner").
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,7 +62,8 @@ class GraspValidator {
   GraspValidator(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker);
 
   /// Checks the hand at q (within limits) and X_OH against `object`; `contacts_O` are the planned contacts.
-  /// Stops at the first failed check (cheapest first) unless `all_checks`.
+  /// Checks in order: ε, pad normals, self-collision, link penetration, force closure; stops at the first
+  /// failure unless `all_checks`.
   ValidationResult validate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
                             const std::vector<Contact>& contacts_O, const ValidationOptions& options,
                             bool all_checks = false) const;
@@ -77,6 +79,8 @@ class GraspValidator {
   const kinematics::HandModel* hand_;
   const kinematics::SelfCollisionChecker* checker_;
   std::vector<int> fingertip_links_;
+  /// FCL geometry of each link's shapes, built once (immutable, shared by concurrent queries).
+  std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometry<double>>>> link_shapes_;
 };
 
 }  // namespace tipgrasp::grasping
