@@ -133,6 +133,19 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   };
   constexpr double kNoThreshold = -std::numeric_limits<double>::infinity();
 
+  // Restarts revisit the same upper-level tuples (level 0 has only 12 nodes): fully evaluated tuples are
+  // remembered for the whole plan. Node indices are unique across levels, so a tuple's key names its level
+  // too.
+  std::unordered_map<std::uint64_t, Eval> memo;
+  auto evaluateMemo = [&](const std::vector<int>& tuple, bool leaf, double threshold,
+                          const std::vector<Eigen::Matrix<double, 6, 1>>& incumbent_weakest) {
+    const auto key = tupleKey(tuple);
+    if (const auto it = memo.find(key); it != memo.end()) return it->second;
+    Eval e = evaluate(tuple, leaf, threshold, incumbent_weakest);
+    if (!e.pruned) memo.emplace(key, e);
+    return e;
+  };
+
   auto time_left = [&] { return seconds(t0, Clock::now()) < o.time_limit; };
   while (true) {
     if (!time_left()) {
@@ -164,7 +177,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
               static_cast<int>(rng.uniformIndex(static_cast<std::uint64_t>(nd.child_end - nd.child_begin)));
         }
       std::unordered_map<std::uint64_t, std::pair<std::vector<int>, Eval>> seen;
-      best = evaluate(tuple, leaf, kNoThreshold, {});
+      best = evaluateMemo(tuple, leaf, kNoThreshold, {});
       seen.emplace(tupleKey(tuple), std::make_pair(tuple, best));
       for (int it = 0; it < o.iterations_per_level; ++it) {
         std::vector<int> proposal = tuple;
@@ -187,8 +200,8 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         const Eval e =
             it_seen != seen.end()
                 ? it_seen->second.second
-                : seen.emplace(key,
-                               std::make_pair(proposal, evaluate(proposal, leaf, best.gamma, best.weakest)))
+                : seen.emplace(key, std::make_pair(proposal,
+                                                   evaluateMemo(proposal, leaf, best.gamma, best.weakest)))
                       .first->second.second;
         if (e.gamma > best.gamma) {
           best = e;
