@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
 include(GoogleTest)
 
 # tipgrasp_add_test(<name> SOURCES ... LIBS ...)
@@ -35,7 +36,7 @@ endif()
 tipgrasp_add_test(test_grasping
   SOURCES grasping/test_object_model.cpp grasping/test_grasp_quality.cpp grasping/test_hfts.cpp
           grasping/test_hand_pose_fit.cpp grasping/test_planner.cpp grasping/test_object_cloud.cpp
-  LIBS tipgrasp::grasping tipgrasp::learning)
+  LIBS tipgrasp::grasping tipgrasp::learning Threads::Threads)
 
 tipgrasp_add_test(test_learning
   SOURCES learning/test_kdtree_heuristic.cpp

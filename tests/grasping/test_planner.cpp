@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <thread>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
@@ -140,6 +141,33 @@ TEST(Validator, FarContactsFailOnPositionError) {
       fx().planner.validator().validate(box, fx().hand.openConfiguration(), far, contacts, {}, true);
   EXPECT_EQ(v.failure, ValidationFailure::PositionError);
   EXPECT_GT(v.epsilon, 0.4);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Planner, ConcurrentPlansEqualSequentialOnes) {
+  // plan() and computeQ1 (reentrant qhull) are const / thread-safe: two threads planning with their own seeds
+  // get exactly what the same seeds give one after the other.
+  const auto object = fx().catalog.loadObject("ball");
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o = testOptions();
+  o.time_limit = 1e6;
+  auto run = [&](std::uint64_t seed) {
+    Rng rng(seed);
+    return fx().planner.plan(object, hfts, o, rng);
+  };
+  const auto s1 = run(21), s2 = run(22);
+  PlanResult c1, c2;
+  std::thread t1([&] { c1 = run(21); }), t2([&] { c2 = run(22); });
+  t1.join();
+  t2.join();
+  ASSERT_TRUE(s1.found() && s2.found() && c1.found() && c2.found());
+  EXPECT_EQ(c1.q, s1.q);
+  EXPECT_EQ(c2.q, s2.q);
+  EXPECT_EQ(c1.q1, s1.q1);
+  EXPECT_EQ(c2.X_OH.matrix(), s2.X_OH.matrix());
 }
 
 }  // namespace
