@@ -10,20 +10,12 @@
 #include <unordered_map>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/kinematics/fcl_geometry.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 
 namespace tipgrasp::grasping {
 namespace {
-
-std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 std::string formatSize(const Eigen::Vector3d& s, double factor, const char* unit) {
   std::ostringstream o;
@@ -133,10 +125,10 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
     tree->updateNode(octomap::point3d(float(p.x()), float(p.y()), float(p.z())), true);
   tree->updateInnerOccupancy();
   m.bvh_ = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree));
-  std::uint64_t h = 1469598103934665603ULL;
-  h = fnv(h, points->data(), sizeof(double) * static_cast<std::size_t>(points->size()));
-  h = fnv(h, normals->data(), sizeof(double) * static_cast<std::size_t>(normals->size()));
-  h = fnv(h, m.com_.data(), sizeof(double) * 3);
+  std::uint64_t h = kFnvOffsetBasis;
+  h = fnv1a(points->data(), sizeof(double) * static_cast<std::size_t>(points->size()), h);
+  h = fnv1a(normals->data(), sizeof(double) * static_cast<std::size_t>(normals->size()), h);
+  h = fnv1a(m.com_.data(), sizeof(double) * 3, h);
   m.hash_ = h;
   return m;
 }
@@ -322,12 +314,12 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
 
   m.bvh_ = kinematics::makeFclMesh(*out);
 
-  std::uint64_t h = 1469598103934665603ULL;
-  h = fnv(h, out->vertices.data(), sizeof(double) * static_cast<std::size_t>(out->vertices.size()));
-  h = fnv(h, out->triangles.data(), sizeof(int) * static_cast<std::size_t>(out->triangles.size()));
-  h = fnv(h, m.com_.data(), sizeof(double) * 3);
-  h = fnv(h, &options.num_surface_samples, sizeof(options.num_surface_samples));
-  h = fnv(h, &options.sampling_seed, sizeof(options.sampling_seed));
+  std::uint64_t h = kFnvOffsetBasis;
+  h = fnv1a(out->vertices.data(), sizeof(double) * static_cast<std::size_t>(out->vertices.size()), h);
+  h = fnv1a(out->triangles.data(), sizeof(int) * static_cast<std::size_t>(out->triangles.size()), h);
+  h = fnv1a(m.com_.data(), sizeof(double) * 3, h);
+  h = fnv1a(&options.num_surface_samples, sizeof(options.num_surface_samples), h);
+  h = fnv1a(&options.sampling_seed, sizeof(options.sampling_seed), h);
   m.hash_ = h;
   m.mesh_ = out;
   return m;

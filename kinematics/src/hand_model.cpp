@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 
 namespace tipgrasp::kinematics {
@@ -31,14 +32,6 @@ std::string readTextFile(const std::filesystem::path& path, const std::string& w
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-std::uint64_t fnv1a(std::uint64_t h, const std::string& s) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
 }
 
 Pose toPose(const urdf::Pose& p) {
@@ -179,7 +172,7 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
                                     const std::filesystem::path& base_dir, const std::string& source) {
   HandModel m;
   m.source_ = source;
-  m.content_hash_ = fnv1a(fnv1a(1469598103934665603ULL, urdf_xml), std::string(1, '\0') + sidecar_json);
+  m.content_hash_ = fnv1a(std::string(1, '\0') + sidecar_json, fnv1a(urdf_xml));
 
   if (urdf_xml.find_first_not_of(" \t\r\n") == std::string::npos)
     throw FileError(describeMismatch(source, "a URDF document", "an empty file"));

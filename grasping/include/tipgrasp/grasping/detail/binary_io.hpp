@@ -8,16 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "tipgrasp/core/hash.hpp"
+
 namespace tipgrasp::grasping::detail {
 
-inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ULL) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+using tipgrasp::fnv1a;
 
 class BinaryWriter {
  public:
