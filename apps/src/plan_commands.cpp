@@ -122,7 +122,11 @@ Json runDemo(const PlanningSession& session, const DemoOptions& o, std::ostream&
   Json rows = Json::array();
   table << "Fig. 9-style table: " << o.grasps_per_object << " grasps per object, hand "
         << session.hand().name() << ", heuristic " << session.heuristic().name() << ", alpha "
-        << o.planner.alpha << ", time limit " << o.planner.time_limit << " s, seed " << o.seed << "\n";
+        << o.planner.alpha << ", time limit " << o.planner.time_limit << " s, seed " << o.seed << "\n"
+        << "Q = Q1 at the achieved contacts: mu " << o.planner.validation.quality.friction_coefficient << ", "
+        << o.planner.validation.quality.cone_edges << " pyramid edges ("
+        << (o.planner.validation.quality.normalize_edges ? "unit length" : "unit normal component")
+        << "), torque scale 1/r_max of each object; Err = epsilon, the stacked fingertip offset\n";
   char line[256];
   std::snprintf(line, sizeof(line), "%-10s %-18s %-18s %-18s %s\n", "Object", "Err(cm)", "Q", "Time(s)",
                 "Success");
