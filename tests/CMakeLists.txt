@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
 include(GoogleTest)
 
 # tipgrasp_add_test(<name> SOURCES ... LIBS ...)
@@ -39,5 +40,5 @@ tipgrasp_add_test(test_grasping
   LIBS tipgrasp::grasping tipgrasp::learning Threads::Threads)
 
 tipgrasp_add_test(test_learning
-  SOURCES learning/test_kdtree_heuristic.cpp
-  LIBS tipgrasp::learning)
+  SOURCES learning/test_kdtree_heuristic.cpp learning/test_gaussian_mixture.cpp learning/test_regression_forest.cpp
+  LIBS tipgrasp::learning TBB::tbb)

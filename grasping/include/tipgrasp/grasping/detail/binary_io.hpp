@@ -27,6 +27,12 @@ class BinaryWriter {
     buf_.resize(at + n);
     std::memcpy(buf_.data() + at, data, n);
   }
+  /// Appends the checksum and returns the bytes (for a database blob); the writer is spent.
+  std::vector<char> finish() {
+    const std::uint64_t sum = fnv1a(buf_.data(), buf_.size());
+    put(sum);
+    return std::move(buf_);
+  }
   /// Appends the checksum and writes atomically (temp file + rename). Returns false on failure.
   bool commit(const std::filesystem::path& file) {
     const std::uint64_t sum = fnv1a(buf_.data(), buf_.size());
@@ -56,12 +62,10 @@ class BinaryReader {
     std::ifstream in(file, std::ios::binary);
     if (!in) return;
     buf_.assign(std::istreambuf_iterator<char>(in), {});
-    if (buf_.size() < sizeof(std::uint64_t)) return;
-    std::uint64_t sum;
-    std::memcpy(&sum, buf_.data() + buf_.size() - sizeof(sum), sizeof(sum));
-    buf_.resize(buf_.size() - sizeof(sum));
-    ok_ = fnv1a(buf_.data(), buf_.size()) == sum;
+    verify();
   }
+  /// Verifies bytes made by BinaryWriter::finish().
+  explicit BinaryReader(std::vector<char> bytes) : buf_(std::move(bytes)) { verify(); }
   bool ok() const { return ok_; }
   template <class T>
   bool get(T& v) {
@@ -76,6 +80,13 @@ class BinaryReader {
   bool atEnd() const { return pos_ == buf_.size(); }
 
  private:
+  void verify() {
+    if (buf_.size() < sizeof(std::uint64_t)) return;
+    std::uint64_t sum;
+    std::memcpy(&sum, buf_.data() + buf_.size() - sizeof(sum), sizeof(sum));
+    buf_.resize(buf_.size() - sizeof(sum));
+    ok_ = fnv1a(buf_.data(), buf_.size()) == sum;
+  }
   std::vector<char> buf_;
   std::size_t pos_ = 0;
   bool ok_ = false;

@@ -1,0 +1,431 @@
+#include "tipgrasp/learning/regression_forest.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <numbers>
+
+#include "detail/parallel.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/detail/binary_io.hpp"
+
+namespace tipgrasp::learning {
+namespace {
+
+using grasping::detail::BinaryReader;
+using grasping::detail::BinaryWriter;
+constexpr char kMagic[8] = {'T', 'G', 'R', 'F', 'O', 'R', '0', '1'};
+const double kLog2Pi = std::log(2.0 * std::numbers::pi);
+
+// Sufficient statistics of a sample set: M = Σ z zᵀ, z = [x; 1; y] (P = D + 1 + d).
+struct Shapes {
+  int D, d;
+  int P() const { return D + 1 + d; }
+};
+
+// Residual scatter Σ (y − Wφ)(y − Wφ)ᵀ of the ridge fit W = B A⁻¹ (A = A0 + λI), and W, A⁻¹.
+struct LinearFit {
+  Eigen::MatrixXd W, A_inv, scatter;
+  double n = 0;
+};
+
+LinearFit fitLinear(const Eigen::MatrixXd& M, const Shapes& s, double lambda) {
+  const int q = s.D + 1;
+  LinearFit f;
+  const Eigen::MatrixXd A0 = M.topLeftCorner(q, q);
+  const Eigen::MatrixXd B = M.bottomLeftCorner(s.d, q);
+  const Eigen::MatrixXd C = M.bottomRightCorner(s.d, s.d);
+  f.n = M(s.D, s.D);
+  Eigen::MatrixXd A = A0;
+  A.diagonal().array() += lambda;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+  f.A_inv = ldlt.solve(Eigen::MatrixXd::Identity(q, q));
+  f.W = B * f.A_inv;
+  f.scatter = C - f.W * B.transpose() - B * f.W.transpose() + f.W * A0 * f.W.transpose();
+  f.scatter = 0.5 * (f.scatter + f.scatter.transpose());
+  return f;
+}
+
+// ½ log det of the residual covariance (the node entropy up to constants); +inf if degenerate.
+double entropy(const Eigen::MatrixXd& M, const Shapes& s, double lambda, double floor) {
+  const LinearFit f = fitLinear(M, s, lambda);
+  if (f.n < 1) return std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd S = f.scatter / f.n;
+  S.diagonal().array() += floor;
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  return Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
+}
+
+class TreeBuilder {
+ public:
+  TreeBuilder(const Eigen::MatrixXd& Z, const Shapes& s, const RegressionForestOptions& o, Rng rng)
+      : Z_(Z), s_(s), o_(o), rng_(std::move(rng)) {}
+
+  RegressionForest::Tree build(std::vector<int> idx) {
+    idx_ = std::move(idx);
+    grow(0, static_cast<int>(idx_.size()), 0);
+    return std::move(tree_);
+  }
+
+ private:
+  Eigen::MatrixXd stats(int b, int e) const {
+    Eigen::MatrixXd G(s_.P(), e - b);
+    for (int i = b; i < e; ++i) G.col(i - b) = Z_.col(idx_[static_cast<std::size_t>(i)]);
+    return G * G.transpose();
+  }
+
+  int makeLeaf(int b, int e) {
+    const Eigen::MatrixXd M = stats(b, e);
+    const LinearFit f = fitLinear(M, s_, o_.prior_precision);
+    RegressionForest::Leaf leaf;
+    leaf.W = f.W;
+    leaf.A_inv = f.A_inv;
+    Eigen::MatrixXd S = f.scatter / std::max(1.0, f.n);
+    S.diagonal().array() += o_.noise_floor;
+    Eigen::LLT<Eigen::MatrixXd> llt(S);
+    for (double extra = o_.noise_floor; llt.info() != Eigen::Success; extra *= 10) {
+      S.diagonal().array() += extra;
+      llt.compute(S);
+    }
+    leaf.L = llt.matrixL();
+    leaf.log_det_L = leaf.L.diagonal().array().log().sum();
+    leaf.num_samples = e - b;
+    tree_.leaves.push_back(std::move(leaf));
+    RegressionForest::Node node;
+    node.leaf = static_cast<int>(tree_.leaves.size()) - 1;
+    tree_.nodes.push_back(node);
+    return static_cast<int>(tree_.nodes.size()) - 1;
+  }
+
+  int grow(int b, int e, int depth) {
+    const int n = e - b;
+    if (depth >= o_.max_depth || n < o_.min_samples_split || n < 2 * o_.min_samples_leaf) return makeLeaf(b, e);
+    // Candidate dimensions.
+    std::vector<int> features(static_cast<std::size_t>(s_.D));
+    for (int k = 0; k < s_.D; ++k) features[static_cast<std::size_t>(k)] = k;
+    const int nf = o_.features_per_split > 0 ? std::min(o_.features_per_split, s_.D) : s_.D;
+    for (int k = 0; k < nf; ++k)  // partial Fisher–Yates
+      std::swap(features[static_cast<std::size_t>(k)],
+                features[static_cast<std::size_t>(k) + rng_.uniformIndex(static_cast<std::uint64_t>(s_.D - k))]);
+    const Eigen::MatrixXd M_all = stats(b, e);
+    const double h_parent = entropy(M_all, s_, o_.prior_precision, o_.noise_floor);
+    double best_gain = 0;
+    int best_feature = -1;
+    double best_threshold = 0;
+    Eigen::MatrixXd G;
+    for (int k = 0; k < nf; ++k) {
+      const int f = features[static_cast<std::size_t>(k)];
+      std::vector<double> thr;
+      for (int t = 0; t < o_.thresholds_per_feature; ++t)
+        thr.push_back(Z_(f, idx_[static_cast<std::size_t>(b) + rng_.uniformIndex(static_cast<std::uint64_t>(n))]));
+      std::sort(thr.begin(), thr.end());
+      thr.erase(std::unique(thr.begin(), thr.end()), thr.end());
+      const int nb = static_cast<int>(thr.size()) + 1;
+      // Bin every sample (bin = number of thresholds <= x), gather each bin's columns, one product per bin.
+      std::vector<int> bin(static_cast<std::size_t>(n)), count(static_cast<std::size_t>(nb), 0);
+      for (int i = 0; i < n; ++i) {
+        const double x = Z_(f, idx_[static_cast<std::size_t>(b + i)]);
+        bin[static_cast<std::size_t>(i)] =
+            static_cast<int>(std::upper_bound(thr.begin(), thr.end(), x) - thr.begin());
+        ++count[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])];
+      }
+      std::vector<int> start(static_cast<std::size_t>(nb) + 1, 0);
+      for (int j = 0; j < nb; ++j) start[static_cast<std::size_t>(j) + 1] = start[static_cast<std::size_t>(j)] + count[static_cast<std::size_t>(j)];
+      G.resize(s_.P(), n);
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (int i = 0; i < n; ++i)
+        G.col(fill[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])]++) = Z_.col(idx_[static_cast<std::size_t>(b + i)]);
+      Eigen::MatrixXd left = Eigen::MatrixXd::Zero(s_.P(), s_.P());
+      int n_left = 0;
+      for (int t = 0; t + 1 < nb; ++t) {  // threshold t: bins 0..t go left
+        const int c = count[static_cast<std::size_t>(t)];
+        if (c > 0) {
+          const auto cols = G.middleCols(start[static_cast<std::size_t>(t)], c);
+          left.noalias() += cols * cols.transpose();
+        }
+        n_left += c;
+        const int n_right = n - n_left;
+        if (n_left < o_.min_samples_leaf || n_right < o_.min_samples_leaf) continue;
+        const double hl = entropy(left, s_, o_.prior_precision, o_.noise_floor);
+        const double hr = entropy(M_all - left, s_, o_.prior_precision, o_.noise_floor);
+        const double gain = h_parent - (n_left * hl + n_right * hr) / n;
+        if (std::isfinite(gain) && gain > best_gain) {
+          best_gain = gain;
+          best_feature = f;
+          best_threshold = thr[static_cast<std::size_t>(t)];
+        }
+      }
+    }
+    if (best_feature < 0) return makeLeaf(b, e);
+    const auto mid_it = std::partition(idx_.begin() + b, idx_.begin() + e,
+                                       [&](int i) { return Z_(best_feature, i) < best_threshold; });
+    const int mid = static_cast<int>(mid_it - idx_.begin());
+    const int self = static_cast<int>(tree_.nodes.size());
+    tree_.nodes.push_back({best_feature, best_threshold, -1, -1, -1});
+    const int l = grow(b, mid, depth + 1);
+    const int r = grow(mid, e, depth + 1);
+    tree_.nodes[static_cast<std::size_t>(self)].left = l;
+    tree_.nodes[static_cast<std::size_t>(self)].right = r;
+    return self;
+  }
+
+  const Eigen::MatrixXd& Z_;
+  Shapes s_;
+  const RegressionForestOptions& o_;
+  Rng rng_;
+  std::vector<int> idx_;
+  RegressionForest::Tree tree_;
+};
+
+void putMatrix(BinaryWriter& w, const Eigen::MatrixXd& m) {
+  const std::int32_t r = static_cast<std::int32_t>(m.rows()), c = static_cast<std::int32_t>(m.cols());
+  w.put(r);
+  w.put(c);
+  w.putBytes(m.data(), sizeof(double) * static_cast<std::size_t>(m.size()));
+}
+bool getMatrix(BinaryReader& rd, Eigen::MatrixXd& m, int rows, int cols) {
+  std::int32_t r = 0, c = 0;
+  if (!rd.get(r) || !rd.get(c) || r != rows || c != cols) return false;
+  m.resize(r, c);
+  return rd.getBytes(m.data(), sizeof(double) * static_cast<std::size_t>(m.size()));
+}
+
+}  // namespace
+
+Json toJson(const RegressionForestOptions& o) {
+  return Json{{"num_trees", o.num_trees},
+              {"max_depth", o.max_depth},
+              {"min_samples_split", o.min_samples_split},
+              {"min_samples_leaf", o.min_samples_leaf},
+              {"features_per_split", o.features_per_split},
+              {"thresholds_per_feature", o.thresholds_per_feature},
+              {"bootstrap", o.bootstrap},
+              {"prior_precision", o.prior_precision},
+              {"noise_floor", o.noise_floor}};
+}
+
+std::shared_ptr<const RegressionForest> RegressionForest::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
+                                                                const RegressionForestOptions& o, Rng& rng) {
+  if (X.cols() != Y.cols() || X.rows() < 1 || Y.rows() < 1)
+    throw InvalidArgument(describeMismatch("RegressionForest::train", "inputs and outputs with equal sample counts",
+                                           std::to_string(X.cols()) + " inputs of dimension " +
+                                               std::to_string(X.rows()) + ", " + std::to_string(Y.cols()) +
+                                               " outputs of dimension " + std::to_string(Y.rows())));
+  if (!X.allFinite() || !Y.allFinite())
+    throw InvalidArgument(describeMismatch("RegressionForest::train", "finite samples", "NaN or infinite values"));
+  if (o.num_trees < 1 || o.max_depth < 0 || o.min_samples_split < 2 || o.min_samples_leaf < 1 ||
+      o.thresholds_per_feature < 1 || o.features_per_split < 0 || !(o.prior_precision > 0) || !(o.noise_floor > 0))
+    throw InvalidArgument(describeMismatch("RegressionForestOptions", "positive counts, λ > 0, noise floor > 0",
+                                           toJson(o).dump()));
+  if (X.cols() < o.min_samples_split)
+    throw InvalidArgument(describeMismatch("RegressionForest::train",
+                                           "at least min_samples_split = " + std::to_string(o.min_samples_split) +
+                                               " samples",
+                                           std::to_string(X.cols())));
+  const Shapes s{static_cast<int>(X.rows()), static_cast<int>(Y.rows())};
+  Eigen::MatrixXd Z(s.P(), X.cols());
+  Z.topRows(s.D) = X;
+  Z.row(s.D).setOnes();
+  Z.bottomRows(s.d) = Y;
+  std::shared_ptr<RegressionForest> forest(new RegressionForest());
+  forest->options_ = o;
+  forest->input_dim_ = s.D;
+  forest->output_dim_ = s.d;
+  forest->trees_.resize(static_cast<std::size_t>(o.num_trees));
+  std::vector<std::uint64_t> seeds;
+  for (int t = 0; t < o.num_trees; ++t) seeds.push_back(rng.nextSeed());
+  const auto N = static_cast<std::uint64_t>(X.cols());
+  detail::forEachIndex(static_cast<std::size_t>(o.num_trees), [&](std::size_t t) {
+    Rng tree_rng(seeds[t]);
+    std::vector<int> idx(N);
+    for (std::uint64_t i = 0; i < N; ++i)
+      idx[i] = static_cast<int>(o.bootstrap ? tree_rng.uniformIndex(N) : i);
+    forest->trees_[t] = TreeBuilder(Z, s, o, Rng(tree_rng.nextSeed())).build(std::move(idx));
+  });
+  return forest;
+}
+
+std::size_t RegressionForest::numLeaves() const {
+  std::size_t n = 0;
+  for (const auto& t : trees_) n += t.leaves.size();
+  return n;
+}
+
+const RegressionForest::Leaf& RegressionForest::leafOf(const Tree& tree, const Eigen::VectorXd& x) const {
+  int i = 0;
+  while (tree.nodes[static_cast<std::size_t>(i)].feature >= 0) {
+    const auto& nd = tree.nodes[static_cast<std::size_t>(i)];
+    i = x[nd.feature] < nd.threshold ? nd.left : nd.right;
+  }
+  return tree.leaves[static_cast<std::size_t>(tree.nodes[static_cast<std::size_t>(i)].leaf)];
+}
+
+std::vector<TreeGaussian> RegressionForest::treeGaussians(const Eigen::VectorXd& x) const {
+  if (x.size() != input_dim_ || !x.allFinite())
+    throw InvalidArgument(describeMismatch("RegressionForest::predict",
+                                           "a finite input of dimension " + std::to_string(input_dim_),
+                                           "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
+  Eigen::VectorXd phi(input_dim_ + 1);
+  phi.head(input_dim_) = x;
+  phi[input_dim_] = 1.0;
+  std::vector<TreeGaussian> out;
+  for (const auto& t : trees_) {
+    const Leaf& leaf = leafOf(t, x);
+    const double scale = 1.0 + phi.dot(leaf.A_inv * phi);
+    out.push_back({leaf.W * phi, scale * leaf.L * leaf.L.transpose()});
+  }
+  return out;
+}
+
+ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
+  if (x.size() != input_dim_ || !x.allFinite())
+    throw InvalidArgument(describeMismatch("RegressionForest::predict",
+                                           "a finite input of dimension " + std::to_string(input_dim_),
+                                           "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
+  const int T = numTrees();
+  Eigen::VectorXd phi(input_dim_ + 1);
+  phi.head(input_dim_) = x;
+  phi[input_dim_] = 1.0;
+  std::vector<const Leaf*> leaves(static_cast<std::size_t>(T));
+  Eigen::MatrixXd mu(output_dim_, T);
+  std::vector<double> scale(static_cast<std::size_t>(T));
+  ForestPrediction p;
+  p.mean = Eigen::VectorXd::Zero(output_dim_);
+  for (int t = 0; t < T; ++t) {
+    const Leaf& leaf = leafOf(trees_[static_cast<std::size_t>(t)], x);
+    leaves[static_cast<std::size_t>(t)] = &leaf;
+    mu.col(t) = leaf.W * phi;
+    scale[static_cast<std::size_t>(t)] = 1.0 + phi.dot(leaf.A_inv * phi);
+    p.mean += mu.col(t);
+    p.mean_variance += scale[static_cast<std::size_t>(t)] * leaf.L.squaredNorm();
+  }
+  p.mean /= T;
+  p.mean_variance /= T;
+  // log p(mean|x) = log (1/T) Σ_t N(mean | μ_t, s_t Σ_t), by log-sum-exp.
+  std::vector<double> lp(static_cast<std::size_t>(T));
+  double mx = -std::numeric_limits<double>::infinity();
+  for (int t = 0; t < T; ++t) {
+    const Leaf& leaf = *leaves[static_cast<std::size_t>(t)];
+    const double st = scale[static_cast<std::size_t>(t)];
+    const Eigen::VectorXd y = leaf.L.triangularView<Eigen::Lower>().solve(p.mean - mu.col(t));
+    lp[static_cast<std::size_t>(t)] = -0.5 * y.squaredNorm() / st - 0.5 * output_dim_ * (kLog2Pi + std::log(st)) -
+                                      leaf.log_det_L;
+    mx = std::max(mx, lp[static_cast<std::size_t>(t)]);
+  }
+  double sum = 0;
+  for (double v : lp) sum += std::exp(v - mx);
+  p.log_density = mx + std::log(sum / T);
+  return p;
+}
+
+std::vector<char> RegressionForest::serialize() const {
+  BinaryWriter w;
+  w.putBytes(kMagic, sizeof(kMagic));
+  const std::int32_t header[] = {input_dim_, output_dim_, numTrees(), options_.max_depth, options_.min_samples_split,
+                                 options_.min_samples_leaf, options_.features_per_split,
+                                 options_.thresholds_per_feature, options_.bootstrap ? 1 : 0};
+  w.putBytes(header, sizeof(header));
+  w.put(options_.prior_precision);
+  w.put(options_.noise_floor);
+  for (const auto& t : trees_) {
+    w.put(static_cast<std::uint32_t>(t.nodes.size()));
+    for (const auto& n : t.nodes) {
+      w.put(static_cast<std::int32_t>(n.feature));
+      w.put(n.threshold);
+      w.put(static_cast<std::int32_t>(n.left));
+      w.put(static_cast<std::int32_t>(n.right));
+      w.put(static_cast<std::int32_t>(n.leaf));
+    }
+    w.put(static_cast<std::uint32_t>(t.leaves.size()));
+    for (const auto& l : t.leaves) {
+      putMatrix(w, l.W);
+      putMatrix(w, l.A_inv);
+      putMatrix(w, l.L);
+      w.put(static_cast<std::int32_t>(l.num_samples));
+    }
+  }
+  return w.finish();
+}
+
+std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vector<char> bytes) {
+  BinaryReader rd(std::move(bytes));
+  auto fail = [](const std::string& what) {
+    return InvalidArgument(describeMismatch("regression forest data", "a tipgrasp regression forest (" +
+                                                                          std::string(kMagic, sizeof(kMagic)) + ")",
+                                            what));
+  };
+  if (!rd.ok()) throw fail("a checksum mismatch (corrupt or truncated)");
+  char magic[sizeof(kMagic)];
+  if (!rd.getBytes(magic, sizeof(magic)) || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
+    throw fail("another format");
+  std::int32_t h[9];
+  std::shared_ptr<RegressionForest> f(new RegressionForest());
+  auto& o = f->options_;
+  if (!rd.getBytes(h, sizeof(h)) || !rd.get(o.prior_precision) || !rd.get(o.noise_floor)) throw fail("a short header");
+  f->input_dim_ = h[0];
+  f->output_dim_ = h[1];
+  o.num_trees = h[2];
+  o.max_depth = h[3];
+  o.min_samples_split = h[4];
+  o.min_samples_leaf = h[5];
+  o.features_per_split = h[6];
+  o.thresholds_per_feature = h[7];
+  o.bootstrap = h[8] != 0;
+  if (f->input_dim_ < 1 || f->output_dim_ < 1 || o.num_trees < 1 || o.num_trees > 100000) throw fail("a bad header");
+  const int D = f->input_dim_, d = f->output_dim_;
+  f->trees_.resize(static_cast<std::size_t>(o.num_trees));
+  for (auto& t : f->trees_) {
+    std::uint32_t nn = 0, nl = 0;
+    if (!rd.get(nn) || nn == 0) throw fail("a tree without nodes");
+    t.nodes.resize(nn);
+    for (auto& n : t.nodes) {
+      std::int32_t a, l, r, leaf;
+      if (!rd.get(a) || !rd.get(n.threshold) || !rd.get(l) || !rd.get(r) || !rd.get(leaf)) throw fail("short nodes");
+      n.feature = a;
+      n.left = l;
+      n.right = r;
+      n.leaf = leaf;
+    }
+    if (!rd.get(nl)) throw fail("short leaves");
+    t.leaves.resize(nl);
+    for (auto& l : t.leaves) {
+      std::int32_t ns = 0;
+      if (!getMatrix(rd, l.W, d, D + 1) || !getMatrix(rd, l.A_inv, D + 1, D + 1) || !getMatrix(rd, l.L, d, d) ||
+          !rd.get(ns))
+        throw fail("leaves of the wrong shape");
+      l.num_samples = ns;
+      l.log_det_L = l.L.diagonal().array().log().sum();
+    }
+    // Structure check: every reference in range, so prediction can never run off the arrays.
+    // Children come after their parent (pre-order), so no cycle either.
+    for (int i = 0; i < static_cast<int>(nn); ++i) {
+      const auto& n = t.nodes[static_cast<std::size_t>(i)];
+      const bool leaf_ok = n.feature < 0 && n.leaf >= 0 && n.leaf < static_cast<int>(nl);
+      const bool split_ok = n.feature >= 0 && n.feature < D && n.left > i && n.right > i &&
+                            n.left < static_cast<int>(nn) && n.right < static_cast<int>(nn);
+      if (!leaf_ok && !split_ok) throw fail("a node referring outside its tree");
+    }
+  }
+  if (!rd.atEnd()) throw fail("trailing bytes");
+  return f;
+}
+
+void RegressionForest::save(const std::filesystem::path& file) const {
+  const auto bytes = serialize();
+  std::ofstream out(file, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out) throw FileError(describeMismatch("RegressionForest::save", "a writable file", file.string()));
+}
+
+std::shared_ptr<const RegressionForest> RegressionForest::load(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw FileError(describeMismatch("RegressionForest::load", "a readable file", file.string()));
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  return deserialize(std::move(bytes));
+}
+
+}  // namespace tipgrasp::learning

@@ -1,0 +1,150 @@
+// Regression forest: recovers a known piecewise-linear map, calibrated predictive intervals, uncertainty that
+// grows away from the data, determinism, save/load, corrupt bytes and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/learning/regression_forest.hpp"
+
+using namespace tipgrasp;
+using namespace tipgrasp::learning;
+
+namespace {
+
+// y = A1 x + b1 for x0 < 0.5, else A2 x + b2 (x ∈ [0,1]²), plus N(0, σ²) noise per output.
+struct PiecewiseLinear {
+  int out = 2;
+  double sigma = 0.05;
+  Eigen::VectorXd f(const Eigen::Vector2d& x) const {
+    Eigen::VectorXd y(out);
+    if (x[0] < 0.5) {
+      y[0] = 1.0 + 2.0 * x[0] - 1.0 * x[1];
+      if (out > 1) y[1] = -0.5 + 0.5 * x[1];
+    } else {
+      y[0] = 3.0 - 2.0 * x[0] + 1.5 * x[1];
+      if (out > 1) y[1] = 1.0 - 1.0 * x[0];
+    }
+    return y;
+  }
+  void sample(int n, Rng& rng, Eigen::MatrixXd& X, Eigen::MatrixXd& Y) const {
+    X.resize(2, n);
+    Y.resize(out, n);
+    for (int i = 0; i < n; ++i) {
+      const double x0 = rng.uniform01(), x1 = rng.uniform01();
+      X(0, i) = x0;
+      X(1, i) = x1;
+      const Eigen::VectorXd y = f(Eigen::Vector2d(x0, x1));
+      for (int k = 0; k < out; ++k) Y(k, i) = y[k] + sigma * rng.normal();
+    }
+  }
+};
+
+}  // namespace
+
+TEST(RegressionForest, RecoversPiecewiseLinearMap) {
+  PiecewiseLinear truth;
+  Rng rng(1);
+  Eigen::MatrixXd X, Y, Xt, Yt;
+  truth.sample(4000, rng, X, Y);
+  truth.sample(1000, rng, Xt, Yt);
+  Rng train_rng(2);
+  const auto forest = RegressionForest::train(X, Y, {}, train_rng);
+  double se = 0;
+  for (int i = 0; i < Xt.cols(); ++i) se += (forest->predict(Xt.col(i)).mean - truth.f(Xt.col(i))).squaredNorm();
+  const double rmse = std::sqrt(se / Xt.cols() / truth.out);
+  // The noise-free error is a small fraction of the noise: the leaves are linear, so only leaves that
+  // straddle x0 = 0.5 err at all.
+  EXPECT_LT(rmse, 0.5 * truth.sigma) << "rmse " << rmse;
+}
+
+TEST(RegressionForest, PredictiveIntervalsAreCalibrated) {
+  PiecewiseLinear truth;
+  truth.out = 1;
+  Rng rng(3);
+  Eigen::MatrixXd X, Y, Xt, Yt;
+  truth.sample(4000, rng, X, Y);
+  truth.sample(2000, rng, Xt, Yt);
+  Rng train_rng(4);
+  const auto forest = RegressionForest::train(X, Y, {}, train_rng);
+  int in1 = 0, in2 = 0;
+  for (int i = 0; i < Xt.cols(); ++i) {
+    // Mean and variance of the averaged mixture (Eq. 8).
+    const auto g = forest->treeGaussians(Xt.col(i));
+    double m = 0, m2 = 0;
+    for (const auto& t : g) {
+      m += t.mean[0] / g.size();
+      m2 += (t.covariance(0, 0) + t.mean[0] * t.mean[0]) / g.size();
+    }
+    const double s = std::sqrt(m2 - m * m);
+    const double r = std::abs(Yt(0, i) - m);
+    in1 += r <= s;
+    in2 += r <= 2 * s;
+  }
+  const double c1 = double(in1) / Xt.cols(), c2 = double(in2) / Xt.cols();
+  EXPECT_NEAR(c1, 0.683, 0.06) << "1 sigma coverage";
+  EXPECT_NEAR(c2, 0.954, 0.03) << "2 sigma coverage";
+}
+
+TEST(RegressionForest, DensityFallsAwayFromTheData) {
+  PiecewiseLinear truth;
+  Rng rng(5);
+  Eigen::MatrixXd X, Y;
+  truth.sample(3000, rng, X, Y);
+  Rng train_rng(6);
+  const auto forest = RegressionForest::train(X, Y, {}, train_rng);
+  const double inside = forest->predict(Eigen::Vector2d(0.25, 0.5)).log_density;
+  const double outside = forest->predict(Eigen::Vector2d(4.0, 6.0)).log_density;
+  // Inside: the posterior's density at its mean is about that of N(0, σ² I) at 0.
+  EXPECT_NEAR(inside, -std::log(2 * M_PI * truth.sigma * truth.sigma), 1.0);
+  EXPECT_LT(outside, inside - 3.0);
+}
+
+TEST(RegressionForest, SameSeedSameForestAndSaveLoadRoundTrip) {
+  PiecewiseLinear truth;
+  Rng rng(7);
+  Eigen::MatrixXd X, Y;
+  truth.sample(1500, rng, X, Y);
+  Rng a(8), b(8), c(9);
+  const auto fa = RegressionForest::train(X, Y, {}, a);
+  const auto fb = RegressionForest::train(X, Y, {}, b);
+  const auto fc = RegressionForest::train(X, Y, {}, c);
+  EXPECT_EQ(fa->serialize(), fb->serialize());
+  EXPECT_NE(fa->serialize(), fc->serialize());
+  const auto file = std::filesystem::temp_directory_path() / "tipgrasp_test_forest.bin";
+  fa->save(file);
+  const auto loaded = RegressionForest::load(file);
+  std::filesystem::remove(file);
+  for (double x0 : {0.1, 0.6, 0.9}) {
+    const Eigen::Vector2d x(x0, 0.3);
+    EXPECT_EQ(fa->predict(x).mean, loaded->predict(x).mean);
+    EXPECT_EQ(fa->predict(x).log_density, loaded->predict(x).log_density);
+  }
+  EXPECT_EQ(loaded->numLeaves(), fa->numLeaves());
+}
+
+TEST(RegressionForest, CorruptBytesAndBadInputAreRefused) {
+  PiecewiseLinear truth;
+  Rng rng(10);
+  Eigen::MatrixXd X, Y;
+  truth.sample(500, rng, X, Y);
+  Rng t(1);
+  const auto f = RegressionForest::train(X, Y, {}, t);
+  auto bytes = f->serialize();
+  bytes[bytes.size() / 2] ^= 0x40;
+  try {
+    RegressionForest::deserialize(bytes);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(RegressionForest::deserialize({}), InvalidArgument);
+  EXPECT_THROW(f->predict(Eigen::Vector3d(0, 0, 0)), InvalidArgument);
+  EXPECT_THROW(f->predict(Eigen::Vector2d(std::nan(""), 0)), InvalidArgument);
+  EXPECT_THROW(RegressionForest::train(X, Y.leftCols(10), {}, t), InvalidArgument);
+  Eigen::MatrixXd Xn = X;
+  Xn(0, 3) = std::nan("");
+  EXPECT_THROW(RegressionForest::train(Xn, Y, {}, t), InvalidArgument);
+  EXPECT_THROW(RegressionForest::train(X.leftCols(5), Y.leftCols(5), {}, t), InvalidArgument);
+}
