@@ -1,12 +1,16 @@
 find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 add_library(tipgrasp_learning
   src/kdtree_heuristic.cpp
   src/gaussian_mixture.cpp
-  src/regression_forest.cpp)
+  src/regression_forest.cpp
+  src/forest_heuristic.cpp
+  src/memory.cpp
+  src/dreaming.cpp)
 add_library(tipgrasp::learning ALIAS tipgrasp_learning)
 target_include_directories(tipgrasp_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_learning
   PUBLIC tipgrasp::grasping tipgrasp::kinematics tipgrasp::core
-  PRIVATE nanoflann::nanoflann TBB::tbb tipgrasp_warnings)
+  PRIVATE nanoflann::nanoflann TBB::tbb SQLite::SQLite3 tipgrasp_warnings)

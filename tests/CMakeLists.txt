@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
+find_package(SQLite3 REQUIRED)
 include(GoogleTest)
 
 # tipgrasp_add_test(<name> SOURCES ... LIBS ...)
@@ -40,5 +41,9 @@ tipgrasp_add_test(test_grasping
   LIBS tipgrasp::grasping tipgrasp::learning Threads::Threads)
 
 tipgrasp_add_test(test_learning
-  SOURCES learning/test_kdtree_heuristic.cpp learning/test_gaussian_mixture.cpp learning/test_regression_forest.cpp
-  LIBS tipgrasp::learning TBB::tbb)
+  SOURCES learning/test_kdtree_heuristic.cpp learning/test_gaussian_mixture.cpp learning/test_regression_forest.cpp learning/test_forest_heuristic.cpp learning/test_memory.cpp learning/test_dreaming.cpp
+  LIBS tipgrasp::learning TBB::tbb SQLite::SQLite3)
+add_executable(memory_crash_child learning/memory_crash_child.cpp)
+target_link_libraries(memory_crash_child PRIVATE tipgrasp::learning tipgrasp_warnings)
+add_dependencies(test_learning memory_crash_child)
+target_compile_definitions(test_learning PRIVATE TIPGRASP_MEMORY_CHILD="$<TARGET_FILE:memory_crash_child>")

@@ -71,6 +71,7 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
            {"q1", r.q1},
            {"epsilon_cm", 100 * r.epsilon},
            {"epsilon_fit_cm", 100 * r.epsilon_fit},
+           {"epsilon_heuristic_cm", 100 * r.epsilon_heuristic},
            {"time_s", r.time_s},
            {"params",
             {{"seed", seed},

@@ -27,8 +27,13 @@ std::uint64_t tupleKey(const std::vector<int>& nodes) {
 
 }  // namespace
 
+const char* toString(PlannerObjective o) {
+  return o == PlannerObjective::ReachabilityOnly ? "reachability_only" : "quality_and_reachability";
+}
+
 Json toJson(const PlannerOptions& o) {
-  return Json{{"alpha", o.alpha},
+  return Json{{"objective", toString(o.objective)},
+              {"alpha", o.alpha},
               {"iterations_per_level", o.iterations_per_level},
               {"move_probability", o.move_probability},
               {"time_limit_s", o.time_limit},
@@ -103,13 +108,21 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
           leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
                : Contact{nd.p, nd.n};
     }
-    if (o.alpha != 0.0 || leaf) {
+    const bool quality = o.objective == PlannerObjective::QualityAndReachability;
+    if (o.alpha != 0.0 || leaf || !quality) {
       const auto a = Clock::now();
-      const auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options));
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& c : contacts) centroid += c.p / f;
+      const auto est =
+          heuristic_->evaluate(computeGraspCode(contacts, code_options), (centroid - object.centerOfMass()).norm());
       ++st.heuristic_evaluations;
       st.heuristic_time_s += seconds(a, Clock::now());
       e.reach = est.score;
       e.q = est.q;
+    }
+    if (!quality) {
+      e.gamma = e.reach;
+      return e;
     }
     const auto a = Clock::now();
     const auto W = contactWrenches(contacts, object.centerOfMass(), o.search_quality);
@@ -235,8 +248,13 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       const auto tips_H = kinematics::fingertipContacts(*hand_, match.q, data);
       const Pose X0 = fitHandPose(tips_H, contacts, o.least_squares.normal_weight);
       const auto fit = refineGrasp(*hand_, match.q, X0, contacts, o.least_squares);
-      double e2_fit = 0;
+      double e2_fit = 0, e2_heuristic = 0;
       for (int i = 0; i < f; ++i) e2_fit += (X0 * tips_H[i].p - contacts[i].p).squaredNorm();
+      {
+        const auto raw_H = kinematics::fingertipContacts(*hand_, e.q, data);
+        const Pose Xr = fitHandPose(raw_H, contacts, o.least_squares.normal_weight);
+        for (int i = 0; i < f; ++i) e2_heuristic += (Xr * raw_H[i].p - contacts[i].p).squaredNorm();
+      }
       const auto b = Clock::now();
       st.post_optimization_time_s += seconds(a, b);
       const auto v = validator_.validate(object, fit.q, fit.X_OH, contacts, o.validation);
@@ -257,6 +275,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       result.reachability = e.reach;
       result.epsilon = fit.epsilon;
       result.epsilon_fit = std::sqrt(e2_fit);
+      result.epsilon_heuristic = std::sqrt(e2_heuristic);
       found = true;
       break;
     }

@@ -127,7 +127,7 @@ std::shared_ptr<const KdTreeHeuristic> KdTreeHeuristic::loadOrBuild(
   return h;
 }
 
-grasping::ReachabilityEstimate KdTreeHeuristic::evaluate(const GraspCode& code) const {
+grasping::ReachabilityEstimate KdTreeHeuristic::evaluate(const GraspCode& code, double) const {
   if (static_cast<Eigen::Index>(code.size()) != codes_.rows())
     throw InvalidArgument(describeMismatch("KdTreeHeuristic::evaluate",
                                            "a code of " + std::to_string(codes_.rows()) + " entries",

@@ -20,7 +20,19 @@
 
 namespace tipgrasp::grasping {
 
+/// What the search maximizes.
+enum class PlannerObjective {
+  /// Γ = Q1 + α R (paper Eq. 4).
+  QualityAndReachability,
+  /// Γ = R alone, Q1 never computed while searching (paper Sec. III-D, for R*: its posterior already encodes
+  /// the quality of past successful grasps). The validation still requires force closure at the achieved
+  /// contacts.
+  ReachabilityOnly,
+};
+const char* toString(PlannerObjective o);
+
 struct PlannerOptions {
+  PlannerObjective objective = PlannerObjective::QualityAndReachability;
   /// α: weight of the reachability score R against Q1 in Γ = Q + αR. 0 plans on quality alone. With the
   /// kd-tree heuristic (R = −code distance, position weight 10/m) α = 3 makes a 1 cm fingertip-distance
   /// mismatch cost 0.3 of Q1 (Q1 with λ = 1/r_max is ~0.1–0.5 for good grasps). Measured on the six paper
@@ -88,6 +100,9 @@ struct PlanResult {
   /// ε before the joint refinement: Θ from the heuristic matched to the code, H from the closed-form fit. It
   /// measures how good the heuristic's Θ_γ was (the paper's ε), metres.
   double epsilon_fit = 0.0;
+  /// ε of the heuristic's own Θ_γ, before any post-optimization (H by the closed-form fit): how well the
+  /// heuristic alone predicts a hand configuration, metres (the accuracy of R that dreaming improves).
+  double epsilon_heuristic = 0.0;
   double time_s = 0.0;
   PlanStatistics stats;
 };

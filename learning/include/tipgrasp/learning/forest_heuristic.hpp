@@ -1,0 +1,91 @@
+#pragma once
+/// The learned heuristics of the paper: R (Sec. III-C), a regression forest from grasp codes C(F(Θ)) to
+/// configurations Θ trained on the grasping manifold M_M (Eq. 7), and R* (Sec. III-D), the same over
+/// (C(F(Θ)), r) trained on the successful experiences M*_E (Eq. 12).
+///
+/// Score (how R enters Γ = Q + α R): the forest gives ℓ = log p(Θ_γ | C(γ)) (Eq. 10). A density in a 7-D
+/// configuration space has no scale comparable to Q1, so the score is the density relative to that of a
+/// typical training sample: R = p / (p + p_ref) = 1 / (1 + exp(ℓ_ref − ℓ)) ∈ (0, 1), with ℓ_ref the median of ℓ
+/// over the training samples' own codes. R = 0.5 means "as reachable as a median manifold grasp"; a code the
+/// forest cannot place (its leaves' predictive covariance grows away from their data) goes to 0. With Q1 of
+/// good grasps ~0.1–0.5 (λ = 1/r_max), α = 0.5 lets reachability move Γ by up to about one good grasp's Q1.
+///
+/// Θ_γ is the forest's posterior mean, clamped to the joint limits. Immutable; evaluate() is thread-safe.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/reachability_heuristic.hpp"
+#include "tipgrasp/kinematics/hand_model.hpp"
+#include "tipgrasp/learning/regression_forest.hpp"
+
+namespace tipgrasp::learning {
+
+struct ForestHeuristicOptions {
+  RegressionForestOptions forest;
+  /// Position weight of the grasp code (1/m); the same as the kd-tree baseline's and the HFTS's.
+  double code_position_weight = 10.0;
+  /// Weight of r (1/m) in R*'s input, so that it is on the code's scale.
+  double centroid_distance_weight = 10.0;
+  /// Training samples on which ℓ_ref and the coverage threshold are measured (a seeded subset).
+  std::size_t calibration_samples = 2000;
+  /// R*'s coverage threshold: the score at this quantile of the training samples' scores. An object whose best
+  /// grasp scores lower is not covered by R* (the planner falls back to R).
+  double coverage_quantile = 0.05;
+};
+
+Json toJson(const ForestHeuristicOptions& options);
+
+class ForestHeuristic final : public grasping::ReachabilityHeuristic {
+ public:
+  enum class Kind { R, RStar };
+
+  /// R over the configurations of M_M (d × N, the hand's actuated joints, rad): codes by forward kinematics.
+  /// Throws InvalidArgument for a wrong row count, non-finite entries, or too few samples.
+  static std::shared_ptr<const ForestHeuristic> trainR(const kinematics::HandModel& hand,
+                                                       const Eigen::MatrixXd& manifold,
+                                                       const ForestHeuristicOptions& options, Rng& rng);
+  /// R* over experiences (Θ, r): configurations d × N and r (m) per column.
+  static std::shared_ptr<const ForestHeuristic> trainRStar(const kinematics::HandModel& hand,
+                                                           const Eigen::MatrixXd& configurations,
+                                                           const Eigen::VectorXd& centroid_distances,
+                                                           const ForestHeuristicOptions& options, Rng& rng);
+
+  grasping::ReachabilityEstimate evaluate(const GraspCode& code, double centroid_distance = 0.0) const override;
+  GraspCodeOptions codeOptions() const override { return GraspCodeOptions{code_position_weight_}; }
+  std::string name() const override { return kind_ == Kind::R ? "forest" : "rstar"; }
+
+  Kind kind() const { return kind_; }
+  const RegressionForest& forest() const { return *forest_; }
+  /// ℓ_ref (log-density units of the configuration space, rad).
+  double referenceLogDensity() const { return reference_log_density_; }
+  /// Scores below this mean "not covered" (see ForestHeuristicOptions::coverage_quantile).
+  double coverageThreshold() const { return coverage_threshold_; }
+  /// The content hash of the hand it was trained for.
+  std::uint64_t handHash() const { return hand_hash_; }
+
+  /// Checksummed bytes (for the memory database). deserialize() refuses bytes of another hand or a corrupt
+  /// blob with InvalidArgument.
+  std::vector<char> serialize() const;
+  static std::shared_ptr<const ForestHeuristic> deserialize(const kinematics::HandModel& hand,
+                                                            std::vector<char> bytes);
+
+ private:
+  ForestHeuristic() = default;
+  void calibrate(const Eigen::MatrixXd& inputs, const ForestHeuristicOptions& o, Rng& rng);
+  Kind kind_ = Kind::R;
+  std::shared_ptr<const RegressionForest> forest_;
+  Eigen::VectorXd lower_, upper_;
+  double code_position_weight_ = 10.0, centroid_distance_weight_ = 10.0;
+  double reference_log_density_ = 0.0, coverage_threshold_ = 0.0;
+  std::uint64_t hand_hash_ = 0;
+};
+
+/// Codes C(F(Θ)) of every column (position weight in 1/m): (f(f−1)) × N.
+Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& configurations,
+                             double code_position_weight);
+
+}  // namespace tipgrasp::learning

@@ -1,0 +1,183 @@
+#include "tipgrasp/learning/forest_heuristic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "detail/parallel.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/detail/binary_io.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+
+namespace tipgrasp::learning {
+namespace {
+
+using grasping::detail::BinaryReader;
+using grasping::detail::BinaryWriter;
+constexpr char kMagic[8] = {'T', 'G', 'H', 'E', 'U', 'R', '0', '1'};
+constexpr std::size_t kBlock = 1024;
+
+void checkConfigurations(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, const char* where) {
+  if (Q.rows() != hand.numActuated())
+    throw InvalidArgument(describeMismatch(where, std::to_string(hand.numActuated()) + " rows (the actuated joints of " +
+                                                      hand.name() + ")",
+                                           std::to_string(Q.rows())));
+  if (!Q.allFinite()) throw InvalidArgument(describeMismatch(where, "finite configurations", "NaN or infinite entries"));
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
+  return v[i];
+}
+
+}  // namespace
+
+Json toJson(const ForestHeuristicOptions& o) {
+  return Json{{"forest", toJson(o.forest)},
+              {"code_position_weight", o.code_position_weight},
+              {"centroid_distance_weight", o.centroid_distance_weight},
+              {"calibration_samples", o.calibration_samples},
+              {"coverage_quantile", o.coverage_quantile}};
+}
+
+Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, double weight) {
+  const int f = hand.numFingertips();
+  Eigen::MatrixXd C(f * (f - 1), Q.cols());
+  detail::forEachBlock(static_cast<std::size_t>(Q.cols()), kBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+    kinematics::HandData data(hand);
+    for (std::size_t i = b; i < e; ++i) {
+      const auto c = static_cast<Eigen::Index>(i);
+      C.col(c) = computeGraspCode(kinematics::fingertipContacts(hand, Q.col(c), data), GraspCodeOptions{weight}).values;
+    }
+  });
+  return C;
+}
+
+void ForestHeuristic::calibrate(const Eigen::MatrixXd& inputs, const ForestHeuristicOptions& o, Rng& rng) {
+  const auto n = static_cast<std::size_t>(inputs.cols());
+  const std::size_t k = std::min<std::size_t>(std::max<std::size_t>(o.calibration_samples, 1), n);
+  std::vector<double> ell(k);
+  std::vector<Eigen::Index> pick(k);
+  for (std::size_t i = 0; i < k; ++i) pick[i] = static_cast<Eigen::Index>(k == n ? i : rng.uniformIndex(n));
+  detail::forEachIndex(k, [&](std::size_t i) { ell[i] = forest_->predict(inputs.col(pick[i])).log_density; });
+  reference_log_density_ = quantile(ell, 0.5);
+  coverage_threshold_ = 1.0 / (1.0 + std::exp(reference_log_density_ - quantile(ell, o.coverage_quantile)));
+}
+
+std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics::HandModel& hand,
+                                                               const Eigen::MatrixXd& manifold,
+                                                               const ForestHeuristicOptions& o, Rng& rng) {
+  checkConfigurations(hand, manifold, "ForestHeuristic::trainR manifold");
+  std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
+  h->kind_ = Kind::R;
+  h->code_position_weight_ = o.code_position_weight;
+  h->centroid_distance_weight_ = o.centroid_distance_weight;
+  h->lower_ = hand.lowerLimits();
+  h->upper_ = hand.upperLimits();
+  h->hand_hash_ = hand.contentHash();
+  const Eigen::MatrixXd X = graspCodesOf(hand, manifold, o.code_position_weight);
+  h->forest_ = RegressionForest::train(X, manifold, o.forest, rng);
+  h->calibrate(X, o, rng);
+  return h;
+}
+
+std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinematics::HandModel& hand,
+                                                                   const Eigen::MatrixXd& Q, const Eigen::VectorXd& r,
+                                                                   const ForestHeuristicOptions& o, Rng& rng) {
+  checkConfigurations(hand, Q, "ForestHeuristic::trainRStar experiences");
+  if (r.size() != Q.cols() || !r.allFinite() || (r.array() < 0).any())
+    throw InvalidArgument(describeMismatch("ForestHeuristic::trainRStar centroid distances",
+                                           std::to_string(Q.cols()) + " finite distances >= 0 (m)",
+                                           std::to_string(r.size()) + " values" +
+                                               (r.allFinite() ? "" : ", some not finite")));
+  std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
+  h->kind_ = Kind::RStar;
+  h->code_position_weight_ = o.code_position_weight;
+  h->centroid_distance_weight_ = o.centroid_distance_weight;
+  h->lower_ = hand.lowerLimits();
+  h->upper_ = hand.upperLimits();
+  h->hand_hash_ = hand.contentHash();
+  const Eigen::MatrixXd C = graspCodesOf(hand, Q, o.code_position_weight);
+  Eigen::MatrixXd X(C.rows() + 1, C.cols());
+  X.topRows(C.rows()) = C;
+  X.row(C.rows()) = o.centroid_distance_weight * r.transpose();
+  h->forest_ = RegressionForest::train(X, Q, o.forest, rng);
+  h->calibrate(X, o, rng);
+  return h;
+}
+
+grasping::ReachabilityEstimate ForestHeuristic::evaluate(const GraspCode& code, double r) const {
+  const auto nc = static_cast<Eigen::Index>(code.size());
+  const Eigen::Index want = forest_->inputDimension() - (kind_ == Kind::RStar ? 1 : 0);
+  if (nc != want)
+    throw InvalidArgument(describeMismatch("ForestHeuristic::evaluate", "a code of " + std::to_string(want) + " entries",
+                                           std::to_string(nc)));
+  ForestPrediction p;
+  if (kind_ == Kind::RStar) {
+    Eigen::VectorXd x(nc + 1);
+    x.head(nc) = code.values;
+    x[nc] = centroid_distance_weight_ * r;
+    p = forest_->predict(x);
+  } else {
+    p = forest_->predict(code.values);
+  }
+  grasping::ReachabilityEstimate e;
+  e.q = p.mean.cwiseMax(lower_).cwiseMin(upper_);
+  e.score = 1.0 / (1.0 + std::exp(std::min(700.0, reference_log_density_ - p.log_density)));
+  return e;
+}
+
+std::vector<char> ForestHeuristic::serialize() const {
+  BinaryWriter w;
+  w.putBytes(kMagic, sizeof(kMagic));
+  w.put(hand_hash_);
+  w.put(static_cast<std::int32_t>(kind_ == Kind::R ? 0 : 1));
+  w.put(static_cast<std::int32_t>(lower_.size()));
+  w.putBytes(lower_.data(), sizeof(double) * static_cast<std::size_t>(lower_.size()));
+  w.putBytes(upper_.data(), sizeof(double) * static_cast<std::size_t>(upper_.size()));
+  w.put(code_position_weight_);
+  w.put(centroid_distance_weight_);
+  w.put(reference_log_density_);
+  w.put(coverage_threshold_);
+  const auto f = forest_->serialize();
+  w.put(static_cast<std::uint64_t>(f.size()));
+  w.putBytes(f.data(), f.size());
+  return w.finish();
+}
+
+std::shared_ptr<const ForestHeuristic> ForestHeuristic::deserialize(const kinematics::HandModel& hand,
+                                                                    std::vector<char> bytes) {
+  BinaryReader rd(std::move(bytes));
+  auto fail = [](const std::string& what) {
+    return InvalidArgument(describeMismatch("learned heuristic data", "a tipgrasp heuristic blob (TGHEUR01)", what));
+  };
+  if (!rd.ok()) throw fail("a checksum mismatch (corrupt or truncated)");
+  char magic[8];
+  if (!rd.getBytes(magic, 8) || std::memcmp(magic, kMagic, 8) != 0) throw fail("another format");
+  std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
+  std::int32_t kind = 0, d = 0;
+  if (!rd.get(h->hand_hash_) || !rd.get(kind) || !rd.get(d)) throw fail("a short header");
+  if (h->hand_hash_ != hand.contentHash() || d != hand.numActuated())
+    throw InvalidArgument(describeMismatch("learned heuristic", "one trained for hand '" + hand.name() + "'",
+                                           "one trained for another hand model (content hash differs)"));
+  h->kind_ = kind == 0 ? Kind::R : Kind::RStar;
+  h->lower_.resize(d);
+  h->upper_.resize(d);
+  std::uint64_t fsize = 0;
+  if (!rd.getBytes(h->lower_.data(), sizeof(double) * static_cast<std::size_t>(d)) ||
+      !rd.getBytes(h->upper_.data(), sizeof(double) * static_cast<std::size_t>(d)) ||
+      !rd.get(h->code_position_weight_) || !rd.get(h->centroid_distance_weight_) ||
+      !rd.get(h->reference_log_density_) || !rd.get(h->coverage_threshold_) || !rd.get(fsize) || fsize > (1ULL << 34))
+    throw fail("a short header");
+  std::vector<char> f(fsize);
+  if (!rd.getBytes(f.data(), f.size()) || !rd.atEnd()) throw fail("a truncated forest");
+  h->forest_ = RegressionForest::deserialize(std::move(f));
+  const int f_tips = hand.numFingertips();
+  const int want = f_tips * (f_tips - 1) + (h->kind_ == Kind::RStar ? 1 : 0);
+  if (h->forest_->inputDimension() != want || h->forest_->outputDimension() != d)
+    throw fail("a forest of other dimensions");
+  return h;
+}
+
+}  // namespace tipgrasp::learning

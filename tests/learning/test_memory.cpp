@@ -1,0 +1,228 @@
+// The memory database: round trips, M_E consumption, refusal of other hands / corrupt / foreign files, bad
+// experiences, and durability under SIGKILL at random moments.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sqlite3.h>
+#include <set>
+#include <thread>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/learning/memory.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::learning;
+namespace fs = std::filesystem;
+
+const std::string kSdh = std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf";
+const kinematics::HandModel& sdh() {
+  static const auto h = kinematics::HandModel::fromUrdfFile(kSdh);
+  return h;
+}
+
+fs::path freshFile(const std::string& name) {
+  const auto p = fs::temp_directory_path() / ("tipgrasp_test_" + name + "_" + std::to_string(::getpid()) + ".db");
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(p.string() + suffix);
+  return p;
+}
+
+Experience experience(double v, const std::string& object = "box") {
+  Experience e;
+  e.object = object;
+  e.q = Eigen::VectorXd::Constant(7, v);
+  e.centroid_distance = 0.01 * v;
+  e.q1 = 0.2;
+  e.epsilon = 0.001;
+  return e;
+}
+
+}  // namespace
+
+TEST(Memory, ExperiencesGenerationsAndModelsRoundTrip) {
+  const auto file = freshFile("roundtrip");
+  Eigen::MatrixXd M = Eigen::MatrixXd::Random(7, 3000);
+  {
+    auto m = Memory::open(file, sdh());
+    EXPECT_FALSE(m->latestGeneration().has_value());
+    EXPECT_THROW(m->manifold(), FileError);
+    const auto a = m->addExperience(experience(0.1));
+    const auto b = m->addExperience(experience(0.2, "rivella"));
+    ASSERT_EQ(m->pendingExperiences().size(), 2u);
+    GenerationRecord r;
+    r.generation = 0;
+    r.new_samples = 17;
+    r.components = 3;
+    r.bic = -123.5;
+    r.experiences = 1;
+    r.durations = Json{{"gmm", 1.5}};
+    m->commitGeneration(r, M, {{"forest", std::vector<char>{'x', 'y'}}}, {a}, 500);
+    const auto pending = m->pendingExperiences();
+    ASSERT_EQ(pending.size(), 1u);
+    EXPECT_EQ(pending[0].id, b);
+    EXPECT_EQ(pending[0].object, "rivella");
+    EXPECT_EQ(m->allExperiences().size(), 2u);
+  }
+  auto m = Memory::open(file, sdh());  // reopened: everything is still there
+  EXPECT_EQ(m->latestGeneration(), 0);
+  EXPECT_EQ(m->manifold(), M);
+  EXPECT_EQ(m->manifoldHistory(0).cols(), 500);
+  const auto gens = m->generations();
+  ASSERT_EQ(gens.size(), 1u);
+  EXPECT_EQ(gens[0].new_samples, 17u);
+  EXPECT_EQ(gens[0].components, 3);
+  EXPECT_EQ(gens[0].bic, -123.5);
+  EXPECT_EQ(gens[0].durations["gmm"], 1.5);
+  const auto model = m->model("forest");
+  ASSERT_TRUE(model.has_value());
+  EXPECT_EQ(model->second, (std::vector<char>{'x', 'y'}));
+  EXPECT_FALSE(m->model("rstar").has_value());
+  const auto all = m->allExperiences();
+  EXPECT_EQ(all[1].q, Eigen::VectorXd::Constant(7, 0.2));
+  EXPECT_DOUBLE_EQ(all[1].centroid_distance, 0.002);
+  EvaluationRecord ev;
+  ev.generation = 0;
+  ev.object = "box";
+  ev.heuristic = "forest";
+  ev.grasps = 10;
+  ev.mean_epsilon_cm = 0.4;
+  m->addEvaluation(ev);
+  ASSERT_EQ(m->evaluations().size(), 1u);
+  EXPECT_EQ(m->evaluations()[0].mean_epsilon_cm, 0.4);
+  // A second generation with the same number is refused and changes nothing.
+  GenerationRecord dup;
+  EXPECT_THROW(m->commitGeneration(dup, M * 2, {}, {}), FileError);
+  EXPECT_EQ(m->manifold(), M);
+  fs::remove(file);
+}
+
+TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
+  const auto file = freshFile("refuse");
+  Memory::open(file, sdh())->addExperience(experience(0.3));
+  const auto other =
+      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/hands/four_finger/four_finger.urdf");
+  try {
+    Memory::open(file, other);
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("memory of hand"), std::string::npos) << e.what();
+  }
+  // Random bytes.
+  const auto junk = freshFile("junk");
+  {
+    std::ofstream out(junk, std::ios::binary);
+    Rng rng(1);
+    for (int i = 0; i < 8192; ++i) out.put(static_cast<char>(rng.uniformIndex(256)));
+  }
+  EXPECT_THROW(Memory::open(junk, sdh()), FileError);
+  // A real SQLite database made by something else.
+  const auto foreign = freshFile("foreign");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(foreign.c_str(), &db), SQLITE_OK);
+    sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES (1);", nullptr, nullptr, nullptr);
+    sqlite3_close(db);
+  }
+  try {
+    Memory::open(foreign, sdh());
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("other tables"), std::string::npos) << e.what();
+  }
+  // A page of the tipgrasp memory overwritten (after closing, so no WAL is left): refused, not misread.
+  {
+    auto m = Memory::open(file, sdh());
+    GenerationRecord r;
+    m->commitGeneration(r, Eigen::MatrixXd::Random(7, 20000), {}, {});
+  }
+  {
+    sqlite3* db = nullptr;
+    sqlite3_open(file.c_str(), &db);
+    sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE;", nullptr, nullptr, nullptr);
+    sqlite3_close(db);
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(4096 * 3);
+    for (int i = 0; i < 4096; ++i) f.put(static_cast<char>(0xA5));
+  }
+  EXPECT_THROW(Memory::open(file, sdh()), FileError);
+  for (const auto& p : {file, junk, foreign}) fs::remove(p);
+}
+
+TEST(Memory, BadExperiencesAreRefused) {
+  const auto file = freshFile("bad");
+  auto m = Memory::open(file, sdh());
+  auto e = experience(0.1);
+  e.q[3] = std::nan("");
+  EXPECT_THROW(m->addExperience(e), InvalidArgument);
+  e.q = Eigen::VectorXd::Zero(6);
+  EXPECT_THROW(m->addExperience(e), InvalidArgument);
+  EXPECT_TRUE(m->pendingExperiences().empty());
+  EXPECT_THROW(m->commitGeneration({}, Eigen::MatrixXd::Zero(6, 10), {}, {}), InvalidArgument);
+  fs::remove(file);
+}
+
+// Kill a writer with SIGKILL at seeded random moments; every time the memory must open, pass the integrity
+// check, hold the last generation the writer reported whole, and hold every experience it reported.
+TEST(Memory, SurvivesSigkillAtAnyMoment) {
+  const auto file = freshFile("sigkill");
+  Rng rng(42);
+  long last_generation_seen = -1;
+  for (int round = 0; round < 6; ++round) {
+    int out[2];
+    ASSERT_EQ(pipe(out), 0);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      dup2(out[1], 1);
+      close(out[0]);
+      execl(TIPGRASP_MEMORY_CHILD, TIPGRASP_MEMORY_CHILD, file.c_str(), kSdh.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(out[1]);
+    std::this_thread::sleep_for(std::chrono::milliseconds(150 + rng.uniformIndex(600)));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the writer ended by itself";
+    std::vector<long> experiences;
+    long generation = -1;
+    {
+      FILE* in = fdopen(out[0], "r");
+      char kind;
+      long v;
+      while (std::fscanf(in, " %c %ld", &kind, &v) == 2) (kind == 'E' ? experiences.push_back(v) : void(generation = v));
+      std::fclose(in);
+    }
+    auto m = Memory::open(file, sdh());
+    const auto latest = m->latestGeneration();
+    // The reported generation is committed; at most one more may have committed before its line was printed.
+    if (generation >= 0) {
+      ASSERT_TRUE(latest.has_value());
+      EXPECT_GE(*latest, generation);
+      EXPECT_LE(*latest, generation + 1);
+    }
+    if (latest) {
+      last_generation_seen = *latest;
+      const Eigen::MatrixXd M = m->manifold();
+      EXPECT_EQ(M.cols(), 20000);
+      EXPECT_TRUE((M.array() == static_cast<double>(*latest)).all()) << "manifold of a half-written generation";
+      const auto model = m->model("forest");
+      ASSERT_TRUE(model.has_value());
+      EXPECT_EQ(model->first, *latest);
+      EXPECT_EQ(model->second, std::vector<char>(100000, static_cast<char>(*latest % 251)));
+      EXPECT_EQ(m->generations().back().generation, *latest);
+    }
+    std::set<long> stored;
+    for (const auto& e : m->allExperiences()) stored.insert(e.id);
+    for (long id : experiences) EXPECT_TRUE(stored.count(id)) << "experience " << id << " lost";
+  }
+  EXPECT_GE(last_generation_seen, 1) << "the writer never committed: the test did not exercise anything";
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file.string() + suffix);
+}
