@@ -8,7 +8,8 @@ add_library(tipgrasp_learning
   src/regression_forest.cpp
   src/forest_heuristic.cpp
   src/memory.cpp
-  src/dreaming.cpp)
+  src/dreaming.cpp
+  src/rstar_planner.cpp)
 add_library(tipgrasp::learning ALIAS tipgrasp_learning)
 target_include_directories(tipgrasp_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_learning

@@ -6,6 +6,7 @@
 
 #include "tipgrasp/apps/grasp_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/evolve_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
@@ -46,8 +47,21 @@ int run(int argc, char** argv) {
   plan->add_option("--seed", seed, "Seed of the planner's random choices")->capture_default_str();
   plan->add_option("--time-limit", planner_options.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
-  plan->add_option("--alpha", planner_options.alpha, "Weight of reachability R in Q + alpha R")
+  bool alpha_given = false;
+  plan->add_option_function<double>(
+      "--alpha",
+      [&](double a) {
+        planner_options.alpha = a;
+        alpha_given = true;
+      },
+      "Weight of reachability R in Q + alpha R (default 3 for kdtree, 0.5 for forest and rstar)");
+  apps::HeuristicChoice heuristic_choice;
+  plan->add_option("--heuristic", heuristic_choice.kind,
+                   "kdtree (baseline), forest (learned R) or rstar (R*, falls back to R); the last two need "
+                   "--memory")
+      ->check(CLI::IsMember({"kdtree", "forest", "rstar"}))
       ->capture_default_str();
+  plan->add_option("--memory", heuristic_choice.memory, "Memory database (made by tipgrasp evolve)");
   plan->add_option("--json", json_file, "Also write the result to this file");
   plan->add_option("--scene", scene_file, "Write a PLY scene (object, hand, contacts) of a found grasp");
   plan->add_option("--cache", cache_dir, "Cache folder for the kd-tree and HFTS files")
@@ -70,6 +84,60 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   demo->add_option("--cache", cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
+
+  apps::EvolveOptions evolve_options;
+  evolve_options.planner.alpha = apps::defaultAlpha("forest");
+  evolve_options.cache_dir = cache_dir;
+  auto* evolve = app.add_subcommand(
+      "evolve",
+      "The execution-dreaming loop (paper Fig. 3, Alg. 1): plan grasps on the training objects, dream, retrain R; "
+      "evaluate every generation; resumes from its memory; writes CSVs and PNG plots");
+  evolve->add_option("--memory", evolve_options.memory, "Memory database (SQLite; created if absent)")->required();
+  evolve->add_option("--hand", evolve_options.hand, "Bundled hand name or URDF path")->capture_default_str();
+  evolve->add_option("--generations", evolve_options.generations,
+                     "Evolved generations the memory should hold at the end (a resumed run continues to it)")
+      ->capture_default_str();
+  evolve->add_option("--ni", evolve_options.dreaming.manifold_samples, "N_i, samples in the manifold M_M")
+      ->capture_default_str();
+  evolve->add_option("--beta", evolve_options.dreaming.beta,
+                     "Evolution speed beta (1 balanced, 1.5 aggressive, 0.5 conservative)")
+      ->capture_default_str();
+  evolve->add_option("--rho", evolve_options.dreaming.rho, "Relaxation rho >= beta")->capture_default_str();
+  evolve->add_option("--sigma", evolve_options.dreaming.variance,
+                     "Variance (rad^2) of the Gaussian around each experience (the paper's sigma)")
+      ->capture_default_str();
+  evolve->add_option("--m-hat", evolve_options.dreaming.max_components, "Largest GMM size tried by BIC")
+      ->capture_default_str();
+  evolve->add_option("--objects", evolve_options.objects, "Training objects (catalog names)")
+      ->delimiter(',')
+      ->capture_default_str();
+  evolve->add_option("--experiences", evolve_options.experiences_per_object,
+                     "Experiences per training object per generation")
+      ->capture_default_str();
+  evolve->add_option("--eval-objects", evolve_options.eval_objects, "Objects evaluated every generation")
+      ->delimiter(',')
+      ->capture_default_str();
+  evolve->add_option("--eval-grasps", evolve_options.eval_grasps, "Grasps per evaluated object per generation")
+      ->capture_default_str();
+  evolve->add_flag("!--no-baseline", evolve_options.kdtree_baseline, "Skip the kd-tree baseline evaluation");
+  evolve->add_flag("--train-rstar", evolve_options.train_rstar,
+                   "After the last generation, train R* on M*_E and write the R vs R* table (Fig. 9)");
+  evolve->add_option("--table-grasps", evolve_options.table_grasps, "Grasps per object for the R vs R* table")
+      ->capture_default_str();
+  evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")->capture_default_str();
+  evolve->add_option("--time-limit", evolve_options.planner.time_limit, "Budget per plan, seconds")
+      ->capture_default_str();
+  evolve->add_option("--seed", evolve_options.seed, "Seed")->capture_default_str();
+  evolve->add_option("--out", evolve_options.out_dir, "Folder for the CSVs and plots")->capture_default_str();
+  evolve->add_option("--cache", evolve_options.cache_dir, "Cache folder for the kd-tree and HFTS files")
+      ->capture_default_str();
+
+  std::vector<std::string> compare_runs;
+  std::string compare_png = "new_samples_comparison.png";
+  auto* compare = app.add_subcommand("compare-evolutions",
+                                     "Fig. 6 over several evolve --out folders: |S_n| per generation, one line each");
+  compare->add_option("--runs", compare_runs, "evolve --out folders")->delimiter(',')->required();
+  compare->add_option("--png", compare_png, "Output PNG")->capture_default_str();
 
   std::string contacts_file;
   grasping::GraspQualityOptions quality;
@@ -98,10 +166,12 @@ int run(int argc, char** argv) {
   } else if (*plan) {
     const auto obj =
         apps::loadObjectArgument(object, unit.empty() ? std::nullopt : std::optional<std::string>(unit));
-    const apps::PlanningSession session(hand, cache_dir);
+    const apps::PlanningSession session(hand, cache_dir, heuristic_choice);
+    if (!alpha_given) planner_options.alpha = apps::defaultAlpha(heuristic_choice.kind);
     Rng rng(seed);
-    const auto result = session.planner().plan(obj, session.hfts(obj), planner_options, rng);
-    const std::string text = formatJson(apps::planReport(session, obj, result, planner_options, seed));
+    const auto plan_result = session.plan(obj, session.hfts(obj), planner_options, rng);
+    const auto& result = plan_result.result;
+    const std::string text = formatJson(apps::planReport(session, obj, plan_result, planner_options, seed));
     std::cout << text << "\n";
     if (!json_file.empty()) {
       std::ofstream out(json_file);
@@ -113,6 +183,13 @@ int run(int argc, char** argv) {
     if (!scene_file.empty() && result.found())
       grasping::writeGraspScenePly(scene_file, obj, session.hand(), result.q, result.X_OH, result.contacts);
     return result.found() ? 0 : 1;
+  } else if (*evolve) {
+    const auto summary = apps::runEvolution(evolve_options, std::cout);
+    std::cout << formatJson(summary) << "\n";
+  } else if (*compare) {
+    std::vector<std::filesystem::path> dirs(compare_runs.begin(), compare_runs.end());
+    apps::writeNewSamplesComparison(dirs, compare_png);
+    std::cout << compare_png << "\n";
   } else if (*demo) {
     const apps::PlanningSession session(hand, cache_dir);
     apps::runDemo(session, demo_options, std::cout);

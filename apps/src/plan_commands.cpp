@@ -8,14 +8,74 @@
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
+#include "tipgrasp/learning/memory.hpp"
 
 namespace tipgrasp::apps {
 
+double defaultAlpha(const std::string& kind) { return kind == "kdtree" ? 3.0 : 0.5; }
+
 PlanningSession::PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir,
-                                 const learning::KdTreeHeuristicOptions& heuristic)
+                                 const HeuristicChoice& choice)
     : hand_(loadHand(hand)), checker_(hand_), cache_dir_(cache_dir) {
-  heuristic_ = learning::KdTreeHeuristic::loadOrBuild(hand_, checker_, heuristic, cache_dir_);
+  heuristic_params_ = Json{{"kind", choice.kind}};
+  if (choice.kind == "kdtree") {
+    heuristic_ = learning::KdTreeHeuristic::loadOrBuild(hand_, checker_, choice.kdtree, cache_dir_);
+    heuristic_params_["params"] = learning::toJson(choice.kdtree);
+  } else if (choice.kind == "forest" || choice.kind == "rstar") {
+    if (choice.memory.empty())
+      throw InvalidArgument(describeMismatch("--heuristic " + choice.kind, "a --memory DB to load it from", "none"));
+    if (!std::filesystem::exists(choice.memory))
+      throw FileError(describeMismatch("--memory", "an existing memory (made by tipgrasp evolve)",
+                                       "'" + choice.memory.string() + "', which does not exist"));
+    const auto memory = learning::Memory::open(choice.memory, hand_);
+    auto load = [&](const std::string& kind) {
+      const auto m = memory->model(kind);
+      if (!m)
+        throw FileError(describeMismatch(
+            "memory " + choice.memory.string(), "a trained '" + kind + "' model",
+            "none; " + std::string(kind == "rstar" ? "run tipgrasp evolve with --train-rstar"
+                                                   : "run tipgrasp evolve first")));
+      heuristic_params_[kind + "_generation"] = m->first;
+      return learning::ForestHeuristic::deserialize(hand_, m->second);
+    };
+    heuristic_params_["memory"] = choice.memory.string();
+    r_ = load("forest");
+    if (choice.kind == "rstar") rstar_ = load("rstar");
+  } else {
+    throw InvalidArgument(describeMismatch("--heuristic", "kdtree, forest or rstar", "'" + choice.kind + "'"));
+  }
+  makePlanners();
+}
+
+PlanningSession::PlanningSession(const kinematics::HandModel& hand, const std::filesystem::path& cache_dir,
+                                 std::shared_ptr<const learning::ForestHeuristic> r,
+                                 std::shared_ptr<const learning::ForestHeuristic> rstar)
+    : hand_(hand), checker_(hand_), cache_dir_(cache_dir), r_(std::move(r)), rstar_(std::move(rstar)) {
+  heuristic_params_ = Json{{"kind", rstar_ ? "rstar" : "forest"}};
+  makePlanners();
+}
+
+void PlanningSession::makePlanners() {
+  if (r_) heuristic_ = rstar_ ? std::static_pointer_cast<const grasping::ReachabilityHeuristic>(rstar_) : r_;
   planner_ = std::make_unique<grasping::GraspPlanner>(hand_, checker_, *heuristic_);
+  if (rstar_) rstar_planner_ = std::make_unique<learning::RStarPlanner>(hand_, checker_, rstar_, r_);
+}
+
+SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                                  const grasping::PlannerOptions& options, Rng& rng) const {
+  SessionPlan out;
+  if (!rstar_planner_) {
+    out.result = planner_->plan(object, hfts, options, rng);
+    return out;
+  }
+  learning::RStarPlannerOptions o;
+  o.rstar = options;
+  o.fallback = options;
+  auto r = rstar_planner_->plan(object, hfts, o, rng);
+  out.result = std::move(r.result);
+  out.fell_back = r.fell_back;
+  out.fallback_reason = r.fallback_reason;
+  return out;
 }
 
 grasping::Hfts PlanningSession::hfts(const grasping::ObjectModel& object) const {
@@ -47,8 +107,9 @@ grasping::ObjectModel loadObjectArgument(const std::string& object, const std::o
   return grasping::ObjectModel::fromFile(std::filesystem::path(object).stem().string(), object, o);
 }
 
-Json planReport(const PlanningSession& session, const grasping::ObjectModel& object,
-                const grasping::PlanResult& r, const grasping::PlannerOptions& options, std::uint64_t seed) {
+Json planReport(const PlanningSession& session, const grasping::ObjectModel& object, const SessionPlan& plan,
+                const grasping::PlannerOptions& options, std::uint64_t seed) {
+  const auto& r = plan.result;
   auto contacts = [](const std::vector<Contact>& cs) {
     Json a = Json::array();
     for (const auto& c : cs) a.push_back(toJson(c));
@@ -76,7 +137,9 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
            {"params",
             {{"seed", seed},
              {"heuristic", session.heuristic().name()},
-             {"heuristic_params", learning::toJson(learning::KdTreeHeuristicOptions{})},
+             {"heuristic_params", session.heuristicParams()},
+             {"fell_back_to_r", plan.fell_back},
+             {"fallback_reason", plan.fallback_reason},
              {"hfts", grasping::toJson(grasping::HftsOptions{})},
              {"planner", grasping::toJson(options)},
              {"torque_scale_used", options.torque_scale_from_object ? 1.0 / object.maxRadius()
@@ -140,7 +203,7 @@ Json runDemo(const PlanningSession& session, const DemoOptions& o, std::ostream&
     int found = 0;
     std::filesystem::path scene;
     for (int i = 0; i < o.grasps_per_object; ++i) {
-      const auto r = session.planner().plan(object, hfts, o.planner, rng);
+      const auto r = session.plan(object, hfts, o.planner, rng).result;
       time.push_back(r.time_s);
       if (!r.found()) continue;
       ++found;

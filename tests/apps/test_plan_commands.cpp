@@ -22,7 +22,7 @@ std::filesystem::path tempDir(const std::string& tag) {
 
 const apps::PlanningSession& session() {
   static const apps::PlanningSession s("sdh", tempDir("plan_cache"),
-                                       learning::KdTreeHeuristicOptions{20000, 1, 10.0});
+                                       apps::HeuristicChoice{"kdtree", {}, {20000, 1, 10.0}});
   return s;
 }
 
@@ -44,7 +44,7 @@ TEST(PlanCommands, PlanReportHasTheDocumentedFields) {
   Rng rng(3);
   const auto r = session().planner().plan(ball, session().hfts(ball), o, rng);
   ASSERT_TRUE(r.found());
-  const Json j = apps::planReport(session(), ball, r, o, 3);
+  const Json j = apps::planReport(session(), ball, apps::SessionPlan{r, false, ""}, o, 3);
   EXPECT_EQ(j["status"], "found");
   EXPECT_EQ(j["contacts"].size(), 3u);
   EXPECT_EQ(j["q"].size(), 7u);

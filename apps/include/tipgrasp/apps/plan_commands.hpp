@@ -15,31 +15,72 @@
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/kinematics/hand_model.hpp"
 #include "tipgrasp/kinematics/self_collision.hpp"
+#include "tipgrasp/learning/forest_heuristic.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
+#include "tipgrasp/learning/rstar_planner.hpp"
 
 namespace tipgrasp::apps {
 
+/// Which reachability heuristic plans: "kdtree" (the baseline of [14], cached on disk), "forest" (R from a
+/// memory) or "rstar" (R* from a memory, falling back to the memory's R for objects it does not cover).
+struct HeuristicChoice {
+  std::string kind = "kdtree";
+  /// The memory database (forest, rstar).
+  std::filesystem::path memory;
+  /// The kd-tree's options (kdtree).
+  learning::KdTreeHeuristicOptions kdtree;
+};
+
+/// α when the user gives none: 3 for the kd-tree (R = −code distance), 0.5 for the learned R (R ∈ (0, 1);
+/// see forest_heuristic.hpp).
+double defaultAlpha(const std::string& heuristic_kind);
+
+/// One plan through a session: the planner's result, and for R* whether it fell back to R.
+struct SessionPlan {
+  grasping::PlanResult result;
+  bool fell_back = false;
+  std::string fallback_reason;
+};
+
 class PlanningSession {
  public:
-  /// Loads the hand, and the kd-tree heuristic from `cache_dir` (building and caching it on first use, ~1 s).
-  PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir,
-                  const learning::KdTreeHeuristicOptions& heuristic = {});
+  /// Loads the hand and the chosen heuristic: the kd-tree from `cache_dir` (built and cached on first use,
+  /// ~1 s), or R / R* from the memory. Throws FileError / InvalidArgument if the memory has no such model or
+  /// belongs to another hand.
+  PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir, const HeuristicChoice& choice = {});
+  /// A session over learned heuristics held in memory (the evolution loop): `r` plans; with `rstar`, R* plans
+  /// and falls back to `r`.
+  PlanningSession(const kinematics::HandModel& hand, const std::filesystem::path& cache_dir,
+                  std::shared_ptr<const learning::ForestHeuristic> r,
+                  std::shared_ptr<const learning::ForestHeuristic> rstar = nullptr);
   PlanningSession(const PlanningSession&) = delete;
   PlanningSession& operator=(const PlanningSession&) = delete;
 
   const kinematics::HandModel& hand() const { return hand_; }
+  const kinematics::SelfCollisionChecker& checker() const { return checker_; }
+  /// The planner with the primary heuristic (R* plans go through plan()).
   const grasping::GraspPlanner& planner() const { return *planner_; }
-  const learning::KdTreeHeuristic& heuristic() const { return *heuristic_; }
+  const grasping::ReachabilityHeuristic& heuristic() const { return *heuristic_; }
+  /// {"kind", and for learned ones "memory", "generation"}.
+  const Json& heuristicParams() const { return heuristic_params_; }
   const std::filesystem::path& cacheDirectory() const { return cache_dir_; }
   /// The object's HFTS, from the cache or built and cached.
   grasping::Hfts hfts(const grasping::ObjectModel& object) const;
+  /// Plans one grasp with the session's heuristic (R*: ReachabilityOnly with fallback; options.time_limit
+  /// is the whole budget).
+  SessionPlan plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                   const grasping::PlannerOptions& options, Rng& rng) const;
 
  private:
+  void makePlanners();
   kinematics::HandModel hand_;
   kinematics::SelfCollisionChecker checker_;
   std::filesystem::path cache_dir_;
-  std::shared_ptr<const learning::KdTreeHeuristic> heuristic_;
+  std::shared_ptr<const grasping::ReachabilityHeuristic> heuristic_;
+  std::shared_ptr<const learning::ForestHeuristic> r_, rstar_;
   std::unique_ptr<grasping::GraspPlanner> planner_;
+  std::unique_ptr<learning::RStarPlanner> rstar_planner_;
+  Json heuristic_params_ = Json::object();
 };
 
 /// The bundled catalog (datasets/objects/catalog.json).
@@ -51,8 +92,8 @@ grasping::ObjectModel loadObjectArgument(const std::string& object, const std::o
 
 /// The JSON of one plan (DESIGN/issue format): status, contacts, q, X_OH, fingertips_achieved, com, q1,
 /// epsilon_cm, time_s, params, and statistics.
-Json planReport(const PlanningSession& session, const grasping::ObjectModel& object,
-                const grasping::PlanResult& r, const grasping::PlannerOptions& options, std::uint64_t seed);
+Json planReport(const PlanningSession& session, const grasping::ObjectModel& object, const SessionPlan& plan,
+                const grasping::PlannerOptions& options, std::uint64_t seed);
 
 struct DemoOptions {
   /// The paper's six evaluation objects.

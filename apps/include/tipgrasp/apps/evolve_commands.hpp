@@ -1,0 +1,68 @@
+#pragma once
+/// `tipgrasp evolve`: the execution–dreaming loop of the paper (Fig. 3) and its experiments (Sec. IV-A, B).
+///
+/// Per generation g, with R_g the memory's current forest: evaluate R_g on the evaluation objects (skipped if
+/// the memory already holds that evaluation), plan grasps on the training objects until each has
+/// `experiences_per_object` successful grasps in M_E (each stored the moment it is made), dream (Algorithm 1),
+/// train R_{g+1}, and commit generation g + 1. The memory is the only state: an interrupted run resumes where
+/// it stopped. `generations` is the number of evolved generations the memory should hold at the end.
+///
+/// ε of an evaluation is the heuristic's own positioning error (PlanResult::epsilon_heuristic: Θ_γ as R
+/// predicts it, H by the closed-form fit, before any post-optimization), the accuracy dreaming improves; the
+/// post-optimized ε (epsilon_fit) and the final ε are kept beside it.
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/learning/dreaming.hpp"
+#include "tipgrasp/learning/forest_heuristic.hpp"
+
+namespace tipgrasp::apps {
+
+struct EvolveOptions {
+  std::string hand = "sdh";
+  std::filesystem::path memory;
+  std::filesystem::path cache_dir;
+  /// Evolved generations the memory should hold when the run ends (the bootstrap is generation 0).
+  int generations = 10;
+  learning::DreamingOptions dreaming;
+  learning::ForestHeuristicOptions forest;
+  /// Training objects (experiences are gathered on them) and experiences per object per generation (paper:
+  /// rivella and box, 20 each).
+  std::vector<std::string> objects = {"rivella", "box"};
+  int experiences_per_object = 20;
+  /// Plans allowed per wanted experience before an object is given up for this generation.
+  int max_plans_per_experience = 10;
+  /// Evaluation objects and grasps per object per generation (paper: the six, 100).
+  std::vector<std::string> eval_objects = {"rivella", "box", "pen", "jug", "ball", "key"};
+  int eval_grasps = 100;
+  /// Evaluate the kd-tree baseline of [14] once on the evaluation objects (the grey line of Fig. 7).
+  bool kdtree_baseline = true;
+  /// After the last generation: train R* on M*_E and compare R and R* per evaluation object (Fig. 9).
+  bool train_rstar = false;
+  std::size_t rstar_min_experiences = 100;
+  int table_grasps = 100;
+  /// CSVs and PNG plots go here.
+  std::filesystem::path out_dir = "tipgrasp-evolve";
+  std::uint64_t seed = 1;
+  /// Planner for gathering and evaluation (alpha: see defaultAlpha).
+  grasping::PlannerOptions planner;
+};
+
+/// Runs (or resumes) the evolution; progress lines go to `progress`. Returns a summary (paths of the CSVs and
+/// plots, the last generation's figures).
+Json runEvolution(const EvolveOptions& options, std::ostream& progress);
+
+/// Writes DIR/generations.csv, evaluations.csv, baseline.csv, manifold_pca.csv and the plots
+/// (new_samples.png, epsilon.png, manifold_pca.png) from a memory alone.
+Json writeEvolutionReport(const std::filesystem::path& memory, const std::string& hand,
+                          const std::vector<std::string>& eval_objects, const std::filesystem::path& out_dir);
+
+/// Fig. 6 over several runs: |S_n| per generation of each run's generations.csv (labels = folder names).
+void writeNewSamplesComparison(const std::vector<std::filesystem::path>& run_dirs, const std::filesystem::path& png);
+
+}  // namespace tipgrasp::apps

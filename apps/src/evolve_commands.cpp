@@ -1,0 +1,469 @@
+#include "tipgrasp/apps/evolve_commands.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/plan_commands.hpp"
+#include "tipgrasp/apps/plots.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/hash.hpp"
+#include "tipgrasp/learning/memory.hpp"
+
+namespace tipgrasp::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::uint64_t mixSeed(std::uint64_t seed, const std::string& tag, int a, int b = 0) {
+  std::uint64_t h = fnv1a(&seed, sizeof(seed));
+  h = fnv1a(tag.data(), tag.size(), h);
+  h = fnv1a(&a, sizeof(a), h);
+  return fnv1a(&b, sizeof(b), h);
+}
+
+struct Stats {
+  double mean = 0, std = 0;
+};
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  if (v.empty()) return {std::nan(""), std::nan("")};
+  for (double x : v) s.mean += x / static_cast<double>(v.size());
+  for (double x : v) s.std += (x - s.mean) * (x - s.mean);
+  s.std = v.size() > 1 ? std::sqrt(s.std / static_cast<double>(v.size() - 1)) : 0.0;
+  return s;
+}
+
+// Objects and their HFTS, loaded once per run.
+class ObjectCache {
+ public:
+  explicit ObjectCache(const PlanningSession& s) : session_(s) {}
+  const std::pair<grasping::ObjectModel, grasping::Hfts>& get(const std::string& name) {
+    auto it = cache_.find(name);
+    if (it == cache_.end()) {
+      auto obj = loadObjectArgument(name, std::nullopt);
+      auto h = session_.hfts(obj);
+      it = cache_.emplace(name, std::make_pair(std::move(obj), std::move(h))).first;
+    }
+    return it->second;
+  }
+
+ private:
+  const PlanningSession& session_;
+  std::map<std::string, std::pair<grasping::ObjectModel, grasping::Hfts>> cache_;
+};
+
+double centroidDistance(const grasping::ObjectModel& object, const std::vector<Contact>& contacts) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& k : contacts) c += k.p / static_cast<double>(contacts.size());
+  return (c - object.centerOfMass()).norm();
+}
+
+learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects, const std::string& name,
+                                    int generation, const std::string& heuristic, int grasps,
+                                    const grasping::PlannerOptions& planner, std::uint64_t seed) {
+  const auto& [object, hfts] = objects.get(name);
+  Rng rng(mixSeed(seed, "eval/" + heuristic + "/" + name, generation));
+  std::vector<double> eps, eps_fit, eps_final, q1, time;
+  int found = 0, fell_back = 0;
+  for (int i = 0; i < grasps; ++i) {
+    const auto p = session.plan(object, hfts, planner, rng);
+    time.push_back(p.result.time_s);
+    fell_back += p.fell_back;
+    if (!p.result.found()) continue;
+    ++found;
+    eps.push_back(100 * p.result.epsilon_heuristic);
+    eps_fit.push_back(100 * p.result.epsilon_fit);
+    eps_final.push_back(100 * p.result.epsilon);
+    q1.push_back(p.result.q1);
+  }
+  learning::EvaluationRecord e;
+  e.generation = generation;
+  e.object = name;
+  e.heuristic = heuristic;
+  e.grasps = grasps;
+  e.success_rate = static_cast<double>(found) / std::max(1, grasps);
+  const auto se = stats(eps), sq = stats(q1), st = stats(time), sf = stats(eps_fit), sl = stats(eps_final);
+  e.mean_epsilon_cm = se.mean;
+  e.std_epsilon_cm = se.std;
+  e.mean_q1 = sq.mean;
+  e.std_q1 = sq.std;
+  e.mean_time_s = st.mean;
+  e.std_time_s = st.std;
+  e.extra = Json{{"epsilon_fit_cm", {{"mean", sf.mean}, {"std", sf.std}}},
+                 {"epsilon_final_cm", {{"mean", sl.mean}, {"std", sl.std}}},
+                 {"fell_back_to_r", fell_back},
+                 {"alpha", planner.alpha},
+                 {"time_limit_s", planner.time_limit}};
+  return e;
+}
+
+bool hasEvaluation(const std::vector<learning::EvaluationRecord>& all, int g, const std::string& object,
+                   const std::string& heuristic) {
+  for (const auto& e : all)
+    if (e.generation == g && e.object == object && e.heuristic == heuristic) return true;
+  return false;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.6g", v);
+  return b;
+}
+
+}  // namespace
+
+Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
+  if (o.memory.empty()) throw InvalidArgument(describeMismatch("evolve --memory", "a database path", "none"));
+  if (o.generations < 0 || o.experiences_per_object < 1 || o.eval_grasps < 0 || o.objects.empty())
+    throw InvalidArgument(describeMismatch("evolve options",
+                                           "generations >= 0, experiences per object >= 1, training objects",
+                                           std::to_string(o.generations) + " generations, " +
+                                               std::to_string(o.experiences_per_object) + " per object, " +
+                                               std::to_string(o.objects.size()) + " objects"));
+  const auto hand = loadHand(o.hand);
+  const kinematics::SelfCollisionChecker checker(hand);
+  auto memory = learning::Memory::open(o.memory, hand);
+  progress << "evolve: memory " << o.memory.string() << ", hand " << hand.name() << ", N_i "
+           << o.dreaming.manifold_samples << ", beta " << o.dreaming.beta << ", rho " << o.dreaming.rho
+           << ", sigma (variance) " << o.dreaming.variance << " rad^2, m_hat " << o.dreaming.max_components << "\n";
+  // Every object is checked before hours of work.
+  for (const auto& n : o.objects) loadObjectArgument(n, std::nullopt);
+  for (const auto& n : o.eval_objects) loadObjectArgument(n, std::nullopt);
+  const Json params{{"dreaming", learning::toJson(o.dreaming)},
+                    {"forest", learning::toJson(o.forest)},
+                    {"objects", o.objects},
+                    {"experiences_per_object", o.experiences_per_object},
+                    {"seed", o.seed},
+                    {"planner", grasping::toJson(o.planner)}};
+
+  auto trainR = [&](const Eigen::MatrixXd& manifold, int g) {
+    Rng rng(mixSeed(o.seed, "forest", g));
+    return learning::ForestHeuristic::trainR(hand, manifold, o.forest, rng);
+  };
+  if (!memory->latestGeneration()) {  // Bootstrap: generation 0.
+    progress << "[gen 0] bootstrap: " << o.dreaming.manifold_samples << " uniform C_free samples" << std::flush;
+    Rng rng(mixSeed(o.seed, "dream", 0));
+    const auto boot = learning::dream(hand, checker, Eigen::MatrixXd(), Eigen::MatrixXd(), o.dreaming, rng);
+    const auto t = Clock::now();
+    const auto r0 = trainR(boot.manifold, 0);
+    learning::GenerationRecord rec;
+    rec.generation = 0;
+    rec.durations = Json{{"sampling", boot.sampling_s}, {"forest", since(t)}};
+    rec.parameters = params;
+    rec.figures = Json{{"rejection_rate", boot.rejection_rate}};
+    memory->commitGeneration(rec, boot.manifold, {{"forest", r0->serialize()}}, {});
+    progress << ", R_0 trained (" << fmt(since(t)) << " s)\n";
+  }
+
+  const std::string cache = o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string();
+  if (o.kdtree_baseline) {
+    const auto all = memory->evaluations();
+    const PlanningSession kd(o.hand, cache, HeuristicChoice{});
+    ObjectCache objects(kd);
+    auto po = o.planner;
+    po.alpha = defaultAlpha("kdtree");
+    for (const auto& n : o.eval_objects)
+      if (!hasEvaluation(all, 0, n, "kdtree") && o.eval_grasps > 0) {
+        const auto e = evaluate(kd, objects, n, 0, "kdtree", o.eval_grasps, po, o.seed);
+        memory->addEvaluation(e);
+        progress << "[baseline] kdtree " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm, success "
+                 << fmt(e.success_rate) << "\n";
+      }
+  }
+
+  while (true) {
+    const int g = *memory->latestGeneration();
+    const auto model = memory->model("forest");
+    if (!model) throw FileError(describeMismatch("memory " + o.memory.string(), "a trained forest", "none"));
+    const auto r = learning::ForestHeuristic::deserialize(hand, model->second);
+    const PlanningSession session(hand, cache, r);
+    ObjectCache objects(session);
+    // Evaluate R_g.
+    const auto t_eval = Clock::now();
+    const auto all = memory->evaluations();
+    for (const auto& n : o.eval_objects)
+      if (!hasEvaluation(all, g, n, "forest") && o.eval_grasps > 0) {
+        const auto e = evaluate(session, objects, n, g, "forest", o.eval_grasps, o.planner, o.seed);
+        memory->addEvaluation(e);
+        progress << "[gen " << g << "] eval " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm (fit "
+                 << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << "), success " << fmt(e.success_rate)
+                 << ", " << fmt(e.mean_time_s) << " s/grasp\n";
+      }
+    const double eval_s = since(t_eval);
+    if (g >= o.generations) break;
+    // Gather experiences until every training object has its share in M_E.
+    const auto t_gather = Clock::now();
+    auto pending = memory->pendingExperiences();
+    for (const auto& n : o.objects) {
+      int have = 0;
+      for (const auto& e : pending) have += e.object == n;
+      const auto& [object, hfts] = objects.get(n);
+      Rng rng(mixSeed(o.seed, "gather/" + n, g, have));
+      int plans = 0;
+      const int max_plans = o.max_plans_per_experience * o.experiences_per_object;
+      while (have < o.experiences_per_object && plans < max_plans) {
+        ++plans;
+        const auto p = session.plan(object, hfts, o.planner, rng);
+        if (!p.result.found()) continue;
+        learning::Experience e;
+        e.object = n;
+        e.q = p.result.q;
+        e.centroid_distance = centroidDistance(object, p.result.contacts);
+        e.q1 = p.result.q1;
+        e.epsilon = p.result.epsilon;
+        e.generation = g;
+        memory->addExperience(e);
+        ++have;
+      }
+      if (have < o.experiences_per_object)
+        progress << "[gen " << g << "] warning: " << n << " gave " << have << " of " << o.experiences_per_object
+                 << " experiences in " << plans << " plans\n";
+    }
+    pending = memory->pendingExperiences();
+    const double gather_s = since(t_gather);
+    // Dream.
+    const auto t_dream = Clock::now();
+    Eigen::MatrixXd E(hand.numActuated(), static_cast<Eigen::Index>(pending.size()));
+    std::vector<std::int64_t> ids;
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      E.col(static_cast<Eigen::Index>(i)) = pending[i].q;
+      ids.push_back(pending[i].id);
+    }
+    Rng rng(mixSeed(o.seed, "dream", g + 1));
+    const auto d = learning::dream(hand, checker, memory->manifold(), E, o.dreaming, rng);
+    const double dream_s = since(t_dream);
+    const auto t_forest = Clock::now();
+    const auto next = trainR(d.manifold, g + 1);
+    const double forest_s = since(t_forest);
+    learning::GenerationRecord rec;
+    rec.generation = g + 1;
+    rec.new_samples = d.new_samples;
+    rec.components = d.gmm.numComponents();
+    rec.bic = d.bic.empty() ? 0.0 : d.bic[static_cast<std::size_t>(d.gmm.numComponents() - 1)];
+    rec.experiences = pending.size();
+    rec.durations = Json{{"gmm", d.gmm_s},        {"sampling", d.sampling_s}, {"resampling", d.resampling_s},
+                         {"forest", forest_s},    {"dreaming", dream_s + forest_s},
+                         {"gather", gather_s},    {"evaluation", eval_s}};
+    rec.parameters = params;
+    rec.figures = Json{{"bic_per_m", d.bic}, {"rejection_rate", d.rejection_rate}, {"requested", d.requested},
+                       {"kept", d.kept}};
+    memory->commitGeneration(rec, d.manifold, {{"forest", next->serialize()}, {"gmm", [&] {
+                                                  const auto s = d.gmm.toJson().dump();
+                                                  return std::vector<char>(s.begin(), s.end());
+                                                }()}},
+                             ids);
+    progress << "[gen " << g + 1 << "/" << o.generations << "] |S_n| " << d.new_samples << ", m "
+             << d.gmm.numComponents() << ", dreaming " << fmt(dream_s + forest_s) << " s (gmm " << fmt(d.gmm_s)
+             << ", forest " << fmt(forest_s) << "), gathering " << fmt(gather_s) << " s\n";
+  }
+
+  Json summary{{"memory", o.memory.string()}, {"generation", *memory->latestGeneration()}};
+  if (o.train_rstar) {
+    const auto stars = memory->allExperiences();
+    if (stars.size() < o.rstar_min_experiences) {
+      progress << "R*: only " << stars.size() << " experiences (need " << o.rstar_min_experiences
+               << "); not trained\n";
+    } else {
+      Eigen::MatrixXd Q(hand.numActuated(), static_cast<Eigen::Index>(stars.size()));
+      Eigen::VectorXd r(static_cast<Eigen::Index>(stars.size()));
+      for (std::size_t i = 0; i < stars.size(); ++i) {
+        Q.col(static_cast<Eigen::Index>(i)) = stars[i].q;
+        r[static_cast<Eigen::Index>(i)] = stars[i].centroid_distance;
+      }
+      Rng rng(mixSeed(o.seed, "rstar", *memory->latestGeneration()));
+      auto ro = o.forest;
+      const auto rstar = learning::ForestHeuristic::trainRStar(hand, Q, r, ro, rng);
+      memory->putModel("rstar", *memory->latestGeneration(), rstar->serialize());
+      progress << "R*: trained on |M*_E| = " << stars.size() << " experiences\n";
+      // Fig. 9: R vs R* on every evaluation object.
+      const auto rf = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
+      const PlanningSession with_r(hand, cache, rf), with_rstar(hand, cache, rf, rstar);
+      ObjectCache objects(with_r);
+      const int g = *memory->latestGeneration();
+      std::filesystem::create_directories(o.out_dir);
+      std::ofstream csv(o.out_dir / "rstar_table.csv");
+      csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,time_s_mean,"
+             "time_s_std,fell_back\n";
+      Json table = Json::array();
+      for (const auto& n : o.eval_objects)
+        for (const auto& [label, s] :
+             std::vector<std::pair<std::string, const PlanningSession*>>{{"R", &with_r}, {"R*", &with_rstar}}) {
+          const auto e = evaluate(*s, objects, n, g, label == "R" ? "table_r" : "table_rstar", o.table_grasps,
+                                  o.planner, o.seed);
+          memory->addEvaluation(e);
+          csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm)
+              << "," << fmt(e.std_epsilon_cm) << "," << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << ","
+              << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s)
+              << "," << e.extra["fell_back_to_r"].get<int>() << "\n";
+          progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
+                   << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)
+                   << "\n";
+          table.push_back({{"object", n}, {"heuristic", label}, {"err_cm", e.mean_epsilon_cm}, {"q1", e.mean_q1},
+                           {"time_s", e.mean_time_s}, {"success_rate", e.success_rate}});
+        }
+      summary["rstar_table"] = table;
+    }
+  }
+  memory.reset();
+  summary["report"] = writeEvolutionReport(o.memory, o.hand, o.eval_objects, o.out_dir);
+  return summary;
+}
+
+Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::string& hand_name,
+                          const std::vector<std::string>& eval_objects, const std::filesystem::path& out) {
+  const auto hand = loadHand(hand_name);
+  const auto memory = learning::Memory::open(memory_file, hand);
+  std::filesystem::create_directories(out);
+  const auto gens = memory->generations();
+  const auto evals = memory->evaluations();
+  auto find = [&](int g, const std::string& obj, const std::string& h) -> const learning::EvaluationRecord* {
+    for (const auto& e : evals)
+      if (e.generation == g && e.object == obj && e.heuristic == h) return &e;
+    return nullptr;
+  };
+  // generations.csv
+  {
+    std::ofstream csv(out / "generations.csv");
+    csv << "generation,new_samples,m,bic,seconds";
+    for (const auto& n : eval_objects) csv << ",eps_" << n << "_cm";
+    for (const auto& n : eval_objects) csv << ",eps_fit_" << n << "_cm";
+    for (const auto& n : eval_objects) csv << ",success_" << n;
+    csv << ",experiences\n";
+    for (const auto& g : gens) {
+      csv << g.generation << "," << g.new_samples << "," << g.components << "," << fmt(g.bic) << ","
+          << fmt(g.durations.value("dreaming", g.durations.value("forest", 0.0) + g.durations.value("sampling", 0.0)));
+      for (const auto& n : eval_objects) {
+        const auto* e = find(g.generation, n, "forest");
+        csv << "," << (e ? fmt(e->mean_epsilon_cm) : "");
+      }
+      for (const auto& n : eval_objects) {
+        const auto* e = find(g.generation, n, "forest");
+        csv << "," << (e ? fmt(e->extra["epsilon_fit_cm"]["mean"].get<double>()) : "");
+      }
+      for (const auto& n : eval_objects) {
+        const auto* e = find(g.generation, n, "forest");
+        csv << "," << (e ? fmt(e->success_rate) : "");
+      }
+      csv << "," << g.experiences << "\n";
+    }
+  }
+  {
+    std::ofstream csv(out / "evaluations.csv");
+    csv << "generation,object,heuristic,grasps,success_rate,eps_cm_mean,eps_cm_std,eps_fit_cm_mean,eps_final_cm_mean,"
+           "q1_mean,q1_std,time_s_mean,time_s_std\n";
+    for (const auto& e : evals)
+      csv << e.generation << "," << e.object << "," << e.heuristic << "," << e.grasps << "," << fmt(e.success_rate)
+          << "," << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
+          << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << ","
+          << fmt(e.extra["epsilon_final_cm"]["mean"].get<double>()) << "," << fmt(e.mean_q1) << ","
+          << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << "\n";
+  }
+  // Plots: Fig. 6 (|S_n|) and Fig. 7/8 (ε per generation, the kd-tree baseline dashed).
+  std::vector<double> gx, sn;
+  for (const auto& g : gens)
+    if (g.generation > 0) {
+      gx.push_back(g.generation);
+      sn.push_back(static_cast<double>(g.new_samples));
+    }
+  writeLinePlot(out / "new_samples.png",
+                {"|S_n|: new samples per generation (P.1, paper Fig. 6)", "generation", "|S_n|"},
+                {{memory_file.stem().string(), gx, sn, false}});
+  std::vector<PlotSeries> eps;
+  for (const auto& n : eval_objects) {
+    PlotSeries s{n, {}, {}, false};
+    for (const auto& g : gens)
+      if (const auto* e = find(g.generation, n, "forest")) {
+        s.x.push_back(g.generation);
+        s.y.push_back(e->mean_epsilon_cm);
+      }
+    eps.push_back(s);
+  }
+  const double last = gens.empty() ? 1.0 : std::max(1, gens.back().generation);
+  for (std::size_t k = 0; k < eval_objects.size(); ++k)
+    if (const auto* e = find(0, eval_objects[k], "kdtree"))
+      eps.push_back({eval_objects[k] + " kd-tree", {0.0, last}, {e->mean_epsilon_cm, e->mean_epsilon_cm}, true,
+                     static_cast<int>(k)});
+  writeLinePlot(out / "epsilon.png",
+                {"epsilon of R's Theta_gamma per generation (P.2, Fig. 7)", "generation", "epsilon (cm)"}, eps);
+  // Fig. 4: M_M of several generations projected on the principal components of the last one.
+  Json pca_info;
+  if (!gens.empty()) {
+    const Eigen::MatrixXd L = memory->manifoldHistory(gens.back().generation);
+    const Eigen::VectorXd mu = L.rowwise().mean();
+    const Eigen::MatrixXd C = (L.colwise() - mu) * (L.colwise() - mu).transpose() / std::max<Eigen::Index>(1, L.cols() - 1);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
+    const Eigen::MatrixXd P = es.eigenvectors().rightCols(2).rowwise().reverse();  // d × 2, largest first
+    const double explained = es.eigenvalues().tail(2).sum() / es.eigenvalues().sum();
+    pca_info = Json{{"explained_variance", explained}, {"generation", gens.back().generation}};
+    std::ofstream csv(out / "manifold_pca.csv");
+    csv << "generation,kind,pc1,pc2\n";
+    std::vector<int> show;
+    const int G = gens.back().generation;
+    for (int k = 0; k < 4; ++k) {
+      const int g = G * k / 3;
+      if (show.empty() || show.back() != g) show.push_back(g);
+    }
+    const auto experiences = memory->allExperiences();
+    std::vector<ScatterPanel> panels;
+    for (const auto& g : gens) {
+      const Eigen::MatrixXd Y = P.transpose() * (memory->manifoldHistory(g.generation).colwise() - mu);
+      for (Eigen::Index i = 0; i < Y.cols(); ++i)
+        csv << g.generation << ",manifold," << fmt(Y(0, i)) << "," << fmt(Y(1, i)) << "\n";
+      std::vector<Eigen::Vector2d> ex;
+      for (const auto& e : experiences)
+        if (e.generation + 1 == g.generation) {
+          const Eigen::Vector2d y = P.transpose() * (e.q - mu);
+          ex.push_back(y);
+          csv << g.generation << ",experience," << fmt(y[0]) << "," << fmt(y[1]) << "\n";
+        }
+      if (std::find(show.begin(), show.end(), g.generation) != show.end()) {
+        ScatterPanel p;
+        p.title = "generation " + std::to_string(g.generation);
+        p.points = Y.transpose();
+        p.highlights.resize(static_cast<Eigen::Index>(ex.size()), 2);
+        for (std::size_t i = 0; i < ex.size(); ++i) p.highlights.row(static_cast<Eigen::Index>(i)) = ex[i].transpose();
+        panels.push_back(std::move(p));
+      }
+    }
+    char title[160];
+    std::snprintf(title, sizeof(title),
+                  "M_M projected on the first two principal components of generation %d (%.0f%% of the variance); "
+                  "blue: M_E",
+                  G, 100 * explained);
+    writeScatterPanels(out / "manifold_pca.png", title, "pc1 (rad)", "pc2 (rad)", panels);
+  }
+  return Json{{"generations_csv", (out / "generations.csv").string()},
+              {"evaluations_csv", (out / "evaluations.csv").string()},
+              {"new_samples_png", (out / "new_samples.png").string()},
+              {"epsilon_png", (out / "epsilon.png").string()},
+              {"manifold_pca_png", (out / "manifold_pca.png").string()},
+              {"pca", pca_info}};
+}
+
+void writeNewSamplesComparison(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& png) {
+  std::vector<PlotSeries> series;
+  for (const auto& d : dirs) {
+    std::ifstream in(d / "generations.csv");
+    if (!in) throw FileError(describeMismatch("run folder", "a generations.csv", (d / "generations.csv").string()));
+    std::string line;
+    std::getline(in, line);
+    PlotSeries s{d.filename().string(), {}, {}, false};
+    while (std::getline(in, line)) {
+      const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
+      const int g = std::stoi(line.substr(0, c1));
+      if (g == 0) continue;
+      s.x.push_back(g);
+      s.y.push_back(std::stod(line.substr(c1 + 1, c2 - c1 - 1)));
+    }
+    series.push_back(std::move(s));
+  }
+  writeLinePlot(png, {"|S_n| per generation for several evolution speeds (P.1, paper Fig. 6)", "generation", "|S_n|"},
+                series);
+}
+
+}  // namespace tipgrasp::apps

@@ -1,0 +1,50 @@
+#pragma once
+/// Pure manifold-based planning (paper Sec. III-D): search with Γ = R* alone (no Q1 while searching), and
+/// fall back to Γ = Q + α R for an object R* does not cover.
+///
+/// "Does not cover": R* found no valid grasp within its share of the time budget, or the grasp it found scores
+/// below R*'s coverage threshold (the score of its training experiences' 5% quantile): the object asks for
+/// grasps unlike any experienced one. The fallback then plans with R in the remaining time.
+
+#include <memory>
+
+#include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/learning/forest_heuristic.hpp"
+
+namespace tipgrasp::learning {
+
+struct RStarPlanResult {
+  grasping::PlanResult result;
+  /// true if the grasp (or the failure) came from the fallback with R.
+  bool fell_back = false;
+  /// Why: "" (no fallback), "not_found", "below_coverage".
+  std::string fallback_reason;
+  /// R*'s own attempt (its time counts in result.time_s).
+  double rstar_time_s = 0.0;
+  double rstar_score = 0.0;
+};
+
+struct RStarPlannerOptions {
+  /// Options of the R* search (objective forced to ReachabilityOnly).
+  grasping::PlannerOptions rstar;
+  /// Options of the fallback with R (objective forced to QualityAndReachability).
+  grasping::PlannerOptions fallback;
+  /// Share of rstar.time_limit given to R* before falling back; the fallback gets the rest of
+  /// fallback.time_limit.
+  double rstar_time_share = 0.5;
+};
+
+class RStarPlanner {
+ public:
+  /// `rstar` must be an R* heuristic and `r` an R heuristic, both for `hand`; they are kept alive.
+  RStarPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
+               std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r);
+  RStarPlanResult plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                       const RStarPlannerOptions& options, Rng& rng) const;
+
+ private:
+  std::shared_ptr<const ForestHeuristic> rstar_, r_;
+  grasping::GraspPlanner rstar_planner_, r_planner_;
+};
+
+}  // namespace tipgrasp::learning

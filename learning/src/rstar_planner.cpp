@@ -1,0 +1,41 @@
+#include "tipgrasp/learning/rstar_planner.hpp"
+
+#include "tipgrasp/core/error.hpp"
+
+namespace tipgrasp::learning {
+
+RStarPlanner::RStarPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
+                           std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r)
+    : rstar_(std::move(rstar)),
+      r_(std::move(r)),
+      rstar_planner_(hand, checker, *rstar_),
+      r_planner_(hand, checker, *r_) {
+  if (rstar_->kind() != ForestHeuristic::Kind::RStar || r_->kind() != ForestHeuristic::Kind::R)
+    throw InvalidArgument(describeMismatch("RStarPlanner", "an R* and an R heuristic",
+                                           rstar_->name() + " and " + r_->name()));
+}
+
+RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                                   const RStarPlannerOptions& o, Rng& rng) const {
+  RStarPlanResult out;
+  auto ro = o.rstar;
+  ro.objective = grasping::PlannerObjective::ReachabilityOnly;
+  ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
+  auto first = rstar_planner_.plan(object, hfts, ro, rng);
+  out.rstar_time_s = first.time_s;
+  out.rstar_score = first.reachability;
+  if (first.found() && first.reachability >= rstar_->coverageThreshold()) {
+    out.result = std::move(first);
+    return out;
+  }
+  out.fell_back = true;
+  out.fallback_reason = first.found() ? "below_coverage" : "not_found";
+  auto fo = o.fallback;
+  fo.objective = grasping::PlannerObjective::QualityAndReachability;
+  fo.time_limit = std::max(1e-3, o.fallback.time_limit - first.time_s);
+  out.result = r_planner_.plan(object, hfts, fo, rng);
+  out.result.time_s += first.time_s;
+  return out;
+}
+
+}  // namespace tipgrasp::learning
