@@ -1,7 +1,9 @@
-// Planner figures (issue #3): per object of the paper's six, success within the 1 s budget, median plan time,
-// mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality only) and the
-// kd-tree heuristic (α = 3, the default), side by side in one run; and the time of one Q1 evaluation. Run:
-// build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50)
+// Planner figures (issues #3, #4): per object of the paper's six, success within the 1 s budget, median and
+// mean plan time, mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality
+// only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
+// --train-rstar>, the learned R (α = 0.5) and R* (with its fallback to R), side by side in one run; and the time
+// of one Q1 evaluation. Run:
+// build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50; MEMORY)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
 
 namespace {
@@ -32,12 +35,21 @@ Setup& setup() {
   return s;
 }
 
+// Sessions over a trained memory (env MEMORY), or null.
+const apps::PlanningSession* learnedSession(const std::string& kind) {
+  static const char* memory = std::getenv("MEMORY");
+  if (!memory) return nullptr;
+  static const apps::PlanningSession forest("sdh", defaultCacheDirectory(), {"forest", memory, {}});
+  static const apps::PlanningSession rstar("sdh", defaultCacheDirectory(), {"rstar", memory, {}});
+  return kind == "forest" ? &forest : &rstar;
+}
+
 int plansPerCase() {
   const char* e = std::getenv("PLANS_PER_CASE");
   return e ? std::max(1, std::atoi(e)) : 50;
 }
 
-void BM_Plan(benchmark::State& state, const std::string& object_name, double alpha) {
+void BM_Plan(benchmark::State& state, const std::string& object_name, const std::string& mode, double alpha) {
   const auto object = setup().catalog.loadObject(object_name);
   const Hfts hfts = Hfts::loadOrBuild(object, {}, defaultCacheDirectory());
   PlannerOptions o;
@@ -47,11 +59,12 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, double alp
   for (auto _ : state) {
     Rng rng(1);
     std::vector<double> times;
-    double eps = 0, q1 = 0, q1_time = 0, total = 0;
+    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0;
     long q1_evals = 0;
     int found = 0;
     for (int i = 0; i < n; ++i) {
-      const auto r = setup().planner.plan(object, hfts, o, rng);
+      const auto* learned = mode == "forest" || mode == "rstar" ? learnedSession(mode) : nullptr;
+      const auto r = learned ? learned->plan(object, hfts, o, rng).result : setup().planner.plan(object, hfts, o, rng);
       times.push_back(r.time_s);
       total += r.time_s;
       q1_time += r.stats.q1_time_s;
@@ -59,11 +72,14 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, double alp
       if (!r.found()) continue;
       ++found;
       eps += r.epsilon;
+      eps_h += r.epsilon_heuristic;
       q1 += r.q1;
     }
     std::sort(times.begin(), times.end());
     state.counters["success"] = double(found) / n;
     state.counters["median_ms"] = 1000 * times[times.size() / 2];
+    state.counters["mean_ms"] = 1000 * total / n;
+    state.counters["eps_heuristic_cm"] = found ? 100 * eps_h / found : 0;
     state.counters["eps_cm"] = found ? 100 * eps / found : 0;
     state.counters["q1"] = found ? q1 / found : 0;
     state.counters["q1_evals"] = double(q1_evals) / n;
@@ -73,12 +89,17 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, double alp
 
 void registerPlans() {
   for (const char* obj : {"rivella", "box", "pen", "jug", "ball", "key"})
-    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 3.0}})
+    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 3.0},
+                                       {"forest", 0.5}, {"rstar", 0.5}}) {
+      if ((std::string(label) == "forest" || std::string(label) == "rstar") && !std::getenv("MEMORY")) continue;
       benchmark::RegisterBenchmark(
           (std::string("BM_Plan/") + obj + "/" + label).c_str(),
-          [obj = std::string(obj), alpha = alpha](benchmark::State& s) { BM_Plan(s, obj, alpha); })
+          [obj = std::string(obj), label = std::string(label), alpha = alpha](benchmark::State& s) {
+            BM_Plan(s, obj, label, alpha);
+          })
           ->Iterations(1)
           ->Unit(benchmark::kMillisecond);
+    }
 }
 
 void BM_Q1(benchmark::State& state) {

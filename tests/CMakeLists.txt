@@ -27,7 +27,10 @@ tipgrasp_add_test(test_kinematics
 
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
+          apps/test_evolve_commands.cpp
   LIBS tipgrasp::cli)
+add_dependencies(test_apps tipgrasp)
+target_compile_definitions(test_apps PRIVATE TIPGRASP_CLI="$<TARGET_FILE:tipgrasp>")
 
 # Forward kinematics against a second implementation: Orocos KDL through kdl_parser (ROS-flavoured CMake config:
 # kept in its own folder so its add_definitions do not leak; C++17 as ROS headers need).

@@ -1,0 +1,177 @@
+// The execution–dreaming loop end to end on a small scale: |S_n| and ε on the training objects fall, the
+// memory holds everything, a run resumes to its target, `plan --heuristic forest|rstar` plans from it, and
+// `tipgrasp evolve` killed with SIGKILL at random moments (gathering, dreaming, training) leaves a memory whose
+// last generation is whole and from which the run completes.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "tipgrasp/apps/evolve_commands.hpp"
+#include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/plan_commands.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/learning/memory.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+namespace fs = std::filesystem;
+
+fs::path tempDir(const std::string& tag) {
+  const auto d = fs::temp_directory_path() / ("tipgrasp_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Small but real: N_i = 3000, 8 experiences per object, a light forest.
+apps::EvolveOptions smallEvolution(const fs::path& dir, int generations) {
+  apps::EvolveOptions o;
+  o.memory = dir / "memory.db";
+  o.cache_dir = dir / "cache";
+  o.out_dir = dir / "out";
+  o.generations = generations;
+  o.dreaming.manifold_samples = 3000;
+  o.dreaming.max_components = 4;
+  o.dreaming.beta = 1.5;
+  o.forest.forest.num_trees = 5;
+  o.forest.forest.max_depth = 8;
+  o.objects = {"box", "ball"};
+  o.experiences_per_object = 8;
+  o.eval_objects = {"box", "ball"};
+  o.eval_grasps = 8;
+  o.kdtree_baseline = false;
+  o.planner.alpha = apps::defaultAlpha("forest");
+  o.planner.time_limit = 2.0;
+  return o;
+}
+
+}  // namespace
+
+TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
+  const auto dir = tempDir("evolve");
+  auto o = smallEvolution(dir, 3);
+  std::ostringstream log;
+  apps::runEvolution(o, log);
+  o.generations = 6;  // resumed: continues from generation 3 to 6
+  apps::runEvolution(o, log);
+  const auto hand = apps::loadHand("sdh");
+  const auto memory = learning::Memory::open(o.memory, hand);
+  ASSERT_EQ(memory->latestGeneration(), 6);
+  const auto gens = memory->generations();
+  ASSERT_EQ(gens.size(), 7u);
+  EXPECT_EQ(memory->manifold().cols(), 3000);
+  EXPECT_TRUE(memory->pendingExperiences().empty());
+  EXPECT_EQ(memory->allExperiences().size(), 6u * 16u);
+  // P.1: fewer new samples as the manifold moves to the experiences (first two vs last two generations).
+  const double early = double(gens[1].new_samples + gens[2].new_samples);
+  const double late = double(gens[5].new_samples + gens[6].new_samples);
+  EXPECT_LT(late, early) << log.str();
+  // P.2 on the training objects: R's ε at generation 6 below generation 0.
+  for (const std::string obj : {"box", "ball"}) {
+    double e0 = -1, e6 = -1;
+    for (const auto& e : memory->evaluations()) {
+      if (e.object != obj || e.heuristic != "forest") continue;
+      if (e.generation == 0) e0 = e.mean_epsilon_cm;
+      if (e.generation == 6) e6 = e.mean_epsilon_cm;
+    }
+    ASSERT_GT(e0, 0) << obj;
+    ASSERT_GT(e6, 0) << obj;
+    EXPECT_LT(e6, e0) << obj << ": " << e0 << " -> " << e6;
+  }
+  // The report: one CSV row per generation with the documented leading columns, and the plots.
+  std::ifstream csv(o.out_dir / "generations.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("generation,new_samples,m,bic,seconds,eps_box_cm,eps_ball_cm", 0), 0u) << header;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 7);
+  for (const char* png : {"new_samples.png", "epsilon.png", "manifold_pca.png"})
+    EXPECT_GT(fs::file_size(o.out_dir / png), 1000u) << png;
+  // The memory plans on an object it never saw, with R and (after training R*) with R*.
+  const apps::PlanningSession forest("sdh", o.cache_dir, apps::HeuristicChoice{"forest", o.memory, {}});
+  const auto pen = apps::loadObjectArgument("pen", std::nullopt);
+  grasping::PlannerOptions po;
+  po.alpha = apps::defaultAlpha("forest");
+  po.time_limit = 5.0;
+  Rng rng(1);
+  EXPECT_TRUE(forest.plan(pen, forest.hfts(pen), po, rng).result.found());
+  EXPECT_THROW(apps::PlanningSession("sdh", o.cache_dir, apps::HeuristicChoice{"rstar", o.memory, {}}), FileError);
+  fs::remove_all(dir);
+}
+
+TEST(Evolve, SigkillAtAnyMomentLosesNothingAndTheRunCompletes) {
+  const auto dir = tempDir("evolve_kill");
+  const auto o = smallEvolution(dir, 8);
+  const std::vector<std::string> args = {TIPGRASP_CLI,    "evolve",         "--memory",
+                                         o.memory.string(), "--generations", "8",
+                                         "--ni",          "3000",           "--m-hat",
+                                         "4",             "--objects",      "box,ball",
+                                         "--experiences", "8",              "--eval-objects",
+                                         "box",           "--eval-grasps",  "4",
+                                         "--no-baseline", "--beta",         "1.5",
+                                         "--cache",       o.cache_dir.string(), "--out",
+                                         o.out_dir.string()};
+  auto spawn = [&] {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      std::vector<char*> argv;
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      const int null = ::open("/dev/null", O_WRONLY);
+      dup2(null, 1);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    return pid;
+  };
+  const auto hand = apps::loadHand("sdh");
+  Rng rng(7);
+  int killed = 0;
+  for (int round = 0; round < 5; ++round) {
+    const pid_t pid = spawn();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100 + rng.uniformIndex(1400)));
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      ++killed;
+    }
+    if (!fs::exists(o.memory)) continue;
+    const auto memory = learning::Memory::open(o.memory, hand);  // opens, passes the integrity check
+    if (const auto g = memory->latestGeneration()) {
+      EXPECT_EQ(memory->manifold().cols(), 3000);
+      const auto model = memory->model("forest");
+      ASSERT_TRUE(model.has_value());
+      EXPECT_EQ(model->first, *g) << "the newest forest belongs to the newest generation";
+      EXPECT_NO_THROW(learning::ForestHeuristic::deserialize(hand, model->second));
+      EXPECT_EQ(memory->generations().back().generation, *g);
+      for (const auto& gen : memory->generations())
+        if (gen.generation > 0) {
+          EXPECT_EQ(gen.experiences, 16u) << "generation " << gen.generation;
+        }
+    }
+  }
+  EXPECT_GE(killed, 3) << "the runs ended before they could be killed";
+  // Resume to the end.
+  const pid_t pid = spawn();
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const auto memory = learning::Memory::open(o.memory, hand);
+  EXPECT_EQ(memory->latestGeneration(), 8);
+  EXPECT_TRUE(memory->pendingExperiences().empty());
+  // Every generation consumed exactly its 16 experiences (none lost, none counted twice).
+  EXPECT_EQ(memory->allExperiences().size(), 8u * 16u);
+  fs::remove_all(dir);
+}
