@@ -23,7 +23,9 @@ namespace {
 using namespace tipgrasp;
 using namespace tipgrasp::learning;
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 std::size_t envSize(const char* name, std::size_t def) {
   const char* e = std::getenv(name);
@@ -104,9 +106,12 @@ void BM_GmmFit(benchmark::State& state) {
     state.counters["mean_loglik"] = fit.log_likelihood / static_cast<double>(s.manifold.cols());
     state.counters["iterations"] = fit.iterations;
     state.counters["seconds"] = secs;
-    std::ofstream(dataDir() / ("tipgrasp_gmm_m" + std::to_string(m) + ".json"))
-        << Json{{"m", m}, {"seconds", secs}, {"mean_loglik", fit.log_likelihood / s.manifold.cols()},
-                {"iterations", fit.iterations}, {"n", s.manifold.cols()}}.dump();
+    std::ofstream(dataDir() / ("tipgrasp_gmm_m" + std::to_string(m) + ".json")) << Json{
+        {"m", m},
+        {"seconds", secs},
+        {"mean_loglik", fit.log_likelihood / s.manifold.cols()},
+        {"iterations", fit.iterations},
+        {"n", s.manifold.cols()}}.dump();
   }
 }
 BENCHMARK(BM_GmmFit)->Arg(4)->Arg(8)->Iterations(1)->Unit(benchmark::kSecond);

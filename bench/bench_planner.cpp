@@ -1,19 +1,19 @@
 // Planner figures (issues #3, #4): per object of the paper's six, success within the 1 s budget, median and
 // mean plan time, mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality
 // only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
-// --train-rstar>, the learned R (α = 0.5) and R* (with its fallback to R), side by side in one run; and the time
-// of one Q1 evaluation. Run:
-// build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50; MEMORY)
+// --train-rstar>, the learned R (α = 0.5) and R* (with its fallback to R), side by side in one run; and the
+// time of one Q1 evaluation. Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env
+// PLANS_PER_CASE, default 50; MEMORY)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdlib>
 
+#include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/planner.hpp"
-#include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
 
 namespace {
@@ -64,7 +64,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     int found = 0;
     for (int i = 0; i < n; ++i) {
       const auto* learned = mode == "forest" || mode == "rstar" ? learnedSession(mode) : nullptr;
-      const auto r = learned ? learned->plan(object, hfts, o, rng).result : setup().planner.plan(object, hfts, o, rng);
+      const auto r =
+          learned ? learned->plan(object, hfts, o, rng).result : setup().planner.plan(object, hfts, o, rng);
       times.push_back(r.time_s);
       total += r.time_s;
       q1_time += r.stats.q1_time_s;
@@ -89,14 +90,13 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
 
 void registerPlans() {
   for (const char* obj : {"rivella", "box", "pen", "jug", "ball", "key"})
-    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 3.0},
-                                       {"forest", 0.5}, {"rstar", 0.5}}) {
-      if ((std::string(label) == "forest" || std::string(label) == "rstar") && !std::getenv("MEMORY")) continue;
-      benchmark::RegisterBenchmark(
-          (std::string("BM_Plan/") + obj + "/" + label).c_str(),
-          [obj = std::string(obj), label = std::string(label), alpha = alpha](benchmark::State& s) {
-            BM_Plan(s, obj, label, alpha);
-          })
+    for (const auto& [label, alpha] :
+         {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 3.0}, {"forest", 0.5}, {"rstar", 0.5}}) {
+      if ((std::string(label) == "forest" || std::string(label) == "rstar") && !std::getenv("MEMORY"))
+        continue;
+      benchmark::RegisterBenchmark((std::string("BM_Plan/") + obj + "/" + label).c_str(),
+                                   [obj = std::string(obj), label = std::string(label),
+                                    alpha = alpha](benchmark::State& s) { BM_Plan(s, obj, label, alpha); })
           ->Iterations(1)
           ->Unit(benchmark::kMillisecond);
     }

@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
 # Sets everything up on a fresh Debian 12 machine, builds the Release configuration and runs the main job on the
-# bundled default data. Usage: bash scripts/demo.sh [extra tipgrasp demo options]
+# bundled default data: (1) the Fig. 9 table with the kd-tree baseline; (2) the system learning from its own
+# experience: a short execution-dreaming evolution (5 generations at N_i = 20000) on rivella and box, evaluated
+# on the six paper objects, then R* trained on the experiences and compared with R.
+# Usage: bash scripts/demo.sh [extra tipgrasp demo options]    (about 3 minutes after the build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
 cmake --preset release
 cmake --build --preset release -j"$(nproc)" --target tipgrasp
 ./build/release/apps/tipgrasp demo "$@"
+echo
+echo "== Learning from experience: tipgrasp evolve (memory tipgrasp-demo/memory.db; delete it to start afresh)"
+./build/release/apps/tipgrasp evolve --memory tipgrasp-demo/memory.db --generations 5 --ni 20000 \
+  --eval-grasps 10 --train-rstar --table-grasps 10 --out tipgrasp-demo/evolve
+echo
+echo "== A grasp planned by R* from that memory on an object it never trained on (pen)"
+./build/release/apps/tipgrasp plan --object pen --heuristic rstar --memory tipgrasp-demo/memory.db \
+  --json tipgrasp-demo/pen_rstar.json --scene tipgrasp-demo/pen_rstar.ply > /dev/null && \
+  python3 -c "import json; d=json.load(open('tipgrasp-demo/pen_rstar.json')); print(d['status'], 'in', round(d['time_s'],3), 's, Q1', round(d['q1'],3), ', eps', round(d['epsilon_cm'],4), 'cm, fell back to R:', d['params']['fell_back_to_r'])"

@@ -10,8 +10,8 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   # Tests only: forward kinematics against a second implementation (Orocos KDL via kdl_parser).
   liborocos-kdl-dev libkdl-parser-dev
-  # Reference values and plots (Debian's own Python, /usr/bin/python3).
-  python3-numpy python3-scipy
+  # Reference values (Debian's own Python, /usr/bin/python3); scikit-learn for bench/compare_sklearn.py.
+  python3-numpy python3-scipy python3-sklearn
 )
 
 # Strip comments from the list above.

@@ -17,7 +17,9 @@ namespace tipgrasp::apps {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 std::uint64_t mixSeed(std::uint64_t seed, const std::string& tag, int a, int b = 0) {
   std::uint64_t h = fnv1a(&seed, sizeof(seed));
@@ -63,9 +65,9 @@ double centroidDistance(const grasping::ObjectModel& object, const std::vector<C
   return (c - object.centerOfMass()).norm();
 }
 
-learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects, const std::string& name,
-                                    int generation, const std::string& heuristic, int grasps,
-                                    const grasping::PlannerOptions& planner, std::uint64_t seed) {
+learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects,
+                                    const std::string& name, int generation, const std::string& heuristic,
+                                    int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed) {
   const auto& [object, hfts] = objects.get(name);
   Rng rng(mixSeed(seed, "eval/" + heuristic + "/" + name, generation));
   std::vector<double> eps, eps_fit, eps_final, q1, time;
@@ -120,17 +122,17 @@ std::string fmt(double v) {
 Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
   if (o.memory.empty()) throw InvalidArgument(describeMismatch("evolve --memory", "a database path", "none"));
   if (o.generations < 0 || o.experiences_per_object < 1 || o.eval_grasps < 0 || o.objects.empty())
-    throw InvalidArgument(describeMismatch("evolve options",
-                                           "generations >= 0, experiences per object >= 1, training objects",
-                                           std::to_string(o.generations) + " generations, " +
-                                               std::to_string(o.experiences_per_object) + " per object, " +
-                                               std::to_string(o.objects.size()) + " objects"));
+    throw InvalidArgument(describeMismatch(
+        "evolve options", "generations >= 0, experiences per object >= 1, training objects",
+        std::to_string(o.generations) + " generations, " + std::to_string(o.experiences_per_object) +
+            " per object, " + std::to_string(o.objects.size()) + " objects"));
   const auto hand = loadHand(o.hand);
   const kinematics::SelfCollisionChecker checker(hand);
   auto memory = learning::Memory::open(o.memory, hand);
   progress << "evolve: memory " << o.memory.string() << ", hand " << hand.name() << ", N_i "
            << o.dreaming.manifold_samples << ", beta " << o.dreaming.beta << ", rho " << o.dreaming.rho
-           << ", sigma (variance) " << o.dreaming.variance << " rad^2, m_hat " << o.dreaming.max_components << "\n";
+           << ", sigma (variance) " << o.dreaming.variance << " rad^2, m_hat " << o.dreaming.max_components
+           << std::endl;
   // Every object is checked before hours of work.
   for (const auto& n : o.objects) loadObjectArgument(n, std::nullopt);
   for (const auto& n : o.eval_objects) loadObjectArgument(n, std::nullopt);
@@ -146,7 +148,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     return learning::ForestHeuristic::trainR(hand, manifold, o.forest, rng);
   };
   if (!memory->latestGeneration()) {  // Bootstrap: generation 0.
-    progress << "[gen 0] bootstrap: " << o.dreaming.manifold_samples << " uniform C_free samples" << std::flush;
+    progress << "[gen 0] bootstrap: " << o.dreaming.manifold_samples << " uniform C_free samples"
+             << std::flush;
     Rng rng(mixSeed(o.seed, "dream", 0));
     const auto boot = learning::dream(hand, checker, Eigen::MatrixXd(), Eigen::MatrixXd(), o.dreaming, rng);
     const auto t = Clock::now();
@@ -157,10 +160,11 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     rec.parameters = params;
     rec.figures = Json{{"rejection_rate", boot.rejection_rate}};
     memory->commitGeneration(rec, boot.manifold, {{"forest", r0->serialize()}}, {});
-    progress << ", R_0 trained (" << fmt(since(t)) << " s)\n";
+    progress << ", R_0 trained (" << fmt(since(t)) << " s)" << std::endl;
   }
 
-  const std::string cache = o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string();
+  const std::string cache =
+      o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string();
   if (o.kdtree_baseline) {
     const auto all = memory->evaluations();
     const PlanningSession kd(o.hand, cache, HeuristicChoice{});
@@ -172,7 +176,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         const auto e = evaluate(kd, objects, n, 0, "kdtree", o.eval_grasps, po, o.seed);
         memory->addEvaluation(e);
         progress << "[baseline] kdtree " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm, success "
-                 << fmt(e.success_rate) << "\n";
+                 << fmt(e.success_rate) << std::endl;
       }
   }
 
@@ -191,8 +195,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         const auto e = evaluate(session, objects, n, g, "forest", o.eval_grasps, o.planner, o.seed);
         memory->addEvaluation(e);
         progress << "[gen " << g << "] eval " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm (fit "
-                 << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << "), success " << fmt(e.success_rate)
-                 << ", " << fmt(e.mean_time_s) << " s/grasp\n";
+                 << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << "), success "
+                 << fmt(e.success_rate) << ", " << fmt(e.mean_time_s) << " s/grasp" << std::endl;
       }
     const double eval_s = since(t_eval);
     if (g >= o.generations) break;
@@ -221,8 +225,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         ++have;
       }
       if (have < o.experiences_per_object)
-        progress << "[gen " << g << "] warning: " << n << " gave " << have << " of " << o.experiences_per_object
-                 << " experiences in " << plans << " plans\n";
+        progress << "[gen " << g << "] warning: " << n << " gave " << have << " of "
+                 << o.experiences_per_object << " experiences in " << plans << " plans" << std::endl;
     }
     pending = memory->pendingExperiences();
     const double gather_s = since(t_gather);
@@ -246,20 +250,27 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     rec.components = d.gmm.numComponents();
     rec.bic = d.bic.empty() ? 0.0 : d.bic[static_cast<std::size_t>(d.gmm.numComponents() - 1)];
     rec.experiences = pending.size();
-    rec.durations = Json{{"gmm", d.gmm_s},        {"sampling", d.sampling_s}, {"resampling", d.resampling_s},
-                         {"forest", forest_s},    {"dreaming", dream_s + forest_s},
-                         {"gather", gather_s},    {"evaluation", eval_s}};
+    rec.durations =
+        Json{{"gmm", d.gmm_s},      {"sampling", d.sampling_s},       {"resampling", d.resampling_s},
+             {"forest", forest_s},  {"dreaming", dream_s + forest_s}, {"gather", gather_s},
+             {"evaluation", eval_s}};
     rec.parameters = params;
-    rec.figures = Json{{"bic_per_m", d.bic}, {"rejection_rate", d.rejection_rate}, {"requested", d.requested},
+    rec.figures = Json{{"bic_per_m", d.bic},
+                       {"rejection_rate", d.rejection_rate},
+                       {"requested", d.requested},
                        {"kept", d.kept}};
-    memory->commitGeneration(rec, d.manifold, {{"forest", next->serialize()}, {"gmm", [&] {
-                                                  const auto s = d.gmm.toJson().dump();
-                                                  return std::vector<char>(s.begin(), s.end());
-                                                }()}},
+    memory->commitGeneration(rec, d.manifold,
+                             {{"forest", next->serialize()},
+                              {"gmm",
+                               [&] {
+                                 const auto s = d.gmm.toJson().dump();
+                                 return std::vector<char>(s.begin(), s.end());
+                               }()}},
                              ids);
     progress << "[gen " << g + 1 << "/" << o.generations << "] |S_n| " << d.new_samples << ", m "
-             << d.gmm.numComponents() << ", dreaming " << fmt(dream_s + forest_s) << " s (gmm " << fmt(d.gmm_s)
-             << ", forest " << fmt(forest_s) << "), gathering " << fmt(gather_s) << " s\n";
+             << d.gmm.numComponents() << ", dreaming " << fmt(dream_s + forest_s) << " s (gmm "
+             << fmt(d.gmm_s) << ", forest " << fmt(forest_s) << "), gathering " << fmt(gather_s) << " s"
+             << std::endl;
   }
 
   Json summary{{"memory", o.memory.string()}, {"generation", *memory->latestGeneration()}};
@@ -267,7 +278,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     const auto stars = memory->allExperiences();
     if (stars.size() < o.rstar_min_experiences) {
       progress << "R*: only " << stars.size() << " experiences (need " << o.rstar_min_experiences
-               << "); not trained\n";
+               << "); not trained" << std::endl;
     } else {
       Eigen::MatrixXd Q(hand.numActuated(), static_cast<Eigen::Index>(stars.size()));
       Eigen::VectorXd r(static_cast<Eigen::Index>(stars.size()));
@@ -279,7 +290,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
       auto ro = o.forest;
       const auto rstar = learning::ForestHeuristic::trainRStar(hand, Q, r, ro, rng);
       memory->putModel("rstar", *memory->latestGeneration(), rstar->serialize());
-      progress << "R*: trained on |M*_E| = " << stars.size() << " experiences\n";
+      progress << "R*: trained on |M*_E| = " << stars.size() << " experiences" << std::endl;
       // Fig. 9: R vs R* on every evaluation object.
       const auto rf = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
       const PlanningSession with_r(hand, cache, rf), with_rstar(hand, cache, rf, rstar);
@@ -287,24 +298,30 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
       const int g = *memory->latestGeneration();
       std::filesystem::create_directories(o.out_dir);
       std::ofstream csv(o.out_dir / "rstar_table.csv");
-      csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,time_s_mean,"
+      csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
+             "time_s_mean,"
              "time_s_std,fell_back\n";
       Json table = Json::array();
       for (const auto& n : o.eval_objects)
-        for (const auto& [label, s] :
-             std::vector<std::pair<std::string, const PlanningSession*>>{{"R", &with_r}, {"R*", &with_rstar}}) {
+        for (const auto& [label, s] : std::vector<std::pair<std::string, const PlanningSession*>>{
+                 {"R", &with_r}, {"R*", &with_rstar}}) {
           const auto e = evaluate(*s, objects, n, g, label == "R" ? "table_r" : "table_rstar", o.table_grasps,
                                   o.planner, o.seed);
           memory->addEvaluation(e);
-          csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm)
-              << "," << fmt(e.std_epsilon_cm) << "," << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << ","
-              << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s)
-              << "," << e.extra["fell_back_to_r"].get<int>() << "\n";
+          csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << ","
+              << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
+              << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << "," << fmt(e.mean_q1) << ","
+              << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << ","
+              << e.extra["fell_back_to_r"].get<int>() << "\n";
           progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
-                   << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)
-                   << "\n";
-          table.push_back({{"object", n}, {"heuristic", label}, {"err_cm", e.mean_epsilon_cm}, {"q1", e.mean_q1},
-                           {"time_s", e.mean_time_s}, {"success_rate", e.success_rate}});
+                   << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success "
+                   << fmt(e.success_rate) << std::endl;
+          table.push_back({{"object", n},
+                           {"heuristic", label},
+                           {"err_cm", e.mean_epsilon_cm},
+                           {"q1", e.mean_q1},
+                           {"time_s", e.mean_time_s},
+                           {"success_rate", e.success_rate}});
         }
       summary["rstar_table"] = table;
     }
@@ -336,7 +353,8 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
     csv << ",experiences\n";
     for (const auto& g : gens) {
       csv << g.generation << "," << g.new_samples << "," << g.components << "," << fmt(g.bic) << ","
-          << fmt(g.durations.value("dreaming", g.durations.value("forest", 0.0) + g.durations.value("sampling", 0.0)));
+          << fmt(g.durations.value("dreaming",
+                                   g.durations.value("forest", 0.0) + g.durations.value("sampling", 0.0)));
       for (const auto& n : eval_objects) {
         const auto* e = find(g.generation, n, "forest");
         csv << "," << (e ? fmt(e->mean_epsilon_cm) : "");
@@ -354,11 +372,12 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
   }
   {
     std::ofstream csv(out / "evaluations.csv");
-    csv << "generation,object,heuristic,grasps,success_rate,eps_cm_mean,eps_cm_std,eps_fit_cm_mean,eps_final_cm_mean,"
+    csv << "generation,object,heuristic,grasps,success_rate,eps_cm_mean,eps_cm_std,eps_fit_cm_mean,eps_final_"
+           "cm_mean,"
            "q1_mean,q1_std,time_s_mean,time_s_std\n";
     for (const auto& e : evals)
-      csv << e.generation << "," << e.object << "," << e.heuristic << "," << e.grasps << "," << fmt(e.success_rate)
-          << "," << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
+      csv << e.generation << "," << e.object << "," << e.heuristic << "," << e.grasps << ","
+          << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
           << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << ","
           << fmt(e.extra["epsilon_final_cm"]["mean"].get<double>()) << "," << fmt(e.mean_q1) << ","
           << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << "\n";
@@ -386,16 +405,21 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
   const double last = gens.empty() ? 1.0 : std::max(1, gens.back().generation);
   for (std::size_t k = 0; k < eval_objects.size(); ++k)
     if (const auto* e = find(0, eval_objects[k], "kdtree"))
-      eps.push_back({eval_objects[k] + " kd-tree", {0.0, last}, {e->mean_epsilon_cm, e->mean_epsilon_cm}, true,
+      eps.push_back({eval_objects[k] + " kd-tree",
+                     {0.0, last},
+                     {e->mean_epsilon_cm, e->mean_epsilon_cm},
+                     true,
                      static_cast<int>(k)});
   writeLinePlot(out / "epsilon.png",
-                {"epsilon of R's Theta_gamma per generation (P.2, Fig. 7)", "generation", "epsilon (cm)"}, eps);
+                {"epsilon of R's Theta_gamma per generation (P.2, Fig. 7)", "generation", "epsilon (cm)"},
+                eps);
   // Fig. 4: M_M of several generations projected on the principal components of the last one.
   Json pca_info;
   if (!gens.empty()) {
     const Eigen::MatrixXd L = memory->manifoldHistory(gens.back().generation);
     const Eigen::VectorXd mu = L.rowwise().mean();
-    const Eigen::MatrixXd C = (L.colwise() - mu) * (L.colwise() - mu).transpose() / std::max<Eigen::Index>(1, L.cols() - 1);
+    const Eigen::MatrixXd C =
+        (L.colwise() - mu) * (L.colwise() - mu).transpose() / std::max<Eigen::Index>(1, L.cols() - 1);
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
     const Eigen::MatrixXd P = es.eigenvectors().rightCols(2).rowwise().reverse();  // d × 2, largest first
     const double explained = es.eigenvalues().tail(2).sum() / es.eigenvalues().sum();
@@ -426,15 +450,17 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
         p.title = "generation " + std::to_string(g.generation);
         p.points = Y.transpose();
         p.highlights.resize(static_cast<Eigen::Index>(ex.size()), 2);
-        for (std::size_t i = 0; i < ex.size(); ++i) p.highlights.row(static_cast<Eigen::Index>(i)) = ex[i].transpose();
+        for (std::size_t i = 0; i < ex.size(); ++i)
+          p.highlights.row(static_cast<Eigen::Index>(i)) = ex[i].transpose();
         panels.push_back(std::move(p));
       }
     }
     char title[160];
-    std::snprintf(title, sizeof(title),
-                  "M_M projected on the first two principal components of generation %d (%.0f%% of the variance); "
-                  "blue: M_E",
-                  G, 100 * explained);
+    std::snprintf(
+        title, sizeof(title),
+        "M_M projected on the first two principal components of generation %d (%.0f%% of the variance); "
+        "blue: M_E",
+        G, 100 * explained);
     writeScatterPanels(out / "manifold_pca.png", title, "pc1 (rad)", "pc2 (rad)", panels);
   }
   return Json{{"generations_csv", (out / "generations.csv").string()},
@@ -445,11 +471,13 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
               {"pca", pca_info}};
 }
 
-void writeNewSamplesComparison(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& png) {
+void writeNewSamplesComparison(const std::vector<std::filesystem::path>& dirs,
+                               const std::filesystem::path& png) {
   std::vector<PlotSeries> series;
   for (const auto& d : dirs) {
     std::ifstream in(d / "generations.csv");
-    if (!in) throw FileError(describeMismatch("run folder", "a generations.csv", (d / "generations.csv").string()));
+    if (!in)
+      throw FileError(describeMismatch("run folder", "a generations.csv", (d / "generations.csv").string()));
     std::string line;
     std::getline(in, line);
     PlotSeries s{d.filename().string(), {}, {}, false};
@@ -462,8 +490,9 @@ void writeNewSamplesComparison(const std::vector<std::filesystem::path>& dirs, c
     }
     series.push_back(std::move(s));
   }
-  writeLinePlot(png, {"|S_n| per generation for several evolution speeds (P.1, paper Fig. 6)", "generation", "|S_n|"},
-                series);
+  writeLinePlot(
+      png, {"|S_n| per generation for several evolution speeds (P.1, paper Fig. 6)", "generation", "|S_n|"},
+      series);
 }
 
 }  // namespace tipgrasp::apps

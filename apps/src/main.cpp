@@ -4,9 +4,9 @@
 #include <iostream>
 #include <optional>
 
+#include "tipgrasp/apps/evolve_commands.hpp"
 #include "tipgrasp/apps/grasp_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
-#include "tipgrasp/apps/evolve_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
@@ -88,43 +88,51 @@ int run(int argc, char** argv) {
   apps::EvolveOptions evolve_options;
   evolve_options.planner.alpha = apps::defaultAlpha("forest");
   evolve_options.cache_dir = cache_dir;
-  auto* evolve = app.add_subcommand(
-      "evolve",
-      "The execution-dreaming loop (paper Fig. 3, Alg. 1): plan grasps on the training objects, dream, retrain R; "
-      "evaluate every generation; resumes from its memory; writes CSVs and PNG plots");
-  evolve->add_option("--memory", evolve_options.memory, "Memory database (SQLite; created if absent)")->required();
+  auto* evolve =
+      app.add_subcommand("evolve",
+                         "The execution-dreaming loop (paper Fig. 3, Alg. 1): plan grasps on the training "
+                         "objects, dream, retrain R; "
+                         "evaluate every generation; resumes from its memory; writes CSVs and PNG plots");
+  evolve->add_option("--memory", evolve_options.memory, "Memory database (SQLite; created if absent)")
+      ->required();
   evolve->add_option("--hand", evolve_options.hand, "Bundled hand name or URDF path")->capture_default_str();
-  evolve->add_option("--generations", evolve_options.generations,
-                     "Evolved generations the memory should hold at the end (a resumed run continues to it)")
+  evolve
+      ->add_option("--generations", evolve_options.generations,
+                   "Evolved generations the memory should hold at the end (a resumed run continues to it)")
       ->capture_default_str();
   evolve->add_option("--ni", evolve_options.dreaming.manifold_samples, "N_i, samples in the manifold M_M")
       ->capture_default_str();
-  evolve->add_option("--beta", evolve_options.dreaming.beta,
-                     "Evolution speed beta (1 balanced, 1.5 aggressive, 0.5 conservative)")
+  evolve
+      ->add_option("--beta", evolve_options.dreaming.beta,
+                   "Evolution speed beta (1 balanced, 1.5 aggressive, 0.5 conservative)")
       ->capture_default_str();
   evolve->add_option("--rho", evolve_options.dreaming.rho, "Relaxation rho >= beta")->capture_default_str();
-  evolve->add_option("--sigma", evolve_options.dreaming.variance,
-                     "Variance (rad^2) of the Gaussian around each experience (the paper's sigma)")
+  evolve
+      ->add_option("--sigma", evolve_options.dreaming.variance,
+                   "Variance (rad^2) of the Gaussian around each experience (the paper's sigma)")
       ->capture_default_str();
   evolve->add_option("--m-hat", evolve_options.dreaming.max_components, "Largest GMM size tried by BIC")
       ->capture_default_str();
   evolve->add_option("--objects", evolve_options.objects, "Training objects (catalog names)")
       ->delimiter(',')
       ->capture_default_str();
-  evolve->add_option("--experiences", evolve_options.experiences_per_object,
-                     "Experiences per training object per generation")
+  evolve
+      ->add_option("--experiences", evolve_options.experiences_per_object,
+                   "Experiences per training object per generation")
       ->capture_default_str();
   evolve->add_option("--eval-objects", evolve_options.eval_objects, "Objects evaluated every generation")
       ->delimiter(',')
       ->capture_default_str();
-  evolve->add_option("--eval-grasps", evolve_options.eval_grasps, "Grasps per evaluated object per generation")
+  evolve
+      ->add_option("--eval-grasps", evolve_options.eval_grasps, "Grasps per evaluated object per generation")
       ->capture_default_str();
   evolve->add_flag("!--no-baseline", evolve_options.kdtree_baseline, "Skip the kd-tree baseline evaluation");
   evolve->add_flag("--train-rstar", evolve_options.train_rstar,
                    "After the last generation, train R* on M*_E and write the R vs R* table (Fig. 9)");
   evolve->add_option("--table-grasps", evolve_options.table_grasps, "Grasps per object for the R vs R* table")
       ->capture_default_str();
-  evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")->capture_default_str();
+  evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")
+      ->capture_default_str();
   evolve->add_option("--time-limit", evolve_options.planner.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
   evolve->add_option("--seed", evolve_options.seed, "Seed")->capture_default_str();
@@ -134,8 +142,8 @@ int run(int argc, char** argv) {
 
   std::vector<std::string> compare_runs;
   std::string compare_png = "new_samples_comparison.png";
-  auto* compare = app.add_subcommand("compare-evolutions",
-                                     "Fig. 6 over several evolve --out folders: |S_n| per generation, one line each");
+  auto* compare = app.add_subcommand(
+      "compare-evolutions", "Fig. 6 over several evolve --out folders: |S_n| per generation, one line each");
   compare->add_option("--runs", compare_runs, "evolve --out folders")->delimiter(',')->required();
   compare->add_option("--png", compare_png, "Output PNG")->capture_default_str();
 

@@ -12,7 +12,9 @@
 
 namespace tipgrasp::apps {
 
-double defaultAlpha(const std::string& kind) { return kind == "kdtree" ? 3.0 : 0.5; }
+double defaultAlpha(const std::string& kind) {
+  return kind == "kdtree" ? 3.0 : 0.5;
+}
 
 PlanningSession::PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir,
                                  const HeuristicChoice& choice)
@@ -23,7 +25,8 @@ PlanningSession::PlanningSession(const std::string& hand, const std::filesystem:
     heuristic_params_["params"] = learning::toJson(choice.kdtree);
   } else if (choice.kind == "forest" || choice.kind == "rstar") {
     if (choice.memory.empty())
-      throw InvalidArgument(describeMismatch("--heuristic " + choice.kind, "a --memory DB to load it from", "none"));
+      throw InvalidArgument(
+          describeMismatch("--heuristic " + choice.kind, "a --memory DB to load it from", "none"));
     if (!std::filesystem::exists(choice.memory))
       throw FileError(describeMismatch("--memory", "an existing memory (made by tipgrasp evolve)",
                                        "'" + choice.memory.string() + "', which does not exist"));
@@ -31,10 +34,10 @@ PlanningSession::PlanningSession(const std::string& hand, const std::filesystem:
     auto load = [&](const std::string& kind) {
       const auto m = memory->model(kind);
       if (!m)
-        throw FileError(describeMismatch(
-            "memory " + choice.memory.string(), "a trained '" + kind + "' model",
-            "none; " + std::string(kind == "rstar" ? "run tipgrasp evolve with --train-rstar"
-                                                   : "run tipgrasp evolve first")));
+        throw FileError(
+            describeMismatch("memory " + choice.memory.string(), "a trained '" + kind + "' model",
+                             "none; " + std::string(kind == "rstar" ? "run tipgrasp evolve with --train-rstar"
+                                                                    : "run tipgrasp evolve first")));
       heuristic_params_[kind + "_generation"] = m->first;
       return learning::ForestHeuristic::deserialize(hand_, m->second);
     };
@@ -42,7 +45,8 @@ PlanningSession::PlanningSession(const std::string& hand, const std::filesystem:
     r_ = load("forest");
     if (choice.kind == "rstar") rstar_ = load("rstar");
   } else {
-    throw InvalidArgument(describeMismatch("--heuristic", "kdtree, forest or rstar", "'" + choice.kind + "'"));
+    throw InvalidArgument(
+        describeMismatch("--heuristic", "kdtree, forest or rstar", "'" + choice.kind + "'"));
   }
   makePlanners();
 }
@@ -75,6 +79,16 @@ SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const gra
   out.result = std::move(r.result);
   out.fell_back = r.fell_back;
   out.fallback_reason = r.fallback_reason;
+  if (r.fell_back)
+    out.rstar_attempt = Json{{"time_s", r.rstar_time_s},
+                             {"score", r.rstar_score},
+                             {"coverage_threshold", rstar_->coverageThreshold()},
+                             {"restarts", r.rstar_stats.restarts},
+                             {"heuristic_evaluations", r.rstar_stats.heuristic_evaluations},
+                             {"heuristic_time_s", r.rstar_stats.heuristic_time_s},
+                             {"post_optimization_time_s", r.rstar_stats.post_optimization_time_s},
+                             {"validation_time_s", r.rstar_stats.validation_time_s},
+                             {"validation_failures", r.rstar_stats.validation_failures}};
   return out;
 }
 
@@ -140,6 +154,7 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
              {"heuristic_params", session.heuristicParams()},
              {"fell_back_to_r", plan.fell_back},
              {"fallback_reason", plan.fallback_reason},
+             {"rstar_attempt", plan.rstar_attempt},
              {"hfts", grasping::toJson(grasping::HftsOptions{})},
              {"planner", grasping::toJson(options)},
              {"torque_scale_used", options.torque_scale_from_object ? 1.0 / object.maxRadius()

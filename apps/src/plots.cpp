@@ -12,9 +12,9 @@
 namespace tipgrasp::apps {
 namespace {
 
-const std::vector<cv::Scalar> kPalette = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214},
-                                          {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {127, 127, 127},
-                                          {34, 189, 188}, {207, 190, 23}};
+const std::vector<cv::Scalar> kPalette = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
+                                          {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {127, 127, 127},
+                                          {34, 189, 188},  {207, 190, 23}};
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 std::string tick(double v) {
@@ -54,8 +54,9 @@ struct Axes {
       cv::line(img, p, map(x1, y), {230, 230, 230});
       cv::putText(img, tick(y), p + cv::Point(-60, 4), kFont, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
     }
-    cv::putText(img, xl, {area.x + area.width / 2 - 4 * static_cast<int>(xl.size()), area.y + area.height + 42},
-                kFont, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, xl,
+                {area.x + area.width / 2 - 4 * static_cast<int>(xl.size()), area.y + area.height + 42}, kFont,
+                0.5, {0, 0, 0}, 1, cv::LINE_AA);
     cv::putText(img, yl, {8, area.y - 10}, kFont, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
   }
 };
@@ -87,7 +88,8 @@ void save(const std::filesystem::path& file, const cv::Mat& img) {
 
 }  // namespace
 
-void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec, const std::vector<PlotSeries>& series) {
+void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec,
+                   const std::vector<PlotSeries>& series) {
   cv::Mat img(spec.height, spec.width, CV_8UC3, cv::Scalar(255, 255, 255));
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const auto& s : series) {
@@ -112,8 +114,8 @@ void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec, cons
         const cv::Point2d d = pts[i] - pts[i - 1];
         const double len = std::hypot(d.x, d.y);
         for (double t = 0; t < len; t += 12)
-          cv::line(img, pts[i - 1] + cv::Point(d * (t / len)), pts[i - 1] + cv::Point(d * (std::min(len, t + 6) / len)),
-                   colour, 2, cv::LINE_AA);
+          cv::line(img, pts[i - 1] + cv::Point(d * (t / len)),
+                   pts[i - 1] + cv::Point(d * (std::min(len, t + 6) / len)), colour, 2, cv::LINE_AA);
       } else {
         cv::line(img, pts[i - 1], pts[i], colour, 2, cv::LINE_AA);
       }
@@ -127,8 +129,9 @@ void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec, cons
   save(file, img);
 }
 
-void writeScatterPanels(const std::filesystem::path& file, const std::string& title, const std::string& x_label,
-                        const std::string& y_label, const std::vector<ScatterPanel>& panels) {
+void writeScatterPanels(const std::filesystem::path& file, const std::string& title,
+                        const std::string& x_label, const std::string& y_label,
+                        const std::vector<ScatterPanel>& panels) {
   const int n = std::max<int>(1, static_cast<int>(panels.size()));
   const int pw = 380, ph = 380;
   cv::Mat img(ph + 130, 90 + n * (pw + 40), CV_8UC3, cv::Scalar(255, 255, 255));
@@ -152,7 +155,8 @@ void writeScatterPanels(const std::filesystem::path& file, const std::string& ti
     for (Eigen::Index i = 0; i < panels[k].points.rows(); ++i)
       cv::circle(img, ax.map(panels[k].points(i, 0), panels[k].points(i, 1)), 1, {150, 150, 150}, cv::FILLED);
     for (Eigen::Index i = 0; i < panels[k].highlights.rows(); ++i)
-      cv::circle(img, ax.map(panels[k].highlights(i, 0), panels[k].highlights(i, 1)), 3, {200, 80, 20}, cv::FILLED);
+      cv::circle(img, ax.map(panels[k].highlights(i, 0), panels[k].highlights(i, 1)), 3, {200, 80, 20},
+                 cv::FILLED);
   }
   save(file, img);
 }

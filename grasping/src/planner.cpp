@@ -113,8 +113,8 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       const auto a = Clock::now();
       Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
       for (const auto& c : contacts) centroid += c.p / f;
-      const auto est =
-          heuristic_->evaluate(computeGraspCode(contacts, code_options), (centroid - object.centerOfMass()).norm());
+      const auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options),
+                                            (centroid - object.centerOfMass()).norm());
       ++st.heuristic_evaluations;
       st.heuristic_time_s += seconds(a, Clock::now());
       e.reach = est.score;

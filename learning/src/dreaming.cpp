@@ -11,7 +11,9 @@
 namespace tipgrasp::learning {
 namespace {
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 }  // namespace
 
 Json toJson(const DreamingOptions& o) {
@@ -24,8 +26,8 @@ Json toJson(const DreamingOptions& o) {
               {"max_draws_per_sample", o.max_draws_per_sample}};
 }
 
-double requestedSamples(const GaussianMixture& gmm, const Eigen::VectorXd& e, std::size_t n_m, std::size_t n_e,
-                        const DreamingOptions& o) {
+double requestedSamples(const GaussianMixture& gmm, const Eigen::VectorXd& e, std::size_t n_m,
+                        std::size_t n_e, const DreamingOptions& o) {
   const double desired = 1.0 / (o.rho * gmm.numComponents());
   return o.beta * static_cast<double>(n_m) / static_cast<double>(n_e) *
          (desired - gmm.overlapWithIsotropicGaussian(e, o.variance));
@@ -34,13 +36,14 @@ double requestedSamples(const GaussianMixture& gmm, const Eigen::VectorXd& e, st
 DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
                      const Eigen::MatrixXd& M, const Eigen::MatrixXd& E, const DreamingOptions& o, Rng& rng) {
   const int d = hand.numActuated();
-  if (o.manifold_samples == 0 || o.max_components < 1 || !(o.beta >= 0) || !(o.rho > 0) || !(o.variance > 0) ||
-      o.max_draws_per_sample == 0)
-    throw InvalidArgument(describeMismatch("DreamingOptions", "N_i >= 1, m̂ >= 1, β >= 0, ρ > 0, σ > 0",
-                                           toJson(o).dump()));
+  if (o.manifold_samples == 0 || o.max_components < 1 || !(o.beta >= 0) || !(o.rho > 0) ||
+      !(o.variance > 0) || o.max_draws_per_sample == 0)
+    throw InvalidArgument(
+        describeMismatch("DreamingOptions", "N_i >= 1, m̂ >= 1, β >= 0, ρ > 0, σ > 0", toJson(o).dump()));
   if ((M.cols() > 0 && M.rows() != d) || (E.cols() > 0 && E.rows() != d))
-    throw InvalidArgument(describeMismatch("dream", std::to_string(d) + " rows (the actuated joints of " + hand.name() +
-                                                        ") in the manifold and the experiences",
+    throw InvalidArgument(describeMismatch("dream",
+                                           std::to_string(d) + " rows (the actuated joints of " +
+                                               hand.name() + ") in the manifold and the experiences",
                                            std::to_string(M.rows()) + " and " + std::to_string(E.rows())));
   if (!M.allFinite() || !E.allFinite())
     throw InvalidArgument(describeMismatch("dream", "finite configurations", "NaN or infinite entries"));
@@ -99,7 +102,8 @@ DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCo
     r.new_samples += r.kept[i];
     total_draws += draws[i];
   }
-  r.rejection_rate = total_draws ? 1.0 - static_cast<double>(r.new_samples) / static_cast<double>(total_draws) : 0.0;
+  r.rejection_rate =
+      total_draws ? 1.0 - static_cast<double>(r.new_samples) / static_cast<double>(total_draws) : 0.0;
   r.sampling_s = since(t);
   // Line 10: N_i drawn uniformly without replacement from S_n ∪ M_M (partial Fisher–Yates over indices;
   // indices >= |M_M| are new samples).

@@ -19,10 +19,11 @@ constexpr std::size_t kBlock = 1024;
 
 void checkConfigurations(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, const char* where) {
   if (Q.rows() != hand.numActuated())
-    throw InvalidArgument(describeMismatch(where, std::to_string(hand.numActuated()) + " rows (the actuated joints of " +
-                                                      hand.name() + ")",
-                                           std::to_string(Q.rows())));
-  if (!Q.allFinite()) throw InvalidArgument(describeMismatch(where, "finite configurations", "NaN or infinite entries"));
+    throw InvalidArgument(describeMismatch(
+        where, std::to_string(hand.numActuated()) + " rows (the actuated joints of " + hand.name() + ")",
+        std::to_string(Q.rows())));
+  if (!Q.allFinite())
+    throw InvalidArgument(describeMismatch(where, "finite configurations", "NaN or infinite entries"));
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -35,6 +36,7 @@ double quantile(std::vector<double> v, double q) {
 
 Json toJson(const ForestHeuristicOptions& o) {
   return Json{{"forest", toJson(o.forest)},
+              {"rstar_forest", toJson(o.rstar_forest)},
               {"code_position_weight", o.code_position_weight},
               {"centroid_distance_weight", o.centroid_distance_weight},
               {"calibration_samples", o.calibration_samples},
@@ -44,13 +46,16 @@ Json toJson(const ForestHeuristicOptions& o) {
 Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, double weight) {
   const int f = hand.numFingertips();
   Eigen::MatrixXd C(f * (f - 1), Q.cols());
-  detail::forEachBlock(static_cast<std::size_t>(Q.cols()), kBlock, [&](std::size_t, std::size_t b, std::size_t e) {
-    kinematics::HandData data(hand);
-    for (std::size_t i = b; i < e; ++i) {
-      const auto c = static_cast<Eigen::Index>(i);
-      C.col(c) = computeGraspCode(kinematics::fingertipContacts(hand, Q.col(c), data), GraspCodeOptions{weight}).values;
-    }
-  });
+  detail::forEachBlock(
+      static_cast<std::size_t>(Q.cols()), kBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+        kinematics::HandData data(hand);
+        for (std::size_t i = b; i < e; ++i) {
+          const auto c = static_cast<Eigen::Index>(i);
+          C.col(c) =
+              computeGraspCode(kinematics::fingertipContacts(hand, Q.col(c), data), GraspCodeOptions{weight})
+                  .values;
+        }
+      });
   return C;
 }
 
@@ -62,7 +67,8 @@ void ForestHeuristic::calibrate(const Eigen::MatrixXd& inputs, const ForestHeuri
   for (std::size_t i = 0; i < k; ++i) pick[i] = static_cast<Eigen::Index>(k == n ? i : rng.uniformIndex(n));
   detail::forEachIndex(k, [&](std::size_t i) { ell[i] = forest_->predict(inputs.col(pick[i])).log_density; });
   reference_log_density_ = quantile(ell, 0.5);
-  coverage_threshold_ = 1.0 / (1.0 + std::exp(reference_log_density_ - quantile(ell, o.coverage_quantile)));
+  const double low = quantile(ell, o.coverage_quantile) - reference_log_density_;
+  coverage_threshold_ = kind_ == Kind::R ? 1.0 / (1.0 + std::exp(-low)) : low;
 }
 
 std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics::HandModel& hand,
@@ -83,14 +89,16 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics:
 }
 
 std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinematics::HandModel& hand,
-                                                                   const Eigen::MatrixXd& Q, const Eigen::VectorXd& r,
-                                                                   const ForestHeuristicOptions& o, Rng& rng) {
+                                                                   const Eigen::MatrixXd& Q,
+                                                                   const Eigen::VectorXd& r,
+                                                                   const ForestHeuristicOptions& o,
+                                                                   Rng& rng) {
   checkConfigurations(hand, Q, "ForestHeuristic::trainRStar experiences");
   if (r.size() != Q.cols() || !r.allFinite() || (r.array() < 0).any())
-    throw InvalidArgument(describeMismatch("ForestHeuristic::trainRStar centroid distances",
-                                           std::to_string(Q.cols()) + " finite distances >= 0 (m)",
-                                           std::to_string(r.size()) + " values" +
-                                               (r.allFinite() ? "" : ", some not finite")));
+    throw InvalidArgument(
+        describeMismatch("ForestHeuristic::trainRStar centroid distances",
+                         std::to_string(Q.cols()) + " finite distances >= 0 (m)",
+                         std::to_string(r.size()) + " values" + (r.allFinite() ? "" : ", some not finite")));
   std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
   h->kind_ = Kind::RStar;
   h->code_position_weight_ = o.code_position_weight;
@@ -102,7 +110,7 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinemat
   Eigen::MatrixXd X(C.rows() + 1, C.cols());
   X.topRows(C.rows()) = C;
   X.row(C.rows()) = o.centroid_distance_weight * r.transpose();
-  h->forest_ = RegressionForest::train(X, Q, o.forest, rng);
+  h->forest_ = RegressionForest::train(X, Q, o.rstar_forest, rng);
   h->calibrate(X, o, rng);
   return h;
 }
@@ -111,8 +119,8 @@ grasping::ReachabilityEstimate ForestHeuristic::evaluate(const GraspCode& code, 
   const auto nc = static_cast<Eigen::Index>(code.size());
   const Eigen::Index want = forest_->inputDimension() - (kind_ == Kind::RStar ? 1 : 0);
   if (nc != want)
-    throw InvalidArgument(describeMismatch("ForestHeuristic::evaluate", "a code of " + std::to_string(want) + " entries",
-                                           std::to_string(nc)));
+    throw InvalidArgument(describeMismatch(
+        "ForestHeuristic::evaluate", "a code of " + std::to_string(want) + " entries", std::to_string(nc)));
   ForestPrediction p;
   if (kind_ == Kind::RStar) {
     Eigen::VectorXd x(nc + 1);
@@ -124,7 +132,8 @@ grasping::ReachabilityEstimate ForestHeuristic::evaluate(const GraspCode& code, 
   }
   grasping::ReachabilityEstimate e;
   e.q = p.mean.cwiseMax(lower_).cwiseMin(upper_);
-  e.score = 1.0 / (1.0 + std::exp(std::min(700.0, reference_log_density_ - p.log_density)));
+  const double log_ratio = std::clamp(p.log_density - reference_log_density_, -700.0, 700.0);
+  e.score = kind_ == Kind::R ? 1.0 / (1.0 + std::exp(-log_ratio)) : log_ratio;
   return e;
 }
 
@@ -150,7 +159,8 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::deserialize(const kinema
                                                                     std::vector<char> bytes) {
   BinaryReader rd(std::move(bytes));
   auto fail = [](const std::string& what) {
-    return InvalidArgument(describeMismatch("learned heuristic data", "a tipgrasp heuristic blob (TGHEUR01)", what));
+    return InvalidArgument(
+        describeMismatch("learned heuristic data", "a tipgrasp heuristic blob (TGHEUR01)", what));
   };
   if (!rd.ok()) throw fail("a checksum mismatch (corrupt or truncated)");
   char magic[8];
@@ -168,7 +178,8 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::deserialize(const kinema
   if (!rd.getBytes(h->lower_.data(), sizeof(double) * static_cast<std::size_t>(d)) ||
       !rd.getBytes(h->upper_.data(), sizeof(double) * static_cast<std::size_t>(d)) ||
       !rd.get(h->code_position_weight_) || !rd.get(h->centroid_distance_weight_) ||
-      !rd.get(h->reference_log_density_) || !rd.get(h->coverage_threshold_) || !rd.get(fsize) || fsize > (1ULL << 34))
+      !rd.get(h->reference_log_density_) || !rd.get(h->coverage_threshold_) || !rd.get(fsize) ||
+      fsize > (1ULL << 34))
     throw fail("a short header");
   std::vector<char> f(fsize);
   if (!rd.getBytes(f.data(), f.size()) || !rd.atEnd()) throw fail("a truncated forest");

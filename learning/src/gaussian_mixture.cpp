@@ -36,7 +36,8 @@ GaussianMixture::GaussianMixture(Eigen::VectorXd weights, std::vector<Eigen::Vec
     : weights_(std::move(weights)), means_(std::move(means)), covariances_(std::move(covariances)) {
   const auto m = static_cast<std::size_t>(weights_.size());
   if (m == 0 || means_.size() != m || covariances_.size() != m)
-    throw InvalidArgument(describeMismatch("GaussianMixture", "equal numbers (>= 1) of weights, means, covariances",
+    throw InvalidArgument(describeMismatch("GaussianMixture",
+                                           "equal numbers (>= 1) of weights, means, covariances",
                                            std::to_string(m) + ", " + std::to_string(means_.size()) + ", " +
                                                std::to_string(covariances_.size())));
   if ((weights_.array() < 0).any() || std::abs(weights_.sum() - 1.0) > 1e-9 || !weights_.allFinite())
@@ -51,23 +52,24 @@ GaussianMixture::GaussianMixture(Eigen::VectorXd weights, std::vector<Eigen::Vec
       throw InvalidArgument(describeMismatch("GaussianMixture component " + std::to_string(k),
                                              "finite mean of size " + std::to_string(d) + " and " +
                                                  std::to_string(d) + "x" + std::to_string(d) + " covariance",
-                                             "mean size " + std::to_string(means_[k].size()) + ", covariance " +
-                                                 std::to_string(covariances_[k].rows()) + "x" +
-                                                 std::to_string(covariances_[k].cols())));
+                                             "mean size " + std::to_string(means_[k].size()) +
+                                                 ", covariance " + std::to_string(covariances_[k].rows()) +
+                                                 "x" + std::to_string(covariances_[k].cols())));
     Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (covariances_[k] + covariances_[k].transpose()));
     if (llt.info() != Eigen::Success)
       throw InvalidArgument(describeMismatch("GaussianMixture component " + std::to_string(k),
-                                             "a positive definite covariance", "a singular or indefinite one"));
+                                             "a positive definite covariance",
+                                             "a singular or indefinite one"));
     cholesky_[k] = llt.matrixL();
-    log_normalizer_[k] = std::log(weights_[static_cast<Eigen::Index>(k)]) - 0.5 * static_cast<double>(d) * kLog2Pi -
-                         cholesky_[k].diagonal().array().log().sum();
+    log_normalizer_[k] = std::log(weights_[static_cast<Eigen::Index>(k)]) -
+                         0.5 * static_cast<double>(d) * kLog2Pi - cholesky_[k].diagonal().array().log().sum();
   }
 }
 
 double GaussianMixture::logDensity(const Eigen::VectorXd& x) const {
   if (x.size() != dimension())
-    throw InvalidArgument(describeMismatch("GaussianMixture::logDensity", "a point of dimension " +
-                                                                              std::to_string(dimension()),
+    throw InvalidArgument(describeMismatch("GaussianMixture::logDensity",
+                                           "a point of dimension " + std::to_string(dimension()),
                                            "dimension " + std::to_string(x.size())));
   std::vector<double> lp(means_.size());
   for (std::size_t k = 0; k < means_.size(); ++k) {
@@ -77,7 +79,9 @@ double GaussianMixture::logDensity(const Eigen::VectorXd& x) const {
   return logSumExp(lp.data(), static_cast<int>(lp.size()));
 }
 
-double GaussianMixture::density(const Eigen::VectorXd& x) const { return std::exp(logDensity(x)); }
+double GaussianMixture::density(const Eigen::VectorXd& x) const {
+  return std::exp(logDensity(x));
+}
 
 Eigen::VectorXd GaussianMixture::logDensities(const Eigen::MatrixXd& X) const {
   if (X.rows() != dimension())
@@ -94,17 +98,18 @@ Eigen::VectorXd GaussianMixture::logDensities(const Eigen::MatrixXd& X) const {
       cholesky_[k].triangularView<Eigen::Lower>().solveInPlace(Y);
       lp.row(k) = (log_normalizer_[k] - 0.5 * Y.colwise().squaredNorm().array()).matrix();
     }
-    for (Eigen::Index i = 0; i < n; ++i) out[static_cast<Eigen::Index>(b) + i] = logSumExp(lp.col(i).data(), m);
+    for (Eigen::Index i = 0; i < n; ++i)
+      out[static_cast<Eigen::Index>(b) + i] = logSumExp(lp.col(i).data(), m);
   });
   return out;
 }
 
 double GaussianMixture::overlapWithIsotropicGaussian(const Eigen::VectorXd& c, double variance) const {
   if (!(variance > 0) || c.size() != dimension())
-    throw InvalidArgument(describeMismatch("GaussianMixture::overlapWithIsotropicGaussian",
-                                           "variance > 0 and a centre of dimension " + std::to_string(dimension()),
-                                           "variance " + std::to_string(variance) + ", dimension " +
-                                               std::to_string(c.size())));
+    throw InvalidArgument(
+        describeMismatch("GaussianMixture::overlapWithIsotropicGaussian",
+                         "variance > 0 and a centre of dimension " + std::to_string(dimension()),
+                         "variance " + std::to_string(variance) + ", dimension " + std::to_string(c.size())));
   const auto d = c.size();
   double sum = 0;
   for (std::size_t k = 0; k < means_.size(); ++k) {
@@ -112,8 +117,8 @@ double GaussianMixture::overlapWithIsotropicGaussian(const Eigen::VectorXd& c, d
     const Eigen::LLT<Eigen::MatrixXd> llt(S);
     const Eigen::MatrixXd L = llt.matrixL();
     const Eigen::VectorXd y = L.triangularView<Eigen::Lower>().solve(c - means_[k]);
-    const double log_n = -0.5 * static_cast<double>(d) * kLog2Pi - L.diagonal().array().log().sum() -
-                         0.5 * y.squaredNorm();
+    const double log_n =
+        -0.5 * static_cast<double>(d) * kLog2Pi - L.diagonal().array().log().sum() - 0.5 * y.squaredNorm();
     sum += weights_[static_cast<Eigen::Index>(k)] * std::exp(log_n);
   }
   return sum;
@@ -147,17 +152,18 @@ GaussianMixture GaussianMixture::fromJson(const Json& j) {
       const auto mu = c.at("mean").get<std::vector<double>>();
       const auto cov = c.at("covariance").get<std::vector<double>>();
       if (static_cast<int>(mu.size()) != d || static_cast<int>(cov.size()) != d * d)
-        throw InvalidArgument(describeMismatch("GaussianMixture JSON component",
-                                               "mean of " + std::to_string(d) + " and covariance of " +
-                                                   std::to_string(d * d) + " numbers",
-                                               std::to_string(mu.size()) + " and " + std::to_string(cov.size())));
+        throw InvalidArgument(describeMismatch(
+            "GaussianMixture JSON component",
+            "mean of " + std::to_string(d) + " and covariance of " + std::to_string(d * d) + " numbers",
+            std::to_string(mu.size()) + " and " + std::to_string(cov.size())));
       means.push_back(Eigen::Map<const Eigen::VectorXd>(mu.data(), d));
       covs.push_back(Eigen::Map<const Eigen::MatrixXd>(cov.data(), d, d));
     }
     return GaussianMixture(std::move(w), std::move(means), std::move(covs));
   } catch (const Json::exception& e) {
-    throw InvalidArgument(describeMismatch("GaussianMixture JSON", "{dimension, components[{weight, mean, "
-                                                                   "covariance}]}",
+    throw InvalidArgument(describeMismatch("GaussianMixture JSON",
+                                           "{dimension, components[{weight, mean, "
+                                           "covariance}]}",
                                            e.what()));
   }
 }
@@ -249,7 +255,8 @@ Components mStep(const Eigen::MatrixXd& X, const Eigen::MatrixXd& R, double reg)
     sx += xs[blk];
     nk += ns[blk];
   }
-  nk.array() += 10 * std::numeric_limits<double>::epsilon();  // as scikit-learn: no empty component divides by 0
+  nk.array() +=
+      10 * std::numeric_limits<double>::epsilon();  // as scikit-learn: no empty component divides by 0
   Components c;
   c.weights = nk / nk.sum();
   c.means.resize(static_cast<std::size_t>(m));
@@ -266,7 +273,8 @@ Components mStep(const Eigen::MatrixXd& X, const Eigen::MatrixXd& R, double reg)
   });
   c.covs.assign(static_cast<std::size_t>(m), Eigen::MatrixXd::Zero(d, d));
   for (std::size_t blk = 0; blk < blocks; ++blk)
-    for (Eigen::Index k = 0; k < m; ++k) c.covs[static_cast<std::size_t>(k)] += cs[blk][static_cast<std::size_t>(k)];
+    for (Eigen::Index k = 0; k < m; ++k)
+      c.covs[static_cast<std::size_t>(k)] += cs[blk][static_cast<std::size_t>(k)];
   for (Eigen::Index k = 0; k < m; ++k) {
     auto& S = c.covs[static_cast<std::size_t>(k)];
     S /= nk[k];
@@ -315,14 +323,15 @@ double eStep(const Eigen::MatrixXd& X, const GaussianMixture& g, Eigen::MatrixXd
 GmmFitResult fitGaussianMixture(const Eigen::MatrixXd& X, int m, const GmmFitOptions& o, Rng& rng) {
   requireFinite(X, "fitGaussianMixture data");
   if (m < 1 || X.cols() < m || X.rows() < 1)
-    throw InvalidArgument(describeMismatch("fitGaussianMixture", "1 <= components <= samples and dimension >= 1",
+    throw InvalidArgument(describeMismatch("fitGaussianMixture",
+                                           "1 <= components <= samples and dimension >= 1",
                                            std::to_string(m) + " components, " + std::to_string(X.cols()) +
                                                " samples of dimension " + std::to_string(X.rows())));
   if (o.max_iterations < 1 || !(o.tolerance >= 0) || !(o.covariance_regularization >= 0) || o.restarts < 1 ||
       o.kmeans_iterations < 0)
-    throw InvalidArgument(describeMismatch("GmmFitOptions",
-                                           "max_iterations >= 1, tolerance >= 0, regularization >= 0, restarts >= 1",
-                                           toJson(o).dump()));
+    throw InvalidArgument(describeMismatch(
+        "GmmFitOptions", "max_iterations >= 1, tolerance >= 0, regularization >= 0, restarts >= 1",
+        toJson(o).dump()));
   const auto N = X.cols();
   GmmFitResult best;
   best.log_likelihood = -std::numeric_limits<double>::infinity();

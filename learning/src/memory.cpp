@@ -62,7 +62,8 @@ struct Memory::Db {
     if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
       const std::string msg = err ? err : "?";
       sqlite3_free(err);
-      throw FileError(describeMismatch("memory database " + file, std::string("to run: ") + sql, "SQLite: " + msg));
+      throw FileError(
+          describeMismatch("memory database " + file, std::string("to run: ") + sql, "SQLite: " + msg));
     }
   }
 };
@@ -72,7 +73,8 @@ namespace {
 class Stmt {
  public:
   Stmt(Memory::Db& db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db.db, sql, -1, &s_, nullptr) != SQLITE_OK) db.fail(std::string("a statement: ") + sql);
+    if (sqlite3_prepare_v2(db.db, sql, -1, &s_, nullptr) != SQLITE_OK)
+      db.fail(std::string("a statement: ") + sql);
   }
   ~Stmt() { sqlite3_finalize(s_); }
   Stmt& bind(int i, std::int64_t v) {
@@ -140,12 +142,13 @@ class Transaction {
   bool done_ = false;
 };
 
-Eigen::MatrixXd matrixFromBlob(const std::vector<char>& b, std::int64_t rows, std::int64_t cols, Memory::Db& db,
-                               const char* what) {
+Eigen::MatrixXd matrixFromBlob(const std::vector<char>& b, std::int64_t rows, std::int64_t cols,
+                               Memory::Db& db, const char* what) {
   if (rows < 0 || cols < 0 || b.size() != sizeof(double) * static_cast<std::size_t>(rows * cols))
-    throw FileError(describeMismatch("memory database " + db.file, std::string(what) + " of " + std::to_string(rows) +
-                                                                       " x " + std::to_string(cols) + " doubles",
-                                     std::to_string(b.size()) + " bytes"));
+    throw FileError(describeMismatch(
+        "memory database " + db.file,
+        std::string(what) + " of " + std::to_string(rows) + " x " + std::to_string(cols) + " doubles",
+        std::to_string(b.size()) + " bytes"));
   Eigen::MatrixXd m(rows, cols);
   if (!b.empty()) std::memcpy(m.data(), b.data(), b.size());
   return m;
@@ -165,7 +168,8 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
   const bool existed = std::filesystem::exists(file);
   if (existed && std::filesystem::is_directory(file))
     throw FileError(describeMismatch("memory database", "a file", file.string() + " is a directory"));
-  if (sqlite3_open_v2(db.file.c_str(), &db.db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK)
+  if (sqlite3_open_v2(db.file.c_str(), &db.db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK)
     db.fail("a database that can be opened for writing");
   sqlite3_busy_timeout(db.db, 10000);
   // A file that is not SQLite fails here (SQLITE_NOTADB), a damaged one in the quick check.
@@ -183,7 +187,8 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
     Stmt s(db, "PRAGMA quick_check");
     const std::string r = s.step() ? s.text(0) : "";
     if (r != "ok")
-      throw FileError(describeMismatch("memory database " + db.file, "an intact database (PRAGMA quick_check ok)",
+      throw FileError(describeMismatch("memory database " + db.file,
+                                       "an intact database (PRAGMA quick_check ok)",
                                        r.empty() ? "no answer" : r));
   }
   // An existing database must already be a tipgrasp memory: never add our tables to someone else's file.
@@ -201,13 +206,13 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
     Transaction t(db);
     db.exec(kSchema);
     Stmt ins(db, "INSERT INTO meta(key, value) VALUES (?, ?)");
-    for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-             {"format", kFormat},
-             {"schema_version", std::to_string(kSchemaVersion)},
-             {"hand_name", hand.name()},
-             {"hand_hash", hash},
-             {"dof", std::to_string(hand.numActuated())},
-             {"created", now()}})
+    for (const auto& [k, v] :
+         std::vector<std::pair<std::string, std::string>>{{"format", kFormat},
+                                                          {"schema_version", std::to_string(kSchemaVersion)},
+                                                          {"hand_name", hand.name()},
+                                                          {"hand_hash", hash},
+                                                          {"dof", std::to_string(hand.numActuated())},
+                                                          {"created", now()}})
       ins.bind(1, k).bind(2, v).run();
     t.commit();
     return m;
@@ -218,14 +223,14 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
     while (s.step()) meta[s.text(0)] = s.text(1);
   }
   if (meta["format"] != kFormat || meta["schema_version"] != std::to_string(kSchemaVersion))
-    throw FileError(describeMismatch("memory database " + db.file,
-                                     std::string(kFormat) + " schema " + std::to_string(kSchemaVersion),
-                                     "format '" + meta["format"] + "' schema '" + meta["schema_version"] + "'"));
+    throw FileError(describeMismatch(
+        "memory database " + db.file, std::string(kFormat) + " schema " + std::to_string(kSchemaVersion),
+        "format '" + meta["format"] + "' schema '" + meta["schema_version"] + "'"));
   if (meta["hand_hash"] != hash)
     throw FileError(describeMismatch("memory database " + db.file,
                                      "a memory of hand '" + hand.name() + "' (content hash " + hash + ")",
-                                     "a memory of hand '" + meta["hand_name"] + "' (content hash " + meta["hand_hash"] +
-                                         "); use another --memory file for this hand"));
+                                     "a memory of hand '" + meta["hand_name"] + "' (content hash " +
+                                         meta["hand_hash"] + "); use another --memory file for this hand"));
   db.exec(kSchema);  // no-op for a complete schema; restores an index dropped by hand
   return m;
 }
@@ -239,7 +244,8 @@ std::optional<int> Memory::latestGeneration() const {
 Eigen::MatrixXd Memory::manifold() const {
   Stmt s(*db_, "SELECT rows, cols, data FROM manifold WHERE id = 0");
   if (!s.step())
-    throw FileError(describeMismatch("memory database " + db_->file, "a grasping manifold", "none yet (no generation)"));
+    throw FileError(
+        describeMismatch("memory database " + db_->file, "a grasping manifold", "none yet (no generation)"));
   auto M = matrixFromBlob(s.blob(2), s.i64(0), s.i64(1), *db_, "a manifold");
   if (M.rows() != dof_) db_->fail("a manifold of the hand's dimension");
   return M;
@@ -250,13 +256,15 @@ Eigen::MatrixXd Memory::manifoldHistory(int generation) const {
   s.bind(1, static_cast<std::int64_t>(generation));
   if (!s.step())
     throw FileError(describeMismatch("memory database " + db_->file,
-                                     "a manifold sample of generation " + std::to_string(generation), "none"));
+                                     "a manifold sample of generation " + std::to_string(generation),
+                                     "none"));
   return matrixFromBlob(s.blob(2), s.i64(0), s.i64(1), *db_, "a manifold sample");
 }
 
 std::vector<GenerationRecord> Memory::generations() const {
   Stmt s(*db_,
-         "SELECT generation, new_samples, components, bic, experiences, durations, parameters, figures FROM generations "
+         "SELECT generation, new_samples, components, bic, experiences, durations, parameters, figures FROM "
+         "generations "
          "ORDER BY generation");
   std::vector<GenerationRecord> out;
   while (s.step()) {
@@ -277,14 +285,15 @@ std::vector<GenerationRecord> Memory::generations() const {
 std::int64_t Memory::addExperience(const Experience& e) {
   if (e.q.size() != dof_ || !e.q.allFinite() || !std::isfinite(e.centroid_distance) || !std::isfinite(e.q1) ||
       !std::isfinite(e.epsilon))
-    throw InvalidArgument(describeMismatch("Memory::addExperience",
-                                           "a finite configuration of " + std::to_string(dof_) +
-                                               " joints and finite r, Q1, ε",
-                                           std::to_string(e.q.size()) + " joints" +
-                                               (e.q.allFinite() && std::isfinite(e.centroid_distance) ? "" : ", NaN")));
-  Stmt s(*db_,
-         "INSERT INTO experiences(object, q, centroid_distance, q1, epsilon, generation, consumed_by, created) "
-         "VALUES (?, ?, ?, ?, ?, ?, NULL, ?)");
+    throw InvalidArgument(
+        describeMismatch("Memory::addExperience",
+                         "a finite configuration of " + std::to_string(dof_) + " joints and finite r, Q1, ε",
+                         std::to_string(e.q.size()) + " joints" +
+                             (e.q.allFinite() && std::isfinite(e.centroid_distance) ? "" : ", NaN")));
+  Stmt s(
+      *db_,
+      "INSERT INTO experiences(object, q, centroid_distance, q1, epsilon, generation, consumed_by, created) "
+      "VALUES (?, ?, ?, ?, ?, ?, NULL, ?)");
   s.bind(1, e.object)
       .bindBlob(2, e.q.data(), sizeof(double) * static_cast<std::size_t>(e.q.size()))
       .bind(3, e.centroid_distance)
@@ -316,15 +325,17 @@ std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof
 }  // namespace
 
 std::vector<Experience> Memory::pendingExperiences() const {
-  return readExperiences(*db_,
-                         "SELECT id, object, q, centroid_distance, q1, epsilon, generation FROM experiences WHERE "
-                         "consumed_by IS NULL ORDER BY id",
-                         dof_);
+  return readExperiences(
+      *db_,
+      "SELECT id, object, q, centroid_distance, q1, epsilon, generation FROM experiences WHERE "
+      "consumed_by IS NULL ORDER BY id",
+      dof_);
 }
 
 std::vector<Experience> Memory::allExperiences() const {
   return readExperiences(
-      *db_, "SELECT id, object, q, centroid_distance, q1, epsilon, generation FROM experiences ORDER BY id", dof_);
+      *db_, "SELECT id, object, q, centroid_distance, q1, epsilon, generation FROM experiences ORDER BY id",
+      dof_);
 }
 
 void Memory::commitGeneration(const GenerationRecord& r, const Eigen::MatrixXd& M,
@@ -366,7 +377,10 @@ void Memory::commitGeneration(const GenerationRecord& r, const Eigen::MatrixXd& 
       .run();
   Stmt mod(*db_, "INSERT OR REPLACE INTO models(kind, generation, data) VALUES (?, ?, ?)");
   for (const auto& [kind, bytes] : models)
-    mod.bind(1, kind).bind(2, static_cast<std::int64_t>(r.generation)).bindBlob(3, bytes.data(), bytes.size()).run();
+    mod.bind(1, kind)
+        .bind(2, static_cast<std::int64_t>(r.generation))
+        .bindBlob(3, bytes.data(), bytes.size())
+        .run();
   Stmt c(*db_, "UPDATE experiences SET consumed_by = ? WHERE id = ? AND consumed_by IS NULL");
   for (auto id : consumed) c.bind(1, static_cast<std::int64_t>(r.generation)).bind(2, id).run();
   t.commit();
@@ -381,12 +395,16 @@ std::optional<std::pair<int, std::vector<char>>> Memory::model(const std::string
 
 void Memory::putModel(const std::string& kind, int generation, const std::vector<char>& bytes) {
   Stmt mod(*db_, "INSERT OR REPLACE INTO models(kind, generation, data) VALUES (?, ?, ?)");
-  mod.bind(1, kind).bind(2, static_cast<std::int64_t>(generation)).bindBlob(3, bytes.data(), bytes.size()).run();
+  mod.bind(1, kind)
+      .bind(2, static_cast<std::int64_t>(generation))
+      .bindBlob(3, bytes.data(), bytes.size())
+      .run();
 }
 
 void Memory::addEvaluation(const EvaluationRecord& e) {
   Stmt s(*db_,
-         "INSERT OR REPLACE INTO evaluations(generation, object, heuristic, grasps, success_rate, mean_epsilon_cm, "
+         "INSERT OR REPLACE INTO evaluations(generation, object, heuristic, grasps, success_rate, "
+         "mean_epsilon_cm, "
          "std_epsilon_cm, mean_q1, std_q1, mean_time_s, std_time_s, extra) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
   s.bind(1, static_cast<std::int64_t>(e.generation))
       .bind(2, e.object)
@@ -405,7 +423,8 @@ void Memory::addEvaluation(const EvaluationRecord& e) {
 
 std::vector<EvaluationRecord> Memory::evaluations() const {
   Stmt s(*db_,
-         "SELECT generation, object, heuristic, grasps, success_rate, mean_epsilon_cm, std_epsilon_cm, mean_q1, std_q1, "
+         "SELECT generation, object, heuristic, grasps, success_rate, mean_epsilon_cm, std_epsilon_cm, "
+         "mean_q1, std_q1, "
          "mean_time_s, std_time_s, extra FROM evaluations ORDER BY generation, object, heuristic");
   std::vector<EvaluationRecord> out;
   while (s.step()) {

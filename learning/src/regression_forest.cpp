@@ -103,14 +103,16 @@ class TreeBuilder {
 
   int grow(int b, int e, int depth) {
     const int n = e - b;
-    if (depth >= o_.max_depth || n < o_.min_samples_split || n < 2 * o_.min_samples_leaf) return makeLeaf(b, e);
+    if (depth >= o_.max_depth || n < o_.min_samples_split || n < 2 * o_.min_samples_leaf)
+      return makeLeaf(b, e);
     // Candidate dimensions.
     std::vector<int> features(static_cast<std::size_t>(s_.D));
     for (int k = 0; k < s_.D; ++k) features[static_cast<std::size_t>(k)] = k;
     const int nf = o_.features_per_split > 0 ? std::min(o_.features_per_split, s_.D) : s_.D;
     for (int k = 0; k < nf; ++k)  // partial Fisher–Yates
-      std::swap(features[static_cast<std::size_t>(k)],
-                features[static_cast<std::size_t>(k) + rng_.uniformIndex(static_cast<std::uint64_t>(s_.D - k))]);
+      std::swap(
+          features[static_cast<std::size_t>(k)],
+          features[static_cast<std::size_t>(k) + rng_.uniformIndex(static_cast<std::uint64_t>(s_.D - k))]);
     const Eigen::MatrixXd M_all = stats(b, e);
     const double h_parent = entropy(M_all, s_, o_.prior_precision, o_.noise_floor);
     double best_gain = 0;
@@ -121,7 +123,8 @@ class TreeBuilder {
       const int f = features[static_cast<std::size_t>(k)];
       std::vector<double> thr;
       for (int t = 0; t < o_.thresholds_per_feature; ++t)
-        thr.push_back(Z_(f, idx_[static_cast<std::size_t>(b) + rng_.uniformIndex(static_cast<std::uint64_t>(n))]));
+        thr.push_back(
+            Z_(f, idx_[static_cast<std::size_t>(b) + rng_.uniformIndex(static_cast<std::uint64_t>(n))]));
       std::sort(thr.begin(), thr.end());
       thr.erase(std::unique(thr.begin(), thr.end()), thr.end());
       const int nb = static_cast<int>(thr.size()) + 1;
@@ -134,11 +137,14 @@ class TreeBuilder {
         ++count[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])];
       }
       std::vector<int> start(static_cast<std::size_t>(nb) + 1, 0);
-      for (int j = 0; j < nb; ++j) start[static_cast<std::size_t>(j) + 1] = start[static_cast<std::size_t>(j)] + count[static_cast<std::size_t>(j)];
+      for (int j = 0; j < nb; ++j)
+        start[static_cast<std::size_t>(j) + 1] =
+            start[static_cast<std::size_t>(j)] + count[static_cast<std::size_t>(j)];
       G.resize(s_.P(), n);
       std::vector<int> fill(start.begin(), start.end() - 1);
       for (int i = 0; i < n; ++i)
-        G.col(fill[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])]++) = Z_.col(idx_[static_cast<std::size_t>(b + i)]);
+        G.col(fill[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])]++) =
+            Z_.col(idx_[static_cast<std::size_t>(b + i)]);
       Eigen::MatrixXd left = Eigen::MatrixXd::Zero(s_.P(), s_.P());
       int n_left = 0;
       for (int t = 0; t + 1 < nb; ++t) {  // threshold t: bins 0..t go left
@@ -208,24 +214,27 @@ Json toJson(const RegressionForestOptions& o) {
               {"noise_floor", o.noise_floor}};
 }
 
-std::shared_ptr<const RegressionForest> RegressionForest::train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
+std::shared_ptr<const RegressionForest> RegressionForest::train(const Eigen::MatrixXd& X,
+                                                                const Eigen::MatrixXd& Y,
                                                                 const RegressionForestOptions& o, Rng& rng) {
   if (X.cols() != Y.cols() || X.rows() < 1 || Y.rows() < 1)
-    throw InvalidArgument(describeMismatch("RegressionForest::train", "inputs and outputs with equal sample counts",
-                                           std::to_string(X.cols()) + " inputs of dimension " +
-                                               std::to_string(X.rows()) + ", " + std::to_string(Y.cols()) +
-                                               " outputs of dimension " + std::to_string(Y.rows())));
+    throw InvalidArgument(describeMismatch(
+        "RegressionForest::train", "inputs and outputs with equal sample counts",
+        std::to_string(X.cols()) + " inputs of dimension " + std::to_string(X.rows()) + ", " +
+            std::to_string(Y.cols()) + " outputs of dimension " + std::to_string(Y.rows())));
   if (!X.allFinite() || !Y.allFinite())
-    throw InvalidArgument(describeMismatch("RegressionForest::train", "finite samples", "NaN or infinite values"));
+    throw InvalidArgument(
+        describeMismatch("RegressionForest::train", "finite samples", "NaN or infinite values"));
   if (o.num_trees < 1 || o.max_depth < 0 || o.min_samples_split < 2 || o.min_samples_leaf < 1 ||
-      o.thresholds_per_feature < 1 || o.features_per_split < 0 || !(o.prior_precision > 0) || !(o.noise_floor > 0))
-    throw InvalidArgument(describeMismatch("RegressionForestOptions", "positive counts, λ > 0, noise floor > 0",
-                                           toJson(o).dump()));
+      o.thresholds_per_feature < 1 || o.features_per_split < 0 || !(o.prior_precision > 0) ||
+      !(o.noise_floor > 0))
+    throw InvalidArgument(describeMismatch("RegressionForestOptions",
+                                           "positive counts, λ > 0, noise floor > 0", toJson(o).dump()));
   if (X.cols() < o.min_samples_split)
-    throw InvalidArgument(describeMismatch("RegressionForest::train",
-                                           "at least min_samples_split = " + std::to_string(o.min_samples_split) +
-                                               " samples",
-                                           std::to_string(X.cols())));
+    throw InvalidArgument(
+        describeMismatch("RegressionForest::train",
+                         "at least min_samples_split = " + std::to_string(o.min_samples_split) + " samples",
+                         std::to_string(X.cols())));
   const Shapes s{static_cast<int>(X.rows()), static_cast<int>(Y.rows())};
   Eigen::MatrixXd Z(s.P(), X.cols());
   Z.topRows(s.D) = X;
@@ -266,9 +275,9 @@ const RegressionForest::Leaf& RegressionForest::leafOf(const Tree& tree, const E
 
 std::vector<TreeGaussian> RegressionForest::treeGaussians(const Eigen::VectorXd& x) const {
   if (x.size() != input_dim_ || !x.allFinite())
-    throw InvalidArgument(describeMismatch("RegressionForest::predict",
-                                           "a finite input of dimension " + std::to_string(input_dim_),
-                                           "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
+    throw InvalidArgument(describeMismatch(
+        "RegressionForest::predict", "a finite input of dimension " + std::to_string(input_dim_),
+        "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
   Eigen::VectorXd phi(input_dim_ + 1);
   phi.head(input_dim_) = x;
   phi[input_dim_] = 1.0;
@@ -283,9 +292,9 @@ std::vector<TreeGaussian> RegressionForest::treeGaussians(const Eigen::VectorXd&
 
 ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
   if (x.size() != input_dim_ || !x.allFinite())
-    throw InvalidArgument(describeMismatch("RegressionForest::predict",
-                                           "a finite input of dimension " + std::to_string(input_dim_),
-                                           "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
+    throw InvalidArgument(describeMismatch(
+        "RegressionForest::predict", "a finite input of dimension " + std::to_string(input_dim_),
+        "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
   const int T = numTrees();
   Eigen::VectorXd phi(input_dim_ + 1);
   phi.head(input_dim_) = x;
@@ -312,8 +321,8 @@ ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
     const Leaf& leaf = *leaves[static_cast<std::size_t>(t)];
     const double st = scale[static_cast<std::size_t>(t)];
     const Eigen::VectorXd y = leaf.L.triangularView<Eigen::Lower>().solve(p.mean - mu.col(t));
-    lp[static_cast<std::size_t>(t)] = -0.5 * y.squaredNorm() / st - 0.5 * output_dim_ * (kLog2Pi + std::log(st)) -
-                                      leaf.log_det_L;
+    lp[static_cast<std::size_t>(t)] =
+        -0.5 * y.squaredNorm() / st - 0.5 * output_dim_ * (kLog2Pi + std::log(st)) - leaf.log_det_L;
     mx = std::max(mx, lp[static_cast<std::size_t>(t)]);
   }
   double sum = 0;
@@ -325,9 +334,15 @@ ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
 std::vector<char> RegressionForest::serialize() const {
   BinaryWriter w;
   w.putBytes(kMagic, sizeof(kMagic));
-  const std::int32_t header[] = {input_dim_, output_dim_, numTrees(), options_.max_depth, options_.min_samples_split,
-                                 options_.min_samples_leaf, options_.features_per_split,
-                                 options_.thresholds_per_feature, options_.bootstrap ? 1 : 0};
+  const std::int32_t header[] = {input_dim_,
+                                 output_dim_,
+                                 numTrees(),
+                                 options_.max_depth,
+                                 options_.min_samples_split,
+                                 options_.min_samples_leaf,
+                                 options_.features_per_split,
+                                 options_.thresholds_per_feature,
+                                 options_.bootstrap ? 1 : 0};
   w.putBytes(header, sizeof(header));
   w.put(options_.prior_precision);
   w.put(options_.noise_floor);
@@ -354,9 +369,9 @@ std::vector<char> RegressionForest::serialize() const {
 std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vector<char> bytes) {
   BinaryReader rd(std::move(bytes));
   auto fail = [](const std::string& what) {
-    return InvalidArgument(describeMismatch("regression forest data", "a tipgrasp regression forest (" +
-                                                                          std::string(kMagic, sizeof(kMagic)) + ")",
-                                            what));
+    return InvalidArgument(
+        describeMismatch("regression forest data",
+                         "a tipgrasp regression forest (" + std::string(kMagic, sizeof(kMagic)) + ")", what));
   };
   if (!rd.ok()) throw fail("a checksum mismatch (corrupt or truncated)");
   char magic[sizeof(kMagic)];
@@ -365,7 +380,8 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
   std::int32_t h[9];
   std::shared_ptr<RegressionForest> f(new RegressionForest());
   auto& o = f->options_;
-  if (!rd.getBytes(h, sizeof(h)) || !rd.get(o.prior_precision) || !rd.get(o.noise_floor)) throw fail("a short header");
+  if (!rd.getBytes(h, sizeof(h)) || !rd.get(o.prior_precision) || !rd.get(o.noise_floor))
+    throw fail("a short header");
   f->input_dim_ = h[0];
   f->output_dim_ = h[1];
   o.num_trees = h[2];
@@ -375,7 +391,8 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
   o.features_per_split = h[6];
   o.thresholds_per_feature = h[7];
   o.bootstrap = h[8] != 0;
-  if (f->input_dim_ < 1 || f->output_dim_ < 1 || o.num_trees < 1 || o.num_trees > 100000) throw fail("a bad header");
+  if (f->input_dim_ < 1 || f->output_dim_ < 1 || o.num_trees < 1 || o.num_trees > 100000)
+    throw fail("a bad header");
   const int D = f->input_dim_, d = f->output_dim_;
   f->trees_.resize(static_cast<std::size_t>(o.num_trees));
   for (auto& t : f->trees_) {
@@ -384,7 +401,8 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
     t.nodes.resize(nn);
     for (auto& n : t.nodes) {
       std::int32_t a, l, r, leaf;
-      if (!rd.get(a) || !rd.get(n.threshold) || !rd.get(l) || !rd.get(r) || !rd.get(leaf)) throw fail("short nodes");
+      if (!rd.get(a) || !rd.get(n.threshold) || !rd.get(l) || !rd.get(r) || !rd.get(leaf))
+        throw fail("short nodes");
       n.feature = a;
       n.left = l;
       n.right = r;
@@ -394,8 +412,8 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
     t.leaves.resize(nl);
     for (auto& l : t.leaves) {
       std::int32_t ns = 0;
-      if (!getMatrix(rd, l.W, d, D + 1) || !getMatrix(rd, l.A_inv, D + 1, D + 1) || !getMatrix(rd, l.L, d, d) ||
-          !rd.get(ns))
+      if (!getMatrix(rd, l.W, d, D + 1) || !getMatrix(rd, l.A_inv, D + 1, D + 1) ||
+          !getMatrix(rd, l.L, d, d) || !rd.get(ns))
         throw fail("leaves of the wrong shape");
       l.num_samples = ns;
       l.log_det_L = l.L.diagonal().array().log().sum();

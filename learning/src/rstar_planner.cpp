@@ -5,14 +5,15 @@
 namespace tipgrasp::learning {
 
 RStarPlanner::RStarPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
-                           std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r)
+                           std::shared_ptr<const ForestHeuristic> rstar,
+                           std::shared_ptr<const ForestHeuristic> r)
     : rstar_(std::move(rstar)),
       r_(std::move(r)),
       rstar_planner_(hand, checker, *rstar_),
       r_planner_(hand, checker, *r_) {
   if (rstar_->kind() != ForestHeuristic::Kind::RStar || r_->kind() != ForestHeuristic::Kind::R)
-    throw InvalidArgument(describeMismatch("RStarPlanner", "an R* and an R heuristic",
-                                           rstar_->name() + " and " + r_->name()));
+    throw InvalidArgument(
+        describeMismatch("RStarPlanner", "an R* and an R heuristic", rstar_->name() + " and " + r_->name()));
 }
 
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
@@ -21,9 +22,11 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
+  ro.max_restarts = o.rstar_max_restarts;
   auto first = rstar_planner_.plan(object, hfts, ro, rng);
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
+  out.rstar_stats = first.stats;
   if (first.found() && first.reachability >= rstar_->coverageThreshold()) {
     out.result = std::move(first);
     return out;

@@ -1,9 +1,9 @@
 // The execution–dreaming loop end to end on a small scale: |S_n| and ε on the training objects fall, the
 // memory holds everything, a run resumes to its target, `plan --heuristic forest|rstar` plans from it, and
-// `tipgrasp evolve` killed with SIGKILL at random moments (gathering, dreaming, training) leaves a memory whose
-// last generation is whole and from which the run completes.
-#include <gtest/gtest.h>
+// `tipgrasp evolve` killed with SIGKILL at random moments (gathering, dreaming, training) leaves a memory
+// whose last generation is whole and from which the run completes.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -106,21 +106,38 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   po.time_limit = 5.0;
   Rng rng(1);
   EXPECT_TRUE(forest.plan(pen, forest.hfts(pen), po, rng).result.found());
-  EXPECT_THROW(apps::PlanningSession("sdh", o.cache_dir, apps::HeuristicChoice{"rstar", o.memory, {}}), FileError);
+  EXPECT_THROW(apps::PlanningSession("sdh", o.cache_dir, apps::HeuristicChoice{"rstar", o.memory, {}}),
+               FileError);
   fs::remove_all(dir);
 }
 
 TEST(Evolve, SigkillAtAnyMomentLosesNothingAndTheRunCompletes) {
   const auto dir = tempDir("evolve_kill");
   const auto o = smallEvolution(dir, 8);
-  const std::vector<std::string> args = {TIPGRASP_CLI,    "evolve",         "--memory",
-                                         o.memory.string(), "--generations", "8",
-                                         "--ni",          "3000",           "--m-hat",
-                                         "4",             "--objects",      "box,ball",
-                                         "--experiences", "8",              "--eval-objects",
-                                         "box",           "--eval-grasps",  "4",
-                                         "--no-baseline", "--beta",         "1.5",
-                                         "--cache",       o.cache_dir.string(), "--out",
+  const std::vector<std::string> args = {TIPGRASP_CLI,
+                                         "evolve",
+                                         "--memory",
+                                         o.memory.string(),
+                                         "--generations",
+                                         "8",
+                                         "--ni",
+                                         "3000",
+                                         "--m-hat",
+                                         "4",
+                                         "--objects",
+                                         "box,ball",
+                                         "--experiences",
+                                         "8",
+                                         "--eval-objects",
+                                         "box",
+                                         "--eval-grasps",
+                                         "4",
+                                         "--no-baseline",
+                                         "--beta",
+                                         "1.5",
+                                         "--cache",
+                                         o.cache_dir.string(),
+                                         "--out",
                                          o.out_dir.string()};
   auto spawn = [&] {
     const pid_t pid = fork();

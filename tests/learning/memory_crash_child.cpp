@@ -1,5 +1,5 @@
-// Helper of the SIGKILL test (test_memory.cpp): writes experiences and generations into a memory as fast as it
-// can, forever, and reports on stdout what has been committed. Usage: memory_crash_child DB URDF
+// Helper of the SIGKILL test (test_memory.cpp): writes experiences and generations into a memory as fast as
+// it can, forever, and reports on stdout what has been committed. Usage: memory_crash_child DB URDF
 // Generation g stores a manifold whose every entry is g, and a model blob whose every byte is g % 251; each
 // experience's q is filled with its own id. Lines: "E <id>" after an experience is committed, "G <g>" after a
 // generation is.

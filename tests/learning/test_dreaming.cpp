@@ -65,7 +65,8 @@ TEST(Dreaming, BootstrapSamplesCFreeUniformly) {
   EXPECT_TRUE(allFree(r.manifold));
   // Algorithm 1 line 2 is exactly uniform C_free sampling: the same draws as the sampler from the same seed.
   Rng again(1);
-  EXPECT_EQ(r.manifold, kinematics::sampleFreeConfigurations(hand().model, hand().checker, 4000, again).samples);
+  EXPECT_EQ(r.manifold,
+            kinematics::sampleFreeConfigurations(hand().model, hand().checker, 4000, again).samples);
 }
 
 TEST(Dreaming, EvolutionFollowsEquation6AndResamplesWithoutReplacement) {
@@ -81,7 +82,8 @@ TEST(Dreaming, EvolutionFollowsEquation6AndResamplesWithoutReplacement) {
   for (int i = 0; i < E.cols(); ++i) {
     const double nr = o.beta * 4000.0 / 10.0 *
                       (1.0 / (o.rho * r.gmm.numComponents()) - overlapDirect(r.gmm, E.col(i), o.variance));
-    EXPECT_EQ(r.requested[i], static_cast<std::size_t>(std::llround(std::max(0.0, nr)))) << "experience " << i;
+    EXPECT_EQ(r.requested[i], static_cast<std::size_t>(std::llround(std::max(0.0, nr))))
+        << "experience " << i;
     EXPECT_LE(r.kept[i], r.requested[i]);
     kept += r.kept[i];
   }
@@ -116,7 +118,8 @@ TEST(Dreaming, NewSamplesFallAsTheManifoldMovesToTheExperiences) {
   Eigen::MatrixXd E(7, 20);
   kinematics::HandData data(hand().model);
   for (int i = 0; i < 20;) {
-    const Eigen::VectorXd q = boot.manifold.col(i % 2) + 0.03 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); });
+    const Eigen::VectorXd q =
+        boot.manifold.col(i % 2) + 0.03 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); });
     if (kinematics::isFree(hand().model, hand().checker, q, data)) E.col(i++) = q;
   }
   Eigen::MatrixXd M = boot.manifold;
@@ -143,7 +146,9 @@ TEST(Dreaming, SameSeedSameManifoldAndBadInput) {
   Eigen::MatrixXd E = ba.manifold.leftCols(3);
   E(0, 1) = std::nan("");
   EXPECT_THROW(dream(hand().model, hand().checker, ba.manifold, E, o, a), InvalidArgument);
-  EXPECT_THROW(dream(hand().model, hand().checker, ba.manifold, Eigen::MatrixXd::Zero(5, 3), o, a), InvalidArgument);
+  EXPECT_THROW(dream(hand().model, hand().checker, ba.manifold, Eigen::MatrixXd::Zero(5, 3), o, a),
+               InvalidArgument);
   o.variance = 0;
-  EXPECT_THROW(dream(hand().model, hand().checker, ba.manifold, ba.manifold.leftCols(3), o, a), InvalidArgument);
+  EXPECT_THROW(dream(hand().model, hand().checker, ba.manifold, ba.manifold.leftCols(3), o, a),
+               InvalidArgument);
 }

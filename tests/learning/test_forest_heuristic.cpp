@@ -33,7 +33,8 @@ const Setup& setup() {
 
 double codeResidual(const kinematics::HandModel& hand, const Eigen::VectorXd& q, const GraspCode& code) {
   kinematics::HandData d(hand);
-  return (computeGraspCode(kinematics::fingertipContacts(hand, q, d), GraspCodeOptions{10.0}).values - code.values)
+  return (computeGraspCode(kinematics::fingertipContacts(hand, q, d), GraspCodeOptions{10.0}).values -
+          code.values)
       .norm();
 }
 
@@ -53,14 +54,16 @@ TEST(ForestHeuristic, ThetaGammaReproducesTheCodeFarBetterThanTheMeanConfigurati
     forest += codeResidual(s.model, est.q, code);
     trivial += codeResidual(s.model, mean_q, code);
   }
-  EXPECT_LT(forest, 0.5 * trivial) << "forest " << forest / codes.cols() << " trivial " << trivial / codes.cols();
+  EXPECT_LT(forest, 0.5 * trivial) << "forest " << forest / codes.cols() << " trivial "
+                                   << trivial / codes.cols();
 }
 
 TEST(ForestHeuristic, ScoreIsCalibratedOnTheManifoldAndLowForImpossibleCodes) {
   const auto& s = setup();
   const Eigen::MatrixXd codes = graspCodesOf(s.model, s.held_out, 10.0);
   std::vector<double> scores;
-  for (Eigen::Index i = 0; i < codes.cols(); ++i) scores.push_back(s.r->evaluate(GraspCode{codes.col(i)}).score);
+  for (Eigen::Index i = 0; i < codes.cols(); ++i)
+    scores.push_back(s.r->evaluate(GraspCode{codes.col(i)}).score);
   std::sort(scores.begin(), scores.end());
   const double median = scores[scores.size() / 2];
   EXPECT_GT(median, 0.3);

@@ -2,6 +2,7 @@
 // experiences, and durability under SIGKILL at random moments.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,7 +10,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sqlite3.h>
 #include <set>
 #include <thread>
 
@@ -30,7 +30,8 @@ const kinematics::HandModel& sdh() {
 }
 
 fs::path freshFile(const std::string& name) {
-  const auto p = fs::temp_directory_path() / ("tipgrasp_test_" + name + "_" + std::to_string(::getpid()) + ".db");
+  const auto p =
+      fs::temp_directory_path() / ("tipgrasp_test_" + name + "_" + std::to_string(::getpid()) + ".db");
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(p.string() + suffix);
   return p;
 }
@@ -107,8 +108,8 @@ TEST(Memory, ExperiencesGenerationsAndModelsRoundTrip) {
 TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
   const auto file = freshFile("refuse");
   Memory::open(file, sdh())->addExperience(experience(0.3));
-  const auto other =
-      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/hands/four_finger/four_finger.urdf");
+  const auto other = kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) +
+                                                         "/hands/four_finger/four_finger.urdf");
   try {
     Memory::open(file, other);
     FAIL();
@@ -146,7 +147,8 @@ TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
   {
     sqlite3* db = nullptr;
     sqlite3_open(file.c_str(), &db);
-    sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE;", nullptr, nullptr, nullptr);
+    sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE;", nullptr, nullptr,
+                 nullptr);
     sqlite3_close(db);
     std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(4096 * 3);
@@ -182,7 +184,8 @@ TEST(Memory, SurvivesSigkillAtAnyMoment) {
     if (pid == 0) {
       dup2(out[1], 1);
       close(out[0]);
-      execl(TIPGRASP_MEMORY_CHILD, TIPGRASP_MEMORY_CHILD, file.c_str(), kSdh.c_str(), static_cast<char*>(nullptr));
+      execl(TIPGRASP_MEMORY_CHILD, TIPGRASP_MEMORY_CHILD, file.c_str(), kSdh.c_str(),
+            static_cast<char*>(nullptr));
       _exit(127);
     }
     close(out[1]);
@@ -197,7 +200,8 @@ TEST(Memory, SurvivesSigkillAtAnyMoment) {
       FILE* in = fdopen(out[0], "r");
       char kind;
       long v;
-      while (std::fscanf(in, " %c %ld", &kind, &v) == 2) (kind == 'E' ? experiences.push_back(v) : void(generation = v));
+      while (std::fscanf(in, " %c %ld", &kind, &v) == 2)
+        (kind == 'E' ? experiences.push_back(v) : void(generation = v));
       std::fclose(in);
     }
     auto m = Memory::open(file, sdh());
@@ -212,7 +216,8 @@ TEST(Memory, SurvivesSigkillAtAnyMoment) {
       last_generation_seen = *latest;
       const Eigen::MatrixXd M = m->manifold();
       EXPECT_EQ(M.cols(), 20000);
-      EXPECT_TRUE((M.array() == static_cast<double>(*latest)).all()) << "manifold of a half-written generation";
+      EXPECT_TRUE((M.array() == static_cast<double>(*latest)).all())
+          << "manifold of a half-written generation";
       const auto model = m->model("forest");
       ASSERT_TRUE(model.has_value());
       EXPECT_EQ(model->first, *latest);

@@ -52,7 +52,8 @@ TEST(RegressionForest, RecoversPiecewiseLinearMap) {
   Rng train_rng(2);
   const auto forest = RegressionForest::train(X, Y, {}, train_rng);
   double se = 0;
-  for (int i = 0; i < Xt.cols(); ++i) se += (forest->predict(Xt.col(i)).mean - truth.f(Xt.col(i))).squaredNorm();
+  for (int i = 0; i < Xt.cols(); ++i)
+    se += (forest->predict(Xt.col(i)).mean - truth.f(Xt.col(i))).squaredNorm();
   const double rmse = std::sqrt(se / Xt.cols() / truth.out);
   // The noise-free error is a small fraction of the noise: the leaves are linear, so only leaves that
   // straddle x0 = 0.5 err at all.

@@ -10,18 +10,20 @@
 namespace tipgrasp::learning::detail {
 
 /// Number of blocks of `block` items covering n items.
-inline std::size_t numBlocks(std::size_t n, std::size_t block) { return (n + block - 1) / block; }
+inline std::size_t numBlocks(std::size_t n, std::size_t block) {
+  return (n + block - 1) / block;
+}
 
 /// fn(block_index, begin, end) for every block, on all cores.
 template <class Fn>
 void forEachBlock(std::size_t n, std::size_t block, Fn&& fn) {
   const std::size_t blocks = numBlocks(n, block);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t b = r.begin(); b != r.end(); ++b)
-                        fn(b, b * block, std::min(n, (b + 1) * block));
-                    },
-                    tbb::simple_partitioner());
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, blocks, 1),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b != r.end(); ++b) fn(b, b * block, std::min(n, (b + 1) * block));
+      },
+      tbb::simple_partitioner());
 }
 
 /// fn(i) for i in [0, n), on all cores (one task per item).

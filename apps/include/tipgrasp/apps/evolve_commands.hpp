@@ -3,9 +3,9 @@
 ///
 /// Per generation g, with R_g the memory's current forest: evaluate R_g on the evaluation objects (skipped if
 /// the memory already holds that evaluation), plan grasps on the training objects until each has
-/// `experiences_per_object` successful grasps in M_E (each stored the moment it is made), dream (Algorithm 1),
-/// train R_{g+1}, and commit generation g + 1. The memory is the only state: an interrupted run resumes where
-/// it stopped. `generations` is the number of evolved generations the memory should hold at the end.
+/// `experiences_per_object` successful grasps in M_E (each stored the moment it is made), dream (Algorithm
+/// 1), train R_{g+1}, and commit generation g + 1. The memory is the only state: an interrupted run resumes
+/// where it stopped. `generations` is the number of evolved generations the memory should hold at the end.
 ///
 /// ε of an evaluation is the heuristic's own positioning error (PlanResult::epsilon_heuristic: Θ_γ as R
 /// predicts it, H by the closed-form fit, before any post-optimization), the accuracy dreaming improves; the
@@ -63,6 +63,7 @@ Json writeEvolutionReport(const std::filesystem::path& memory, const std::string
                           const std::vector<std::string>& eval_objects, const std::filesystem::path& out_dir);
 
 /// Fig. 6 over several runs: |S_n| per generation of each run's generations.csv (labels = folder names).
-void writeNewSamplesComparison(const std::vector<std::filesystem::path>& run_dirs, const std::filesystem::path& png);
+void writeNewSamplesComparison(const std::vector<std::filesystem::path>& run_dirs,
+                               const std::filesystem::path& png);
 
 }  // namespace tipgrasp::apps

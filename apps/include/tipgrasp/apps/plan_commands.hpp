@@ -40,6 +40,8 @@ struct SessionPlan {
   grasping::PlanResult result;
   bool fell_back = false;
   std::string fallback_reason;
+  /// R*'s own attempt when it fell back (null otherwise).
+  Json rstar_attempt = nullptr;
 };
 
 class PlanningSession {
@@ -47,7 +49,8 @@ class PlanningSession {
   /// Loads the hand and the chosen heuristic: the kd-tree from `cache_dir` (built and cached on first use,
   /// ~1 s), or R / R* from the memory. Throws FileError / InvalidArgument if the memory has no such model or
   /// belongs to another hand.
-  PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir, const HeuristicChoice& choice = {});
+  PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir,
+                  const HeuristicChoice& choice = {});
   /// A session over learned heuristics held in memory (the evolution loop): `r` plans; with `rstar`, R* plans
   /// and falls back to `r`.
   PlanningSession(const kinematics::HandModel& hand, const std::filesystem::path& cache_dir,

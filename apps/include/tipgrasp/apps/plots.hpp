@@ -22,7 +22,8 @@ struct PlotSpec {
 };
 
 /// A line plot of every series (own colour each, legend top right). Throws FileError if it cannot write.
-void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec, const std::vector<PlotSeries>& series);
+void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec,
+                   const std::vector<PlotSeries>& series);
 
 struct ScatterPanel {
   std::string title;
@@ -31,7 +32,8 @@ struct ScatterPanel {
 };
 
 /// Panels side by side on shared axes (e.g. M_M of several generations under one PCA).
-void writeScatterPanels(const std::filesystem::path& file, const std::string& title, const std::string& x_label,
-                        const std::string& y_label, const std::vector<ScatterPanel>& panels);
+void writeScatterPanels(const std::filesystem::path& file, const std::string& title,
+                        const std::string& x_label, const std::string& y_label,
+                        const std::vector<ScatterPanel>& panels);
 
 }  // namespace tipgrasp::apps

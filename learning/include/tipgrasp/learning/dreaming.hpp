@@ -66,7 +66,8 @@ DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCo
                      const DreamingOptions& options, Rng& rng);
 
 /// N_r of Eq. 6 for one experience (before rounding): β n_M / n_E (1/(ρ m) − overlap), not clipped at 0.
-double requestedSamples(const GaussianMixture& gmm, const Eigen::VectorXd& experience, std::size_t manifold_size,
-                        std::size_t num_experiences, const DreamingOptions& options);
+double requestedSamples(const GaussianMixture& gmm, const Eigen::VectorXd& experience,
+                        std::size_t manifold_size, std::size_t num_experiences,
+                        const DreamingOptions& options);
 
 }  // namespace tipgrasp::learning

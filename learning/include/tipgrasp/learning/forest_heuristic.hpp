@@ -5,10 +5,14 @@
 ///
 /// Score (how R enters Γ = Q + α R): the forest gives ℓ = log p(Θ_γ | C(γ)) (Eq. 10). A density in a 7-D
 /// configuration space has no scale comparable to Q1, so the score is the density relative to that of a
-/// typical training sample: R = p / (p + p_ref) = 1 / (1 + exp(ℓ_ref − ℓ)) ∈ (0, 1), with ℓ_ref the median of ℓ
-/// over the training samples' own codes. R = 0.5 means "as reachable as a median manifold grasp"; a code the
-/// forest cannot place (its leaves' predictive covariance grows away from their data) goes to 0. With Q1 of
-/// good grasps ~0.1–0.5 (λ = 1/r_max), α = 0.5 lets reachability move Γ by up to about one good grasp's Q1.
+/// typical training sample: R = p / (p + p_ref) = 1 / (1 + exp(ℓ_ref − ℓ)) ∈ (0, 1), with ℓ_ref the median of
+/// ℓ over the training samples' own codes. R = 0.5 means "as reachable as a median manifold grasp"; a code
+/// the forest cannot place (its leaves' predictive covariance grows away from their data) goes to 0. With Q1
+/// of good grasps ~0.1–0.5 (λ = 1/r_max), α = 0.5 lets reachability move Γ by up to about one good grasp's
+/// Q1.
+///
+/// R* is the whole objective when it plans (Γ = R*, Sec. III-D), never added to Q: its score is the log-ratio
+/// ℓ − ℓ_ref itself, which keeps ranking candidates where the bounded R would saturate at 1.
 ///
 /// Θ_γ is the forest's posterior mean, clamped to the joint limits. Immutable; evaluate() is thread-safe.
 
@@ -25,15 +29,25 @@
 namespace tipgrasp::learning {
 
 struct ForestHeuristicOptions {
+  /// The forest of R (trained on N_i = 10^5 manifold samples).
   RegressionForestOptions forest;
+  /// The forest of R*: it trains on thousands of experiences, not 10^5 samples, so its leaves are larger to
+  /// keep their 7-D covariances well conditioned (measured on 1200 experiences: with 10-sample leaves the
+  /// training samples' 5% log-density quantile sits 1450 below the median, with 30-sample leaves 15 below).
+  RegressionForestOptions rstar_forest = [] {
+    RegressionForestOptions o;
+    o.min_samples_leaf = 30;
+    o.min_samples_split = 60;
+    return o;
+  }();
   /// Position weight of the grasp code (1/m); the same as the kd-tree baseline's and the HFTS's.
   double code_position_weight = 10.0;
   /// Weight of r (1/m) in R*'s input, so that it is on the code's scale.
   double centroid_distance_weight = 10.0;
   /// Training samples on which ℓ_ref and the coverage threshold are measured (a seeded subset).
   std::size_t calibration_samples = 2000;
-  /// R*'s coverage threshold: the score at this quantile of the training samples' scores. An object whose best
-  /// grasp scores lower is not covered by R* (the planner falls back to R).
+  /// R*'s coverage threshold: the score at this quantile of the training samples' scores. An object whose
+  /// best grasp scores lower is not covered by R* (the planner falls back to R).
   double coverage_quantile = 0.05;
 };
 
@@ -54,7 +68,8 @@ class ForestHeuristic final : public grasping::ReachabilityHeuristic {
                                                            const Eigen::VectorXd& centroid_distances,
                                                            const ForestHeuristicOptions& options, Rng& rng);
 
-  grasping::ReachabilityEstimate evaluate(const GraspCode& code, double centroid_distance = 0.0) const override;
+  grasping::ReachabilityEstimate evaluate(const GraspCode& code,
+                                          double centroid_distance = 0.0) const override;
   GraspCodeOptions codeOptions() const override { return GraspCodeOptions{code_position_weight_}; }
   std::string name() const override { return kind_ == Kind::R ? "forest" : "rstar"; }
 
@@ -62,7 +77,7 @@ class ForestHeuristic final : public grasping::ReachabilityHeuristic {
   const RegressionForest& forest() const { return *forest_; }
   /// ℓ_ref (log-density units of the configuration space, rad).
   double referenceLogDensity() const { return reference_log_density_; }
-  /// Scores below this mean "not covered" (see ForestHeuristicOptions::coverage_quantile).
+  /// Scores below this mean "not covered" (see ForestHeuristicOptions::coverage_quantile); in score units.
   double coverageThreshold() const { return coverage_threshold_; }
   /// The content hash of the hand it was trained for.
   std::uint64_t handHash() const { return hand_hash_; }

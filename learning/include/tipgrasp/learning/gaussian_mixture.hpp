@@ -33,8 +33,8 @@ class GaussianMixture {
   double density(const Eigen::VectorXd& x) const;
   /// log p of every column of X (d × N), on all cores.
   Eigen::VectorXd logDensities(const Eigen::MatrixXd& X) const;
-  /// ∫ N(Θ | c, v I) p(Θ|Ω) dΘ = Σ_k π_k N(c | μ_k, Σ_k + v I) (paper Eq. 6, closed form): v is the VARIANCE of
-  /// the isotropic Gaussian around c (the paper's σ), > 0.
+  /// ∫ N(Θ | c, v I) p(Θ|Ω) dΘ = Σ_k π_k N(c | μ_k, Σ_k + v I) (paper Eq. 6, closed form): v is the VARIANCE
+  /// of the isotropic Gaussian around c (the paper's σ), > 0.
   double overlapWithIsotropicGaussian(const Eigen::VectorXd& c, double variance) const;
   /// Free parameters: (m − 1) + m d + m d (d + 1) / 2.
   int numFreeParameters() const;

@@ -42,7 +42,8 @@ class KdTreeHeuristic final : public grasping::ReachabilityHeuristic {
                                                             bool* loaded = nullptr);
   ~KdTreeHeuristic() override;
 
-  grasping::ReachabilityEstimate evaluate(const GraspCode& code, double centroid_distance = 0.0) const override;
+  grasping::ReachabilityEstimate evaluate(const GraspCode& code,
+                                          double centroid_distance = 0.0) const override;
   GraspCodeOptions codeOptions() const override { return GraspCodeOptions{options_.code_position_weight}; }
   std::string name() const override { return "kdtree"; }
 

@@ -29,7 +29,7 @@ namespace tipgrasp::learning {
 struct Experience {
   std::int64_t id = 0;  ///< assigned by the memory
   std::string object;
-  Eigen::VectorXd q;            ///< rad, the hand's actuated joints
+  Eigen::VectorXd q;             ///< rad, the hand's actuated joints
   double centroid_distance = 0;  ///< r, metres
   double q1 = 0;                 ///< validation Q1 at the achieved contacts
   double epsilon = 0;            ///< metres
@@ -96,7 +96,8 @@ class Memory {
   /// models (kind → bytes, replacing older ones of that kind), and M_E ← ∅ for the listed experience ids.
   void commitGeneration(const GenerationRecord& record, const Eigen::MatrixXd& manifold,
                         const std::vector<std::pair<std::string, std::vector<char>>>& models,
-                        const std::vector<std::int64_t>& consumed_experiences, std::size_t history_samples = 2000);
+                        const std::vector<std::int64_t>& consumed_experiences,
+                        std::size_t history_samples = 2000);
   /// The newest model of a kind ("forest", "rstar", "gmm"), or nullopt; with the generation it belongs to.
   std::optional<std::pair<int, std::vector<char>>> model(const std::string& kind) const;
   /// Stores (or replaces) models outside a generation (e.g. R* trained after the evolution).

@@ -4,11 +4,12 @@
 /// configuration).
 ///
 /// - Each tree is grown on a bootstrap sample; a node tries `features_per_split` random input dimensions with
-///   `thresholds_per_feature` thresholds drawn from its samples, and keeps the split of largest information gain
-///   for continuous outputs: H(S) = ½ log det Σ_S, Σ_S the residual covariance of the linear model fitted on S.
+///   `thresholds_per_feature` thresholds drawn from its samples, and keeps the split of largest information
+///   gain for continuous outputs: H(S) = ½ log det Σ_S, Σ_S the residual covariance of the linear model
+///   fitted on S.
 /// - A leaf holds Bayesian linear regression y ~ N(W φ, Σ), φ = [x; 1], with a Gaussian prior of precision λ
-///   on W: W = Σ y φᵀ (Σ φ φᵀ + λ I)⁻¹, and the predictive covariance Σ (1 + φᵀ (Σ φ φᵀ + λ I)⁻¹ φ), which grows
-///   away from the leaf's data.
+///   on W: W = Σ y φᵀ (Σ φ φᵀ + λ I)⁻¹, and the predictive covariance Σ (1 + φᵀ (Σ φ φᵀ + λ I)⁻¹ φ), which
+///   grows away from the leaf's data.
 /// - The forest's posterior is the average of the trees' Gaussians (Eq. 8); its mean is Θ_γ (Eq. 9) and the
 ///   posterior density at that mean is R (Eq. 10).
 ///
@@ -67,8 +68,8 @@ struct TreeGaussian {
 
 class RegressionForest {
  public:
-  /// Trains on X (D × N inputs) and Y (d × N outputs), trees in parallel on all cores; tree t uses a generator
-  /// seeded from `rng` before any tree starts, so the result does not depend on scheduling. Throws
+  /// Trains on X (D × N inputs) and Y (d × N outputs), trees in parallel on all cores; tree t uses a
+  /// generator seeded from `rng` before any tree starts, so the result does not depend on scheduling. Throws
   /// InvalidArgument for mismatched sizes, non-finite values, N < min_samples_split, or bad options.
   static std::shared_ptr<const RegressionForest> train(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y,
                                                        const RegressionForestOptions& options, Rng& rng);
@@ -100,10 +101,10 @@ class RegressionForest {
     int leaf = -1;              ///< index into the tree's leaves
   };
   struct Leaf {
-    Eigen::MatrixXd W;         ///< d × (D + 1)
-    Eigen::MatrixXd A_inv;     ///< (D + 1) × (D + 1): (Σ φ φᵀ + λ I)⁻¹
-    Eigen::MatrixXd L;         ///< lower Cholesky factor of the residual covariance Σ (d × d)
-    double log_det_L = 0;      ///< Σ log diag(L)
+    Eigen::MatrixXd W;      ///< d × (D + 1)
+    Eigen::MatrixXd A_inv;  ///< (D + 1) × (D + 1): (Σ φ φᵀ + λ I)⁻¹
+    Eigen::MatrixXd L;      ///< lower Cholesky factor of the residual covariance Σ (d × d)
+    double log_det_L = 0;   ///< Σ log diag(L)
     int num_samples = 0;
   };
   struct Tree {
