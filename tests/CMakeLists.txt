@@ -27,8 +27,10 @@ tipgrasp_add_test(test_kinematics
 
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
-          apps/test_evolve_commands.cpp
-  LIBS tipgrasp::cli)
+          apps/test_evolve_commands.cpp apps/test_plots.cpp
+  LIBS tipgrasp::cli opencv_imgcodecs opencv_core)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
+target_include_directories(test_apps SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(test_apps tipgrasp)
 target_compile_definitions(test_apps PRIVATE TIPGRASP_CLI="$<TARGET_FILE:tipgrasp>")
 

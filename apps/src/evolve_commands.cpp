@@ -315,7 +315,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
               << e.extra["fell_back_to_r"].get<int>() << "\n";
           progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
                    << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success "
-                   << fmt(e.success_rate) << std::endl;
+                   << fmt(e.success_rate) << ", fell back to R " << e.extra["fell_back_to_r"].get<int>()
+                   << std::endl;
           table.push_back({{"object", n},
                            {"heuristic", label},
                            {"err_cm", e.mean_epsilon_cm},

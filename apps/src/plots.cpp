@@ -100,9 +100,9 @@ void writeLinePlot(const std::filesystem::path& file, const PlotSpec& spec,
   pad(x0, x1);
   pad(y0, y1);
   y0 = std::min(y0, 0.0 + (y0 > 0 ? 0 : y0));
-  Axes ax{cv::Rect(80, 50, spec.width - 300, spec.height - 120), x0, x1, y0, y1};
+  Axes ax{cv::Rect(80, 62, spec.width - 300, spec.height - 132), x0, x1, y0, y1};
   ax.draw(img, spec.x_label, spec.y_label);
-  cv::putText(img, spec.title, {80, 30}, kFont, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, spec.title, {80, 24}, kFont, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
     const auto colour = kPalette[(s.colour >= 0 ? static_cast<std::size_t>(s.colour) : k) % kPalette.size()];
@@ -151,7 +151,8 @@ void writeScatterPanels(const std::filesystem::path& file, const std::string& ti
   for (int k = 0; k < static_cast<int>(panels.size()); ++k) {
     Axes ax{cv::Rect(80 + k * (pw + 40), 70, pw, ph), x0, x1, y0, y1};
     ax.draw(img, x_label, k == 0 ? y_label : "");
-    cv::putText(img, panels[k].title, {ax.area.x, 60}, kFont, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, panels[k].title, {ax.area.x + ax.area.width / 2 - 50, 52}, kFont, 0.5, {0, 0, 0}, 1,
+                cv::LINE_AA);
     for (Eigen::Index i = 0; i < panels[k].points.rows(); ++i)
       cv::circle(img, ax.map(panels[k].points(i, 0), panels[k].points(i, 1)), 1, {150, 150, 150}, cv::FILLED);
     for (Eigen::Index i = 0; i < panels[k].highlights.rows(); ++i)

@@ -71,17 +71,23 @@ void ForestHeuristic::calibrate(const Eigen::MatrixXd& inputs, const ForestHeuri
   coverage_threshold_ = kind_ == Kind::R ? 1.0 / (1.0 + std::exp(-low)) : low;
 }
 
-std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics::HandModel& hand,
-                                                               const Eigen::MatrixXd& manifold,
-                                                               const ForestHeuristicOptions& o, Rng& rng) {
-  checkConfigurations(hand, manifold, "ForestHeuristic::trainR manifold");
+std::shared_ptr<ForestHeuristic> ForestHeuristic::makeUntrained(Kind kind, const kinematics::HandModel& hand,
+                                                                const ForestHeuristicOptions& o) {
   std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
-  h->kind_ = Kind::R;
+  h->kind_ = kind;
   h->code_position_weight_ = o.code_position_weight;
   h->centroid_distance_weight_ = o.centroid_distance_weight;
   h->lower_ = hand.lowerLimits();
   h->upper_ = hand.upperLimits();
   h->hand_hash_ = hand.contentHash();
+  return h;
+}
+
+std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics::HandModel& hand,
+                                                               const Eigen::MatrixXd& manifold,
+                                                               const ForestHeuristicOptions& o, Rng& rng) {
+  checkConfigurations(hand, manifold, "ForestHeuristic::trainR manifold");
+  auto h = makeUntrained(Kind::R, hand, o);
   const Eigen::MatrixXd X = graspCodesOf(hand, manifold, o.code_position_weight);
   h->forest_ = RegressionForest::train(X, manifold, o.forest, rng);
   h->calibrate(X, o, rng);
@@ -99,13 +105,7 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinemat
         describeMismatch("ForestHeuristic::trainRStar centroid distances",
                          std::to_string(Q.cols()) + " finite distances >= 0 (m)",
                          std::to_string(r.size()) + " values" + (r.allFinite() ? "" : ", some not finite")));
-  std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
-  h->kind_ = Kind::RStar;
-  h->code_position_weight_ = o.code_position_weight;
-  h->centroid_distance_weight_ = o.centroid_distance_weight;
-  h->lower_ = hand.lowerLimits();
-  h->upper_ = hand.upperLimits();
-  h->hand_hash_ = hand.contentHash();
+  auto h = makeUntrained(Kind::RStar, hand, o);
   const Eigen::MatrixXd C = graspCodesOf(hand, Q, o.code_position_weight);
   Eigen::MatrixXd X(C.rows() + 1, C.cols());
   X.topRows(C.rows()) = C;

@@ -20,7 +20,7 @@ struct Setup {
   std::shared_ptr<const ForestHeuristic> r;
   Setup() {
     Rng rng(21);
-    manifold = kinematics::sampleFreeConfigurations(model, checker, 20000, rng).samples;
+    manifold = kinematics::sampleFreeConfigurations(model, checker, 10000, rng).samples;
     held_out = kinematics::sampleFreeConfigurations(model, checker, 300, rng).samples;
     Rng train(22);
     r = ForestHeuristic::trainR(model, manifold, {}, train);

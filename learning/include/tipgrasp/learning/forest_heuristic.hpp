@@ -90,6 +90,8 @@ class ForestHeuristic final : public grasping::ReachabilityHeuristic {
 
  private:
   ForestHeuristic() = default;
+  static std::shared_ptr<ForestHeuristic> makeUntrained(Kind kind, const kinematics::HandModel& hand,
+                                                        const ForestHeuristicOptions& o);
   void calibrate(const Eigen::MatrixXd& inputs, const ForestHeuristicOptions& o, Rng& rng);
   Kind kind_ = Kind::R;
   std::shared_ptr<const RegressionForest> forest_;
