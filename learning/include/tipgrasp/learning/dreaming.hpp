@@ -31,8 +31,12 @@ struct DreamingOptions {
   double rho = 2.0;
   /// σ, the variance (rad²) of the Gaussian around each experience (paper: π/36).
   double variance = std::numbers::pi / 36.0;
-  /// EM settings of every GMM fit.
-  GmmFitOptions gmm;
+  /// EM settings of every GMM fit: two seeded initializations per m (the better likelihood is kept).
+  GmmFitOptions gmm = [] {
+    GmmFitOptions g;
+    g.restarts = 2;
+    return g;
+  }();
   /// Draws allowed per requested sample around an experience before giving up on the rest (an experience at
   /// the edge of C_free).
   std::size_t max_draws_per_sample = 50;
