@@ -75,7 +75,7 @@ SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const gra
   learning::RStarPlannerOptions o;
   o.rstar = options;
   o.fallback = options;
-  auto r = rstar_planner_->plan(object, hfts, o, rng);
+  auto r = rstar_planner_->plan(object, hfts, o, rng, &rstar_coverage_);
   out.result = std::move(r.result);
   out.fell_back = r.fell_back;
   out.fallback_reason = r.fallback_reason;

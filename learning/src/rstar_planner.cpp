@@ -16,9 +16,30 @@ RStarPlanner::RStarPlanner(const kinematics::HandModel& hand, const kinematics::
         describeMismatch("RStarPlanner", "an R* and an R heuristic", rstar_->name() + " and " + r_->name()));
 }
 
+bool RStarCoverage::skip(std::uint64_t object) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto& e = entries_[object];
+  if (e.consecutive_fallbacks < window_) return false;
+  return ++e.skipped % retry_every_ != 0;
+}
+
+void RStarCoverage::record(std::uint64_t object, bool fell_back) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto& e = entries_[object];
+  e.consecutive_fallbacks = fell_back ? e.consecutive_fallbacks + 1 : 0;
+}
+
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                                   const RStarPlannerOptions& o, Rng& rng) const {
+                                   const RStarPlannerOptions& o, Rng& rng, RStarCoverage* coverage) const {
   RStarPlanResult out;
+  if (coverage && coverage->skip(object.contentHash())) {
+    out.fell_back = true;
+    out.fallback_reason = "known_uncovered";
+    auto fo = o.fallback;
+    fo.objective = grasping::PlannerObjective::QualityAndReachability;
+    out.result = r_planner_.plan(object, hfts, fo, rng);
+    return out;
+  }
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
@@ -27,7 +48,9 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;
-  if (first.found() && first.reachability >= rstar_->coverageThreshold()) {
+  const bool covered = first.found() && first.reachability >= rstar_->coverageThreshold();
+  if (coverage) coverage->record(object.contentHash(), !covered);
+  if (covered) {
     out.result = std::move(first);
     return out;
   }

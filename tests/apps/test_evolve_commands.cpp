@@ -62,7 +62,10 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   auto o = smallEvolution(dir, 3);
   std::ostringstream log;
   apps::runEvolution(o, log);
-  o.generations = 6;  // resumed: continues from generation 3 to 6
+  o.generations = 6;  // resumed: continues from generation 3 to 6, then trains R* and writes the table
+  o.train_rstar = true;
+  o.rstar_min_experiences = 50;
+  o.table_grasps = 3;
   apps::runEvolution(o, log);
   const auto hand = apps::loadHand("sdh");
   const auto memory = learning::Memory::open(o.memory, hand);
@@ -106,8 +109,15 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   po.time_limit = 5.0;
   Rng rng(1);
   EXPECT_TRUE(forest.plan(pen, forest.hfts(pen), po, rng).result.found());
-  EXPECT_THROW(apps::PlanningSession("sdh", o.cache_dir, apps::HeuristicChoice{"rstar", o.memory, {}}),
-               FileError);
+  // R* from the same memory plans on a training object; the R vs R* table has a row per object and heuristic.
+  const apps::PlanningSession rstar("sdh", o.cache_dir, apps::HeuristicChoice{"rstar", o.memory, {}});
+  EXPECT_EQ(rstar.heuristic().name(), "rstar");
+  const auto box = apps::loadObjectArgument("box", std::nullopt);
+  EXPECT_TRUE(rstar.plan(box, rstar.hfts(box), po, rng).result.found());
+  std::ifstream table(o.out_dir / "rstar_table.csv");
+  int table_rows = -1;
+  while (std::getline(table, line)) ++table_rows;
+  EXPECT_EQ(table_rows, 4);
   fs::remove_all(dir);
 }
 

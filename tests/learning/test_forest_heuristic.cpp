@@ -6,6 +6,7 @@
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
+#include "tipgrasp/learning/rstar_planner.hpp"
 
 namespace {
 
@@ -124,4 +125,23 @@ TEST(ForestHeuristic, SerializeRoundTripAndRefusals) {
   EXPECT_THROW(ForestHeuristic::trainR(s.model, nan, {}, rng), InvalidArgument);
   EXPECT_THROW(ForestHeuristic::trainR(s.model, s.manifold.topRows(3), {}, rng), InvalidArgument);
   EXPECT_THROW(s.r->evaluate(GraspCode{Eigen::VectorXd::Zero(4)}), InvalidArgument);
+}
+
+TEST(RStarCoverage, SkipsAnObjectAfterRepeatedFallbacksAndRetries) {
+  learning::RStarCoverage c(3, 5);
+  const std::uint64_t a = 1, b = 2;
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_FALSE(c.skip(a));
+    c.record(a, true);
+  }
+  EXPECT_FALSE(c.skip(a));
+  c.record(a, false);  // a success clears the record
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_FALSE(c.skip(a));
+    c.record(a, true);
+  }
+  int skipped = 0;
+  for (int i = 0; i < 10; ++i) skipped += c.skip(a);
+  EXPECT_EQ(skipped, 8);    // every 5th plan tries R* again
+  EXPECT_FALSE(c.skip(b));  // other objects are unaffected
 }

@@ -69,8 +69,8 @@ class PlanningSession {
   const std::filesystem::path& cacheDirectory() const { return cache_dir_; }
   /// The object's HFTS, from the cache or built and cached.
   grasping::Hfts hfts(const grasping::ObjectModel& object) const;
-  /// Plans one grasp with the session's heuristic (R*: ReachabilityOnly with fallback; options.time_limit
-  /// is the whole budget).
+  /// Plans one grasp with the session's heuristic (R*: ReachabilityOnly with fallback, and objects R* failed
+  /// to cover 3 plans in a row go straight to R; options.time_limit is the whole budget). Thread-safe.
   SessionPlan plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                    const grasping::PlannerOptions& options, Rng& rng) const;
 
@@ -83,6 +83,8 @@ class PlanningSession {
   std::shared_ptr<const learning::ForestHeuristic> r_, rstar_;
   std::unique_ptr<grasping::GraspPlanner> planner_;
   std::unique_ptr<learning::RStarPlanner> rstar_planner_;
+  /// What R* has shown about the objects this session planned on (a workspace; thread-safe).
+  mutable learning::RStarCoverage rstar_coverage_;
   Json heuristic_params_ = Json::object();
 };
 

@@ -6,7 +6,10 @@
 /// scores below R*'s coverage threshold (the score of its training experiences' 5% quantile): the object asks
 /// for grasps unlike any experienced one. The fallback then plans with R in the remaining time.
 
+#include <cstdint>
 #include <memory>
+#include <mutex>
+#include <unordered_map>
 
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
@@ -17,7 +20,7 @@ struct RStarPlanResult {
   grasping::PlanResult result;
   /// true if the grasp (or the failure) came from the fallback with R.
   bool fell_back = false;
-  /// Why: "" (no fallback), "not_found", "below_coverage".
+  /// Why: "" (no fallback), "not_found", "below_coverage", "known_uncovered".
   std::string fallback_reason;
   /// R*'s own attempt (its time counts in result.time_s).
   double rstar_time_s = 0.0;
@@ -39,13 +42,36 @@ struct RStarPlannerOptions {
   int rstar_max_restarts = 8;
 };
 
+/// What R* has shown about objects across plans (a mutable workspace, thread-safe): after `window`
+/// consecutive plans of an object in which R* fell back, R* is skipped for it (straight to R) except every
+/// `retry_every`-th plan, which tries R* again (a success clears the record). Objects are told apart by
+/// content hash.
+class RStarCoverage {
+ public:
+  explicit RStarCoverage(int window = 3, int retry_every = 20) : window_(window), retry_every_(retry_every) {}
+  /// true: skip R* for this plan of the object (and count the plan).
+  bool skip(std::uint64_t object);
+  void record(std::uint64_t object, bool fell_back);
+
+ private:
+  struct Entry {
+    int consecutive_fallbacks = 0;
+    int skipped = 0;
+  };
+  std::mutex mutex_;
+  std::unordered_map<std::uint64_t, Entry> entries_;
+  int window_, retry_every_;
+};
+
 class RStarPlanner {
  public:
   /// `rstar` must be an R* heuristic and `r` an R heuristic, both for `hand`; they are kept alive.
   RStarPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
                std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r);
+  /// With `coverage`, objects R* has repeatedly not covered go straight to R (fallback_reason
+  /// "known_uncovered").
   RStarPlanResult plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                       const RStarPlannerOptions& options, Rng& rng) const;
+                       const RStarPlannerOptions& options, Rng& rng, RStarCoverage* coverage = nullptr) const;
 
  private:
   std::shared_ptr<const ForestHeuristic> rstar_, r_;
