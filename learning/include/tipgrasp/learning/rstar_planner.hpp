@@ -37,9 +37,10 @@ struct RStarPlannerOptions {
   /// Share of rstar.time_limit given to R* before falling back; the fallback gets the rest of
   /// fallback.time_limit.
   double rstar_time_share = 0.5;
-  /// R* searches (restarts) before falling back: an object R* covers yields a valid grasp within a few
-  /// (measured on the six paper objects: median 1–3), so more mostly wastes the budget.
-  int rstar_max_restarts = 8;
+  /// R* searches (restarts) before falling back. Measured (bench_planner, 50 plans, memory of the balanced
+  /// run): 16 instead of 8 takes box from 12.4 to 6.8 ms mean (R: 21.7 ms); with the session's coverage
+  /// memory an uncovered object pays the attempts only on its first plans.
+  int rstar_max_restarts = 16;
 };
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe): after `window`
