@@ -167,7 +167,8 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
              {"heuristic_time_s", r.stats.heuristic_time_s},
              {"post_optimization_time_s", r.stats.post_optimization_time_s},
              {"validation_time_s", r.stats.validation_time_s},
-             {"validation_failures", failures}}}};
+             {"validation_failures", failures},
+             {"penetrating_links", r.stats.penetrating_links}}}};
   return out;
 }
 
