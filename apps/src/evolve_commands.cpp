@@ -293,7 +293,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
       progress << "R*: trained on |M*_E| = " << stars.size() << " experiences" << std::endl;
       // Fig. 9: R vs R* on every evaluation object.
       const auto rf = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
-      const PlanningSession with_r(hand, cache, rf), with_rstar(hand, cache, rf, rstar);
+      const PlanningSession with_r(hand, cache, rf),
+          with_rstar(hand, cache, rf, rstar, experienceQualityFloor(stars));
       ObjectCache objects(with_r);
       const int g = *memory->latestGeneration();
       std::filesystem::create_directories(o.out_dir);

@@ -1,8 +1,11 @@
 #include "tipgrasp/apps/plan_commands.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <map>
 
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -11,6 +14,17 @@
 #include "tipgrasp/learning/memory.hpp"
 
 namespace tipgrasp::apps {
+
+double experienceQualityFloor(const std::vector<learning::Experience>& experiences) {
+  std::map<std::string, std::vector<double>> by_object;
+  for (const auto& e : experiences) by_object[e.object].push_back(e.q1);
+  double floor = std::numeric_limits<double>::infinity();
+  for (auto& [name, v] : by_object) {
+    std::sort(v.begin(), v.end());
+    floor = std::min(floor, v[static_cast<std::size_t>(0.05 * static_cast<double>(v.size() - 1))]);
+  }
+  return std::isfinite(floor) ? floor : 0.0;
+}
 
 double defaultAlpha(const std::string& kind) {
   return kind == "kdtree" ? 3.0 : 0.5;
@@ -43,7 +57,11 @@ PlanningSession::PlanningSession(const std::string& hand, const std::filesystem:
     };
     heuristic_params_["memory"] = choice.memory.string();
     r_ = load("forest");
-    if (choice.kind == "rstar") rstar_ = load("rstar");
+    if (choice.kind == "rstar") {
+      rstar_ = load("rstar");
+      rstar_min_q1_ = experienceQualityFloor(memory->allExperiences());
+      heuristic_params_["rstar_min_q1"] = rstar_min_q1_;
+    }
   } else {
     throw InvalidArgument(
         describeMismatch("--heuristic", "kdtree, forest or rstar", "'" + choice.kind + "'"));
@@ -53,8 +71,13 @@ PlanningSession::PlanningSession(const std::string& hand, const std::filesystem:
 
 PlanningSession::PlanningSession(const kinematics::HandModel& hand, const std::filesystem::path& cache_dir,
                                  std::shared_ptr<const learning::ForestHeuristic> r,
-                                 std::shared_ptr<const learning::ForestHeuristic> rstar)
-    : hand_(hand), checker_(hand_), cache_dir_(cache_dir), r_(std::move(r)), rstar_(std::move(rstar)) {
+                                 std::shared_ptr<const learning::ForestHeuristic> rstar, double rstar_min_q1)
+    : hand_(hand),
+      checker_(hand_),
+      cache_dir_(cache_dir),
+      r_(std::move(r)),
+      rstar_(std::move(rstar)),
+      rstar_min_q1_(rstar_min_q1) {
   heuristic_params_ = Json{{"kind", rstar_ ? "rstar" : "forest"}};
   makePlanners();
 }
@@ -73,6 +96,7 @@ SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const gra
     return out;
   }
   learning::RStarPlannerOptions o;
+  o.min_q1 = rstar_min_q1_;
   o.rstar = options;
   o.fallback = options;
   auto r = rstar_planner_->plan(object, hfts, o, rng, &rstar_coverage_);

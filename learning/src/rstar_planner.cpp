@@ -48,14 +48,17 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;
-  const bool covered = first.found() && first.reachability >= rstar_->coverageThreshold();
+  const bool covered =
+      first.found() && first.reachability >= rstar_->coverageThreshold() && first.q1 >= o.min_q1;
   if (coverage) coverage->record(object.contentHash(), !covered);
   if (covered) {
     out.result = std::move(first);
     return out;
   }
   out.fell_back = true;
-  out.fallback_reason = first.found() ? "below_coverage" : "not_found";
+  out.fallback_reason = !first.found()                                     ? "not_found"
+                        : first.reachability < rstar_->coverageThreshold() ? "below_coverage"
+                                                                           : "low_quality";
   auto fo = o.fallback;
   fo.objective = grasping::PlannerObjective::QualityAndReachability;
   fo.time_limit = std::max(1e-3, o.fallback.time_limit - first.time_s);

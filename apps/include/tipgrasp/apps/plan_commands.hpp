@@ -17,6 +17,7 @@
 #include "tipgrasp/kinematics/self_collision.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
+#include "tipgrasp/learning/memory.hpp"
 #include "tipgrasp/learning/rstar_planner.hpp"
 
 namespace tipgrasp::apps {
@@ -34,6 +35,10 @@ struct HeuristicChoice {
 /// α when the user gives none: 3 for the kd-tree (R = −code distance), 0.5 for the learned R (R ∈ (0, 1);
 /// see forest_heuristic.hpp).
 double defaultAlpha(const std::string& heuristic_kind);
+
+/// The stability R* grasps must reach: per object, the 5% quantile of its experiences' validated Q1; the
+/// smallest over the objects (an object with naturally low Q1, a thin pen, sets the bar for all). 0 if none.
+double experienceQualityFloor(const std::vector<learning::Experience>& experiences);
 
 /// One plan through a session: the planner's result, and for R* whether it fell back to R.
 struct SessionPlan {
@@ -55,7 +60,8 @@ class PlanningSession {
   /// and falls back to `r`.
   PlanningSession(const kinematics::HandModel& hand, const std::filesystem::path& cache_dir,
                   std::shared_ptr<const learning::ForestHeuristic> r,
-                  std::shared_ptr<const learning::ForestHeuristic> rstar = nullptr);
+                  std::shared_ptr<const learning::ForestHeuristic> rstar = nullptr,
+                  double rstar_min_q1 = 0.0);
   PlanningSession(const PlanningSession&) = delete;
   PlanningSession& operator=(const PlanningSession&) = delete;
 
@@ -85,6 +91,7 @@ class PlanningSession {
   std::unique_ptr<learning::RStarPlanner> rstar_planner_;
   /// What R* has shown about the objects this session planned on (a workspace; thread-safe).
   mutable learning::RStarCoverage rstar_coverage_;
+  double rstar_min_q1_ = 0.0;
   Json heuristic_params_ = Json::object();
 };
 

@@ -20,7 +20,7 @@ struct RStarPlanResult {
   grasping::PlanResult result;
   /// true if the grasp (or the failure) came from the fallback with R.
   bool fell_back = false;
-  /// Why: "" (no fallback), "not_found", "below_coverage", "known_uncovered".
+  /// Why: "" (no fallback), "not_found", "below_coverage", "low_quality", "known_uncovered".
   std::string fallback_reason;
   /// R*'s own attempt (its time counts in result.time_s).
   double rstar_time_s = 0.0;
@@ -41,6 +41,9 @@ struct RStarPlannerOptions {
   /// run): 16 instead of 8 takes box from 12.4 to 6.8 ms mean (R: 21.7 ms); with the session's coverage
   /// memory an uncovered object pays the attempts only on its first plans.
   int rstar_max_restarts = 16;
+  /// An R* grasp whose validated Q1 is below this is not covered either (R* is meant to plan grasps as stable
+  /// as its experiences): sessions set it to the 5% quantile of M*_E's Q1. 0 disables the test.
+  double min_q1 = 0.0;
 };
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe): after `window`
