@@ -83,3 +83,21 @@ TEST(PlanCommands, DemoPrintsTheTableAndWritesScenes) {
 }
 
 }  // namespace
+
+TEST(PlanCommands, RStarQualityFloorIsTheSmallestPerObjectFivePercentQuantile) {
+  std::vector<learning::Experience> ex;
+  for (int i = 1; i <= 100; ++i) {
+    learning::Experience a;
+    a.object = "a";
+    a.q1 = 0.01 * i;  // 5% quantile (index floor(0.05 * 99) = 4): 0.05
+    ex.push_back(a);
+    learning::Experience b;
+    b.object = "b";
+    b.q1 = 0.5 + 0.001 * i;  // 0.505
+    ex.push_back(b);
+  }
+  EXPECT_DOUBLE_EQ(apps::experienceQualityFloor(ex), 0.05);
+  ex.erase(std::remove_if(ex.begin(), ex.end(), [](const auto& e) { return e.object == "a"; }), ex.end());
+  EXPECT_DOUBLE_EQ(apps::experienceQualityFloor(ex), 0.505);
+  EXPECT_EQ(apps::experienceQualityFloor({}), 0.0);
+}
