@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -8,6 +9,7 @@
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
+#include "tipgrasp/learning/memory.hpp"
 
 namespace {
 
@@ -100,4 +102,24 @@ TEST(PlanCommands, RStarQualityFloorIsTheSmallestPerObjectFivePercentQuantile) {
   ex.erase(std::remove_if(ex.begin(), ex.end(), [](const auto& e) { return e.object == "a"; }), ex.end());
   EXPECT_DOUBLE_EQ(apps::experienceQualityFloor(ex), 0.505);
   EXPECT_EQ(apps::experienceQualityFloor({}), 0.0);
+}
+
+TEST(PlanCommands, LearnedHeuristicsNeedATrainedMemory) {
+  const auto dir = tempDir("empty_memory");
+  std::filesystem::create_directories(dir);
+  // No such file: refused without creating one.
+  EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"forest", dir / "none.db", {}}),
+               FileError);
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.db"));
+  // An empty memory (no generation yet): the message says what to run.
+  learning::Memory::open(dir / "empty.db", apps::loadHand("sdh"));
+  try {
+    apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"forest", dir / "empty.db", {}});
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("tipgrasp evolve"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"forest", {}, {}}), InvalidArgument);
+  EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"oracle", {}, {}}), InvalidArgument);
+  std::filesystem::remove_all(dir);
 }
