@@ -40,22 +40,22 @@ Stats stats(const std::vector<double>& v) {
   return s;
 }
 
-// Objects and their HFTS, loaded once per run.
+// Objects and their HFTS (from the on-disk HFTS cache), loaded once per run and shared by every session.
 class ObjectCache {
  public:
-  explicit ObjectCache(const PlanningSession& s) : session_(s) {}
+  explicit ObjectCache(std::filesystem::path hfts_cache) : hfts_cache_(std::move(hfts_cache)) {}
   const std::pair<grasping::ObjectModel, grasping::Hfts>& get(const std::string& name) {
     auto it = cache_.find(name);
     if (it == cache_.end()) {
       auto obj = loadObjectArgument(name, std::nullopt);
-      auto h = session_.hfts(obj);
+      auto h = grasping::Hfts::loadOrBuild(obj, {}, hfts_cache_);
       it = cache_.emplace(name, std::make_pair(std::move(obj), std::move(h))).first;
     }
     return it->second;
   }
 
  private:
-  const PlanningSession& session_;
+  std::filesystem::path hfts_cache_;
   std::map<std::string, std::pair<grasping::ObjectModel, grasping::Hfts>> cache_;
 };
 
@@ -165,10 +165,10 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
 
   const std::string cache =
       o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string();
+  ObjectCache objects(cache);
   if (o.kdtree_baseline) {
     const auto all = memory->evaluations();
     const PlanningSession kd(o.hand, cache, HeuristicChoice{});
-    ObjectCache objects(kd);
     auto po = o.planner;
     po.alpha = defaultAlpha("kdtree");
     for (const auto& n : o.eval_objects)
@@ -186,7 +186,6 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     if (!model) throw FileError(describeMismatch("memory " + o.memory.string(), "a trained forest", "none"));
     const auto r = learning::ForestHeuristic::deserialize(hand, model->second);
     const PlanningSession session(hand, cache, r);
-    ObjectCache objects(session);
     // Evaluate R_g.
     const auto t_eval = Clock::now();
     const auto all = memory->evaluations();
@@ -295,7 +294,6 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
       const auto rf = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
       const PlanningSession with_r(hand, cache, rf),
           with_rstar(hand, cache, rf, rstar, experienceQualityFloor(stars));
-      ObjectCache objects(with_r);
       const int g = *memory->latestGeneration();
       std::filesystem::create_directories(o.out_dir);
       std::ofstream csv(o.out_dir / "rstar_table.csv");

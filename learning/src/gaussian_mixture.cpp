@@ -83,6 +83,15 @@ double GaussianMixture::density(const Eigen::VectorXd& x) const {
   return std::exp(logDensity(x));
 }
 
+void GaussianMixture::componentLogDensities(const Eigen::MatrixXd& X, Eigen::Index begin, Eigen::Index n,
+                                            Eigen::Ref<Eigen::MatrixXd> out) const {
+  for (int k = 0; k < numComponents(); ++k) {
+    Eigen::MatrixXd Y = X.middleCols(begin, n).colwise() - means_[k];
+    cholesky_[k].triangularView<Eigen::Lower>().solveInPlace(Y);
+    out.row(k) = (log_normalizer_[k] - 0.5 * Y.colwise().squaredNorm().array()).matrix();
+  }
+}
+
 Eigen::VectorXd GaussianMixture::logDensities(const Eigen::MatrixXd& X) const {
   if (X.rows() != dimension())
     throw InvalidArgument(describeMismatch("GaussianMixture::logDensities",
@@ -93,11 +102,7 @@ Eigen::VectorXd GaussianMixture::logDensities(const Eigen::MatrixXd& X) const {
   detail::forEachBlock(N, kBlock, [&](std::size_t, std::size_t b, std::size_t e) {
     const auto n = static_cast<Eigen::Index>(e - b);
     Eigen::MatrixXd lp(m, n);
-    for (int k = 0; k < m; ++k) {
-      Eigen::MatrixXd Y = X.middleCols(static_cast<Eigen::Index>(b), n).colwise() - means_[k];
-      cholesky_[k].triangularView<Eigen::Lower>().solveInPlace(Y);
-      lp.row(k) = (log_normalizer_[k] - 0.5 * Y.colwise().squaredNorm().array()).matrix();
-    }
+    componentLogDensities(X, static_cast<Eigen::Index>(b), n, lp);
     for (Eigen::Index i = 0; i < n; ++i)
       out[static_cast<Eigen::Index>(b) + i] = logSumExp(lp.col(i).data(), m);
   });
@@ -289,22 +294,10 @@ double eStep(const Eigen::MatrixXd& X, const GaussianMixture& g, Eigen::MatrixXd
   const auto N = static_cast<std::size_t>(X.cols());
   const int m = g.numComponents();
   std::vector<double> partial(detail::numBlocks(N, kBlock), 0.0);
-  // Per-component factors (recomputed here so the model class stays free of EM internals).
-  std::vector<Eigen::MatrixXd> L(static_cast<std::size_t>(m));
-  std::vector<double> lognorm(static_cast<std::size_t>(m));
-  const double d = static_cast<double>(X.rows());
-  for (int k = 0; k < m; ++k) {
-    L[k] = Eigen::LLT<Eigen::MatrixXd>(g.covariances()[k]).matrixL();
-    lognorm[k] = std::log(g.weights()[k]) - 0.5 * d * kLog2Pi - L[k].diagonal().array().log().sum();
-  }
   detail::forEachBlock(N, kBlock, [&](std::size_t blk, std::size_t b, std::size_t e) {
     const auto n = static_cast<Eigen::Index>(e - b), b0 = static_cast<Eigen::Index>(b);
     auto Rb = R.middleCols(b0, n);
-    for (int k = 0; k < m; ++k) {
-      Eigen::MatrixXd Y = X.middleCols(b0, n).colwise() - g.means()[k];
-      L[k].triangularView<Eigen::Lower>().solveInPlace(Y);
-      Rb.row(k) = (lognorm[k] - 0.5 * Y.colwise().squaredNorm().array()).matrix();
-    }
+    g.componentLogDensities(X, b0, n, Rb);
     double s = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double lse = logSumExp(Rb.col(i).data(), m);

@@ -32,14 +32,18 @@ void RStarCoverage::record(std::uint64_t object, bool fell_back) {
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                                    const RStarPlannerOptions& o, Rng& rng, RStarCoverage* coverage) const {
   RStarPlanResult out;
-  if (coverage && coverage->skip(object.contentHash())) {
+  // Γ = Q + αR with what is left of the budget.
+  auto fallBack = [&](const char* reason, double spent_s) {
     out.fell_back = true;
-    out.fallback_reason = "known_uncovered";
+    out.fallback_reason = reason;
     auto fo = o.fallback;
     fo.objective = grasping::PlannerObjective::QualityAndReachability;
+    fo.time_limit = std::max(1e-3, o.fallback.time_limit - spent_s);
     out.result = r_planner_.plan(object, hfts, fo, rng);
+    out.result.time_s += spent_s;
     return out;
-  }
+  };
+  if (coverage && coverage->skip(object.contentHash())) return fallBack("known_uncovered", 0.0);
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
@@ -55,16 +59,10 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     out.result = std::move(first);
     return out;
   }
-  out.fell_back = true;
-  out.fallback_reason = !first.found()                                     ? "not_found"
-                        : first.reachability < rstar_->coverageThreshold() ? "below_coverage"
-                                                                           : "low_quality";
-  auto fo = o.fallback;
-  fo.objective = grasping::PlannerObjective::QualityAndReachability;
-  fo.time_limit = std::max(1e-3, o.fallback.time_limit - first.time_s);
-  out.result = r_planner_.plan(object, hfts, fo, rng);
-  out.result.time_s += first.time_s;
-  return out;
+  return fallBack(!first.found()                                     ? "not_found"
+                  : first.reachability < rstar_->coverageThreshold() ? "below_coverage"
+                                                                     : "low_quality",
+                  first.time_s);
 }
 
 }  // namespace tipgrasp::learning

@@ -31,6 +31,9 @@ class GaussianMixture {
   /// log p(x|Ω) (log-sum-exp over the components). x has dimension().
   double logDensity(const Eigen::VectorXd& x) const;
   double density(const Eigen::VectorXd& x) const;
+  /// log(π_k N(x | μ_k, Σ_k)) of columns [begin, begin + n) of X into out (m × n).
+  void componentLogDensities(const Eigen::MatrixXd& X, Eigen::Index begin, Eigen::Index n,
+                             Eigen::Ref<Eigen::MatrixXd> out) const;
   /// log p of every column of X (d × N), on all cores.
   Eigen::VectorXd logDensities(const Eigen::MatrixXd& X) const;
   /// ∫ N(Θ | c, v I) p(Θ|Ω) dΘ = Σ_k π_k N(c | μ_k, Σ_k + v I) (paper Eq. 6, closed form): v is the VARIANCE
