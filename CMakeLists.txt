@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
-project(tipgrasp VERSION 0.1.0 LANGUAGES CXX)
+# C: FindMPI's C component (Debian's PCL -> VTK::mpi needs MPI::MPI_C) only works with C enabled.
+project(tipgrasp VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

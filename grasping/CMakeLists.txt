@@ -11,7 +11,8 @@ add_library(tipgrasp_grasping
   src/hand_pose_fit.cpp
   src/grasp_validation.cpp
   src/planner.cpp
-  src/scene_export.cpp)
+  src/scene_export.cpp
+  src/scene_obstacles.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_grasping

@@ -7,6 +7,7 @@
 #include "tipgrasp/apps/evolve_commands.hpp"
 #include "tipgrasp/apps/grasp_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
@@ -161,7 +162,79 @@ int run(int argc, char** argv) {
   qual->add_flag("--normalize-edges", quality.normalize_edges,
                  "Unit-length pyramid edges (default: unit normal part)");
 
+  apps::SimulateSceneOptions sim_options;
+  auto* simulate = app.add_subcommand("simulate-scene",
+                                      "Render catalog objects standing on a table with a simulated Kinect v1 "
+                                      "(noise model) and write a recording "
+                                      "with ground truth");
+  simulate->add_option("--objects", sim_options.objects, "Objects (catalog names)")
+      ->delimiter(',')
+      ->capture_default_str();
+  simulate->add_option("--seed", sim_options.seed, "Seed of placement and sensor noise")
+      ->capture_default_str();
+  simulate->add_option("--out", sim_options.out_dir, "Recording folder to write")->capture_default_str();
+  simulate
+      ->add_option("--azimuths", sim_options.recording.azimuths, "Camera azimuths, radians (one frame each)")
+      ->delimiter(',')
+      ->capture_default_str();
+  simulate->add_option("--distance", sim_options.recording.distance, "Camera distance to the scene, metres")
+      ->capture_default_str();
+  simulate
+      ->add_option("--elevation", sim_options.recording.elevation,
+                   "Camera elevation above the table, radians")
+      ->capture_default_str();
+  bool no_noise = false;
+  simulate->add_flag("--no-noise", no_noise, "Render exact depth (no Kinect noise)");
+
+  std::string source;
+  apps::PerceiveOptions perceive_options;
+  std::vector<std::string> library_objects;
+  std::size_t frame_index = 0;
+  std::string map_file;
+  auto* perceive = app.add_subcommand("perceive",
+                                      "Segment a tabletop frame, recognize library objects and their pose, "
+                                      "build the scene OctoMap (JSON; camera "
+                                      "frame, metres)");
+  perceive->add_option("source", source, "A .pcd/.ply cloud, a recording folder, or a .bag file")->required();
+  perceive->add_option("--json", json_file, "Also write the result to this file");
+  perceive->add_option("--objects", library_objects, "Library objects to recognize (catalog names)")
+      ->delimiter(',');
+  auto* frame_opt = perceive->add_option("--frame", frame_index, "Only this frame of a multi-frame source");
+  perceive->add_option("--topic", perceive_options.topic,
+                       "ROS bag topic (default: the first PointCloud2 topic)");
+  perceive->add_option("--map", map_file, "Write the scene OctoMap (.bt) of the first perceived frame");
+
+  apps::RunOptions run_options;
+  auto* run_cmd = app.add_subcommand(
+      "run",
+      "Perceive a frame and plan a grasp on every object with the scene map in the collision check (JSON)");
+  run_cmd->add_option("source", source, "A .pcd/.ply cloud, a recording folder, or a .bag file")->required();
+  run_cmd->add_option("--hand", hand, "Bundled hand name or URDF path")->capture_default_str();
+  run_cmd->add_option("--json", json_file, "Also write the result to this file");
+  run_cmd->add_option("--objects", library_objects, "Library objects to recognize (catalog names)")
+      ->delimiter(',');
+  auto* run_frame_opt =
+      run_cmd->add_option("--frame", frame_index, "Frame of a multi-frame source (default 0)");
+  run_cmd->add_option("--topic", run_options.perceive.topic, "ROS bag topic");
+  run_cmd->add_option("--seed", run_options.seed, "Seed of the planner")->capture_default_str();
+  run_cmd->add_option("--time-limit", run_options.planner.time_limit, "Budget per plan, seconds")
+      ->capture_default_str();
+  run_cmd->add_flag("!--no-scene-collisions", run_options.scene_collisions,
+                    "Ignore the table and the other objects when validating grasps");
+  run_cmd->add_option("--cache", cache_dir, "Cache folder for the kd-tree and HFTS files")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+
+  auto write_json = [&](const std::string& text) {
+    std::cout << text << "\n";
+    if (json_file.empty()) return;
+    std::ofstream out(json_file);
+    if (!out)
+      throw FileError(
+          describeMismatch("--json " + json_file, "a writable file", "a path that cannot be opened"));
+    out << text << "\n";
+  };
 
   if (*fk) {
     const auto model = apps::loadHand(hand);
@@ -198,6 +271,19 @@ int run(int argc, char** argv) {
     std::vector<std::filesystem::path> dirs(compare_runs.begin(), compare_runs.end());
     apps::writeNewSamplesComparison(dirs, compare_png);
     std::cout << compare_png << "\n";
+  } else if (*simulate) {
+    if (no_noise) sim_options.recording.noise.enabled = false;
+    std::cout << formatJson(apps::simulateScene(sim_options)) << "\n";
+  } else if (*perceive) {
+    if (*frame_opt) perceive_options.frame = frame_index;
+    perceive_options.map_file = map_file;
+    const auto library = apps::loadObjectLibrary(library_objects);
+    write_json(formatJson(apps::perceiveSource(source, library, perceive_options)));
+  } else if (*run_cmd) {
+    if (*run_frame_opt) run_options.perceive.frame = frame_index;
+    const auto library = apps::loadObjectLibrary(library_objects);
+    const apps::PlanningSession session(hand, cache_dir);
+    write_json(formatJson(apps::runSource(source, session, library, run_options)));
   } else if (*demo) {
     const apps::PlanningSession session(hand, cache_dir);
     apps::runDemo(session, demo_options, std::cout);

@@ -192,7 +192,8 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
              {"post_optimization_time_s", r.stats.post_optimization_time_s},
              {"validation_time_s", r.stats.validation_time_s},
              {"validation_failures", failures},
-             {"penetrating_links", r.stats.penetrating_links}}}};
+             {"penetrating_links", r.stats.penetrating_links},
+             {"scene_colliding_links", r.stats.scene_colliding_links}}}};
   return out;
 }
 

@@ -107,4 +107,28 @@ Contact contactFromJson(const Json& j, const std::string& where) {
   return c;
 }
 
+Pose poseFromJson(const Json& j, const std::string& where) {
+  const std::string expected = "a 4x4 row-major rigid transform [[r00,r01,r02,tx],...,[0,0,0,1]]";
+  if (!j.is_array() || j.size() != 4) throw InvalidArgument(describeMismatch(where, expected, j.dump()));
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r) {
+    if (!j[r].is_array() || j[r].size() != 4)
+      throw InvalidArgument(describeMismatch(where, expected, j.dump()));
+    for (int c = 0; c < 4; ++c) {
+      if (!j[r][c].is_number()) throw InvalidArgument(describeMismatch(where, expected, j.dump()));
+      M(r, c) = j[r][c].get<double>();
+    }
+  }
+  if (!M.allFinite()) throw InvalidArgument(describeMismatch(where, "finite numbers", j.dump()));
+  if ((M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+    throw InvalidArgument(describeMismatch(where, "last row [0,0,0,1]", j[3].dump()));
+  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
+    throw InvalidArgument(describeMismatch(where, "a rotation (orthonormal, det +1)", j.dump()));
+  Pose X = Pose::Identity();
+  X.linear() = R;
+  X.translation() = M.topRightCorner<3, 1>();
+  return X;
+}
+
 }  // namespace tipgrasp

@@ -30,7 +30,9 @@ Json toJson(const ValidationOptions& o) {
               {"max_normal_angle_rad", o.max_normal_angle},
               {"fingertip_link_penetration_m", o.fingertip_link_penetration},
               {"other_link_penetration_m", o.other_link_penetration},
-              {"quality", toJson(o.quality)}};
+              {"quality", toJson(o.quality)},
+              {"scene", o.scene ? o.scene->describe() : Json(nullptr)},
+              {"scene_penetration_m", o.scene_penetration}};
 }
 
 const char* toString(ValidationFailure f) {
@@ -47,6 +49,8 @@ const char* toString(ValidationFailure f) {
       return "not_force_closure";
     case ValidationFailure::ObjectPenetration:
       return "object_penetration";
+    case ValidationFailure::SceneCollision:
+      return "scene_collision";
   }
   return "unknown";
 }
@@ -76,6 +80,20 @@ std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, 
     for (std::size_t k = 0; k < shapes.size(); ++k)
       depth[l] = std::max(
           depth[l], penetration(link_shapes_[l][k].get(), X_OH * data.X_HL[l] * shapes[k].X_LS, object));
+  }
+  return depth;
+}
+
+std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& scene,
+                                                          const Eigen::VectorXd& q, const Pose& X_OH) const {
+  kinematics::HandData data(*hand_);
+  kinematics::forwardKinematics(*hand_, q, data);
+  std::vector<double> depth(hand_->links().size(), 0.0);
+  for (std::size_t l = 0; l < hand_->links().size(); ++l) {
+    const auto& shapes = hand_->links()[l].collision;
+    for (std::size_t k = 0; k < shapes.size(); ++k)
+      depth[l] =
+          std::max(depth[l], scene.penetration(*link_shapes_[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
   }
   return depth;
 }
@@ -117,6 +135,15 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
     }
   }
   if (penetrates && fail(ValidationFailure::ObjectPenetration)) return r;
+  if (o.scene && !o.scene->empty()) {
+    const auto scene_depth = sceneLinkPenetrations(*o.scene, q, X_OH);
+    for (std::size_t l = 0; l < scene_depth.size(); ++l)
+      if (scene_depth[l] > r.max_scene_penetration) {
+        r.max_scene_penetration = scene_depth[l];
+        r.deepest_scene_link = hand_->links()[l].name;
+      }
+    if (r.max_scene_penetration > o.scene_penetration && fail(ValidationFailure::SceneCollision)) return r;
+  }
   // Q1 with 8 edges (~0.5 ms) last: most rejected hands fail the cheaper checks above.
   r.quality = computeQ1(r.achieved_contacts, object.centerOfMass(), o.quality);
   if (!r.quality.force_closure) fail(ValidationFailure::NotForceClosure);

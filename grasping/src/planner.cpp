@@ -262,6 +262,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       if (!v.valid()) {
         ++st.validation_failures[static_cast<int>(v.failure)];
         if (v.failure == ValidationFailure::ObjectPenetration) ++st.penetrating_links[v.deepest_link];
+        if (v.failure == ValidationFailure::SceneCollision) ++st.scene_colliding_links[v.deepest_scene_link];
         continue;
       }
       result.status = PlanStatus::Found;

@@ -26,5 +26,8 @@ Json toJson(const Pose& X);
 Eigen::Vector3d vector3FromJson(const Json& j, const std::string& where);
 /// Reads {"p": [...], "n": [...]}; n is normalized (throws if it has zero length).
 Contact contactFromJson(const Json& j, const std::string& where);
+/// Reads a 4x4 row-major rigid transform (as toJson writes it); throws InvalidArgument naming `where` if it is
+/// not 4 rows of 4 finite numbers, its last row is not [0,0,0,1], or its rotation is not orthonormal (1e-6).
+Pose poseFromJson(const Json& j, const std::string& where);
 
 }  // namespace tipgrasp

@@ -10,6 +10,7 @@
 #include "tipgrasp/core/json.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
+#include "tipgrasp/grasping/scene_obstacles.hpp"
 #include "tipgrasp/kinematics/hand_model.hpp"
 #include "tipgrasp/kinematics/self_collision.hpp"
 
@@ -30,6 +31,11 @@ struct ValidationOptions {
   /// Quality at the contacts the hand achieves (the surface samples nearest the fingertips); must be force
   /// closure.
   GraspQualityOptions quality;
+  /// The rest of the scene (table, other objects) in the object frame; no link may penetrate it deeper than
+  /// scene_penetration. Null: the object alone.
+  std::shared_ptr<const SceneObstacles> scene;
+  /// Penetration allowed into the scene, metres (the map's voxels are coarse: half a 1 cm voxel is noise).
+  double scene_penetration = 0.002;
 };
 
 Json toJson(const ValidationOptions& options);
@@ -40,7 +46,8 @@ enum class ValidationFailure {
   NormalMisaligned,
   SelfCollision,
   NotForceClosure,
-  ObjectPenetration
+  ObjectPenetration,
+  SceneCollision
 };
 const char* toString(ValidationFailure f);
 
@@ -54,6 +61,9 @@ struct ValidationResult {
   /// Deepest penetration of any link into the object and which link, metres.
   double max_penetration = 0.0;
   std::string deepest_link;
+  /// Deepest penetration of any link into the scene obstacles and which link, metres.
+  double max_scene_penetration = 0.0;
+  std::string deepest_scene_link;
 };
 
 /// Immutable per-hand validator. Const methods are thread-safe.
@@ -62,7 +72,8 @@ class GraspValidator {
   GraspValidator(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker);
 
   /// Checks the hand at q (within limits) and X_OH against `object`; `contacts_O` are the planned contacts.
-  /// Checks in order: ε, pad normals, self-collision, link penetration, force closure; stops at the first
+  /// Checks in order: ε, pad normals, self-collision, link penetration, scene collision, force
+  /// closure; stops at the first
   /// failure unless `all_checks`.
   ValidationResult validate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
                             const std::vector<Contact>& contacts_O, const ValidationOptions& options,
@@ -71,6 +82,10 @@ class GraspValidator {
   /// Deepest penetration of each link with collision geometry into the object (0 if apart), metres.
   std::vector<double> linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
                                        const Pose& X_OH) const;
+
+  /// Deepest penetration of each link into the scene obstacles (0 if apart), metres.
+  std::vector<double> sceneLinkPenetrations(const SceneObstacles& scene, const Eigen::VectorXd& q,
+                                            const Pose& X_OH) const;
 
   /// Links that carry a fingertip pad (nearest ancestor of each fingertip frame with collision geometry).
   const std::vector<int>& fingertipLinks() const { return fingertip_links_; }

@@ -1,0 +1,76 @@
+#pragma once
+/// `tipgrasp simulate-scene`, `tipgrasp perceive` and `tipgrasp run` as functions.
+
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "tipgrasp/apps/plan_commands.hpp"
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/perception/perceive.hpp"
+#include "tipgrasp/perception/recording.hpp"
+#include "tipgrasp/perception/simulated_scenes.hpp"
+
+namespace tipgrasp::apps {
+
+/// The catalog objects the recognizer looks for by default: everything that stands on a table and that a
+/// Kinect at ~1 m sees as more than a sliver (not rivellabig and disk, too big for the hand's table scenes;
+/// not pen and key, thinner than the sensor's noise on a table).
+std::vector<std::string> defaultLibraryObjects();
+
+/// The recognizer's library over `names` (default objects if empty), from the bundled catalog.
+perception::ObjectLibrary loadObjectLibrary(const std::vector<std::string>& names,
+                                            const perception::RecognitionOptions& options = {});
+
+struct SimulateSceneOptions {
+  std::vector<std::string> objects = {"rivella", "box", "ball"};
+  std::uint64_t seed = 1;
+  std::filesystem::path out_dir = "tipgrasp-scene";
+  perception::TabletopSceneOptions placement;
+  perception::SimulatedRecordingOptions recording;
+};
+
+/// Places the objects, renders one Kinect frame per camera azimuth and writes the recording; returns
+/// {"recording", "frames", "objects": [{"id", "X_WO"}]}.
+Json simulateScene(const SimulateSceneOptions& options);
+
+struct PerceiveOptions {
+  /// Frame of a multi-frame source to perceive (all if not given).
+  std::optional<std::size_t> frame;
+  /// ROS bags: the PointCloud2 topic (the first one if empty).
+  std::string topic;
+  perception::PerceptionOptions pipeline;
+  /// If set, the scene map of the (first) perceived frame is written here (.bt).
+  std::filesystem::path map_file;
+};
+
+/// Perceives the frames of `source`. One frame: the frame's report (perception::toJson) with "source" and,
+/// for recordings with ground truth, "ground_truth" (objects found vs present, cluster IoU, ADD-S per
+/// object). Several: {"source", "frames": [report, ...]}.
+Json perceiveSource(const std::string& source, const perception::ObjectLibrary& library,
+                    const PerceiveOptions& options);
+
+/// Ground-truth comparison of one recording frame: {"objects_present", "objects_found", "objects":
+/// [{"id", "label", "iou", "recognized_as", "add_s_cm"}], "all_correct"}.
+Json evaluateFrame(const perception::Recording& recording, std::size_t frame,
+                   const perception::PerceptionResult& result, const perception::ObjectLibrary& library);
+
+struct RunOptions {
+  PerceiveOptions perceive;
+  grasping::PlannerOptions planner;
+  std::uint64_t seed = 1;
+  /// Plan with the scene map and table in the collision check (off only for comparisons).
+  bool scene_collisions = true;
+};
+
+/// Perceives the first frame of `source` (or options.perceive.frame), then plans a grasp on every object:
+/// library objects on their model placed at X_CO, unknown clusters on their partial cloud; the scene map
+/// (table and the other objects) is in the validation. Returns the perception report with a "grasps" array:
+/// per object {"object", "id", "status", object frame (contacts, q, X_OH, ...), camera frame ("X_CH",
+/// "contacts_C")}.
+Json runSource(const std::string& source, const PlanningSession& session,
+               const perception::ObjectLibrary& library, const RunOptions& options);
+
+}  // namespace tipgrasp::apps

@@ -1,0 +1,218 @@
+#include "tipgrasp/apps/perception_commands.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/perception/frame_source.hpp"
+
+namespace tipgrasp::apps {
+
+std::vector<std::string> defaultLibraryObjects() {
+  return {"rivella", "box", "jug", "ball", "glue", "crayola", "cheezit", "toblerone"};
+}
+
+perception::ObjectLibrary loadObjectLibrary(const std::vector<std::string>& names,
+                                            const perception::RecognitionOptions& options) {
+  const auto catalog = grasping::ObjectCatalog::load(catalogPath());
+  return perception::ObjectLibrary::build(catalog, names.empty() ? defaultLibraryObjects() : names, options);
+}
+
+Json simulateScene(const SimulateSceneOptions& o) {
+  const auto catalog = grasping::ObjectCatalog::load(catalogPath());
+  Rng rng(o.seed);
+  const auto scene = perception::makeTabletopScene(catalog, o.objects, o.placement, rng);
+  const auto rec = perception::writeSimulatedRecording(o.out_dir, scene, o.recording, rng);
+  Json objects = Json::array();
+  for (const auto& g : rec.objects)
+    objects.push_back(Json{{"id", g.id}, {"label", g.label}, {"X_WO", toJson(g.X_WO)}});
+  return Json{{"recording", o.out_dir.string()},
+              {"frames", rec.frames.size()},
+              {"seed", o.seed},
+              {"intrinsics", rec.intrinsics.toJson()},
+              {"noise",
+               {{"enabled", o.recording.noise.enabled},
+                {"axial_sigma_m", "0.0012 + 0.0019 (z - 0.4)^2"},
+                {"lateral_sigma_px", o.recording.noise.lateral_sigma_px},
+                {"disparity_step_px", o.recording.noise.disparity_step_px},
+                {"range_m", {o.recording.noise.min_range, o.recording.noise.max_range}}}},
+              {"objects", objects}};
+}
+
+Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
+                   const perception::PerceptionResult& result, const perception::ObjectLibrary& library) {
+  Json objects = Json::array();
+  const bool have_labels = frame < rec.frames.size() && !rec.frames[frame].labels.empty();
+  const auto& clusters = result.segmentation.clusters;
+  std::vector<std::set<int>> cluster_pixels;
+  for (const auto& c : clusters) cluster_pixels.emplace_back(c.pixels.begin(), c.pixels.end());
+  perception::LabelImage labels;
+  if (have_labels) labels = rec.readLabels(frame);
+  int correct = 0, found = 0;
+  std::vector<char> used(clusters.size(), 0);
+  const Pose X_CW = rec.frames[frame].X_WC.inverse();
+  for (const auto& g : rec.objects) {
+    Json row{{"id", g.id}, {"label", g.label}};
+    // The cluster that overlaps the object's pixels most.
+    double best_iou = 0;
+    int best = -1;
+    if (have_labels) {
+      std::set<int> truth;
+      for (std::size_t i = 0; i < labels.data.size(); ++i)
+        if (labels.data[i] == g.label) truth.insert(static_cast<int>(i));
+      row["pixels"] = truth.size();
+      for (std::size_t k = 0; k < clusters.size(); ++k) {
+        std::size_t inter = 0;
+        for (int p : cluster_pixels[k]) inter += truth.count(p);
+        const std::size_t uni = truth.size() + cluster_pixels[k].size() - inter;
+        const double iou = uni ? static_cast<double>(inter) / uni : 0.0;
+        if (iou > best_iou && !used[k]) {
+          best_iou = iou;
+          best = static_cast<int>(k);
+        }
+      }
+    }
+    row["iou"] = best_iou;
+    if (best >= 0 && best_iou > 0.5) {
+      used[static_cast<std::size_t>(best)] = 1;
+      ++found;
+      const auto& rec_o = result.objects[static_cast<std::size_t>(best)].recognition;
+      row["cluster"] = best;
+      row["recognized_as"] = rec_o.id;
+      if (rec_o.id == g.id) {
+        const auto& model = library.model(g.id).surfacePoints();
+        Eigen::Matrix3Xd sub(3, (model.cols() + 9) / 10);
+        for (Eigen::Index i = 0; i < sub.cols(); ++i) sub.col(i) = model.col(10 * i);
+        const double adds = perception::addS(sub, X_CW * g.X_WO, rec_o.X_CO);
+        row["add_s_cm"] = 100 * adds;
+        if (adds < 0.01) ++correct;
+      } else {
+        row["add_s_cm"] = nullptr;
+      }
+    } else {
+      row["recognized_as"] = nullptr;
+      row["add_s_cm"] = nullptr;
+    }
+    objects.push_back(row);
+  }
+  return Json{{"objects_present", rec.objects.size()},
+              {"objects_found", found},
+              {"clusters", clusters.size()},
+              {"poses_within_1cm_add_s", correct},
+              {"objects", objects}};
+}
+
+namespace {
+
+std::unique_ptr<perception::FrameSource> open(const std::string& source, const PerceiveOptions& o) {
+  return perception::openFrameSource(source, o.topic);
+}
+
+}  // namespace
+
+Json perceiveSource(const std::string& source, const perception::ObjectLibrary& library,
+                    const PerceiveOptions& o) {
+  auto src = open(source, o);
+  const bool is_recording = std::filesystem::is_directory(source);
+  std::optional<perception::Recording> rec;
+  if (is_recording) rec = perception::Recording::load(source);
+  Json frames = Json::array();
+  std::size_t index = 0;
+  bool map_written = false;
+  while (auto frame = src->next()) {
+    const std::size_t i = index++;
+    if (o.frame && *o.frame != i) continue;
+    const auto result = perception::perceive(*frame, &library, o.pipeline);
+    Json report = perception::toJson(result);
+    report["frame_index"] = i;
+    report["timestamp"] = frame->timestamp;
+    if (rec && !rec->objects.empty()) report["ground_truth"] = evaluateFrame(*rec, i, result, library);
+    if (!o.map_file.empty() && !map_written && result.scene_map) {
+      result.scene_map->save(o.map_file);
+      report["scene_map_file"] = o.map_file.string();
+      map_written = true;
+    }
+    frames.push_back(report);
+  }
+  if (o.frame && frames.empty())
+    throw InvalidArgument(describeMismatch("perceive --frame", "a frame index below " + std::to_string(index),
+                                           std::to_string(*o.frame)));
+  if (frames.size() == 1) {
+    Json out = frames[0];
+    out["source"] = src->describe();
+    return out;
+  }
+  return Json{{"source", src->describe()}, {"frames", frames}};
+}
+
+Json runSource(const std::string& source, const PlanningSession& session,
+               const perception::ObjectLibrary& library, const RunOptions& o) {
+  auto src = open(source, o.perceive);
+  std::optional<perception::Frame> frame;
+  std::size_t index = 0;
+  for (; (frame = src->next()); ++index)
+    if (!o.perceive.frame || *o.perceive.frame == index) break;
+  if (!frame)
+    throw InvalidArgument(describeMismatch(
+        "run " + source,
+        "a frame" + (o.perceive.frame ? " with index " + std::to_string(*o.perceive.frame) : std::string()),
+        "a source with " + std::to_string(index) + " frames"));
+  perception::PerceptionOptions popt = o.perceive.pipeline;
+  popt.build_scene_map = true;
+  const auto result = perception::perceive(*frame, &library, popt);
+  Json report = perception::toJson(result);
+  report["source"] = src->describe();
+  report["frame_index"] = index;
+  Json grasps = Json::array();
+  Rng rng(o.seed);
+  for (std::size_t k = 0; k < result.objects.size(); ++k) {
+    const auto& rec = result.objects[k].recognition;
+    const auto& cluster = result.segmentation.clusters[k];
+    Json g{{"object", k}, {"id", rec.id}};
+    try {
+      std::optional<grasping::ObjectModel> cloud_model;
+      const grasping::ObjectModel* object = nullptr;
+      Pose X_CO = Pose::Identity();
+      std::optional<grasping::Hfts> hfts;
+      if (rec.id != "unknown") {
+        object = &library.model(rec.id);
+        X_CO = rec.X_CO;
+        hfts = session.hfts(*object);
+        g["frame"] = "object: model file coordinates, metres";
+      } else {
+        // The partial cloud itself, in the camera frame (X_CO = identity).
+        cloud_model = grasping::ObjectModel::fromCloud("cluster" + std::to_string(k), cluster.points_C,
+                                                       cluster.normals_C);
+        object = &*cloud_model;
+        hfts = grasping::Hfts::build(*object);
+        g["frame"] = "object = camera frame (unknown object: its partial cloud)";
+      }
+      grasping::PlannerOptions popts = o.planner;
+      if (o.scene_collisions && result.scene_map)
+        popts.validation.scene =
+            std::make_shared<grasping::SceneObstacles>(result.scene_map->obstaclesFor(k, X_CO));
+      const SessionPlan plan = session.plan(*object, *hfts, popts, rng);
+      Json r = planReport(session, *object, plan, popts, o.seed);
+      g["status"] = r["status"];
+      g["X_CO"] = toJson(X_CO);
+      if (plan.result.found()) {
+        g["X_CH"] = toJson(Pose(X_CO * plan.result.X_OH));
+        Json contacts_C = Json::array();
+        for (const auto& c : plan.result.contacts) contacts_C.push_back(toJson(transform(X_CO, c)));
+        g["contacts_C"] = contacts_C;
+      }
+      g["plan"] = r;
+    } catch (const Error& e) {
+      g["status"] = "unplannable";
+      g["reason"] = e.what();
+    }
+    grasps.push_back(g);
+  }
+  report["grasps"] = grasps;
+  report["scene_collisions"] = o.scene_collisions;
+  return report;
+}
+
+}  // namespace tipgrasp::apps

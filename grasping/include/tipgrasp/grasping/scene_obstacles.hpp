@@ -1,0 +1,53 @@
+#pragma once
+/// SceneObstacles: what a hand grasping one object must not touch — voxels of the rest of the scene (an
+/// FCL OcTree over an OctoMap) and the table as a solid half-space — expressed in the object frame.
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/types.hpp"
+
+namespace fcl {
+template <typename S>
+class CollisionGeometry;
+}
+
+namespace tipgrasp::grasping {
+
+/// The solid side of a plane: points p with n·p + d ≤ 0 (n unit, pointing out of the solid).
+struct SolidHalfSpace {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+};
+
+/// Immutable; penetration() is const and thread-safe.
+class SceneObstacles {
+ public:
+  /// `voxel_centres_O`: occupied voxel centres (object frame, metres) of size `voxel_size`; `table_O`: the
+  /// table's solid half-space in the object frame, if any. Throws InvalidArgument for a non-positive voxel
+  /// size, non-finite centres or a zero normal.
+  SceneObstacles(const Eigen::Matrix3Xd& voxel_centres_O, double voxel_size,
+                 const std::optional<SolidHalfSpace>& table_O);
+
+  bool empty() const { return !octree_ && !halfspace_; }
+  std::size_t numVoxels() const { return num_voxels_; }
+  double voxelSize() const { return voxel_size_; }
+  const std::optional<SolidHalfSpace>& table() const { return table_; }
+
+  /// Deepest penetration of `shape` placed at X_OS into any obstacle, metres (0 if apart; a touch counts as
+  /// 1e-12). For the half-space it is the exact depth of the shape's lowest point below the plane.
+  double penetration(const fcl::CollisionGeometry<double>& shape, const Pose& X_OS) const;
+
+  /// {"voxels", "voxel_size_m", "table": {"normal", "d"} or null}
+  Json describe() const;
+
+ private:
+  std::shared_ptr<fcl::CollisionGeometry<double>> octree_, halfspace_;
+  std::size_t num_voxels_ = 0;
+  double voxel_size_ = 0.0;
+  std::optional<SolidHalfSpace> table_;
+};
+
+}  // namespace tipgrasp::grasping

@@ -1,0 +1,406 @@
+#include "tipgrasp/perception/object_recognition.hpp"
+
+#include <pcl/features/fpfh.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/search/kdtree.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "detail/point_icp.hpp"
+#include "tipgrasp/core/error.hpp"
+
+namespace tipgrasp::perception {
+
+using PointT = pcl::PointNormal;
+using CloudT = pcl::PointCloud<PointT>;
+using FeatureCloud = pcl::PointCloud<pcl::FPFHSignature33>;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+CloudT::Ptr toCloud(const Eigen::Matrix3Xd& P, const Eigen::Matrix3Xd& N) {
+  CloudT::Ptr c(new CloudT);
+  c->resize(static_cast<std::size_t>(P.cols()));
+  for (Eigen::Index i = 0; i < P.cols(); ++i) {
+    auto& q = (*c)[static_cast<std::size_t>(i)];
+    q.getVector3fMap() = P.col(i).cast<float>();
+    q.getNormalVector3fMap() = N.col(i).cast<float>();
+    q.curvature = 0;
+  }
+  return c;
+}
+
+// Voxel grid on points with normals: PCL averages the normals; renormalize them, drop points without one.
+CloudT::Ptr downsample(const CloudT::Ptr& in, double leaf) {
+  CloudT::Ptr out(new CloudT);
+  pcl::VoxelGrid<PointT> grid;
+  grid.setInputCloud(in);
+  grid.setLeafSize(static_cast<float>(leaf), static_cast<float>(leaf), static_cast<float>(leaf));
+  grid.filter(*out);
+  CloudT::Ptr kept(new CloudT);
+  for (auto p : *out) {
+    const Eigen::Vector3f n = p.getNormalVector3fMap();
+    if (!(n.norm() > 0.3f) || !n.allFinite() || !p.getVector3fMap().allFinite()) continue;
+    p.getNormalVector3fMap() = n.normalized();
+    kept->push_back(p);
+  }
+  return kept;
+}
+
+FeatureCloud::Ptr fpfh(const CloudT::Ptr& cloud, double radius) {
+  FeatureCloud::Ptr f(new FeatureCloud);
+  pcl::FPFHEstimation<PointT, PointT, pcl::FPFHSignature33> est;
+  pcl::search::KdTree<PointT>::Ptr tree(new pcl::search::KdTree<PointT>);
+  est.setSearchMethod(tree);
+  est.setInputCloud(cloud);
+  est.setInputNormals(cloud);
+  est.setRadiusSearch(radius);
+  est.compute(*f);
+  return f;
+}
+
+// Points and normals of a PCL cloud as 3 × N float matrices.
+struct EigenCloud {
+  Eigen::Matrix3Xf points, normals;
+  explicit EigenCloud(const CloudT& c)
+      : points(3, static_cast<Eigen::Index>(c.size())), normals(points.rows(), points.cols()) {
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      points.col(static_cast<Eigen::Index>(i)) = c[i].getVector3fMap();
+      normals.col(static_cast<Eigen::Index>(i)) = c[i].getNormalVector3fMap();
+    }
+  }
+};
+
+double principalAngle(const Eigen::Matrix2Xd& Q) {
+  const Eigen::Matrix2Xd C = Q.colwise() - Q.rowwise().mean();
+  const Eigen::Matrix2d S = C * C.transpose();
+  return 0.5 * std::atan2(2 * S(0, 1), S(0, 0) - S(1, 1));
+}
+
+// Largest distance between two points, from below within ~15% (two farthest-point sweeps).
+double diameter(const Eigen::Matrix3Xd& P) {
+  Eigen::Index a = 0;
+  (P.colwise() - P.rowwise().mean()).colwise().squaredNorm().maxCoeff(&a);
+  return std::sqrt((P.colwise() - P.col(a)).colwise().squaredNorm().maxCoeff());
+}
+
+Pose toPose(const Eigen::Matrix4d& T) {
+  Pose X = Pose::Identity();
+  X.matrix() = T;
+  X.linear() = Eigen::Quaterniond(X.rotation()).normalized().toRotationMatrix();
+  return X;
+}
+
+}  // namespace
+
+struct ObjectLibrary::Data {
+  struct Entry {
+    std::string name;
+    std::shared_ptr<const grasping::ObjectModel> model;
+    CloudT::Ptr cloud;  // at voxel_size, for FPFH and global registration
+    FeatureCloud::Ptr features;
+    std::unique_ptr<EigenCloud> full, coarse;  // at voxel_size and coarse_voxel_size
+    std::unique_ptr<detail::PointKdTree> kd;   // over `full`
+    double largest_side = 0, diameter = 0;
+    /// Resting on the table on one of the six faces of the model's axes: R maps the model into a table frame
+    /// (z up); min_z and height along z; centre, mean radius and principal angle of the footprint (xy).
+    struct Rest {
+      Eigen::Matrix3d R;
+      double min_z, height, radius, principal_angle;
+      Eigen::Vector2d centre;
+    };
+    std::vector<Rest> rests;
+  };
+  std::vector<std::unique_ptr<Entry>> entries;
+  RecognitionOptions options;
+};
+
+ObjectLibrary::ObjectLibrary() : data_(std::make_unique<Data>()) {}
+ObjectLibrary::~ObjectLibrary() = default;
+ObjectLibrary::ObjectLibrary(ObjectLibrary&&) noexcept = default;
+ObjectLibrary& ObjectLibrary::operator=(ObjectLibrary&&) noexcept = default;
+
+ObjectLibrary ObjectLibrary::build(const grasping::ObjectCatalog& catalog,
+                                   const std::vector<std::string>& names_in,
+                                   const RecognitionOptions& options) {
+  if (!(options.voxel_size > 0) || !(options.coarse_voxel_size > 0) || !(options.feature_radius > 0))
+    throw InvalidArgument(describeMismatch("RecognitionOptions", "positive voxel sizes and feature radius",
+                                           std::to_string(options.voxel_size) + ", " +
+                                               std::to_string(options.coarse_voxel_size) + ", " +
+                                               std::to_string(options.feature_radius)));
+  std::vector<std::string> names = names_in;
+  if (names.empty())
+    for (const auto& e : catalog.entries()) names.push_back(e.name);
+  ObjectLibrary lib;
+  lib.data_->options = options;
+  for (const auto& name : names) {
+    grasping::ObjectModelOptions mo;
+    mo.num_surface_samples = 20000;
+    auto e = std::make_unique<Data::Entry>();
+    e->name = name;
+    e->model = std::make_shared<const grasping::ObjectModel>(catalog.loadObject(name, mo));
+    const Eigen::Matrix3Xd& S = e->model->surfacePoints();
+    e->cloud = downsample(toCloud(S, e->model->surfaceNormals()), options.voxel_size);
+    e->features = fpfh(e->cloud, options.feature_radius);
+    e->full = std::make_unique<EigenCloud>(*e->cloud);
+    e->coarse = std::make_unique<EigenCloud>(*downsample(e->cloud, options.coarse_voxel_size));
+    e->kd = std::make_unique<detail::PointKdTree>(e->full->points);
+    e->largest_side = e->model->size().maxCoeff();
+    e->diameter = 2 * (S.colwise() - S.rowwise().mean()).colwise().norm().maxCoeff();
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {1.0, -1.0}) {
+        Data::Entry::Rest r;
+        r.R = Eigen::Quaterniond::FromTwoVectors(sign * Eigen::Vector3d::Unit(axis), Eigen::Vector3d::UnitZ())
+                  .toRotationMatrix();
+        const Eigen::Matrix3Xd Q = r.R * S;
+        r.min_z = Q.row(2).minCoeff();
+        r.height = Q.row(2).maxCoeff() - r.min_z;
+        r.centre = Q.topRows<2>().rowwise().mean();
+        r.radius = (Q.topRows<2>().colwise() - r.centre).colwise().norm().mean();
+        r.principal_angle = principalAngle(Q.topRows<2>());
+        e->rests.push_back(r);
+      }
+    lib.data_->entries.push_back(std::move(e));
+  }
+  return lib;
+}
+
+std::vector<std::string> ObjectLibrary::names() const {
+  std::vector<std::string> n;
+  for (const auto& e : data_->entries) n.push_back(e->name);
+  return n;
+}
+std::size_t ObjectLibrary::size() const {
+  return data_->entries.size();
+}
+const RecognitionOptions& ObjectLibrary::options() const {
+  return data_->options;
+}
+
+const grasping::ObjectModel& ObjectLibrary::model(const std::string& name) const {
+  for (const auto& e : data_->entries)
+    if (e->name == name) return *e->model;
+  std::string all;
+  for (const auto& e : data_->entries) all += (all.empty() ? "" : ", ") + e->name;
+  throw InvalidArgument(describeMismatch("ObjectLibrary::model", "one of: " + all, "'" + name + "'"));
+}
+
+namespace {
+
+struct Score {
+  double fitness = 0, rmse = 0, coverage = 0;
+  double value() const { return fitness * coverage; }
+};
+
+// fitness: share of the cluster's points within `dist` of the model under X_CO (and their RMS distance);
+// coverage: share of the model's points facing the camera (n·view > 0.3) with a cluster point within 2 dist.
+Score score(const Eigen::Matrix3Xf& cluster_C, const detail::PointKdTree& cluster_kd,
+            const EigenCloud& model_O, const detail::PointKdTree& model_kd, const Pose& X_CO, double dist) {
+  Score s;
+  const Eigen::Isometry3f X_OC = X_CO.inverse().cast<float>(), X_COf = X_CO.cast<float>();
+  const float d2max = static_cast<float>(dist * dist);
+  double sum2 = 0;
+  int inl = 0;
+  for (Eigen::Index i = 0; i < cluster_C.cols(); ++i) {
+    float d2 = 0;
+    model_kd.nearest(X_OC * Eigen::Vector3f(cluster_C.col(i)), d2);
+    if (d2 <= d2max) {
+      ++inl;
+      sum2 += d2;
+    }
+  }
+  s.fitness = cluster_C.cols() ? static_cast<double>(inl) / static_cast<double>(cluster_C.cols()) : 0.0;
+  s.rmse = inl > 0 ? std::sqrt(sum2 / inl) : 0.0;
+  int facing = 0, covered = 0;
+  for (Eigen::Index i = 0; i < model_O.points.cols(); ++i) {
+    const Eigen::Vector3f p_C = X_COf * Eigen::Vector3f(model_O.points.col(i));
+    const Eigen::Vector3f n_C = X_COf.linear() * model_O.normals.col(i);
+    if (n_C.dot(-p_C.normalized()) < 0.3f) continue;
+    ++facing;
+    float d2 = 0;
+    cluster_kd.nearest(p_C, d2);
+    if (d2 <= 4 * d2max) ++covered;
+  }
+  s.coverage = facing > 0 ? static_cast<double>(covered) / facing : 0.0;
+  return s;
+}
+
+}  // namespace
+
+Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
+                      const std::optional<TablePlane>& table) {
+  const auto t0 = Clock::now();
+  const auto& o = library.options();
+  const bool debug = std::getenv("TIPGRASP_DEBUG_RECOGNITION") != nullptr;
+  Recognition best;
+  if (cluster.points_C.cols() < 10 || cluster.normals_C.cols() != cluster.points_C.cols()) return best;
+  CloudT::Ptr cl = downsample(toCloud(cluster.points_C, cluster.normals_C), o.voxel_size);
+  if (cl->size() < 10) return best;
+  const EigenCloud full(*cl), coarse(*downsample(cl, o.coarse_voxel_size));
+  const detail::PointKdTree cl_kd(full.points);
+  const Eigen::Matrix3Xd P = full.points.cast<double>();
+  const double cluster_diameter = diameter(P);
+  const Eigen::Vector3d centroid = P.rowwise().mean();
+
+  // The table frame under the cluster: origin below its centroid, z up along the table normal.
+  Pose X_CT = Pose::Identity();
+  double cluster_height = 0, phi_cluster = 0;
+  Eigen::Vector2d view_dir_T = Eigen::Vector2d::UnitX();
+  if (table) {
+    const Eigen::Vector3d n = table->normal, e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    X_CT.linear().col(0) = e1;
+    X_CT.linear().col(1) = e2;
+    X_CT.linear().col(2) = n;
+    X_CT.translation() = centroid - table->distance(centroid) * n;
+    const Eigen::Matrix3Xd P_T = X_CT.inverse() * P;
+    std::vector<double> h(P_T.cols());
+    for (Eigen::Index i = 0; i < P_T.cols(); ++i) h[static_cast<std::size_t>(i)] = P_T(2, i);
+    std::sort(h.begin(), h.end());
+    cluster_height = h[static_cast<std::size_t>(0.98 * static_cast<double>(h.size() - 1))];
+    phi_cluster = principalAngle(P_T.topRows<2>());
+    const Eigen::Vector3d view_T = X_CT.linear().transpose() * centroid.normalized();
+    if (view_T.head<2>().norm() > 1e-6) view_dir_T = view_T.head<2>().normalized();
+  }
+
+  using Entry = ObjectLibrary::Data::Entry;
+  struct Hypothesis {
+    const Entry* e;
+    Eigen::Matrix4d T_OC;
+    Score s;
+  };
+  // Hypotheses are ranked on coarse clouds (against the full-resolution other side, so distances stay exact);
+  // the best few are refined at full resolution.
+  std::vector<Hypothesis> hyps;
+  auto consider = [&](const Entry& e, const Eigen::Matrix4d& T_OC, const char* how) {
+    if (!T_OC.allFinite()) return;
+    const Score s = score(coarse.points, cl_kd, *e.coarse, *e.kd, toPose(T_OC).inverse(), o.fitness_distance);
+    if (debug) std::fprintf(stderr, "%s %s fit %.3f cov %.3f\n", e.name.c_str(), how, s.fitness, s.coverage);
+    hyps.push_back({&e, T_OC, s});
+  };
+  auto good = [&](const Hypothesis& h) {
+    return h.s.fitness >= o.good_fitness && h.s.coverage >= o.good_coverage;
+  };
+  std::vector<const Entry*> candidates;
+  for (const auto& e : library.data().entries)
+    // Size gate: a view never spans more than the object, and shows a fair part of it.
+    if (cluster_diameter <= e->diameter + o.size_slack &&
+        cluster_diameter >= o.min_extent_share * e->largest_side)
+      candidates.push_back(e.get());
+  best.candidates_tried = static_cast<int>(candidates.size());
+
+  // 1. Resting on the table: each face-down orientation whose height matches the cluster's, 8 yaws around the
+  //    principal direction of the footprint, the centre behind the visible side; a coarse ICP each.
+  auto phase = Clock::now();
+  if (table)
+    for (const Entry* e : candidates)
+      for (const auto& rest : e->rests) {
+        if (cluster_height > rest.height + o.size_slack || cluster_height < 0.6 * rest.height) continue;
+        for (int k = 0; k < 8; ++k) {
+          const double yaw = phi_cluster - rest.principal_angle + k * M_PI / 4;
+          const Eigen::Matrix3d R_yaw = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+          Pose X_TO = Pose::Identity();
+          X_TO.linear() = R_yaw * rest.R;
+          const Eigen::Vector2d c =
+              0.5 * rest.radius * view_dir_T - R_yaw.topLeftCorner<2, 2>() * rest.centre;
+          X_TO.translation() = Eigen::Vector3d(c.x(), c.y(), -rest.min_z);
+          const Eigen::Matrix4d T_OC = (X_CT * X_TO).inverse().matrix();
+          consider(*e,
+                   detail::icpPointToPoint(coarse.points, *e->kd, T_OC, 3 * o.icp_distance,
+                                           o.coarse_icp_iterations),
+                   "rest");
+        }
+      }
+  if (debug) std::fprintf(stderr, "resting hypotheses: %zu in %.1f ms\n", hyps.size(), msSince(phase));
+
+  // 2. Global registration on FPFH features (PCL), unless a resting pose already explains the view.
+  phase = Clock::now();
+  if (std::none_of(hyps.begin(), hyps.end(), good)) {
+    FeatureCloud::Ptr cf = fpfh(cl, o.feature_radius);
+    Rng rng(o.seed);
+    CloudT aligned;
+    for (const Entry* e : candidates)
+      for (int attempt = 0; attempt < o.attempts; ++attempt) {
+        pcl::SampleConsensusPrerejective<PointT, PointT, pcl::FPFHSignature33> align;
+        align.setInputSource(cl);
+        align.setSourceFeatures(cf);
+        align.setInputTarget(e->cloud);
+        align.setTargetFeatures(e->features);
+        align.setMaximumIterations(o.ransac_iterations);
+        align.setNumberOfSamples(o.samples);
+        align.setCorrespondenceRandomness(o.correspondence_randomness);
+        align.setSimilarityThreshold(static_cast<float>(o.similarity));
+        align.setMaxCorrespondenceDistance(o.inlier_distance);
+        align.setInlierFraction(static_cast<float>(o.inlier_fraction));
+        // PCL draws samples with std::rand: seed it from ours so the same seed gives the same poses.
+        std::srand(static_cast<unsigned>(rng.nextSeed() & 0x7fffffff));
+        align.align(aligned);
+        if (!align.hasConverged() || !align.getFinalTransformation().allFinite()) continue;
+        const Eigen::Matrix4d T = align.getFinalTransformation().cast<double>();
+        consider(
+            *e,
+            detail::icpPointToPoint(coarse.points, *e->kd, T, 2 * o.icp_distance, o.coarse_icp_iterations),
+            "fpfh");
+        if (good(hyps.back())) break;
+      }
+    if (debug) std::fprintf(stderr, "FPFH hypotheses done in %.1f ms\n", msSince(phase));
+  }
+
+  // 3. Refine the best few by two-stage ICP at full resolution; keep the best by fitness × coverage.
+  std::sort(hyps.begin(), hyps.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.s.value() > b.s.value(); });
+  if (hyps.size() > static_cast<std::size_t>(o.refined_hypotheses))
+    hyps.resize(static_cast<std::size_t>(o.refined_hypotheses));
+  double best_value = -1;
+  for (const auto& h : hyps) {
+    Eigen::Matrix4d T_OC = h.T_OC;
+    for (double dist : {2 * o.icp_distance, o.icp_distance})
+      T_OC = detail::icpPointToPoint(full.points, *h.e->kd, T_OC, dist, o.icp_iterations);
+    const Pose X_CO = toPose(T_OC).inverse();
+    const Score s = score(full.points, cl_kd, *h.e->full, *h.e->kd, X_CO, o.fitness_distance);
+    if (debug)
+      std::fprintf(stderr, "%s refined fit %.3f cov %.3f rmse %.4f\n", h.e->name.c_str(), s.fitness,
+                   s.coverage, s.rmse);
+    if (s.value() > best_value) {
+      best_value = s.value();
+      best.best_candidate = h.e->name;
+      best.best_fitness = s.fitness;
+      best.X_CO = X_CO;
+      best.fitness = s.fitness;
+      best.rmse = s.rmse;
+      best.coverage = s.coverage;
+    }
+  }
+  if (best.best_candidate.empty() || best.fitness < o.min_fitness || best.coverage < o.min_coverage) {
+    best.id = "unknown";
+    best.X_CO = Pose::Identity();
+  } else {
+    best.id = best.best_candidate;
+  }
+  best.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return best;
+}
+
+double addS(const Eigen::Matrix3Xd& model_points, const Pose& X_true, const Pose& X_est) {
+  if (model_points.cols() == 0) throw InvalidArgument(describeMismatch("addS", "model points", "none"));
+  const detail::PointKdTree est(
+      ((X_est.linear() * model_points).colwise() + X_est.translation()).cast<float>());
+  double sum = 0;
+  for (Eigen::Index i = 0; i < model_points.cols(); ++i) {
+    float d2 = 0;
+    est.nearest((X_true * Eigen::Vector3d(model_points.col(i))).cast<float>(), d2);
+    sum += std::sqrt(static_cast<double>(d2));
+  }
+  return sum / static_cast<double>(model_points.cols());
+}
+
+}  // namespace tipgrasp::perception

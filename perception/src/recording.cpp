@@ -1,0 +1,198 @@
+#include "tipgrasp/perception/recording.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "tipgrasp/core/error.hpp"
+
+namespace tipgrasp::perception {
+namespace {
+
+constexpr const char* kFormat = "tipgrasp-recording";
+constexpr int kVersion = 1;
+
+std::filesystem::path resolve(const std::filesystem::path& folder, const Json& frame, const char* key,
+                              bool required, const std::string& where) {
+  if (!frame.contains(key) || frame[key].is_null()) {
+    if (required) throw FileError(describeMismatch(where + "." + key, "a file name", "nothing"));
+    return {};
+  }
+  if (!frame[key].is_string())
+    throw FileError(describeMismatch(where + "." + key, "a file name", frame[key].dump()));
+  const auto p = folder / frame[key].get<std::string>();
+  if (!std::filesystem::is_regular_file(p))
+    throw FileError(describeMismatch(where + "." + key, "an existing file", p.string() + " is missing"));
+  return p;
+}
+
+std::string frameName(std::size_t i) {
+  std::ostringstream o;
+  o << std::setw(6) << std::setfill('0') << i << ".png";
+  return o.str();
+}
+
+}  // namespace
+
+Recording Recording::load(const std::filesystem::path& folder) {
+  const auto file = folder / "recording.json";
+  if (!std::filesystem::is_directory(folder))
+    throw FileError(describeMismatch(folder.string(), "a recording folder", "no such folder"));
+  if (!std::filesystem::is_regular_file(file))
+    throw FileError(
+        describeMismatch(folder.string(), "a recording folder with recording.json", "a folder without it"));
+  Json j;
+  try {
+    std::ifstream in(file);
+    j = Json::parse(in);
+  } catch (const std::exception& e) {
+    throw FileError(describeMismatch(file.string(), "JSON", std::string("malformed JSON: ") + e.what()));
+  }
+  const std::string w = file.string();
+  if (!j.is_object() || j.value("format", "") != kFormat)
+    throw FileError(describeMismatch(w + ".format", std::string("\"") + kFormat + "\"",
+                                     j.is_object() && j.contains("format") ? j["format"].dump() : "nothing"));
+  if (j.value("version", 0) != kVersion)
+    throw FileError(describeMismatch(w + ".version", std::to_string(kVersion),
+                                     j.contains("version") ? j["version"].dump() : "nothing"));
+  Recording r;
+  r.folder = folder;
+  try {
+    if (!j.contains("intrinsics"))
+      throw FileError(describeMismatch(w + ".intrinsics", "camera intrinsics", "nothing"));
+    r.intrinsics = CameraIntrinsics::fromJson(j["intrinsics"], w + ".intrinsics");
+    if (!j.contains("frames") || !j["frames"].is_array())
+      throw FileError(describeMismatch(w + ".frames", "an array of frames", "nothing"));
+    double last = -1e300;
+    for (std::size_t i = 0; i < j["frames"].size(); ++i) {
+      const Json& fj = j["frames"][i];
+      const std::string fw = w + ".frames[" + std::to_string(i) + "]";
+      if (!fj.is_object() || !fj.contains("t") || !fj["t"].is_number())
+        throw FileError(describeMismatch(fw + ".t", "a timestamp in seconds", fj.dump()));
+      RecordingFrame f;
+      f.timestamp = fj["t"].get<double>();
+      if (!(f.timestamp > last))
+        throw FileError(describeMismatch(fw + ".t",
+                                         "timestamps increasing (after " + std::to_string(last) + ")",
+                                         std::to_string(f.timestamp)));
+      last = f.timestamp;
+      f.depth = resolve(folder, fj, "depth", true, fw);
+      f.color = resolve(folder, fj, "color", false, fw);
+      f.labels = resolve(folder, fj, "labels", false, fw);
+      if (fj.contains("X_WC")) f.X_WC = poseFromJson(fj["X_WC"], fw + ".X_WC");
+      r.frames.push_back(f);
+    }
+    if (j.contains("ground_truth")) {
+      const Json& g = j["ground_truth"];
+      for (std::size_t i = 0; g.contains("objects") && i < g["objects"].size(); ++i) {
+        const Json& o = g["objects"][i];
+        const std::string ow = w + ".ground_truth.objects[" + std::to_string(i) + "]";
+        if (!o.is_object() || !o.contains("id") || !o["id"].is_string() || !o.contains("label") ||
+            !o["label"].is_number_integer() || !o.contains("X_WO"))
+          throw FileError(describeMismatch(ow, "{\"id\", \"label\", \"X_WO\"}", o.dump()));
+        r.objects.push_back(
+            {o["id"].get<std::string>(), o["label"].get<int>(), poseFromJson(o["X_WO"], ow + ".X_WO")});
+      }
+      if (g.contains("table") && g["table"].is_object())
+        r.table_W =
+            std::make_pair(vector3FromJson(g["table"]["normal_W"], w + ".ground_truth.table.normal_W"),
+                           g["table"].value("d", 0.0));
+    }
+  } catch (const InvalidArgument& e) {
+    throw FileError(e.what());
+  }
+  return r;
+}
+
+Frame Recording::readFrame(std::size_t i) const {
+  if (i >= frames.size())
+    throw InvalidArgument(describeMismatch(
+        "Recording::readFrame", "a frame index below " + std::to_string(frames.size()), std::to_string(i)));
+  Frame f = readRgbdFrame(frames[i].depth, frames[i].color, intrinsics);
+  f.timestamp = frames[i].timestamp;
+  f.X_WC = frames[i].X_WC;
+  f.origin = folder.string() + " frame " + std::to_string(i);
+  return f;
+}
+
+LabelImage Recording::readLabels(std::size_t i) const {
+  if (i >= frames.size() || frames[i].labels.empty())
+    throw FileError(
+        describeMismatch(folder.string() + " frame " + std::to_string(i), "a label image", "none"));
+  return readLabelPng(frames[i].labels);
+}
+
+RecordingSource::RecordingSource(const std::filesystem::path& folder) : recording_(Recording::load(folder)) {}
+
+std::optional<Frame> RecordingSource::next() {
+  if (next_ >= recording_.frames.size()) return std::nullopt;
+  return recording_.readFrame(next_++);
+}
+
+Json RecordingSource::describe() const {
+  return Json{{"kind", "recording"},
+              {"path", recording_.folder.string()},
+              {"frames", recording_.frames.size()},
+              {"intrinsics", recording_.intrinsics.toJson()}};
+}
+
+RecordingWriter::RecordingWriter(const std::filesystem::path& folder, const CameraIntrinsics& intrinsics)
+    : folder_(folder), intrinsics_(intrinsics) {
+  intrinsics.validate("RecordingWriter");
+  std::error_code ec;
+  for (const char* sub : {"depth", "color", "labels"}) std::filesystem::create_directories(folder / sub, ec);
+  if (ec) throw FileError(describeMismatch(folder.string(), "a folder that can be created", ec.message()));
+}
+
+void RecordingWriter::addFrame(double t, const DepthImage& depth, const ColorImage& color,
+                               const LabelImage& labels, const Pose& X_WC) {
+  if (!(t > last_t_))
+    throw InvalidArgument(describeMismatch(
+        "RecordingWriter::addFrame", "a timestamp after " + std::to_string(last_t_), std::to_string(t)));
+  if (depth.width != intrinsics_.width || depth.height != intrinsics_.height)
+    throw InvalidArgument(describeMismatch("RecordingWriter::addFrame", "depth of the intrinsics' size",
+                                           std::to_string(depth.width) + "x" + std::to_string(depth.height)));
+  const std::string name = frameName(frames_.size());
+  Json fj{{"t", t}, {"depth", "depth/" + name}};
+  writeDepthPng(folder_ / "depth" / name, depth);
+  if (!color.data.empty()) {
+    writeColorPng(folder_ / "color" / name, color);
+    fj["color"] = "color/" + name;
+  }
+  if (!labels.data.empty()) {
+    writeLabelPng(folder_ / "labels" / name, labels);
+    fj["labels"] = "labels/" + name;
+  }
+  fj["X_WC"] = toJson(X_WC);
+  frames_.push_back(fj);
+  last_t_ = t;
+}
+
+void RecordingWriter::setGroundTruth(const std::vector<GroundTruthObject>& objects,
+                                     const std::optional<std::pair<Eigen::Vector3d, double>>& table_W) {
+  Json o = Json::array();
+  for (const auto& g : objects) o.push_back(Json{{"id", g.id}, {"label", g.label}, {"X_WO", toJson(g.X_WO)}});
+  ground_truth_ = Json{{"objects", o}};
+  if (table_W) ground_truth_["table"] = Json{{"normal_W", toJson(table_W->first)}, {"d", table_W->second}};
+}
+
+void RecordingWriter::finish() {
+  const Json j{{"format", kFormat},
+               {"version", kVersion},
+               {"units", "metres; depth PNGs in millimetres (0 = no return)"},
+               {"frames_in",
+                "world W: table top z = 0, z up; X_WC: camera optical frame (x right, y down, z forward)"},
+               {"intrinsics", intrinsics_.toJson()},
+               {"frames", frames_},
+               {"ground_truth", ground_truth_}};
+  const auto tmp = folder_ / "recording.json.tmp";
+  {
+    std::ofstream out(tmp);
+    out << formatJson(j) << "\n";
+    if (!out) throw FileError(describeMismatch(tmp.string(), "a writable file", "a write error"));
+  }
+  std::filesystem::rename(tmp, folder_ / "recording.json");
+}
+
+}  // namespace tipgrasp::perception
