@@ -7,6 +7,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git clang-format
   libeigen3-dev liburdfdom-dev libfcl-dev liboctomap-dev libqhull-dev libnanoflann-dev
   libassimp-dev libpcl-dev libopencv-dev libsqlite3-dev libceres-dev libtbb-dev
+  # Perception's optional sources (both on by default): ROS bags (rosbag_storage, sensor_msgs) and OpenNI2.
+  librosbag-storage-dev libsensor-msgs-dev libopenni2-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   # Tests only: forward kinematics against a second implementation (Orocos KDL via kdl_parser).
   liborocos-kdl-dev libkdl-parser-dev

@@ -52,3 +52,10 @@ add_executable(memory_crash_child learning/memory_crash_child.cpp)
 target_link_libraries(memory_crash_child PRIVATE tipgrasp::learning tipgrasp_warnings)
 add_dependencies(test_learning memory_crash_child)
 target_compile_definitions(test_learning PRIVATE TIPGRASP_MEMORY_CHILD="$<TARGET_FILE:memory_crash_child>")
+
+tipgrasp_add_test(test_perception
+  SOURCES perception/test_frame_io.cpp perception/test_simulated_kinect.cpp perception/test_segmentation.cpp
+          perception/test_recognition.cpp perception/test_scene_map.cpp
+  LIBS tipgrasp::perception tipgrasp::learning tipgrasp::kinematics)
+find_package(fcl REQUIRED)
+target_link_libraries(test_perception PRIVATE fcl)

@@ -10,8 +10,8 @@
 namespace tipgrasp::grasping {
 
 SceneObstacles::SceneObstacles(const Eigen::Matrix3Xd& centres, double voxel_size,
-                               const std::optional<SolidHalfSpace>& table)
-    : voxel_size_(voxel_size), table_(table) {
+                               const std::optional<SolidHalfSpace>& table, const Pose& X_OS)
+    : voxel_size_(voxel_size), table_(table), X_OS_(X_OS), X_SO_(X_OS.inverse()) {
   const std::string where = "SceneObstacles";
   if (!(voxel_size > 0) || !std::isfinite(voxel_size))
     throw InvalidArgument(
@@ -40,7 +40,17 @@ SceneObstacles::SceneObstacles(const Eigen::Matrix3Xd& centres, double voxel_siz
   }
 }
 
-double SceneObstacles::penetration(const fcl::CollisionGeometry<double>& shape, const Pose& X_OS) const {
+std::optional<SolidHalfSpace> SceneObstacles::tableInObjectFrame() const {
+  if (!table_) return std::nullopt;
+  // n_S·p_S + d ≤ 0 with p_S = X_SO p_O: normal R_OS n_S, offset n_S·t_SO + d.
+  SolidHalfSpace h;
+  h.normal = X_OS_.linear() * table_->normal;
+  h.d = table_->normal.dot(X_SO_.translation()) + table_->d;
+  return h;
+}
+
+double SceneObstacles::penetration(const fcl::CollisionGeometry<double>& shape, const Pose& X_O_shape) const {
+  const Pose X_OS = X_SO_ * X_O_shape;  // the shape in the scene frame
   double depth = 0.0;
   fcl::CollisionRequestd request(16, true);
   if (octree_) {
@@ -64,7 +74,7 @@ double SceneObstacles::penetration(const fcl::CollisionGeometry<double>& shape, 
 
 Json SceneObstacles::describe() const {
   Json table = nullptr;
-  if (table_) table = Json{{"normal", toJson(table_->normal)}, {"d", table_->d}};
+  if (const auto t = tableInObjectFrame()) table = Json{{"normal", toJson(t->normal)}, {"d", t->d}};
   return Json{{"voxels", num_voxels_}, {"voxel_size_m", voxel_size_}, {"table", table}};
 }
 

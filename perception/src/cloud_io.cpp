@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -26,6 +27,105 @@ bool hasField(const pcl::PCLPointCloud2& c, const std::string& name) {
                      [&](const pcl::PCLPointField& f) { return f.name == name; });
 }
 
+// PCL's readers crash on some malformed files (a PCD without FIELDS segfaults in PCDReader::read): check the
+// header here first, so bad input is an error that says what was wrong.
+void checkPcdHeader(const std::filesystem::path& file) {
+  const std::string where = file.string();
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  std::size_t fields = 0, sizes = 0, types = 0, counts = 0, point_bytes = 0;
+  long long width = -1, height = 1, points = -1;
+  std::string data;
+  std::vector<std::size_t> size_list, count_list;
+  std::size_t header_bytes = 0;
+  while (std::getline(in, line)) {
+    header_bytes += line.size() + 1;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    std::vector<std::string> values;
+    for (std::string v; ls >> v;) values.push_back(v);
+    auto number = [&](const std::string& v) {
+      try {
+        std::size_t used = 0;
+        const long long n = std::stoll(v, &used);
+        if (used != v.size() || n < 0) throw std::invalid_argument(v);
+        return n;
+      } catch (const std::exception&) {
+        throw FileError(
+            describeMismatch(where, "a PCD header with a non-negative integer " + key, "'" + v + "'"));
+      }
+    };
+    if (key == "VERSION") continue;
+    if (key == "FIELDS")
+      fields = values.size();
+    else if (key == "SIZE") {
+      sizes = values.size();
+      for (const auto& v : values) size_list.push_back(static_cast<std::size_t>(number(v)));
+    } else if (key == "TYPE")
+      types = values.size();
+    else if (key == "COUNT") {
+      counts = values.size();
+      for (const auto& v : values) count_list.push_back(static_cast<std::size_t>(number(v)));
+    } else if (key == "WIDTH" && values.size() == 1)
+      width = number(values[0]);
+    else if (key == "HEIGHT" && values.size() == 1)
+      height = number(values[0]);
+    else if (key == "POINTS" && values.size() == 1)
+      points = number(values[0]);
+    else if (key == "VIEWPOINT")
+      continue;
+    else if (key == "DATA" && values.size() == 1) {
+      data = values[0];
+      break;
+    } else {
+      throw FileError(describeMismatch(where,
+                                       "a PCD header (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
+                                       "VIEWPOINT, POINTS, DATA)",
+                                       "the line '" + line.substr(0, 60) + "'"));
+    }
+  }
+  if (fields == 0 || sizes != fields || types != fields || (counts != 0 && counts != fields))
+    throw FileError(describeMismatch(where,
+                                     "a PCD header with FIELDS, and SIZE and TYPE (and COUNT) for each field",
+                                     std::to_string(fields) + " fields, " + std::to_string(sizes) +
+                                         " sizes, " + std::to_string(types) + " types"));
+  if (width < 0 || points < 0 || data.empty())
+    throw FileError(
+        describeMismatch(where, "a PCD header with WIDTH, POINTS and DATA", "a header without them"));
+  if (width * height != points)
+    throw FileError(describeMismatch(
+        where, "WIDTH x HEIGHT = POINTS",
+        std::to_string(width) + " x " + std::to_string(height) + " != " + std::to_string(points)));
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    throw FileError(describeMismatch(where, "DATA ascii, binary or binary_compressed", "DATA " + data));
+  for (std::size_t i = 0; i < fields; ++i) point_bytes += size_list[i] * (counts ? count_list[i] : 1);
+  if (data == "binary" &&
+      std::filesystem::file_size(file) < header_bytes + static_cast<std::size_t>(points) * point_bytes)
+    throw FileError(describeMismatch(
+        where, std::to_string(points) + " points of " + std::to_string(point_bytes) + " bytes",
+        "a truncated file (" + std::to_string(std::filesystem::file_size(file)) + " bytes)"));
+}
+
+void checkPlyHeader(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("ply", 0) != 0)
+    throw FileError(
+        describeMismatch(file.string(), "a PLY file (first line 'ply')", "'" + line.substr(0, 40) + "'"));
+  bool vertex = false;
+  for (int n = 0; std::getline(in, line) && n < 1000; ++n) {
+    if (line.rfind("element vertex", 0) == 0) vertex = true;
+    if (line.rfind("end_header", 0) == 0) {
+      if (!vertex) throw FileError(describeMismatch(file.string(), "a PLY with an 'element vertex'", "none"));
+      return;
+    }
+  }
+  throw FileError(describeMismatch(file.string(), "a PLY header ending in end_header", "no end_header"));
+}
+
 }  // namespace
 
 Frame readCloudFile(const std::filesystem::path& file, const CloudFileOptions& options) {
@@ -38,9 +138,11 @@ Frame readCloudFile(const std::filesystem::path& file, const CloudFileOptions& o
   pcl::PCLPointCloud2 blob;
   int rc = -1;
   if (ext == ".pcd") {
+    checkPcdHeader(file);
     pcl::PCDReader reader;
     rc = reader.read(file.string(), blob);
   } else if (ext == ".ply") {
+    checkPlyHeader(file);
     pcl::PLYReader reader;
     rc = reader.read(file.string(), blob);
   } else {

@@ -109,7 +109,6 @@ grasping::SceneObstacles SceneMap::obstaclesFor(std::size_t object_index, const 
     throw InvalidArgument(describeMismatch("SceneMap::obstaclesFor",
                                            "a cluster index below " + std::to_string(near_cluster_.size()),
                                            std::to_string(object_index)));
-  const Pose X_OC = X_CO.inverse();
   std::vector<Eigen::Index> keep;
   for (Eigen::Index i = 0; i < voxel_centres_C_.cols(); ++i) {
     const auto iu = static_cast<std::size_t>(i);
@@ -119,17 +118,13 @@ grasping::SceneObstacles SceneMap::obstaclesFor(std::size_t object_index, const 
     if (table_C_ && table_C_->distance(voxel_centres_C_.col(i)) < resolution()) continue;
     keep.push_back(i);
   }
-  Eigen::Matrix3Xd centres_O(3, static_cast<Eigen::Index>(keep.size()));
+  Eigen::Matrix3Xd centres_C(3, static_cast<Eigen::Index>(keep.size()));
   for (std::size_t j = 0; j < keep.size(); ++j)
-    centres_O.col(static_cast<Eigen::Index>(j)) = X_OC * voxel_centres_C_.col(keep[j]);
-  std::optional<grasping::SolidHalfSpace> table_O;
-  if (table_C_) {
-    grasping::SolidHalfSpace h;
-    h.normal = X_CO.linear().transpose() * table_C_->normal;
-    h.d = table_C_->normal.dot(X_CO.translation()) + table_C_->d;
-    table_O = h;
-  }
-  return grasping::SceneObstacles(centres_O, resolution(), table_O);
+    centres_C.col(static_cast<Eigen::Index>(j)) = voxel_centres_C_.col(keep[j]);
+  std::optional<grasping::SolidHalfSpace> table;
+  if (table_C_) table = grasping::SolidHalfSpace{table_C_->normal, table_C_->d};
+  // The voxels stay on the camera's grid (exact); X_OC places them in the object frame.
+  return grasping::SceneObstacles(centres_C, resolution(), table, X_CO.inverse());
 }
 
 }  // namespace tipgrasp::perception

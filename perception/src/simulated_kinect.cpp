@@ -34,10 +34,10 @@ void rasterize(const Eigen::Matrix3Xd& V_C, const Eigen::Matrix3Xi& T, int owner
     const double uc = k.fx * c.x() / c.z() + k.cx, vc = k.fy * c.y() / c.z() + k.cy;
     const double area = (ub - ua) * (vc - va) - (uc - ua) * (vb - va);
     if (std::abs(area) < 1e-12) continue;
-    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({ua, ub, uc}) - 0.5)));
-    const int u1 = std::min(k.width - 1, static_cast<int>(std::floor(std::max({ua, ub, uc}) - 0.5)));
-    const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({va, vb, vc}) - 0.5)));
-    const int v1 = std::min(k.height - 1, static_cast<int>(std::floor(std::max({va, vb, vc}) - 0.5)));
+    const int u0 = std::max(0, static_cast<int>(std::ceil(std::min({ua, ub, uc}))));
+    const int u1 = std::min(k.width - 1, static_cast<int>(std::floor(std::max({ua, ub, uc}))));
+    const int v0 = std::max(0, static_cast<int>(std::ceil(std::min({va, vb, vc}))));
+    const int v1 = std::min(k.height - 1, static_cast<int>(std::floor(std::max({va, vb, vc}))));
     for (int v = v0; v <= v1; ++v)
       for (int u = u0; u <= u1; ++u) {
         // Pixel centres at integer coordinates (u, v) as in the back-projection (u − cx) z / fx.

@@ -1,6 +1,7 @@
 #pragma once
 /// SceneObstacles: what a hand grasping one object must not touch — voxels of the rest of the scene (an
-/// FCL OcTree over an OctoMap) and the table as a solid half-space — expressed in the object frame.
+/// FCL OcTree over an OctoMap) and the table as a solid half-space — given in the scene's own frame S (a
+/// camera frame, where the voxel grid is axis-aligned) and placed in the object frame by X_OS.
 
 #include <Eigen/Core>
 #include <memory>
@@ -25,22 +26,27 @@ struct SolidHalfSpace {
 /// Immutable; penetration() is const and thread-safe.
 class SceneObstacles {
  public:
-  /// `voxel_centres_O`: occupied voxel centres (object frame, metres) of size `voxel_size`; `table_O`: the
-  /// table's solid half-space in the object frame, if any. Throws InvalidArgument for a non-positive voxel
-  /// size, non-finite centres or a zero normal.
-  SceneObstacles(const Eigen::Matrix3Xd& voxel_centres_O, double voxel_size,
-                 const std::optional<SolidHalfSpace>& table_O);
+  /// `voxel_centres_S`: occupied voxel centres (frame S, metres) of size `voxel_size`, each snapped to the
+  /// octree cell [k·s, (k+1)·s)³ of S that contains it (give cell centres to keep them exact); `table_S`: the
+  /// table's solid half-space in S, if any; `X_OS`: frame S in the object frame. Throws InvalidArgument for a
+  /// non-positive voxel size, non-finite centres or a zero normal.
+  SceneObstacles(const Eigen::Matrix3Xd& voxel_centres_S, double voxel_size,
+                 const std::optional<SolidHalfSpace>& table_S, const Pose& X_OS = Pose::Identity());
 
   bool empty() const { return !octree_ && !halfspace_; }
   std::size_t numVoxels() const { return num_voxels_; }
   double voxelSize() const { return voxel_size_; }
-  const std::optional<SolidHalfSpace>& table() const { return table_; }
+  /// The table's half-space in S, and carried into the object frame.
+  const std::optional<SolidHalfSpace>& tableInSceneFrame() const { return table_; }
+  std::optional<SolidHalfSpace> tableInObjectFrame() const;
+  const Pose& X_OS() const { return X_OS_; }
 
-  /// Deepest penetration of `shape` placed at X_OS into any obstacle, metres (0 if apart; a touch counts as
-  /// 1e-12). For the half-space it is the exact depth of the shape's lowest point below the plane.
-  double penetration(const fcl::CollisionGeometry<double>& shape, const Pose& X_OS) const;
+  /// Deepest penetration of `shape` placed at X_O_shape (object frame) into any obstacle, metres (0 if apart;
+  /// a touch counts as 1e-12). For the half-space it is the exact depth of the shape's lowest point below the
+  /// plane.
+  double penetration(const fcl::CollisionGeometry<double>& shape, const Pose& X_O_shape) const;
 
-  /// {"voxels", "voxel_size_m", "table": {"normal", "d"} or null}
+  /// {"voxels", "voxel_size_m", "table": {"normal", "d"} (object frame) or null}
   Json describe() const;
 
  private:
@@ -48,6 +54,7 @@ class SceneObstacles {
   std::size_t num_voxels_ = 0;
   double voxel_size_ = 0.0;
   std::optional<SolidHalfSpace> table_;
+  Pose X_OS_ = Pose::Identity(), X_SO_ = Pose::Identity();
 };
 
 }  // namespace tipgrasp::grasping

@@ -1,0 +1,141 @@
+// Tabletop segmentation on simulated scenes: object count, cluster IoU against the renderer's labels, the
+// table plane against the camera pose, normals, and frames without data or without a table.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <set>
+
+#include "perception_test_support.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/perception/segmentation.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using namespace tipgrasp::perception;
+
+// IoU of each ground-truth object with the cluster that overlaps it most.
+std::vector<double> bestIoU(const test::RenderedScene& s, const SegmentationResult& r) {
+  std::vector<double> out;
+  for (std::size_t k = 0; k < s.scene.objects.size(); ++k) {
+    std::set<int> truth;
+    for (std::size_t i = 0; i < s.rendered.labels.data.size(); ++i)
+      if (s.rendered.labels.data[i] == k + 1) truth.insert(static_cast<int>(i));
+    double best = 0;
+    for (const auto& c : r.clusters) {
+      std::size_t inter = 0;
+      for (int p : c.pixels) inter += truth.count(p);
+      best = std::max(
+          best, static_cast<double>(inter) / static_cast<double>(truth.size() + c.pixels.size() - inter));
+    }
+    out.push_back(best);
+  }
+  return out;
+}
+
+// Share of each object's pixels that the other objects leave visible: the scene rendered exactly, against
+// each object rendered alone.
+std::vector<double> visibility(const test::RenderedScene& s) {
+  KinectNoiseOptions off;
+  off.enabled = false;
+  Rng rng(1);
+  const auto all = renderKinect(s.scene, s.intrinsics, s.X_WC, off, rng);
+  std::vector<double> out;
+  for (std::size_t k = 0; k < s.scene.objects.size(); ++k) {
+    SimulatedScene alone = s.scene;
+    alone.objects = {s.scene.objects[k]};
+    const auto one = renderKinect(alone, s.intrinsics, s.X_WC, off, rng);
+    const auto n_alone = std::count(one.labels.data.begin(), one.labels.data.end(), 1);
+    const auto n_all =
+        std::count(all.labels.data.begin(), all.labels.data.end(), static_cast<std::uint8_t>(k + 1));
+    out.push_back(n_alone ? static_cast<double>(n_all) / static_cast<double>(n_alone) : 0.0);
+  }
+  return out;
+}
+
+TEST(Segmentation, FindsEveryVisibleObjectWithHighIoUOnSeededScenes) {
+  const std::vector<std::vector<std::string>> scenes = {
+      {"rivella", "box", "ball"}, {"cheezit", "jug", "glue"}, {"crayola", "box", "toblerone", "ball"}};
+  int visible = 0;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const auto s = test::renderScene(scenes[i], 100 + i, -1.57 + 0.4 * static_cast<double>(i));
+    const auto r = segmentTabletop(s.frame);
+    ASSERT_EQ(r.status, SegmentationStatus::Ok) << r.reason;
+    const auto iou = bestIoU(s, r);
+    const auto vis = visibility(s);
+    std::size_t expected_clusters = 0;
+    for (std::size_t k = 0; k < iou.size(); ++k) {
+      if (vis[k] < 0.7) continue;  // an object mostly hidden behind another may split or vanish
+      ++visible;
+      ++expected_clusters;
+      EXPECT_GT(iou[k], 0.8) << scenes[i][k] << " in scene " << i << " (visible " << vis[k] << ")";
+    }
+    // Clusters with more than a handful of points are objects (slivers of occluded edges may remain).
+    std::size_t big = 0;
+    for (const auto& c : r.clusters) big += c.points_C.cols() >= 100;
+    EXPECT_GE(big, expected_clusters) << "scene " << i;
+    EXPECT_LE(big, scenes[i].size()) << "scene " << i;
+  }
+  EXPECT_GE(visible, 8);  // of 10: the scenes are not mostly occlusion
+}
+
+TEST(Segmentation, TablePlaneMatchesTheCameraPoseAndNormalsFaceTheCamera) {
+  const auto s = test::renderScene({"box", "ball"}, 4);
+  const auto r = segmentTabletop(s.frame);
+  ASSERT_TRUE(r.table.has_value());
+  // Ground truth: the table top z_W = 0 seen from X_WC: n_C = R_CW e_z, d = −n_C · p_C(origin_W).
+  const Pose X_CW = s.X_WC.inverse();
+  const Eigen::Vector3d n_true = X_CW.linear() * Eigen::Vector3d::UnitZ();
+  const double d_true = -n_true.dot(X_CW.translation());
+  EXPECT_GT(r.table->normal.dot(n_true), std::cos(1.0 * M_PI / 180));
+  EXPECT_NEAR(r.table->d, d_true, 0.004);
+  for (const auto& c : r.clusters)
+    for (Eigen::Index i = 0; i < c.points_C.cols(); ++i) {
+      EXPECT_NEAR(c.normals_C.col(i).norm(), 1.0, 1e-9);
+      ASSERT_GE(c.normals_C.col(i).dot(-c.points_C.col(i)), 0.0);  // toward the camera: the outside
+    }
+}
+
+TEST(Segmentation, NanHeavyFramesStillSegment) {
+  auto s = test::renderScene({"rivella", "box"}, 5);
+  // Knock out 60% of the returns at random, as a bad Kinect frame would.
+  Rng rng(9);
+  for (Eigen::Index i = 0; i < s.frame.points_C.cols(); ++i)
+    if (rng.uniform01() < 0.6) s.frame.points_C.col(i).setConstant(std::numeric_limits<float>::quiet_NaN());
+  const auto r = segmentTabletop(s.frame);
+  ASSERT_EQ(r.status, SegmentationStatus::Ok) << r.reason;
+  std::size_t big = 0;
+  for (const auto& c : r.clusters) big += c.points_C.cols() >= 50;
+  EXPECT_EQ(big, 2u);
+}
+
+TEST(Segmentation, EmptyAndTablelessFramesGiveAReasonNotACrash) {
+  Frame empty;
+  EXPECT_EQ(segmentTabletop(empty).status, SegmentationStatus::NoValidPoints);
+  auto s = test::renderScene({"box"}, 6);
+  Frame nan = s.frame;
+  nan.points_C.setConstant(std::numeric_limits<float>::quiet_NaN());
+  const auto r = segmentTabletop(nan);
+  EXPECT_EQ(r.status, SegmentationStatus::NoValidPoints);
+  EXPECT_NE(r.reason.find("NaN"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.clusters.empty());
+  // Only the object's points (no table in view): no plane holds 15% of the points... or the box's own face
+  // does; either way the result must not invent a table under a box.
+  Frame object_only = s.frame;
+  for (std::size_t i = 0; i < s.rendered.labels.data.size(); ++i)
+    if (s.rendered.labels.data[i] == 0)
+      object_only.points_C.col(static_cast<Eigen::Index>(i)).setConstant(NAN);
+  const auto t = segmentTabletop(object_only);
+  if (t.status == SegmentationStatus::Ok) {
+    EXPECT_TRUE(t.clusters.empty());  // a box face as the "table": nothing stands on it
+  } else {
+    EXPECT_EQ(t.status, SegmentationStatus::NoTable);
+    EXPECT_FALSE(t.reason.empty());
+  }
+  SegmentationOptions bad;
+  bad.voxel_size = -1;
+  EXPECT_THROW(segmentTabletop(s.frame, bad), InvalidArgument);
+}
+
+}  // namespace
