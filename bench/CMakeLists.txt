@@ -10,3 +10,7 @@ target_compile_definitions(bench_planner PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_D
 add_executable(bench_learning bench_learning.cpp)
 target_link_libraries(bench_learning PRIVATE tipgrasp::learning benchmark::benchmark tipgrasp_warnings)
 target_compile_definitions(bench_learning PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
+
+add_executable(bench_perception bench_perception.cpp)
+target_link_libraries(bench_perception PRIVATE tipgrasp::perception benchmark::benchmark tipgrasp_warnings)
+target_compile_definitions(bench_perception PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")

@@ -1,18 +1,16 @@
 #include "tipgrasp/perception/segmentation.hpp"
 
-#include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 
+#include "detail/point_grid.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/perception/detail/convex_hull_2d.hpp"
 
@@ -152,94 +150,120 @@ SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions
   }
   r.table = table;
 
-  // 4. Points above the table, then Euclidean clusters.
+  // 4. Points above the table, then Euclidean clusters (breadth-first over a grid of cluster_tolerance).
   t0 = Clock::now();
-  pcl::PointCloud<pcl::PointXYZ>::Ptr above(new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<Eigen::Vector3d> above_list;
   for (const auto& p : *down) {
-    const double h = table.distance(p.getVector3fMap().cast<double>());
-    if (h > o.min_height && h < o.max_height) above->push_back(p);
+    const Eigen::Vector3d q = p.getVector3fMap().cast<double>();
+    const double h = table.distance(q);
+    if (h > o.min_height && h < o.max_height) above_list.push_back(q);
   }
-  std::vector<pcl::PointIndices> cluster_indices;
-  if (!above->empty()) {
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    tree->setInputCloud(above);
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-    ec.setClusterTolerance(o.cluster_tolerance);
-    ec.setMinClusterSize(o.min_cluster_points);
-    ec.setMaxClusterSize(o.max_cluster_points);
-    ec.setSearchMethod(tree);
-    ec.setInputCloud(above);
-    ec.extract(cluster_indices);
+  Eigen::Matrix3Xd above(3, static_cast<Eigen::Index>(above_list.size()));
+  for (std::size_t i = 0; i < above_list.size(); ++i) above.col(static_cast<Eigen::Index>(i)) = above_list[i];
+  const detail::PointGrid grid(above, o.cluster_tolerance);
+  std::vector<std::vector<int>> cluster_indices;
+  {
+    std::vector<char> seen(above_list.size(), 0);
+    std::vector<int> queue;
+    for (std::size_t seed = 0; seed < above_list.size(); ++seed) {
+      if (seen[seed]) continue;
+      queue.assign(1, static_cast<int>(seed));
+      seen[seed] = 1;
+      for (std::size_t head = 0; head < queue.size(); ++head)
+        grid.forEachWithin(above.col(queue[head]), o.cluster_tolerance, [&](int j, double) {
+          if (!seen[static_cast<std::size_t>(j)]) {
+            seen[static_cast<std::size_t>(j)] = 1;
+            queue.push_back(j);
+          }
+        });
+      if (static_cast<int>(queue.size()) >= o.min_cluster_points &&
+          static_cast<int>(queue.size()) <= o.max_cluster_points)
+        cluster_indices.push_back(queue);
+    }
   }
+  r.stage_seconds.emplace_back("cluster", since(t0));
   // Keep clusters standing on the table: their centroid projects inside the table's hull (with a margin).
+  t0 = Clock::now();
   const Eigen::Vector3d e1 = table.normal.unitOrthogonal(), e2 = table.normal.cross(e1);
   std::vector<Eigen::Vector2d> table_2d;
-  table_2d.reserve(static_cast<std::size_t>(r.table_points_C.cols()));
-  for (Eigen::Index i = 0; i < r.table_points_C.cols(); ++i)
+  const Eigen::Index hull_step = std::max<Eigen::Index>(1, r.table_points_C.cols() / 5000);
+  for (Eigen::Index i = 0; i < r.table_points_C.cols(); i += hull_step)
     table_2d.emplace_back(e1.dot(r.table_points_C.col(i)), e2.dot(r.table_points_C.col(i)));
   const auto hull = detail::convexHull2d(table_2d);
   for (const auto& ci : cluster_indices) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int idx : ci.indices) c += (*above)[idx].getVector3fMap().cast<double>();
-    c /= static_cast<double>(ci.indices.size());
+    for (int idx : ci) c += above.col(idx);
+    c /= static_cast<double>(ci.size());
     if (detail::distanceOutsideHull(hull, Eigen::Vector2d(e1.dot(c), e2.dot(c))) > o.outside_table_margin)
       continue;
     Cluster cl;
-    cl.points_C.resize(3, static_cast<Eigen::Index>(ci.indices.size()));
-    for (std::size_t i = 0; i < ci.indices.size(); ++i)
-      cl.points_C.col(static_cast<Eigen::Index>(i)) = (*above)[ci.indices[i]].getVector3fMap().cast<double>();
+    cl.points_C.resize(3, static_cast<Eigen::Index>(ci.size()));
+    for (std::size_t i = 0; i < ci.size(); ++i)
+      cl.points_C.col(static_cast<Eigen::Index>(i)) = above.col(ci[i]);
     r.clusters.push_back(std::move(cl));
   }
   // Largest first, so ids are stable across frames of the same scene.
   std::sort(r.clusters.begin(), r.clusters.end(),
             [](const Cluster& a, const Cluster& b) { return a.points_C.cols() > b.points_C.cols(); });
-  r.stage_seconds.emplace_back("cluster", since(t0));
 
-  // 5. Normals, toward the camera (the outside of a surface seen from it).
-  t0 = Clock::now();
+  // 5. Normals: the least-variance direction of the neighbours within normal_radius, toward the camera (the
+  //    outside of a surface seen from it).
   for (auto& cl : r.clusters) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
-    for (Eigen::Index i = 0; i < cl.points_C.cols(); ++i) {
-      const Eigen::Vector3f p = cl.points_C.col(i).cast<float>();
-      pts->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-    }
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    ne.setSearchMethod(tree);
-    ne.setInputCloud(pts);
-    ne.setRadiusSearch(o.normal_radius);
-    ne.setViewPoint(0, 0, 0);
-    pcl::PointCloud<pcl::Normal> normals;
-    ne.compute(normals);
+    const detail::PointGrid cgrid(cl.points_C, o.normal_radius);
     cl.normals_C.resize(3, cl.points_C.cols());
     for (Eigen::Index i = 0; i < cl.points_C.cols(); ++i) {
-      Eigen::Vector3d n = normals[static_cast<std::size_t>(i)].getNormalVector3fMap().cast<double>();
-      // Too few neighbours for a normal: point it at the camera.
-      if (!n.allFinite() || n.norm() < 0.5) n = -cl.points_C.col(i).normalized();
-      cl.normals_C.col(i) = n.normalized();
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d sum2 = Eigen::Matrix3d::Zero();
+      int n = 0;
+      const Eigen::Vector3d pi = cl.points_C.col(i);
+      cgrid.forEachWithin(pi, o.normal_radius, [&](int j, double) {
+        const Eigen::Vector3d d = cl.points_C.col(j) - pi;  // centred on the query for precision
+        sum += d;
+        sum2 += d * d.transpose();
+        ++n;
+      });
+      Eigen::Vector3d nrm = -pi.normalized();  // too few neighbours: toward the camera
+      if (n >= 3) {
+        const Eigen::Matrix3d cov = sum2 / n - (sum / n) * (sum / n).transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(cov);
+        nrm = es.eigenvectors().col(0);
+        if (!nrm.allFinite() || nrm.norm() < 0.5) nrm = -pi.normalized();
+      }
+      if (nrm.dot(-pi) < 0) nrm = -nrm;
+      cl.normals_C.col(i) = nrm.normalized();
     }
   }
-  // Full-resolution pixels of each cluster (organized frames): the nearest downsampled cluster point.
+  // Full-resolution pixels of each cluster (organized frames): the cluster of the nearest downsampled point
+  // within the cluster tolerance.
   if (frame.organized() && !r.clusters.empty()) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr all(new pcl::PointCloud<pcl::PointXYZ>);
+    Eigen::Index total = 0;
+    for (const auto& c : r.clusters) total += c.points_C.cols();
+    Eigen::Matrix3Xd all(3, total);
     std::vector<int> owner;
-    for (std::size_t k = 0; k < r.clusters.size(); ++k)
-      for (Eigen::Index i = 0; i < r.clusters[k].points_C.cols(); ++i) {
-        const Eigen::Vector3f p = r.clusters[k].points_C.col(i).cast<float>();
-        all->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-        owner.push_back(static_cast<int>(k));
-      }
-    pcl::KdTreeFLANN<pcl::PointXYZ> kd;
-    kd.setInputCloud(all);
-    std::vector<int> idx(1);
-    std::vector<float> d2(1);
-    const float max_d2 = static_cast<float>(o.cluster_tolerance * o.cluster_tolerance);
+    owner.reserve(static_cast<std::size_t>(total));
+    for (std::size_t k = 0; k < r.clusters.size(); ++k) {
+      all.middleCols(static_cast<Eigen::Index>(owner.size()), r.clusters[k].points_C.cols()) =
+          r.clusters[k].points_C;
+      owner.insert(owner.end(), static_cast<std::size_t>(r.clusters[k].points_C.cols()), static_cast<int>(k));
+    }
+    const double reach = std::min(o.cluster_tolerance, 2 * o.voxel_size);
+    const detail::PointGrid agrid(all, reach);
     for (std::size_t i = 0; i < cropped->size(); ++i) {
-      const auto& p = (*cropped)[i];
-      const double h = table.distance(p.getVector3fMap().cast<double>());
+      const Eigen::Vector3d p = (*cropped)[i].getVector3fMap().cast<double>();
+      const double h = table.distance(p);
       if (!(h > o.min_height && h < o.max_height)) continue;
-      if (kd.nearestKSearch(p, 1, idx, d2) == 1 && d2[0] <= max_d2)
-        r.clusters[owner[idx[0]]].pixels.push_back(cropped_pixel[i]);
+      int best = -1;
+      double best_d2 = 1e300;
+      agrid.forEachWithin(p, reach, [&](int j, double d2) {
+        if (d2 < best_d2) {
+          best_d2 = d2;
+          best = j;
+        }
+      });
+      if (best >= 0)
+        r.clusters[static_cast<std::size_t>(owner[static_cast<std::size_t>(best)])].pixels.push_back(
+            cropped_pixel[i]);
     }
   }
   r.stage_seconds.emplace_back("normals", since(t0));

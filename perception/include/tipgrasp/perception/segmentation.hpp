@@ -67,7 +67,8 @@ struct SegmentationResult {
   Eigen::Matrix3Xd table_points_C;
   std::vector<Cluster> clusters;
   std::size_t input_points = 0, valid_points = 0, downsampled_points = 0;
-  /// Seconds per stage: crop (with NaN removal), downsample, plane, cluster, normals.
+  /// Seconds per stage: crop (with NaN removal), downsample, plane, cluster, normals (with the table-hull
+  /// check and the full-resolution pixels).
   std::vector<std::pair<std::string, double>> stage_seconds;
 };
 
