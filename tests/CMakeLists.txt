@@ -27,8 +27,8 @@ tipgrasp_add_test(test_kinematics
 
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
-          apps/test_evolve_commands.cpp apps/test_plots.cpp
-  LIBS tipgrasp::cli opencv_imgcodecs opencv_core)
+          apps/test_evolve_commands.cpp apps/test_plots.cpp apps/test_perception_commands.cpp
+  LIBS tipgrasp::cli tipgrasp::perception opencv_imgcodecs opencv_core)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(test_apps SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(test_apps tipgrasp)
@@ -59,3 +59,6 @@ tipgrasp_add_test(test_perception
   LIBS tipgrasp::perception tipgrasp::learning tipgrasp::kinematics)
 find_package(fcl REQUIRED)
 target_link_libraries(test_perception PRIVATE fcl)
+if(TIPGRASP_WITH_ROSBAG)
+  add_subdirectory(perception/rosbag)
+endif()

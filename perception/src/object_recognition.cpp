@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <mutex>
 
 #include "detail/point_icp.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -108,7 +109,14 @@ struct ObjectLibrary::Data {
     std::string name;
     std::shared_ptr<const grasping::ObjectModel> model;
     CloudT::Ptr cloud;  // at voxel_size, for FPFH and global registration
-    FeatureCloud::Ptr features;
+    // FPFH of `cloud`, computed on first need (most views are explained by a resting pose; the features
+    // of eight models cost ~2 s to build).
+    mutable std::once_flag features_once;
+    mutable FeatureCloud::Ptr features;
+    const FeatureCloud::Ptr& featuresOf(double radius) const {
+      std::call_once(features_once, [&] { features = fpfh(cloud, radius); });
+      return features;
+    }
     std::unique_ptr<EigenCloud> full, coarse;  // at voxel_size and coarse_voxel_size
     std::unique_ptr<detail::PointKdTree> kd;   // over `full`
     double largest_side = 0, diameter = 0;
@@ -145,13 +153,12 @@ ObjectLibrary ObjectLibrary::build(const grasping::ObjectCatalog& catalog,
   lib.data_->options = options;
   for (const auto& name : names) {
     grasping::ObjectModelOptions mo;
-    mo.num_surface_samples = 20000;
+    mo.num_surface_samples = 12000;  // ~4 per 4 mm voxel on the largest library object
     auto e = std::make_unique<Data::Entry>();
     e->name = name;
     e->model = std::make_shared<const grasping::ObjectModel>(catalog.loadObject(name, mo));
     const Eigen::Matrix3Xd& S = e->model->surfacePoints();
     e->cloud = downsample(toCloud(S, e->model->surfaceNormals()), options.voxel_size);
-    e->features = fpfh(e->cloud, options.feature_radius);
     e->full = std::make_unique<EigenCloud>(*e->cloud);
     e->coarse = std::make_unique<EigenCloud>(*downsample(e->cloud, options.coarse_voxel_size));
     e->kd = std::make_unique<detail::PointKdTree>(e->full->points);
@@ -334,7 +341,7 @@ Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
         align.setInputSource(cl);
         align.setSourceFeatures(cf);
         align.setInputTarget(e->cloud);
-        align.setTargetFeatures(e->features);
+        align.setTargetFeatures(e->featuresOf(o.feature_radius));
         align.setMaximumIterations(o.ransac_iterations);
         align.setNumberOfSamples(o.samples);
         align.setCorrespondenceRandomness(o.correspondence_randomness);

@@ -42,7 +42,9 @@ struct RecognitionOptions {
   int coarse_icp_iterations = 10;
   /// A cluster is recognized as an object when at least this share of its points lie within
   /// fitness_distance of the model under the estimated pose (metres).
-  double min_fitness = 0.85;
+  /// (On simulated Kinect scenes the right object scored fitness ≥ 0.98; the best wrong one, a pen taken for
+  /// the glue bottle, 0.87. Coverage stays lenient: objects partly hidden by others cover less of their model.)
+  double min_fitness = 0.92;
   double fitness_distance = 0.005;
   /// ... and at least this share of the model's points that face the camera under X_CO have a cluster point
   /// within 2 fitness_distance (a view of a small part of a larger object does not match it).

@@ -1,0 +1,159 @@
+// `tipgrasp perceive` and `tipgrasp run` end to end on the bundled recordings, checked against the
+// recording's ground truth (read here from recording.json, not through the CLI's own evaluation) and the
+// frame conventions (X_CH = X_CO X_OH; camera-frame contacts = X_CO applied to object-frame ones).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/perception_commands.hpp"
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/perception/cloud_io.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code = -1;
+  std::string out, err;
+};
+
+CliResult cli(const std::string& args) {
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string cmd = std::string(TIPGRASP_CLI) + " " + args + " > " + (dir / "out").string() + " 2> " +
+                          (dir / "err").string();
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::stringstream o, e;
+  o << std::ifstream(dir / "out").rdbuf();
+  e << std::ifstream(dir / "err").rdbuf();
+  r.out = o.str();
+  r.err = e.str();
+  return r;
+}
+
+std::string scene(const std::string& name) {
+  return (apps::dataDirectory() / "scenes" / name).string();
+}
+
+TEST(PerceptionCommands, PerceiveFindsTheBundledSceneObjectsWhereTheyAre) {
+  const auto r = cli("perceive " + scene("tabletop_b") + " --frame 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_TRUE(j["table"]["normal"].is_array());
+  for (const char* stage : {"crop", "downsample", "plane", "cluster", "normals", "recognition", "total"})
+    EXPECT_TRUE(j["time_s"].contains(stage)) << stage;
+  // Ground truth from the recording itself: X_CO_true = X_WC^-1 X_WO.
+  std::ifstream in(fs::path(scene("tabletop_b")) / "recording.json");
+  const Json rec = Json::parse(in);
+  const Pose X_CW = poseFromJson(rec["frames"][1]["X_WC"], "X_WC").inverse();
+  const auto library = apps::loadObjectLibrary({});
+  int matched = 0;
+  for (const auto& g : rec["ground_truth"]["objects"]) {
+    const std::string id = g["id"];
+    const Pose X_CO_true = X_CW * poseFromJson(g["X_WO"], "X_WO");
+    bool found = false;
+    for (const auto& o : j["objects"]) {
+      if (o["id"] != id) continue;
+      const auto& pts = library.model(id).surfacePoints();
+      const double adds = perception::addS(pts.leftCols(std::min<Eigen::Index>(3000, pts.cols())), X_CO_true,
+                                           poseFromJson(o["X_CO"], "X_CO"));
+      EXPECT_LT(adds, 0.01) << id;
+      EXPECT_GT(o["fitness"].get<double>(), 0.9);
+      EXPECT_GT(o["points"].get<int>(), 100);
+      found = true;
+    }
+    matched += found;
+    EXPECT_TRUE(found) << id;
+  }
+  EXPECT_EQ(matched, 4);
+  EXPECT_EQ(j["ground_truth"]["poses_within_1cm_add_s"], 4);
+}
+
+TEST(PerceptionCommands, PerceiveReadsCloudFilesAndReportsBadOnes) {
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_pcd_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // A PCD of a recording frame: no intrinsics, the same objects.
+  const auto rec = perception::Recording::load(scene("tabletop_a"));
+  perception::writePcd(dir / "frame.pcd", rec.readFrame(0));
+  auto r = cli("perceive " + (dir / "frame.pcd").string() + " --json " + (dir / "out.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  Json j = Json::parse(r.out);
+  std::vector<std::string> ids;
+  for (const auto& o : j["objects"])
+    if (o["id"] != "unknown") ids.push_back(o["id"]);
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"ball", "box", "rivella"}));
+  EXPECT_TRUE(fs::exists(dir / "out.json"));
+  // All NaN: an empty result with a reason, exit 0.
+  perception::Frame nan = rec.readFrame(0);
+  nan.points_C.setConstant(NAN);
+  perception::writePcd(dir / "nan.pcd", nan);
+  r = cli("perceive " + (dir / "nan.pcd").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = Json::parse(r.out);
+  EXPECT_EQ(j["status"], "no_valid_points");
+  EXPECT_TRUE(j["objects"].empty());
+  EXPECT_FALSE(j["reason"].get<std::string>().empty());
+  // Corrupt or missing input: exit 2 and a message naming the file, never a crash.
+  std::ofstream(dir / "bad.pcd") << "VERSION .7\nFIELDS x y z\nSIZE 4 4\n";
+  for (const std::string f : {"bad.pcd", "missing.pcd"}) {
+    r = cli("perceive " + (dir / f).string());
+    EXPECT_EQ(r.code, 2) << f << ": " << r.err;
+    EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+  }
+  r = cli("perceive " + scene("tabletop_a") + " --frame 9");
+  EXPECT_EQ(r.code, 2) << r.err;
+  fs::remove_all(dir);
+}
+
+TEST(PerceptionCommands, RunPlansOnPerceivedObjectsInBothFrames) {
+  const auto r = cli("run " + scene("tabletop_a") + " --time-limit 3 --seed 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  ASSERT_EQ(j["grasps"].size(), j["objects"].size());
+  EXPECT_TRUE(j["scene_collisions"].get<bool>());
+  int found = 0;
+  for (const auto& g : j["grasps"]) {
+    if (g["status"] != "found") continue;
+    ++found;
+    const Pose X_CO = poseFromJson(g["X_CO"], "X_CO"), X_OH = poseFromJson(g["plan"]["X_OH"], "X_OH");
+    EXPECT_TRUE(poseFromJson(g["X_CH"], "X_CH").isApprox(X_CO * X_OH, 1e-9));
+    ASSERT_EQ(g["contacts_C"].size(), g["plan"]["contacts"].size());
+    for (std::size_t i = 0; i < g["contacts_C"].size(); ++i) {
+      const Contact c_O = contactFromJson(g["plan"]["contacts"][i], "c_O"),
+                    c_C = contactFromJson(g["contacts_C"][i], "c_C");
+      EXPECT_LT((X_CO * c_O.p - c_C.p).norm(), 1e-9);
+      EXPECT_LT((X_CO.linear() * c_O.n - c_C.n).norm(), 1e-9);
+    }
+    // The table map was in the validation: its report says so.
+    EXPECT_FALSE(g["plan"]["params"]["planner"]["validation"]["scene"].is_null());
+  }
+  EXPECT_GE(found, 2);  // of rivella, box, ball
+}
+
+TEST(PerceptionCommands, RunKeepsObjectsOutsideTheLibraryAsClouds) {
+  const auto r = cli("run " + scene("tabletop_c") + " --time-limit 0.5 --seed 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  int unknown = 0;
+  for (const auto& g : j["grasps"]) {
+    EXPECT_TRUE(g.contains("status"));
+    if (g["id"] != "unknown") continue;
+    ++unknown;  // the pen is not in the default library: planned on its partial cloud, camera frame
+    EXPECT_NE(g["frame"].get<std::string>().find("camera"), std::string::npos);
+    EXPECT_TRUE(poseFromJson(g["X_CO"], "X_CO").isApprox(Pose::Identity()));
+  }
+  EXPECT_EQ(unknown, 1);
+}
+
+}  // namespace
