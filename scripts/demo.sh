@@ -2,7 +2,9 @@
 # Sets everything up on a fresh Debian 12 machine, builds the Release configuration and runs the main job on the
 # bundled default data: (1) the Fig. 9 table with the kd-tree baseline; (2) the system learning from its own
 # experience: a short execution-dreaming evolution (5 generations at N_i = 20000) on rivella and box, evaluated
-# on the six paper objects, then R* trained on the experiences and compared with R.
+# on the six paper objects, then R* trained on the experiences and compared with R; (3) perception: a bundled
+# simulated Kinect recording segmented, its objects recognized and posed, and a grasp planned on each with the
+# table and the other objects in the collision check.
 # Usage: bash scripts/demo.sh [extra tipgrasp demo options]    (about 3 minutes after the build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,3 +21,13 @@ echo "== A grasp planned by R* from that memory on an object it never trained on
 ./build/release/apps/tipgrasp plan --object pen --heuristic rstar --memory tipgrasp-demo/memory.db \
   --json tipgrasp-demo/pen_rstar.json --scene tipgrasp-demo/pen_rstar.ply > /dev/null && \
   python3 -c "import json; d=json.load(open('tipgrasp-demo/pen_rstar.json')); print(d['status'], 'in', round(d['time_s'],3), 's, Q1', round(d['q1'],3), ', eps', round(d['epsilon_cm'],4), 'cm, fell back to R:', d['params']['fell_back_to_r'])"
+echo
+echo "== Perception: a simulated Kinect frame (datasets/scenes/tabletop_a) -> objects, poses, grasps clear of the table"
+./build/release/apps/tipgrasp run datasets/scenes/tabletop_a --frame 0 --time-limit 2 --json tipgrasp-demo/run_tabletop_a.json > /dev/null && \
+  python3 -c "
+import json; d=json.load(open('tipgrasp-demo/run_tabletop_a.json'))
+print('table normal (camera frame)', [round(x,3) for x in d['table']['normal']], ' perception', round(d['time_s']['total'],3), 's')
+gt={o['cluster']:o for o in d.get('ground_truth',{}).get('objects',[]) if 'cluster' in o}
+for o,g in zip(d['objects'], d['grasps']):
+    print('%-8s fitness %.3f  points %5d  grasp %-18s %s' % (o['id'], o['fitness'], o['points'], g['status'], ('time %.3f s, Q1 %.3f' % (g['plan']['time_s'], g['plan']['q1'])) if 'plan' in g else g.get('reason','')))
+print('full report: tipgrasp-demo/run_tabletop_a.json (grasps in object and camera frames)')"

@@ -33,6 +33,7 @@ const char* toString(PlannerObjective o) {
 
 Json toJson(const PlannerOptions& o) {
   return Json{{"objective", toString(o.objective)},
+              {"table_contact_clearance_m", o.table_contact_clearance},
               {"alpha", o.alpha},
               {"iterations_per_level", o.iterations_per_level},
               {"move_probability", o.move_probability},
@@ -93,6 +94,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     std::vector<Eigen::Matrix<double, 6, 1>> weakest;
   };
   std::vector<Contact> contacts(static_cast<std::size_t>(f));
+  const auto table = o.validation.scene ? o.validation.scene->tableInObjectFrame() : std::nullopt;
   // Γ of a node tuple. Q1 is skipped when even its upper bound cannot lift Γ above `threshold` (the search
   // only accepts improvements, so this pruning never changes its course). The bound: the 12 axis directions,
   // and the weakest direction of the incumbent (most proposals move one or two fingertips, so the incumbent's
@@ -107,6 +109,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       contacts[i] =
           leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
                : Contact{nd.p, nd.n};
+      if (table && table->normal.dot(contacts[i].p) + table->d < o.table_contact_clearance) return e;
     }
     const bool quality = o.objective == PlannerObjective::QualityAndReachability;
     if (o.alpha != 0.0 || leaf || !quality) {

@@ -56,8 +56,12 @@ struct PlannerOptions {
   GraspQualityOptions search_quality{1.0, 4};
   bool torque_scale_from_object = true;
   LeastSquaresOptions least_squares;
-  /// Validation; its quality's torque scale follows the same rule.
+  /// Validation; its quality's torque scale follows the same rule. Its scene (if any) is also used while
+  /// searching: contacts nearer the scene's table than table_contact_clearance (metres; the node's mean
+  /// position, or the sample at the leaves) are not searched, as a fingertip there puts its finger into the
+  /// table (measured on bundled recordings: without it, 97% of the ball's validations failed on the table).
   ValidationOptions validation;
+  double table_contact_clearance = 0.02;
 };
 
 Json toJson(const PlannerOptions& options);
