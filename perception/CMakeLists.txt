@@ -43,6 +43,8 @@ endif()
 
 # gcc 12 at -O3 reports a false -Warray-bounds inside Eigen's SSE cross product as PCL's registration templates
 # instantiate it (xmmintrin.h, a 3-float vector loaded as 4); not our code, not a real access.
+# Likewise a false -Wmaybe-uninitialized inside boost::signals2 (PCL's grabber callbacks) at -O2.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/object_recognition.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds")
+  set_source_files_properties(src/openni2_source.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 endif()

@@ -203,6 +203,8 @@ int run(int argc, char** argv) {
   perceive->add_option("--topic", perceive_options.topic,
                        "ROS bag topic (default: the first PointCloud2 topic)");
   perceive->add_option("--map", map_file, "Write the scene OctoMap (.bt) of the first perceived frame");
+  std::string cloud_unit;
+  perceive->add_option("--unit", cloud_unit, "Unit of a .pcd/.ply cloud: m, cm or mm (default m)");
 
   apps::RunOptions run_options;
   auto* run_cmd = app.add_subcommand(
@@ -216,6 +218,7 @@ int run(int argc, char** argv) {
   auto* run_frame_opt =
       run_cmd->add_option("--frame", frame_index, "Frame of a multi-frame source (default 0)");
   run_cmd->add_option("--topic", run_options.perceive.topic, "ROS bag topic");
+  run_cmd->add_option("--unit", cloud_unit, "Unit of a .pcd/.ply cloud: m, cm or mm (default m)");
   run_cmd->add_option("--seed", run_options.seed, "Seed of the planner")->capture_default_str();
   run_cmd->add_option("--time-limit", run_options.planner.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
@@ -276,11 +279,13 @@ int run(int argc, char** argv) {
     std::cout << formatJson(apps::simulateScene(sim_options)) << "\n";
   } else if (*perceive) {
     if (*frame_opt) perceive_options.frame = frame_index;
+    if (!cloud_unit.empty()) perceive_options.cloud_unit_scale = grasping::unitScale(cloud_unit);
     perceive_options.map_file = map_file;
     const auto library = apps::loadObjectLibrary(library_objects);
     write_json(formatJson(apps::perceiveSource(source, library, perceive_options)));
   } else if (*run_cmd) {
     if (*run_frame_opt) run_options.perceive.frame = frame_index;
+    if (!cloud_unit.empty()) run_options.perceive.cloud_unit_scale = grasping::unitScale(cloud_unit);
     const auto library = apps::loadObjectLibrary(library_objects);
     const apps::PlanningSession session(hand, cache_dir);
     write_json(formatJson(apps::runSource(source, session, library, run_options)));

@@ -107,7 +107,7 @@ Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
 namespace {
 
 std::unique_ptr<perception::FrameSource> open(const std::string& source, const PerceiveOptions& o) {
-  return perception::openFrameSource(source, o.topic);
+  return perception::openFrameSource(source, o.topic, o.cloud_unit_scale);
 }
 
 }  // namespace

@@ -13,20 +13,22 @@ namespace {
 /// One PCD or PLY file: one frame.
 class CloudFileSource : public FrameSource {
  public:
-  explicit CloudFileSource(std::filesystem::path file) : file_(std::move(file)) {
+  CloudFileSource(std::filesystem::path file, double unit_scale) : file_(std::move(file)) {
+    options_.unit_scale = unit_scale;
     if (!std::filesystem::is_regular_file(file_))
       throw FileError(describeMismatch(file_.string(), "a PCD or PLY point-cloud file", "no such file"));
   }
   std::optional<Frame> next() override {
     if (done_) return std::nullopt;
     done_ = true;
-    return readCloudFile(file_);
+    return readCloudFile(file_, options_);
   }
   std::size_t size() const override { return 1; }
   Json describe() const override { return Json{{"kind", "cloud file"}, {"path", file_.string()}}; }
 
  private:
   std::filesystem::path file_;
+  CloudFileOptions options_;
   bool done_ = false;
 };
 
@@ -38,7 +40,8 @@ std::string lower(std::string s) {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> openFrameSource(const std::string& source, const std::string& topic) {
+std::unique_ptr<FrameSource> openFrameSource(const std::string& source, const std::string& topic,
+                                             double cloud_unit_scale) {
   const std::string expected =
       "a .pcd or .ply file, a recording folder (with recording.json), a .bag file, or openni2[:URI]";
   if (source.rfind("openni2", 0) == 0) {
@@ -48,7 +51,7 @@ std::unique_ptr<FrameSource> openFrameSource(const std::string& source, const st
   const std::filesystem::path p(source);
   if (std::filesystem::is_directory(p)) return std::make_unique<RecordingSource>(p);
   const std::string ext = lower(p.extension().string());
-  if (ext == ".pcd" || ext == ".ply") return std::make_unique<CloudFileSource>(p);
+  if (ext == ".pcd" || ext == ".ply") return std::make_unique<CloudFileSource>(p, cloud_unit_scale);
   if (ext == ".bag") return openRosbagSource(p, topic);
   if (!std::filesystem::exists(p))
     throw FileError(describeMismatch(source, expected, "no such file or folder"));

@@ -113,6 +113,19 @@ TEST(PerceptionCommands, PerceiveReadsCloudFilesAndReportsBadOnes) {
   }
   r = cli("perceive " + scene("tabletop_a") + " --frame 9");
   EXPECT_EQ(r.code, 2) << r.err;
+  // The same cloud in millimetres: refused as it is, with the fix named; read with --unit mm.
+  perception::Frame mm = rec.readFrame(0);
+  mm.points_C *= 1000.0f;
+  perception::writePcd(dir / "mm.pcd", mm);
+  r = cli("perceive " + (dir / "mm.pcd").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--unit mm"), std::string::npos) << r.err;
+  r = cli("perceive " + (dir / "mm.pcd").string() + " --unit mm --objects box,ball,rivella");
+  ASSERT_EQ(r.code, 0) << r.err;
+  int known = 0;
+  const Json mm_report = Json::parse(r.out);
+  for (const auto& o : mm_report["objects"]) known += o["id"] != "unknown";
+  EXPECT_EQ(known, 3);
   fs::remove_all(dir);
 }
 

@@ -153,6 +153,10 @@ TEST(SceneMap, GraspsPlannedOnPerceivedObjectsStayClearOfTheTable) {
       if (!plan.found()) continue;
       ++found;
       const Pose X_CH = o.recognition.X_CO * plan.X_OH;
+      // No contact within the clearance of the table: a fingertip there would put its finger into it.
+      const auto table_O = opt.validation.scene->tableInObjectFrame();
+      for (const auto& c : plan.contacts)
+        EXPECT_GE(table_O->normal.dot(c.p) + table_O->d, opt.table_contact_clearance - 1e-12);
       EXPECT_GT(lowestHandPoint(p.hand, plan.q, X_CH, *r.segmentation.table),
                 -opt.validation.scene_penetration - 1e-4)
           << o.recognition.id << " grasp " << g;

@@ -41,6 +41,8 @@ struct PerceiveOptions {
   std::optional<std::size_t> frame;
   /// ROS bags: the PointCloud2 topic (the first one if empty).
   std::string topic;
+  /// Cloud files: metres per file unit (0.001: millimetres).
+  double cloud_unit_scale = 1.0;
   perception::PerceptionOptions pipeline;
   /// If set, the scene map of the (first) perceived frame is written here (.bt).
   std::filesystem::path map_file;
