@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 
@@ -112,7 +113,11 @@ void BM_PoseErrorDistribution(benchmark::State& state) {
         ++objects;
         const Eigen::Vector3d c_true = X_CW * (truth.X_WO * truth.mesh->vertices.rowwise().mean());
         const PerceivedObject* nearest = nullptr;
-        double best = 0.05;  // a cluster within 5 cm of the true centre
+        // A cluster within half the object's size of its true centre (a tall box seen in part has its
+        // visible centroid well off the middle).
+        const Eigen::Vector3d size =
+            truth.mesh->vertices.rowwise().maxCoeff() - truth.mesh->vertices.rowwise().minCoeff();
+        double best = std::max(0.05, 0.5 * size.norm());
         for (const auto& o : r.objects) {
           const double d = (r.segmentation.clusters[o.cluster].points_C.rowwise().mean() - c_true).norm();
           if (d < best) {
@@ -120,7 +125,15 @@ void BM_PoseErrorDistribution(benchmark::State& state) {
             nearest = &o;
           }
         }
-        if (!nearest || nearest->recognition.id != truth.id) continue;
+        if (!nearest || nearest->recognition.id != truth.id) {
+          std::fprintf(stderr, "scene %zu: %s %s\n", i, truth.id.c_str(),
+                       nearest ? ("recognized as " + nearest->recognition.id + " (best candidate " +
+                                  nearest->recognition.best_candidate + ", fitness " +
+                                  std::to_string(nearest->recognition.best_fitness) + ")")
+                                     .c_str()
+                               : "not segmented (no cluster near its centre)");
+          continue;
+        }
         ++identified;
         time += nearest->recognition.time_s;
         const auto& pts = setup().library.model(truth.id).surfacePoints();

@@ -70,32 +70,40 @@ GraspValidator::GraspValidator(const kinematics::HandModel& hand,
       link_shapes_[l].push_back(kinematics::makeFclGeometry(shape));
 }
 
-std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
-                                                     const Pose& X_OH) const {
-  kinematics::HandData data(*hand_);
-  kinematics::forwardKinematics(*hand_, q, data);
-  std::vector<double> depth(hand_->links().size(), 0.0);
-  for (std::size_t l = 0; l < hand_->links().size(); ++l) {
-    const auto& shapes = hand_->links()[l].collision;
+namespace {
+
+// Per link, the deepest depth_of(shape, X_O_shape) over its collision shapes with the hand at (q, X_OH).
+template <typename Depth>
+std::vector<double> perLinkDeepest(
+    const kinematics::HandModel& hand,
+    const std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometry<double>>>>& link_shapes,
+    const Eigen::VectorXd& q, const Pose& X_OH, const Depth& depth_of) {
+  kinematics::HandData data(hand);
+  kinematics::forwardKinematics(hand, q, data);
+  std::vector<double> depth(hand.links().size(), 0.0);
+  for (std::size_t l = 0; l < hand.links().size(); ++l) {
+    const auto& shapes = hand.links()[l].collision;
     for (std::size_t k = 0; k < shapes.size(); ++k)
-      depth[l] = std::max(
-          depth[l], penetration(link_shapes_[l][k].get(), X_OH * data.X_HL[l] * shapes[k].X_LS, object));
+      depth[l] = std::max(depth[l], depth_of(*link_shapes[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
   }
   return depth;
 }
 
+}  // namespace
+
+std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
+                                                     const Pose& X_OH) const {
+  return perLinkDeepest(*hand_, link_shapes_, q, X_OH,
+                        [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) {
+                          return penetration(&shape, X_OS, object);
+                        });
+}
+
 std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& scene,
                                                           const Eigen::VectorXd& q, const Pose& X_OH) const {
-  kinematics::HandData data(*hand_);
-  kinematics::forwardKinematics(*hand_, q, data);
-  std::vector<double> depth(hand_->links().size(), 0.0);
-  for (std::size_t l = 0; l < hand_->links().size(); ++l) {
-    const auto& shapes = hand_->links()[l].collision;
-    for (std::size_t k = 0; k < shapes.size(); ++k)
-      depth[l] =
-          std::max(depth[l], scene.penetration(*link_shapes_[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
-  }
-  return depth;
+  return perLinkDeepest(
+      *hand_, link_shapes_, q, X_OH,
+      [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) { return scene.penetration(shape, X_OS); });
 }
 
 ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen::VectorXd& q,

@@ -377,8 +377,12 @@ Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
     if (debug)
       std::fprintf(stderr, "%s refined fit %.3f cov %.3f rmse %.4f\n", h.e->name.c_str(), s.fitness,
                    s.coverage, s.rmse);
-    if (s.value() > best_value) {
-      best_value = s.value();
+    // Hypotheses that pass the acceptance thresholds rank above those that do not, then by fitness × coverage
+    // (a partly hidden ball must not lose to a look-alike that fits its points but covers too little).
+    const bool acceptable = s.fitness >= o.min_fitness && s.coverage >= o.min_coverage;
+    const double value = s.value() + (acceptable ? 1.0 : 0.0);
+    if (value > best_value) {
+      best_value = value;
       best.best_candidate = h.e->name;
       best.best_fitness = s.fitness;
       best.X_CO = X_CO;
