@@ -129,7 +129,7 @@ void BM_PoseErrorDistribution(benchmark::State& state) {
           std::fprintf(stderr, "scene %zu: %s %s\n", i, truth.id.c_str(),
                        nearest ? ("recognized as " + nearest->recognition.id + " (best candidate " +
                                   nearest->recognition.best_candidate + ", fitness " +
-                                  std::to_string(nearest->recognition.best_fitness) + ")")
+                                  std::to_string(nearest->recognition.fitness) + ")")
                                      .c_str()
                                : "not segmented (no cluster near its centre)");
           continue;

@@ -255,15 +255,7 @@ int run(int argc, char** argv) {
     Rng rng(seed);
     const auto plan_result = session.plan(obj, session.hfts(obj), planner_options, rng);
     const auto& result = plan_result.result;
-    const std::string text = formatJson(apps::planReport(session, obj, plan_result, planner_options, seed));
-    std::cout << text << "\n";
-    if (!json_file.empty()) {
-      std::ofstream out(json_file);
-      if (!out)
-        throw FileError(
-            describeMismatch("--json " + json_file, "a writable file", "a path that cannot be opened"));
-      out << text << "\n";
-    }
+    write_json(formatJson(apps::planReport(session, obj, plan_result, planner_options, seed)));
     if (!scene_file.empty() && result.found())
       grasping::writeGraspScenePly(scene_file, obj, session.hand(), result.q, result.X_OH, result.contacts);
     return result.found() ? 0 : 1;

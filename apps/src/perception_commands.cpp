@@ -115,9 +115,9 @@ std::unique_ptr<perception::FrameSource> open(const std::string& source, const P
 Json perceiveSource(const std::string& source, const perception::ObjectLibrary& library,
                     const PerceiveOptions& o) {
   auto src = open(source, o);
-  const bool is_recording = std::filesystem::is_directory(source);
-  std::optional<perception::Recording> rec;
-  if (is_recording) rec = perception::Recording::load(source);
+  // A recording's ground truth, from the recording the source already loaded.
+  const auto* recording_source = dynamic_cast<const perception::RecordingSource*>(src.get());
+  const perception::Recording* rec = recording_source ? &recording_source->recording() : nullptr;
   Json frames = Json::array();
   std::size_t index = 0;
   bool map_written = false;

@@ -384,7 +384,6 @@ Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
     if (value > best_value) {
       best_value = value;
       best.best_candidate = h.e->name;
-      best.best_fitness = s.fitness;
       best.X_CO = X_CO;
       best.fitness = s.fitness;
       best.rmse = s.rmse;

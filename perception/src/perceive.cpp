@@ -49,7 +49,7 @@ Json toJson(const PerceptionResult& r) {
                            {"pixels", c.pixels.size()},
                            {"centroid_C", tipgrasp::toJson(centroid)},
                            {"best_candidate", rec.best_candidate},
-                           {"best_fitness", rec.best_fitness},
+                           {"best_fitness", rec.fitness},
                            {"candidates_tried", rec.candidates_tried},
                            {"recognition_time_s", rec.time_s}});
   }

@@ -10,9 +10,9 @@
 #include <algorithm>
 #include <chrono>
 
+#include "detail/convex_hull_2d.hpp"
 #include "detail/point_grid.hpp"
 #include "tipgrasp/core/error.hpp"
-#include "tipgrasp/perception/detail/convex_hull_2d.hpp"
 
 namespace tipgrasp::perception {
 namespace {

@@ -43,7 +43,8 @@ struct RecognitionOptions {
   /// A cluster is recognized as an object when at least this share of its points lie within
   /// fitness_distance of the model under the estimated pose (metres).
   /// (On simulated Kinect scenes the right object scored fitness ≥ 0.98; the best wrong one, a pen taken for
-  /// the glue bottle, 0.87. Coverage stays lenient: objects partly hidden by others cover less of their model.)
+  /// the glue bottle, 0.87. Coverage stays lenient: objects partly hidden by others cover less of their
+  /// model.)
   double min_fitness = 0.92;
   double fitness_distance = 0.005;
   /// ... and at least this share of the model's points that face the camera under X_CO have a cluster point
@@ -93,9 +94,8 @@ struct Recognition {
   double rmse = 0.0;
   /// Share of the camera-facing model points the cluster covers (0..1).
   double coverage = 0.0;
-  /// The best candidate and its fitness, also when it was not good enough.
+  /// The best candidate, also when it was not good enough (fitness, coverage and rmse are its figures).
   std::string best_candidate;
-  double best_fitness = 0.0;
   int candidates_tried = 0;
   double time_s = 0.0;
 };
