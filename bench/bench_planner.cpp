@@ -3,7 +3,8 @@
 // only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
 // --train-rstar>, the learned R (α = 0.5) and R* (with its fallback to R), side by side in one run; and the
 // time of one Q1 evaluation. Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env
-// PLANS_PER_CASE, default 50; MEMORY)
+// PLANS_PER_CASE, default 50; MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1
+// override PlannerOptions::q1_bound_pool and q1_bound_ray)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -55,6 +56,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   PlannerOptions o;
   o.alpha = alpha;
   o.time_limit = 1.0;
+  if (const char* e = std::getenv("Q1_BOUND_POOL")) o.q1_bound_pool = std::max(0, std::atoi(e));
+  if (const char* e = std::getenv("Q1_BOUND_RAY")) o.q1_bound_ray = std::atoi(e) != 0;
   const int n = plansPerCase();
   for (auto _ : state) {
     Rng rng(1);
@@ -121,6 +124,35 @@ void BM_Q1(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], ball.centerOfMass(), o).q1);
 }
 BENCHMARK(BM_Q1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// One ray-facet bound (q1UpperBoundAlong) on the same grasps, from a random direction (the planner starts it
+// from a nearby grasp's facet normal, which needs fewer pivots).
+void BM_Q1RayBound(benchmark::State& state) {
+  const auto box = setup().catalog.loadObject("box");
+  Rng rng(2);
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> wrenches;
+  std::vector<Eigen::Matrix<double, 6, 1>> starts;
+  GraspQualityOptions o;
+  o.cone_edges = static_cast<int>(state.range(0));
+  o.torque_scale = 1.0 / box.maxRadius();
+  for (int i = 0; i < 256; ++i) {
+    std::vector<Contact> cs;
+    for (int k = 0; k < 3; ++k) {
+      const auto j = static_cast<Eigen::Index>(rng.uniformIndex(box.surfacePoints().cols()));
+      cs.push_back({box.surfacePoints().col(j), box.surfaceNormals().col(j)});
+    }
+    wrenches.push_back(contactWrenches(cs, box.centerOfMass(), o));
+    Eigen::Matrix<double, 6, 1> u;
+    for (int k = 0; k < 6; ++k) u[k] = rng.normal();
+    starts.push_back(u.normalized());
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q1UpperBoundAlong(wrenches[i & 255], starts[i & 255]).bound);
+    ++i;
+  }
+}
+BENCHMARK(BM_Q1RayBound)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -187,6 +187,7 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
             {{"restarts", r.stats.restarts},
              {"q1_evaluations", r.stats.q1_evaluations},
              {"q1_pruned", r.stats.q1_pruned},
+             {"q1_bound_rays", r.stats.q1_bound_rays},
              {"q1_time_s", r.stats.q1_time_s},
              {"heuristic_time_s", r.stats.heuristic_time_s},
              {"post_optimization_time_s", r.stats.post_optimization_time_s},

@@ -4,9 +4,12 @@ extern "C" {
 #include <libqhull_r/qhull_ra.h>
 }
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -79,6 +82,88 @@ double q1UpperBound(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W) {
   if (W.cols() == 0) return 0.0;
   const double bound = std::min(W.rowwise().maxCoeff().minCoeff(), (-W).rowwise().maxCoeff().minCoeff());
   return std::max(bound, 0.0);
+}
+
+FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
+                                const Eigen::Matrix<double, 6, 1>& u0, int max_pivots) {
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  FacetAlongRay out;
+  const Eigen::Index m = W.cols();
+  if (m == 0 || !(u0.norm() > 0)) return out;
+  const Vec6 c = u0.normalized();
+  const double scale = W.cwiseAbs().maxCoeff();
+  const double tol = 1e-12 * std::max(scale, 1e-300);
+  auto finish = [&](const Vec6& y, bool unbounded) {
+    const double len = y.norm();
+    if (!(len > 0)) return;
+    out.direction = y / len;
+    out.bound = std::max(0.0, (out.direction.transpose() * W).maxCoeff());
+    out.outside = unbounded && out.bound <= tol;
+    if (out.outside) out.bound = 0.0;
+  };
+  // Ratio test along d from y: the first constraint w_i·y ≤ 1 (not in `active`) that d runs into, smallest
+  // index on ties (Bland); -1 when none (unbounded).
+  std::vector<char> active(static_cast<std::size_t>(m), 0);
+  auto ratio = [&](const Vec6& y, const Vec6& d, double& step) {
+    Eigen::Index enter = -1;
+    step = std::numeric_limits<double>::infinity();
+    const double dtol = tol * d.norm();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (active[static_cast<std::size_t>(i)]) continue;
+      const double rate = W.col(i).dot(d);
+      if (rate <= dtol) continue;
+      const double s = std::max(0.0, (1.0 - W.col(i).dot(y)) / rate);
+      if (s < step) {
+        step = s;
+        enter = i;
+      }
+    }
+    return enter;
+  };
+  Vec6 y = Vec6::Zero();
+  std::vector<Eigen::Index> basis;
+  // Phase 1: from the interior point y = 0 along c projected on the active constraints' null space, until
+  // six independent constraints are active (a vertex of the polar).
+  while (basis.size() < 6) {
+    Vec6 d = c;
+    if (!basis.empty()) {
+      Eigen::Matrix<double, 6, Eigen::Dynamic> A(6, static_cast<Eigen::Index>(basis.size()));
+      for (std::size_t j = 0; j < basis.size(); ++j) A.col(static_cast<Eigen::Index>(j)) = W.col(basis[j]);
+      const Eigen::MatrixXd G = A.transpose() * A;
+      d = c - A * G.ldlt().solve(A.transpose() * c);
+    }
+    if (!(d.norm() > 1e-12)) return finish(y, false), out;  // c in the active normals' span: optimal
+    double step = 0;
+    const Eigen::Index enter = ratio(y, d, step);
+    if (enter < 0) return finish(d, true), out;
+    y += step * d;
+    basis.push_back(enter);
+    active[static_cast<std::size_t>(enter)] = 1;
+  }
+  // Phase 2: simplex pivots between vertices, Bland's rule (no cycling on the degenerate vertices that the
+  // coplanar edges of one friction pyramid make).
+  for (; out.pivots < max_pivots; ++out.pivots) {
+    Eigen::Matrix<double, 6, 6> B;
+    for (int j = 0; j < 6; ++j) B.row(j) = W.col(basis[static_cast<std::size_t>(j)]).transpose();
+    const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(B);
+    const Vec6 lambda = lu.transpose().solve(c);  // c = Bᵀ λ
+    int leave = -1;
+    for (int j = 0; j < 6; ++j)
+      if (lambda[j] < -1e-12 &&
+          (leave < 0 || basis[static_cast<std::size_t>(j)] < basis[static_cast<std::size_t>(leave)]))
+        leave = j;
+    if (leave < 0) break;                         // optimal
+    const Vec6 d = lu.solve(-Vec6::Unit(leave));  // off constraint `leave`, on the other five
+    double step = 0;
+    const Eigen::Index enter = ratio(y, d, step);
+    if (enter < 0) return finish(d, true), out;
+    y += step * d;
+    active[static_cast<std::size_t>(basis[static_cast<std::size_t>(leave)])] = 0;
+    active[static_cast<std::size_t>(enter)] = 1;
+    basis[static_cast<std::size_t>(leave)] = enter;
+  }
+  finish(y, false);
+  return out;
 }
 
 GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,

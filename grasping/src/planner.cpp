@@ -25,6 +25,33 @@ std::uint64_t tupleKey(const std::vector<int>& nodes) {
   return h;
 }
 
+// Unit facet normals of earlier Q1 evaluations, the oldest overwritten first: each gives an exact upper
+// bound max_i u·w_i on the Q1 of any wrench set W.
+class BoundDirections {
+ public:
+  explicit BoundDirections(int capacity) : U_(6, std::max(0, capacity)) {}
+  void add(const Eigen::Matrix<double, 6, 1>& u) {
+    if (U_.cols() == 0) return;
+    U_.col(next_) = u;
+    next_ = (next_ + 1) % U_.cols();
+    size_ = std::max(size_, next_ == 0 ? static_cast<Eigen::Index>(U_.cols()) : next_);
+  }
+  /// min over the pool of max_i u·w_i (infinity for an empty pool); `best` receives the minimizing u.
+  double bound(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W, Eigen::Matrix<double, 6, 1>& best) {
+    if (size_ == 0) return std::numeric_limits<double>::infinity();
+    projections_.noalias() = U_.leftCols(size_).transpose() * W;
+    Eigen::Index k = 0;
+    const double b = projections_.rowwise().maxCoeff().minCoeff(&k);
+    best = U_.col(k);
+    return b;
+  }
+
+ private:
+  Eigen::Matrix<double, 6, Eigen::Dynamic> U_;
+  Eigen::Index next_ = 0, size_ = 0;
+  Eigen::MatrixXd projections_;
+};
+
 }  // namespace
 
 const char* toString(PlannerObjective o) {
@@ -40,6 +67,8 @@ Json toJson(const PlannerOptions& o) {
               {"time_limit_s", o.time_limit},
               {"max_restarts", o.max_restarts},
               {"leaf_candidates", o.leaf_candidates},
+              {"q1_bound_pool", o.q1_bound_pool},
+              {"q1_bound_ray", o.q1_bound_ray},
               {"search_quality", toJson(o.search_quality)},
               {"torque_scale_from_object", o.torque_scale_from_object},
               {"least_squares",
@@ -72,9 +101,10 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     o.search_quality.torque_scale = 1.0 / object.maxRadius();
     o.validation.quality.torque_scale = 1.0 / object.maxRadius();
   }
-  if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0)
+  if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0)
     throw InvalidArgument(describeMismatch(
-        "PlannerOptions", "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0", toJson(o).dump()));
+        "PlannerOptions", "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0, q1_bound_pool >= 0",
+        toJson(o).dump()));
   const int f = hand_->numFingertips();
   const auto top = hfts.level(0);
   if (static_cast<int>(top.size()) < f)
@@ -94,11 +124,13 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     std::vector<Eigen::Matrix<double, 6, 1>> weakest;
   };
   std::vector<Contact> contacts(static_cast<std::size_t>(f));
+  BoundDirections pool(o.q1_bound_pool);
+  constexpr double kNoThreshold = -std::numeric_limits<double>::infinity();
   const auto table = o.validation.scene ? o.validation.scene->tableInObjectFrame() : std::nullopt;
   // Γ of a node tuple. Q1 is skipped when even its upper bound cannot lift Γ above `threshold` (the search
   // only accepts improvements, so this pruning never changes its course). The bound: the 12 axis directions,
-  // and the weakest direction of the incumbent (most proposals move one or two fingertips, so the incumbent's
-  // nearest facet still bounds the new hull tightly).
+  // the weakest directions of the incumbent (most proposals move one or two fingertips, so the incumbent's
+  // nearest facets still bound the new hull tightly) and the pool of earlier weakest directions.
   auto evaluate = [&](const std::vector<int>& tuple, bool leaf, double threshold,
                       const std::vector<Eigen::Matrix<double, 6, 1>>& incumbent_weakest) {
     Eval e;
@@ -129,9 +161,37 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     }
     const auto a = Clock::now();
     const auto W = contactWrenches(contacts, object.centerOfMass(), o.search_quality);
-    double q1_bound = q1UpperBound(W);
+    double q1_bound = q1UpperBound(W), best_direction_bound = std::numeric_limits<double>::infinity();
+    Eigen::Matrix<double, 6, 1> best_direction = Eigen::Matrix<double, 6, 1>::Zero();
     for (const auto& u : incumbent_weakest)
-      q1_bound = std::min(q1_bound, std::max(0.0, (u.transpose() * W).maxCoeff()));
+      if (const double b = (u.transpose() * W).maxCoeff(); b < best_direction_bound) {
+        best_direction_bound = b;
+        best_direction = u;
+      }
+    {
+      Eigen::Matrix<double, 6, 1> u = Eigen::Matrix<double, 6, 1>::Zero();
+      if (const double b = pool.bound(W, u); b < best_direction_bound) {
+        best_direction_bound = b;
+        best_direction = u;
+      }
+    }
+    q1_bound = std::min(q1_bound, std::max(0.0, best_direction_bound));
+    // Still not pruned: the facet that the ray along the best direction crosses (a few simplex pivots, ~1 µs
+    // against ~75 µs for the hull, bench_planner BM_Q1RayBound) usually is, or is near, the nearest facet.
+    if (o.q1_bound_ray && threshold > kNoThreshold && q1_bound + o.alpha * e.reach > threshold &&
+        best_direction.squaredNorm() > 0) {
+      const auto ray = q1UpperBoundAlong(W, best_direction);
+      ++st.q1_bound_rays;
+      if (ray.outside) {  // not force closure: Q1 = 0 exactly
+        e.gamma = o.alpha * e.reach;
+        st.q1_time_s += seconds(a, Clock::now());
+        return e;
+      }
+      if (ray.bound < q1_bound) {
+        q1_bound = ray.bound;
+        pool.add(ray.direction);
+      }
+    }
     const double bound = q1_bound + o.alpha * e.reach;
     if (bound <= threshold) {
       e.gamma = bound;
@@ -142,13 +202,12 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       ++st.q1_evaluations;
       e.q1 = q.q1;
       e.weakest = q.weakest_directions;
+      for (const auto& u : q.weakest_directions) pool.add(u);
       e.gamma = q.q1 + o.alpha * e.reach;
     }
     st.q1_time_s += seconds(a, Clock::now());
     return e;
   };
-  constexpr double kNoThreshold = -std::numeric_limits<double>::infinity();
-
   // Restarts revisit the same upper-level tuples (level 0 has only 12 nodes): fully evaluated tuples are
   // remembered for the whole plan. Node indices are unique across levels, so a tuple's key names its level
   // too.
@@ -228,18 +287,33 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       if (level + 1 < hfts.numLevels() && !time_left()) break;
     }
     if (!std::isfinite(best.gamma) || last_level.empty()) continue;  // search stopped early or degenerate
-    // The best few leaf tuples, best first.
-    std::vector<std::pair<double, std::vector<int>>> candidates;
+    // The best few leaf tuples by Γ, best first (ties by key). A pruned tuple carries an upper bound of its
+    // Γ: while one ranks among the best few it is evaluated exactly, so the ranking (and the grasp) does not
+    // depend on how tight the bounds were.
+    std::vector<std::pair<double, std::uint64_t>> candidates;
     for (const auto& [key, entry] : last_level)
       if (std::isfinite(entry.second.gamma) && entry.second.q.size() > 0)
-        candidates.emplace_back(entry.second.gamma, entry.first);
-    std::sort(candidates.begin(), candidates.end(),
-              [](const auto& x, const auto& y) { return x.first > y.first; });
-    if (static_cast<int>(candidates.size()) > o.leaf_candidates)
-      candidates.resize(static_cast<std::size_t>(std::max(1, o.leaf_candidates)));
+        candidates.emplace_back(entry.second.gamma, key);
+    const auto by_gamma = [](const auto& x, const auto& y) {
+      return x.first > y.first || (x.first == y.first && x.second < y.second);
+    };
+    const auto wanted = std::min(candidates.size(), static_cast<std::size_t>(std::max(1, o.leaf_candidates)));
+    for (bool exact = false; !exact;) {
+      std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(wanted),
+                        candidates.end(), by_gamma);
+      exact = true;
+      for (std::size_t i = 0; i < wanted && exact; ++i) {
+        auto& [leaves, eval] = last_level.at(candidates[i].second);
+        if (!eval.pruned) continue;
+        eval = evaluateMemo(leaves, true, kNoThreshold, {});
+        candidates[i].first = std::isfinite(eval.gamma) ? eval.gamma : -std::numeric_limits<double>::max();
+        exact = false;
+      }
+    }
+    candidates.resize(wanted);
     bool found = false;
-    for (const auto& [gamma, leaves] : candidates) {
-      const Eval& e = last_level.at(tupleKey(leaves)).second;
+    for (const auto& [gamma, key] : candidates) {
+      const auto& [leaves, e] = last_level.at(key);
       for (int i = 0; i < f; ++i) {
         const auto& nd = nodes[leaves[i]];
         contacts[i] = Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};

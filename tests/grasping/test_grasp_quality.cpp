@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <functional>
 #include <numeric>
 
 #include "tipgrasp/core/error.hpp"
@@ -218,6 +219,112 @@ TEST(Q1, AxisUpperBoundHoldsOnRandomGrasps) {
     EXPECT_GE(tipgrasp::grasping::q1UpperBound(W), 0.0);
   }
   EXPECT_GT(closed, 20);
+}
+
+}  // namespace
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+Vec6 randomUnit6(tipgrasp::Rng& rng) {
+  Vec6 u;
+  for (int k = 0; k < 6; ++k) u[k] = rng.normal();
+  return u.normalized();
+}
+
+// Every facet of the hull of W (12 points) by brute force: each 6-subset spans a hyperplane a·w = 1; it is a
+// facet if no point lies beyond it. Returns the facets' a (normal/distance).
+std::vector<Vec6> bruteForceFacets(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W) {
+  std::vector<Vec6> facets;
+  const int n = static_cast<int>(W.cols());
+  std::vector<int> pick(6);
+  std::function<void(int, int)> rec = [&](int start, int depth) {
+    if (depth == 6) {
+      Eigen::Matrix<double, 6, 6> A;
+      for (int r = 0; r < 6; ++r) A.row(r) = W.col(pick[r]).transpose();
+      const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(A);
+      if (!lu.isInvertible()) return;
+      const Vec6 a = lu.solve(Vec6::Ones());
+      if ((a.transpose() * W).maxCoeff() <= 1 + 1e-9) facets.push_back(a);
+      return;
+    }
+    for (int i = start; i < n; ++i) {
+      pick[depth] = i;
+      rec(i + 1, depth + 1);
+    }
+  };
+  rec(0, 0);
+  return facets;
+}
+
+TEST(Q1RayBound, BoundsQ1FromAboveAndIsExactFromTheWeakestDirection) {
+  tipgrasp::Rng rng(21);
+  int closed = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<tipgrasp::Contact> cs;
+    const int contacts = 3 + trial % 2;
+    for (int i = 0; i < contacts; ++i) cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    const auto W = contactWrenches(cs, Eigen::Vector3d(0.01, -0.005, 0.0), {1.0, trial % 3 ? 4 : 8, 20.0});
+    const auto q = computeQ1(W);
+    for (int k = 0; k < 5; ++k) {
+      const auto ray = q1UpperBoundAlong(W, randomUnit6(rng));
+      EXPECT_GE(ray.bound, q.q1 - 1e-12);
+      if (ray.outside) {
+        EXPECT_FALSE(q.force_closure) << "trial " << trial;
+      }
+      if (ray.bound > 0) {
+        EXPECT_NEAR(ray.direction.norm(), 1.0, 1e-12);
+      }
+    }
+    if (!q.force_closure) continue;
+    ++closed;
+    const auto from_weakest = q1UpperBoundAlong(W, q.weakest_directions.front());
+    EXPECT_NEAR(from_weakest.bound, q.q1, 1e-9 * (1 + q.q1)) << "trial " << trial;
+  }
+  EXPECT_GT(closed, 40);
+}
+
+TEST(Q1RayBound, FindsTheFacetTheRayCrosses) {
+  // Oracle: all facets by brute force; the ray s·u0 leaves the hull through the facet with the smallest
+  // s = 1/(a·u0) over a·u0 > 0, and the bound must be that facet's distance 1/|a|.
+  tipgrasp::Rng rng(22);
+  int checked = 0;
+  for (int trial = 0; trial < 60 && checked < 25; ++trial) {
+    std::vector<tipgrasp::Contact> cs;
+    for (int i = 0; i < 3; ++i) cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    const auto W = contactWrenches(cs, Eigen::Vector3d::Zero(), {1.0, 4, 20.0});
+    if (!computeQ1(W).force_closure) continue;
+    const auto facets = bruteForceFacets(W);
+    ASSERT_FALSE(facets.empty());
+    for (int k = 0; k < 4; ++k) {
+      const Vec6 u0 = randomUnit6(rng);
+      double s_min = std::numeric_limits<double>::infinity(), distance = 0;
+      for (const auto& a : facets)
+        if (const double rate = a.dot(u0); rate > 0 && 1 / rate < s_min) {
+          s_min = 1 / rate;
+          distance = 1 / a.norm();
+        }
+      const auto ray = q1UpperBoundAlong(W, u0, 100);
+      ASSERT_LT(ray.pivots, 100);
+      EXPECT_NEAR(ray.bound, distance, 1e-9 * (1 + distance)) << "trial " << trial;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 25);
+}
+
+TEST(Q1RayBound, DetectsAnOriginOutsideTheHull) {
+  // Three contacts near the north pole of a sphere: every force has a negative z component, so no wrench
+  // set of theirs contains the origin, and the polar is unbounded along +z (force part).
+  std::vector<tipgrasp::Contact> cs = {onSphere({0.1, 0, 1}), onSphere({-0.05, 0.1, 1}),
+                                       onSphere({0, -0.1, 1})};
+  const auto W = contactWrenches(cs, Eigen::Vector3d::Zero(), {0.5, 4, 20.0});
+  ASSERT_FALSE(computeQ1(W).force_closure);
+  const auto ray = q1UpperBoundAlong(W, Vec6::Unit(2));
+  EXPECT_TRUE(ray.outside);
+  EXPECT_EQ(ray.bound, 0.0);
+  EXPECT_LE((ray.direction.transpose() * W).maxCoeff(), 1e-12);
 }
 
 }  // namespace

@@ -171,3 +171,33 @@ TEST(Planner, ConcurrentPlansEqualSequentialOnes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Planner, TighterQ1BoundsNeverChangeTheGrasp) {
+  // The pool and ray bounds only skip qhull calls whose Q1 could not win: with them off (axis bounds only)
+  // the same seed must give the same grasp, with more qhull calls.
+  for (const char* name : {"box", "rivella"}) {
+    const auto object = fx().catalog.loadObject(name);
+    const Hfts hfts = Hfts::build(object);
+    PlannerOptions tight = testOptions();
+    tight.time_limit = 1e6;  // only the restart limit may end a search
+    PlannerOptions loose = tight;
+    loose.q1_bound_pool = 0;
+    loose.q1_bound_ray = false;
+    for (std::uint64_t seed : {3, 4}) {
+      Rng a(seed), b(seed);
+      const auto rt = fx().planner.plan(object, hfts, tight, a),
+                 rl = fx().planner.plan(object, hfts, loose, b);
+      ASSERT_EQ(rt.status, rl.status) << name;
+      ASSERT_TRUE(rt.found()) << name;
+      EXPECT_EQ(rt.q, rl.q) << name;
+      EXPECT_EQ(rt.X_OH.matrix(), rl.X_OH.matrix()) << name;
+      EXPECT_EQ(rt.stats.restarts, rl.stats.restarts) << name;
+      EXPECT_LT(rt.stats.q1_evaluations, rl.stats.q1_evaluations) << name;
+      EXPECT_GT(rt.stats.q1_bound_rays, 0) << name;
+    }
+  }
+}
+
+}  // namespace

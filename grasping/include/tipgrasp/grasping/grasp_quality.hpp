@@ -61,6 +61,25 @@ GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W);
 /// accept improvements.
 double q1UpperBound(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W);
 
+struct FacetAlongRay {
+  /// max_i û·w_i for the unit direction û below: an upper bound of Q1 (0 when every wrench lies on one side).
+  double bound = 0.0;
+  /// The unit direction û. When the search ended at a vertex of the polar polytope it is the outward normal
+  /// of the hull facet that the ray from the origin along u0 crosses, and bound is that facet's distance.
+  Eigen::Matrix<double, 6, 1> direction = Eigen::Matrix<double, 6, 1>::Zero();
+  /// The ray along u0 never leaves the hull's polar: the origin is not strictly inside, Q1 = 0 exactly.
+  bool outside = false;
+  int pivots = 0;
+};
+
+/// A tight upper bound of Q1 without a hull: maximizes u0·y over the polar {y : w_i·y ≤ 1} by a small
+/// simplex method (Bland's rule, at most `max_pivots` pivots) from y = 0; at its optimum y*, the facet with
+/// normal y*/|y*| at distance 1/|y*| is the one the ray along u0 crosses. Whatever y it stops at, the bound
+/// it returns is recomputed as max_i û·w_i, so it is a valid bound even when stopped early. Starting from a
+/// facet normal of a nearby wrench set it is usually within a few per cent of Q1. u0 need not be unit.
+FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
+                                const Eigen::Matrix<double, 6, 1>& u0, int max_pivots = 24);
+
 /// {"friction_coefficient", "cone_edges", "torque_scale", "normalize_edges"}
 Json toJson(const GraspQualityOptions& options);
 

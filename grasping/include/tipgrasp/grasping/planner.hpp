@@ -51,6 +51,18 @@ struct PlannerOptions {
   /// turn before restarting: a failed validation (mostly a link hitting the object) is far cheaper to retry
   /// there.
   int leaf_candidates = 4;
+  /// Q1 is only computed (qhull) when its upper bound could lift Γ above the incumbent's; the bound is
+  /// min over directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the
+  /// incumbent's weakest facets, it uses a pool of this many facet normals from earlier Q1 evaluations of the
+  /// same plan (nearby contact tuples have nearby weakest facets). 0 disables the pool. Exact: the search's
+  /// course does not change; only tuples that are pruned carry their bound instead of Γ into the ranking of
+  /// leaf candidates. Measured (bench_planner, kd-tree heuristic): 256 halves the qhull calls on the six
+  /// objects.
+  int q1_bound_pool = 256;
+  /// When the pool's bound does not prune, tighten it with the facet that the ray along the best pool
+  /// direction crosses (q1UpperBoundAlong). Exact like the pool. Measured (jug, 5 seeds): halves the qhull
+  /// calls again; 95% of the remaining ones then improve on the incumbent or find no force closure.
+  bool q1_bound_ray = true;
   /// Q1 while searching: 4 pyramid edges (a qhull call is ~6x cheaper than with 8; the validation and every
   /// reported Q1 use 8). Its torque scale is replaced by 1/r_max of the object when torque_scale_from_object.
   GraspQualityOptions search_quality{1.0, 4};
@@ -74,6 +86,8 @@ struct PlanStatistics {
   /// Q1 computed with qhull, and Q1 skipped because its cheap upper bound could not win.
   long q1_evaluations = 0;
   long q1_pruned = 0;
+  /// Ray-facet bounds computed (q1UpperBoundAlong), pruned or not.
+  long q1_bound_rays = 0;
   /// Time in Q1 (wrenches, bound and hull).
   double q1_time_s = 0.0;
   long heuristic_evaluations = 0;
