@@ -4,7 +4,8 @@ target_link_libraries(bench_kinematics PRIVATE tipgrasp::kinematics benchmark::b
 target_compile_definitions(bench_kinematics PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
 
 add_executable(bench_planner bench_planner.cpp)
-target_link_libraries(bench_planner PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping benchmark::benchmark tipgrasp_warnings)
+target_link_libraries(bench_planner PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp_test_support
+                      benchmark::benchmark tipgrasp_warnings)
 target_compile_definitions(bench_planner PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
 
 add_executable(bench_learning bench_learning.cpp)

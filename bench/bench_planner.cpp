@@ -10,11 +10,14 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "ceres_grasp_refinement.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/kinematics/configuration_sampling.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
 
 namespace {
@@ -153,6 +156,59 @@ void BM_Q1RayBound(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Q1RayBound)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// The joint-and-pose refinement (refineGrasp, our dense Levenberg–Marquardt) against the same problem in
+// Ceres (tests/support/ceres_grasp_refinement: bounded joints, left-SE(3) manifold, DENSE_QR), on 64 seeded
+// problems: arg 0 = reachable contacts from a start 0.1 rad off (the planner's usual case), arg 1 = contacts
+// pushed 1–3 cm apart (no exact solution). Counters: mean final ε and iterations.
+void BM_RefineGrasp(benchmark::State& state, bool use_ceres) {
+  const auto& hand = setup().hand;
+  Rng rng(41);
+  struct Problem {
+    Eigen::VectorXd q0;
+    Pose X0;
+    std::vector<Contact> contacts;
+  };
+  std::vector<Problem> problems;
+  kinematics::HandData data(hand);
+  for (int i = 0; i < 64; ++i) {
+    const Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(hand, rng);
+    Pose X = Pose::Identity();
+    X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                     .normalized()
+                     .toRotationMatrix();
+    std::vector<Contact> contacts;
+    for (const auto& t : kinematics::fingertipContacts(hand, q_true, data)) {
+      Contact c = transform(X, t);
+      c.n = -c.n;
+      contacts.push_back(c);
+    }
+    if (state.range(0) == 1) {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& c : contacts) centroid += c.p / double(contacts.size());
+      for (auto& c : contacts) c.p += rng.uniform(0.01, 0.03) * (c.p - centroid).normalized();
+    }
+    Eigen::VectorXd q0 = q_true;
+    for (Eigen::Index k = 0; k < q0.size(); ++k) q0[k] += 0.1 * rng.normal();
+    q0 = q0.cwiseMax(hand.lowerLimits()).cwiseMin(hand.upperLimits());
+    const Pose X0 = fitHandPose(kinematics::fingertipContacts(hand, q0, data), contacts, 0.005);
+    problems.push_back({q0, X0, contacts});
+  }
+  const LeastSquaresOptions o;  // the planner's: 60 iterations at most
+  std::size_t i = 0;
+  double eps = 0, iterations = 0;
+  for (auto _ : state) {
+    const auto& p = problems[i++ % problems.size()];
+    const auto fit = use_ceres ? test_support::refineGraspWithCeres(hand, p.q0, p.X0, p.contacts, o).fit
+                               : refineGrasp(hand, p.q0, p.X0, p.contacts, o);
+    eps += fit.epsilon;
+    iterations += fit.iterations;
+  }
+  state.counters["eps_cm"] = 100 * eps / double(i);
+  state.counters["iterations"] = iterations / double(i);
+}
+BENCHMARK_CAPTURE(BM_RefineGrasp, ours, false)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_RefineGrasp, ceres, true)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

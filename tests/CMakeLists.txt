@@ -43,7 +43,7 @@ endif()
 tipgrasp_add_test(test_grasping
   SOURCES grasping/test_object_model.cpp grasping/test_grasp_quality.cpp grasping/test_hfts.cpp
           grasping/test_hand_pose_fit.cpp grasping/test_planner.cpp grasping/test_object_cloud.cpp
-  LIBS tipgrasp::grasping tipgrasp::learning Threads::Threads)
+  LIBS tipgrasp::grasping tipgrasp::learning tipgrasp_test_support Threads::Threads)
 
 tipgrasp_add_test(test_learning
   SOURCES learning/test_kdtree_heuristic.cpp learning/test_gaussian_mixture.cpp learning/test_regression_forest.cpp learning/test_forest_heuristic.cpp learning/test_memory.cpp learning/test_dreaming.cpp

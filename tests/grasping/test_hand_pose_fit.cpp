@@ -102,3 +102,58 @@ TEST(HandPoseFit, MismatchedSizesAreRefused) {
 }
 
 }  // namespace
+
+#include "ceres_grasp_refinement.hpp"
+
+namespace {
+
+TEST(HandPoseFit, JointRefinementReachesTheMinimumCeresFinds) {
+  // Second implementation: the same least-squares problem solved by Ceres (bounded joints, pose on a
+  // left-SE(3) manifold). From the same start both must end at the same cost, on reachable contacts (ε → 0)
+  // and on contacts no configuration reaches (a residual minimum: contacts pushed 1–3 cm apart).
+  Rng rng(31);
+  int compared = 0;
+  double sum_ours = 0, sum_ceres = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(sdh(), rng);
+    const Pose X = randomPose(rng);
+    auto contacts = contactsOf(q_true, X);
+    if (trial % 2) {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& c : contacts) centroid += c.p / 3.0;
+      for (auto& c : contacts) c.p += rng.uniform(0.01, 0.03) * (c.p - centroid).normalized();
+    }
+    const Eigen::VectorXd q0 = (q_true + 0.1 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); }))
+                                   .cwiseMax(sdh().lowerLimits())
+                                   .cwiseMin(sdh().upperLimits());
+    kinematics::HandData d(sdh());
+    const Pose X0 = fitHandPose(kinematics::fingertipContacts(sdh(), q0, d), contacts, 0.005);
+    LeastSquaresOptions o;
+    o.max_iterations = 200;
+    const auto ours = refineGrasp(sdh(), q0, X0, contacts, o);
+    const auto ceres = test_support::refineGraspWithCeres(sdh(), q0, X0, contacts, o);
+    auto cost = [&](const GraspFitResult& r) {
+      double c = 0;
+      for (int i = 0; i < 3; ++i)
+        c += (r.fingertips_O[i].p - contacts[i].p).squaredNorm() +
+             o.normal_weight * o.normal_weight * (r.fingertips_O[i].n + contacts[i].n).squaredNorm();
+      return c;
+    };
+    ASSERT_TRUE(ceres.converged) << "trial " << trial;
+    if (trial % 2 == 0) {  // reachable: both at ε ≈ 0
+      EXPECT_LT(ours.epsilon, 1e-6) << "trial " << trial;
+      EXPECT_LT(ceres.fit.epsilon, 1e-6) << "trial " << trial;
+    } else {
+      // Unreachable: 13 unknowns, 18 residuals, a flat valley of near-equal minima; the two solvers stop at
+      // different points of it (joints up to 0.3 rad apart), so compare costs: measured ours/Ceres 0.43–1.22.
+      EXPECT_LE(cost(ours), 1.3 * cost(ceres.fit)) << "trial " << trial;
+      sum_ours += cost(ours);
+      sum_ceres += cost(ceres.fit);
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, 24);
+  EXPECT_LE(sum_ours, 1.05 * sum_ceres);
+}
+
+}  // namespace

@@ -5,7 +5,12 @@
 /// The least-squares problems are small (d + 6 ≤ ~20 unknowns, 6f residuals) and solved by our own dense
 /// Levenberg–Marquardt with analytic Jacobians from the kinematics module and a Lie-group (left,
 /// object-frame) update of the pose; joint limits are kept by projection. We chose it over Ceres for these
-/// sizes: no per-solve set-up cost, and the SE(3) update is exact at every step.
+/// sizes: no per-solve set-up cost, and the SE(3) update is exact at every step. Measured against the same
+/// problem in Ceres 2.1 (tests/support/ceres_grasp_refinement: bounded joints, left-SE(3) manifold,
+/// DENSE_QR; bench_planner BM_RefineGrasp, 64 seeded SDH problems): 27 vs 87 µs per solve on reachable
+/// contacts (3.2x), 159 vs 635 µs where no exact solution exists (4.0x), final ε equal (0.83 vs 0.84 cm;
+/// bench/results/2026-12-13-least-squares.txt);
+/// test_hand_pose_fit checks that both reach the same minimum.
 
 #include <Eigen/Core>
 #include <span>
