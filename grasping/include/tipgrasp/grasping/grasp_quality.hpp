@@ -75,8 +75,8 @@ struct FacetAlongRay {
 /// A tight upper bound of Q1 without a hull: maximizes u0·y over the polar {y : w_i·y ≤ 1} by a small
 /// simplex method (Bland's rule, at most `max_pivots` pivots) from y = 0; at its optimum y*, the facet with
 /// normal y*/|y*| at distance 1/|y*| is the one the ray along u0 crosses. Whatever y it stops at, the bound
-/// it returns is recomputed as max_i û·w_i, so it is a valid bound even when stopped early. Starting from a
-/// facet normal of a nearby wrench set it is usually within a few per cent of Q1. u0 need not be unit.
+/// it returns is recomputed as max_i û·w_i, so it is a valid bound even when stopped early. From W's own
+/// weakest facet normal it returns Q1 itself. u0 need not be unit (it must be non-zero).
 FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
                                 const Eigen::Matrix<double, 6, 1>& u0, int max_pivots = 24);
 

@@ -54,10 +54,10 @@ struct PlannerOptions {
   /// Q1 is only computed (qhull) when its upper bound could lift Γ above the incumbent's; the bound is
   /// min over directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the
   /// incumbent's weakest facets, it uses a pool of this many facet normals from earlier Q1 evaluations of the
-  /// same plan (nearby contact tuples have nearby weakest facets). 0 disables the pool. Exact: the search's
-  /// course does not change; only tuples that are pruned carry their bound instead of Γ into the ranking of
-  /// leaf candidates. Measured (bench_planner, kd-tree heuristic): 256 halves the qhull calls on the six
-  /// objects.
+  /// same plan (nearby contact tuples have nearby weakest facets). 0 disables the pool. Exact: neither the
+  /// search's course nor the grasp changes (a pruned tuple that would rank among the leaf candidates is
+  /// evaluated exactly). Measured (bench_planner, kd-tree heuristic): 256 cuts the qhull calls by 19–43% on
+  /// the six objects.
   int q1_bound_pool = 256;
   /// When the pool's bound does not prune, tighten it with the facet that the ray along the best pool
   /// direction crosses (q1UpperBoundAlong). Exact like the pool. Measured (jug, 5 seeds): halves the qhull
