@@ -61,7 +61,7 @@ struct PlannerOptions {
   int q1_bound_pool = 256;
   /// When the pool's bound does not prune, tighten it with the facet that the ray along the best pool
   /// direction crosses (q1UpperBoundAlong). Exact like the pool. Measured (jug, 5 seeds): halves the qhull
-  /// calls again; 95% of the remaining ones then improve on the incumbent or find no force closure.
+  /// calls again; over 90% of the remaining ones then improve on the incumbent (before: 25%).
   bool q1_bound_ray = true;
   /// Q1 while searching: 4 pyramid edges (a qhull call is ~6x cheaper than with 8; the validation and every
   /// reported Q1 use 8). Its torque scale is replaced by 1/r_max of the object when torque_scale_from_object.
