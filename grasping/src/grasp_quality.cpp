@@ -93,13 +93,15 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
   const Vec6 c = u0.normalized();
   const double scale = W.cwiseAbs().maxCoeff();
   const double tol = 1e-12 * std::max(scale, 1e-300);
+  // The result for the direction y (the final vertex, or the polar's unbounded direction).
   auto finish = [&](const Vec6& y, bool unbounded) {
     const double len = y.norm();
-    if (!(len > 0)) return;
+    if (!(len > 0)) return out;
     out.direction = y / len;
     out.bound = std::max(0.0, (out.direction.transpose() * W).maxCoeff());
     out.outside = unbounded && out.bound <= tol;
     if (out.outside) out.bound = 0.0;
+    return out;
   };
   // Ratio test along d from y: the first constraint w_i·y ≤ 1 (not in `active`) that d runs into, smallest
   // index on ties (Bland); -1 when none (unbounded).
@@ -132,10 +134,10 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
       const Eigen::MatrixXd G = A.transpose() * A;
       d = c - A * G.ldlt().solve(A.transpose() * c);
     }
-    if (!(d.norm() > 1e-12)) return finish(y, false), out;  // c in the active normals' span: optimal
+    if (!(d.norm() > 1e-12)) return finish(y, false);  // c in the active normals' span: optimal
     double step = 0;
     const Eigen::Index enter = ratio(y, d, step);
-    if (enter < 0) return finish(d, true), out;
+    if (enter < 0) return finish(d, true);
     y += step * d;
     basis.push_back(enter);
     active[static_cast<std::size_t>(enter)] = 1;
@@ -156,14 +158,13 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
     const Vec6 d = lu.solve(-Vec6::Unit(leave));  // off constraint `leave`, on the other five
     double step = 0;
     const Eigen::Index enter = ratio(y, d, step);
-    if (enter < 0) return finish(d, true), out;
+    if (enter < 0) return finish(d, true);
     y += step * d;
     active[static_cast<std::size_t>(basis[static_cast<std::size_t>(leave)])] = 0;
     active[static_cast<std::size_t>(enter)] = 1;
     basis[static_cast<std::size_t>(leave)] = enter;
   }
-  finish(y, false);
-  return out;
+  return finish(y, false);
 }
 
 GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,
