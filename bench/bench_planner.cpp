@@ -1,10 +1,12 @@
 // Planner figures (issues #3, #4): per object of the paper's six, success within the 1 s budget, median and
 // mean plan time, mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality
 // only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
-// --train-rstar>, the learned R (α = 0.5) and R* (with its fallback to R), side by side in one run; and the
+// --train-rstar>, the learned R (α = 0.5), R* (with its fallback to R) and R* alone (rstar_only: the paper's
+// planner, no fallback), side by side in one run, with each stage's share of the plan time (for rstar the
+// stages are the fallback's when it fell back); and the
 // time of one Q1 evaluation. Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env
 // PLANS_PER_CASE, default 50; MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1
-// override PlannerOptions::q1_bound_pool and q1_bound_ray)
+// override PlannerOptions::q1_bound_pool and q1_bound_ray; LEAF_CANDIDATES overrides leaf_candidates)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -61,21 +63,39 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   o.time_limit = 1.0;
   if (const char* e = std::getenv("Q1_BOUND_POOL")) o.q1_bound_pool = std::max(0, std::atoi(e));
   if (const char* e = std::getenv("Q1_BOUND_RAY")) o.q1_bound_ray = std::atoi(e) != 0;
+  if (const char* e = std::getenv("LEAF_CANDIDATES")) o.leaf_candidates = std::max(1, std::atoi(e));
   const int n = plansPerCase();
   for (auto _ : state) {
     Rng rng(1);
     std::vector<double> times;
-    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0;
-    long q1_evals = 0;
+    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
+    long q1_evals = 0, failures = 0, fell_back = 0, restarts = 0;
     int found = 0;
     for (int i = 0; i < n; ++i) {
-      const auto* learned = mode == "forest" || mode == "rstar" ? learnedSession(mode) : nullptr;
-      const auto r =
-          learned ? learned->plan(object, hfts, o, rng).result : setup().planner.plan(object, hfts, o, rng);
+      const auto* learned = mode == "forest" || mode == "rstar" || mode == "rstar_only"
+                                ? learnedSession(mode == "forest" ? "forest" : "rstar")
+                                : nullptr;
+      PlanResult r;
+      if (mode == "rstar_only") {  // R* alone (the paper's planner: no fallback to R)
+        auto ro = o;
+        ro.objective = PlannerObjective::ReachabilityOnly;
+        r = learned->planner().plan(object, hfts, ro, rng);
+      } else if (learned) {
+        auto p = learned->plan(object, hfts, o, rng);
+        fell_back += p.fell_back;
+        r = std::move(p.result);
+      } else {
+        r = setup().planner.plan(object, hfts, o, rng);
+      }
       times.push_back(r.time_s);
       total += r.time_s;
       q1_time += r.stats.q1_time_s;
       q1_evals += r.stats.q1_evaluations;
+      heuristic += r.stats.heuristic_time_s;
+      post += r.stats.post_optimization_time_s;
+      validation += r.stats.validation_time_s;
+      for (int f : r.stats.validation_failures) failures += f;
+      restarts += r.stats.restarts;
       if (!r.found()) continue;
       ++found;
       eps += r.epsilon;
@@ -91,14 +111,23 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["q1"] = found ? q1 / found : 0;
     state.counters["q1_evals"] = double(q1_evals) / n;
     state.counters["q1_share"] = q1_time / total;
+    state.counters["heuristic_share"] = heuristic / total;
+    state.counters["post_opt_share"] = post / total;
+    state.counters["validation_share"] = validation / total;
+    state.counters["failed_validations"] = double(failures) / n;
+    state.counters["restarts"] = double(restarts) / n;
+    if (mode == "rstar") state.counters["fell_back"] = double(fell_back) / n;
   }
 }
 
 void registerPlans() {
   for (const char* obj : {"rivella", "box", "pen", "jug", "ball", "key"})
-    for (const auto& [label, alpha] :
-         {std::pair<const char*, double>{"alpha0", 0.0}, {"kdtree", 3.0}, {"forest", 0.5}, {"rstar", 0.5}}) {
-      if ((std::string(label) == "forest" || std::string(label) == "rstar") && !std::getenv("MEMORY"))
+    for (const auto& [label, alpha] : {std::pair<const char*, double>{"alpha0", 0.0},
+                                       {"kdtree", 3.0},
+                                       {"forest", 0.5},
+                                       {"rstar", 0.5},
+                                       {"rstar_only", 0.5}}) {
+      if (std::string(label) != "alpha0" && std::string(label) != "kdtree" && !std::getenv("MEMORY"))
         continue;
       benchmark::RegisterBenchmark((std::string("BM_Plan/") + obj + "/" + label).c_str(),
                                    [obj = std::string(obj), label = std::string(label),
@@ -127,6 +156,31 @@ void BM_Q1(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], ball.centerOfMass(), o).q1);
 }
 BENCHMARK(BM_Q1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// The surface sample nearest a fingertip (the validation's achieved contact, 3 per validation): the object's
+// kd-tree (Arg 1) against scanning the 5000 samples (Arg 0, what the validation did before).
+void BM_NearestSurfaceSample(benchmark::State& state) {
+  const auto jug = setup().catalog.loadObject("jug");
+  const auto& P = jug.surfacePoints();
+  Rng rng(3);
+  std::vector<Eigen::Vector3d> queries;
+  for (int i = 0; i < 256; ++i) {
+    const auto j = static_cast<Eigen::Index>(rng.uniformIndex(static_cast<std::uint64_t>(P.cols())));
+    queries.push_back(P.col(j) + 0.005 * Eigen::Vector3d(rng.uniform01() - 0.5, rng.uniform01() - 0.5,
+                                                         rng.uniform01() - 0.5));
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& q = queries[i++ & 255];
+    Eigen::Index best = 0;
+    if (state.range(0) == 1)
+      best = jug.nearestSurfaceSample(q);
+    else
+      (P.colwise() - q).colwise().squaredNorm().minCoeff(&best);
+    benchmark::DoNotOptimize(best);
+  }
+}
+BENCHMARK(BM_NearestSurfaceSample)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // One ray-facet bound (q1UpperBoundAlong) on the same grasps, from a random direction (the planner starts it
 // from a nearby grasp's facet normal, which needs fewer pivots).

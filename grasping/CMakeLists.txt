@@ -1,6 +1,7 @@
 find_package(fcl REQUIRED)
 find_package(Qhull CONFIG REQUIRED)
 find_package(octomap REQUIRED)
+find_package(nanoflann REQUIRED)
 
 add_library(tipgrasp_grasping
   src/object_model.cpp
@@ -17,4 +18,4 @@ add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_grasping
   PUBLIC tipgrasp::core tipgrasp::kinematics
-  PRIVATE fcl Qhull::qhull_r octomap octomath tipgrasp_warnings)
+  PRIVATE fcl Qhull::qhull_r octomap octomath nanoflann::nanoflann tipgrasp_warnings)

@@ -122,10 +122,9 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
     e2 += (t.p - contacts[i].p).squaredNorm();
     worst_angle = std::max(worst_angle, std::acos(std::clamp(-t.n.dot(contacts[i].n), -1.0, 1.0)));
     // Achieved contact: the surface sample nearest the fingertip.
-    const auto& P = object.surfacePoints();
-    Eigen::Index best = 0;
-    (P.colwise() - t.p).colwise().squaredNorm().minCoeff(&best);
-    r.achieved_contacts.push_back(Contact{P.col(best), object.surfaceNormals().col(best)});
+    const Eigen::Index best = object.nearestSurfaceSample(t.p);
+    r.achieved_contacts.push_back(
+        Contact{object.surfacePoints().col(best), object.surfaceNormals().col(best)});
   }
   r.epsilon = std::sqrt(e2);
   if (r.epsilon > o.max_position_error && fail(ValidationFailure::PositionError)) return r;

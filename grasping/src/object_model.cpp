@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "detail/surface_index.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/kinematics/fcl_geometry.hpp"
@@ -114,6 +115,7 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   }
   m.points_ = points;
   m.normals_ = normals;
+  m.surface_index_ = std::make_shared<const detail::SurfaceIndex>(m.points_);
   m.mesh_ = std::make_shared<TriangleMesh>();
   m.com_ = options.com ? *options.com : centroid;
   m.bbox_min_ = lo;
@@ -307,6 +309,7 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   }
   m.points_ = points;
   m.normals_ = normals;
+  m.surface_index_ = std::make_shared<const detail::SurfaceIndex>(m.points_);
   m.bbox_min_ = lo;
   m.bbox_max_ = hi;
   m.max_radius_ = 0;
@@ -323,6 +326,10 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   m.hash_ = h;
   m.mesh_ = out;
   return m;
+}
+
+Eigen::Index ObjectModel::nearestSurfaceSample(const Eigen::Vector3d& p_O) const {
+  return surface_index_->nearest(p_O);
 }
 
 Json ObjectModel::describe() const {

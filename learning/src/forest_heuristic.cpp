@@ -14,7 +14,9 @@ namespace {
 
 using grasping::detail::BinaryReader;
 using grasping::detail::BinaryWriter;
-constexpr char kMagic[8] = {'T', 'G', 'H', 'E', 'U', 'R', '0', '1'};
+constexpr char kMagic[8] = {'T', 'G', 'H', 'E', 'U', 'R', '0', '2'};
+// Version 01: no experience density after the forest.
+constexpr char kMagicV1[8] = {'T', 'G', 'H', 'E', 'U', 'R', '0', '1'};
 constexpr std::size_t kBlock = 1024;
 
 void checkConfigurations(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, const char* where) {
@@ -40,6 +42,8 @@ Json toJson(const ForestHeuristicOptions& o) {
               {"code_position_weight", o.code_position_weight},
               {"centroid_distance_weight", o.centroid_distance_weight},
               {"calibration_samples", o.calibration_samples},
+              {"rstar_density_max_components", o.rstar_density_max_components},
+              {"rstar_density_fit", toJson(o.rstar_density_fit)},
               {"coverage_quantile", o.coverage_quantile}};
 }
 
@@ -65,7 +69,7 @@ void ForestHeuristic::calibrate(const Eigen::MatrixXd& inputs, const ForestHeuri
   std::vector<double> ell(k);
   std::vector<Eigen::Index> pick(k);
   for (std::size_t i = 0; i < k; ++i) pick[i] = static_cast<Eigen::Index>(k == n ? i : rng.uniformIndex(n));
-  detail::forEachIndex(k, [&](std::size_t i) { ell[i] = forest_->predict(inputs.col(pick[i])).log_density; });
+  detail::forEachIndex(k, [&](std::size_t i) { ell[i] = logDensity(inputs.col(pick[i])).second; });
   reference_log_density_ = quantile(ell, 0.5);
   const double low = quantile(ell, o.coverage_quantile) - reference_log_density_;
   coverage_threshold_ = kind_ == Kind::R ? 1.0 / (1.0 + std::exp(-low)) : low;
@@ -111,6 +115,10 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinemat
   X.topRows(C.rows()) = C;
   X.row(C.rows()) = o.centroid_distance_weight * r.transpose();
   h->forest_ = RegressionForest::train(X, Q, o.rstar_forest, rng);
+  if (o.rstar_density_max_components > 0) {
+    const int m = std::min<int>(o.rstar_density_max_components, static_cast<int>(X.cols()));
+    h->density_ = selectGaussianMixtureByBic(X, m, o.rstar_density_fit, rng).best.model;
+  }
   h->calibrate(X, o, rng);
   return h;
 }
@@ -121,20 +129,25 @@ grasping::ReachabilityEstimate ForestHeuristic::evaluate(const GraspCode& code, 
   if (nc != want)
     throw InvalidArgument(describeMismatch(
         "ForestHeuristic::evaluate", "a code of " + std::to_string(want) + " entries", std::to_string(nc)));
-  ForestPrediction p;
+  std::pair<Eigen::VectorXd, double> p;
   if (kind_ == Kind::RStar) {
     Eigen::VectorXd x(nc + 1);
     x.head(nc) = code.values;
     x[nc] = centroid_distance_weight_ * r;
-    p = forest_->predict(x);
+    p = logDensity(x);
   } else {
-    p = forest_->predict(code.values);
+    p = logDensity(code.values);
   }
   grasping::ReachabilityEstimate e;
-  e.q = p.mean.cwiseMax(lower_).cwiseMin(upper_);
-  const double log_ratio = std::clamp(p.log_density - reference_log_density_, -700.0, 700.0);
+  e.q = p.first.cwiseMax(lower_).cwiseMin(upper_);
+  const double log_ratio = std::clamp(p.second - reference_log_density_, -700.0, 700.0);
   e.score = kind_ == Kind::R ? 1.0 / (1.0 + std::exp(-log_ratio)) : log_ratio;
   return e;
+}
+
+std::pair<Eigen::VectorXd, double> ForestHeuristic::logDensity(const Eigen::VectorXd& x) const {
+  auto p = forest_->predict(x);
+  return {std::move(p.mean), p.log_density + (density_ ? density_->logDensity(x) : 0.0)};
 }
 
 std::vector<char> ForestHeuristic::serialize() const {
@@ -152,6 +165,9 @@ std::vector<char> ForestHeuristic::serialize() const {
   const auto f = forest_->serialize();
   w.put(static_cast<std::uint64_t>(f.size()));
   w.putBytes(f.data(), f.size());
+  const std::string density = density_ ? density_->toJson().dump() : std::string();
+  w.put(static_cast<std::uint64_t>(density.size()));
+  w.putBytes(density.data(), density.size());
   return w.finish();
 }
 
@@ -160,11 +176,13 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::deserialize(const kinema
   BinaryReader rd(std::move(bytes));
   auto fail = [](const std::string& what) {
     return InvalidArgument(
-        describeMismatch("learned heuristic data", "a tipgrasp heuristic blob (TGHEUR01)", what));
+        describeMismatch("learned heuristic data", "a tipgrasp heuristic blob (TGHEUR02 or 01)", what));
   };
   if (!rd.ok()) throw fail("a checksum mismatch (corrupt or truncated)");
   char magic[8];
-  if (!rd.getBytes(magic, 8) || std::memcmp(magic, kMagic, 8) != 0) throw fail("another format");
+  if (!rd.getBytes(magic, 8)) throw fail("another format");
+  const bool v1 = std::memcmp(magic, kMagicV1, 8) == 0;
+  if (!v1 && std::memcmp(magic, kMagic, 8) != 0) throw fail("another format");
   std::shared_ptr<ForestHeuristic> h(new ForestHeuristic());
   std::int32_t kind = 0, d = 0;
   if (!rd.get(h->hand_hash_) || !rd.get(kind) || !rd.get(d)) throw fail("a short header");
@@ -182,8 +200,24 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::deserialize(const kinema
       fsize > (1ULL << 34))
     throw fail("a short header");
   std::vector<char> f(fsize);
-  if (!rd.getBytes(f.data(), f.size()) || !rd.atEnd()) throw fail("a truncated forest");
+  if (!rd.getBytes(f.data(), f.size())) throw fail("a truncated forest");
   h->forest_ = RegressionForest::deserialize(std::move(f));
+  if (!v1) {
+    std::uint64_t dsize = 0;
+    if (!rd.get(dsize) || dsize > (1ULL << 30)) throw fail("a truncated experience density");
+    std::string density(dsize, '\0');
+    if (!rd.getBytes(density.data(), density.size())) throw fail("a truncated experience density");
+    if (dsize > 0) {
+      try {
+        h->density_ = GaussianMixture::fromJson(Json::parse(density));
+      } catch (const std::exception& e) {
+        throw fail(std::string("an unreadable experience density (") + e.what() + ")");
+      }
+      if (h->density_->dimension() != h->forest_->inputDimension())
+        throw fail("an experience density of another dimension");
+    }
+  }
+  if (!rd.atEnd()) throw fail("trailing bytes");
   const int f_tips = hand.numFingertips();
   const int want = f_tips * (f_tips - 1) + (h->kind_ == Kind::RStar ? 1 : 0);
   if (h->forest_->inputDimension() != want || h->forest_->outputDimension() != d)

@@ -217,4 +217,20 @@ TEST(ObjectModel, SamplingIsSeeded) {
   EXPECT_NE(ObjectModel::fromMesh("c", makeSphere(0.03), o).contentHash(), a.contentHash());
 }
 
+// The surface index against brute force (the nearest sample by scanning all of them).
+TEST(ObjectModel, NearestSurfaceSampleIsExact) {
+  const double R = 0.04;
+  const auto ball = ObjectModel::fromMesh("ball", makeSphere(R, 4));
+  const auto& P = ball.surfacePoints();
+  Rng rng(8);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d p(0.12 * (rng.uniform01() - 0.5), 0.12 * (rng.uniform01() - 0.5),
+                            0.12 * (rng.uniform01() - 0.5));
+    Eigen::Index brute = 0;
+    (P.colwise() - p).colwise().squaredNorm().minCoeff(&brute);
+    const auto fast = ball.nearestSurfaceSample(p);
+    EXPECT_NEAR((P.col(fast) - p).norm(), (P.col(brute) - p).norm(), 1e-12);
+  }
+}
+
 }  // namespace

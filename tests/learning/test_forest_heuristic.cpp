@@ -2,7 +2,11 @@
 // r in R*'s input, serialization, and refusal of another hand's or corrupt blobs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/detail/binary_io.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
@@ -97,6 +101,108 @@ TEST(ForestHeuristic, RStarUsesTheCentroidDistance) {
   EXPECT_THROW(ForestHeuristic::trainRStar(s.model, Q, r.head(10), {}, rng), InvalidArgument);
 }
 
+// R*'s score is the joint log-density of (Θ_γ, x): the forest's log p(Θ_γ|x) plus the experience density's
+// log p(x), relative to ℓ_ref. Checked against the two parts computed on their own, and against a model
+// trained without the density (posterior alone).
+TEST(ForestHeuristic, RStarScoreIsPosteriorPlusExperienceDensity) {
+  const auto& s = setup();
+  const Eigen::MatrixXd Q = s.manifold.leftCols(1500);
+  const Eigen::MatrixXd codes = graspCodesOf(s.model, Q, 10.0);
+  Eigen::VectorXd r(Q.cols());
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) r[i] = 0.01 + 0.05 * codes(0, i) / 10.0;
+  Rng a(4), b(4);
+  const auto with = ForestHeuristic::trainRStar(s.model, Q, r, {}, a);
+  ForestHeuristicOptions none;
+  none.rstar_density_max_components = 0;
+  const auto without = ForestHeuristic::trainRStar(s.model, Q, r, none, b);
+  ASSERT_NE(with->experienceDensity(), nullptr);
+  EXPECT_EQ(without->experienceDensity(), nullptr);
+  EXPECT_EQ(with->experienceDensity()->dimension(), static_cast<int>(codes.rows()) + 1);
+  const Eigen::MatrixXd other = graspCodesOf(s.model, s.held_out.leftCols(50), 10.0);
+  for (Eigen::Index i = 0; i < other.cols(); ++i) {
+    const double ri = 0.02 + 0.001 * static_cast<double>(i);
+    Eigen::VectorXd x(other.rows() + 1);
+    x << other.col(i), 10.0 * ri;
+    const double posterior = with->forest().predict(x).log_density;
+    const double expected = std::clamp(
+        posterior + with->experienceDensity()->logDensity(x) - with->referenceLogDensity(), -700.0, 700.0);
+    EXPECT_NEAR(with->evaluate(GraspCode{other.col(i)}, ri).score, expected, 1e-9 * (1 + std::abs(expected)));
+    const double alone =
+        std::clamp(without->forest().predict(x).log_density - without->referenceLogDensity(), -700.0, 700.0);
+    EXPECT_NEAR(without->evaluate(GraspCode{other.col(i)}, ri).score, alone, 1e-9 * (1 + std::abs(alone)));
+  }
+}
+
+// What the density is for: grasps unlike every experience. Experiences are one kind of grasp (fingertips
+// close together); a reachable grasp of another kind (fingertips far apart) must fall below the coverage
+// threshold, held-out grasps of the experienced kind above it. The posterior alone separates them less.
+TEST(ForestHeuristic, RStarCoverageSeparatesUnexperiencedGraspsWithTheDensity) {
+  const auto& s = setup();
+  const Eigen::MatrixXd codes = graspCodesOf(s.model, s.manifold, 10.0);
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(codes.cols()));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<Eigen::Index>(i);
+  std::sort(order.begin(), order.end(),
+            [&](auto i, auto j) { return codes.col(i).head(3).sum() < codes.col(j).head(3).sum(); });
+  // Train on the closest 3000 but every 4th (held out); the 1000 widest are the other kind.
+  std::vector<Eigen::Index> train, near, far(order.end() - 1000, order.end());
+  for (std::size_t k = 0; k < 4000; ++k) (k % 4 == 3 ? near : train).push_back(order[k]);
+  Eigen::MatrixXd Q(s.model.numActuated(), static_cast<Eigen::Index>(train.size()));
+  for (std::size_t k = 0; k < train.size(); ++k)
+    Q.col(static_cast<Eigen::Index>(k)) = s.manifold.col(train[k]);
+  const Eigen::VectorXd r = Eigen::VectorXd::Constant(Q.cols(), 0.02);
+  auto fraction_covered = [&](const ForestHeuristic& h, const std::vector<Eigen::Index>& idx) {
+    int covered = 0;
+    for (const auto i : idx)
+      covered += h.evaluate(GraspCode{codes.col(i)}, 0.02).score >= h.coverageThreshold();
+    return static_cast<double>(covered) / static_cast<double>(idx.size());
+  };
+  Rng a(5), b(5);
+  const auto with = ForestHeuristic::trainRStar(s.model, Q, r, {}, a);
+  ForestHeuristicOptions none;
+  none.rstar_density_max_components = 0;
+  const auto without = ForestHeuristic::trainRStar(s.model, Q, r, none, b);
+  const double near_with = fraction_covered(*with, near), far_with = fraction_covered(*with, far);
+  const double near_without = fraction_covered(*without, near), far_without = fraction_covered(*without, far);
+  EXPECT_GT(near_with, 0.8) << near_with;  // measured 0.875 (posterior alone: 0.85 near, 0.17 far)
+  EXPECT_LT(far_with, 0.05) << far_with;
+  EXPECT_GT(near_with - far_with, near_without - far_without)
+      << "with density " << near_with << "/" << far_with << ", without " << near_without << "/"
+      << far_without;
+}
+
+// Memories saved before the experience density hold version-01 blobs (no density after the forest): they
+// still load, and score with the posterior alone.
+TEST(ForestHeuristic, LoadsVersion01BlobsWithoutDensity) {
+  const auto& s = setup();
+  const Eigen::MatrixXd Q = s.manifold.leftCols(600);
+  const Eigen::VectorXd r = Eigen::VectorXd::Constant(Q.cols(), 0.02);
+  ForestHeuristicOptions none;
+  none.rstar_density_max_components = 0;
+  Rng rng(6);
+  const auto h = ForestHeuristic::trainRStar(s.model, Q, r, none, rng);
+  grasping::detail::BinaryWriter w;  // the version-01 layout, written field by field
+  const char magic[8] = {'T', 'G', 'H', 'E', 'U', 'R', '0', '1'};
+  w.putBytes(magic, 8);
+  w.put(h->handHash());
+  w.put(std::int32_t{1});
+  w.put(static_cast<std::int32_t>(s.model.numActuated()));
+  w.putBytes(s.model.lowerLimits().data(), sizeof(double) * static_cast<std::size_t>(s.model.numActuated()));
+  w.putBytes(s.model.upperLimits().data(), sizeof(double) * static_cast<std::size_t>(s.model.numActuated()));
+  w.put(h->codeOptions().position_weight);
+  w.put(10.0);  // centroid distance weight (the default)
+  w.put(h->referenceLogDensity());
+  w.put(h->coverageThreshold());
+  const auto f = h->forest().serialize();
+  w.put(static_cast<std::uint64_t>(f.size()));
+  w.putBytes(f.data(), f.size());
+  const auto old = ForestHeuristic::deserialize(s.model, w.finish());
+  EXPECT_EQ(old->experienceDensity(), nullptr);
+  const Eigen::MatrixXd codes = graspCodesOf(s.model, s.held_out.leftCols(20), 10.0);
+  for (Eigen::Index i = 0; i < codes.cols(); ++i)
+    EXPECT_EQ(old->evaluate(GraspCode{codes.col(i)}, 0.03).score,
+              h->evaluate(GraspCode{codes.col(i)}, 0.03).score);
+}
+
 TEST(ForestHeuristic, SerializeRoundTripAndRefusals) {
   const auto& s = setup();
   const auto bytes = s.r->serialize();
@@ -107,6 +213,18 @@ TEST(ForestHeuristic, SerializeRoundTripAndRefusals) {
     const auto b = back->evaluate(GraspCode{codes.col(i)});
     EXPECT_EQ(a.q, b.q);
     EXPECT_EQ(a.score, b.score);
+  }
+  {  // R* with its experience density
+    const Eigen::MatrixXd Q = s.manifold.leftCols(600);
+    const Eigen::VectorXd r = Eigen::VectorXd::Constant(Q.cols(), 0.02);
+    Rng rng(7);
+    const auto h = ForestHeuristic::trainRStar(s.model, Q, r, {}, rng);
+    ASSERT_NE(h->experienceDensity(), nullptr);
+    const auto h2 = ForestHeuristic::deserialize(s.model, h->serialize());
+    ASSERT_NE(h2->experienceDensity(), nullptr);
+    for (Eigen::Index i = 0; i < codes.cols(); ++i)
+      EXPECT_EQ(h->evaluate(GraspCode{codes.col(i)}, 0.025).score,
+                h2->evaluate(GraspCode{codes.col(i)}, 0.025).score);
   }
   const auto other = kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) +
                                                          "/hands/four_finger/four_finger.urdf");

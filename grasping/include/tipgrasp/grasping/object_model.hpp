@@ -19,6 +19,9 @@ class CollisionGeometry;
 }
 
 namespace tipgrasp::grasping {
+namespace detail {
+class SurfaceIndex;
+}
 
 /// What the loader changed to make a scanned mesh usable.
 struct MeshRepairReport {
@@ -88,6 +91,9 @@ class ObjectModel {
   /// The object's collision geometry (FCL BVH over the mesh), object frame.
   const std::shared_ptr<fcl::CollisionGeometry<double>>& collisionGeometry() const { return bvh_; }
 
+  /// Column of surfacePoints() nearest p_O (object frame, metres); exact (kd-tree, ~1 µs). Thread-safe.
+  Eigen::Index nearestSurfaceSample(const Eigen::Vector3d& p_O) const;
+
   /// {"name", "size_m", "com", "surface_samples", "repair": {...}}
   Json describe() const;
 
@@ -102,6 +108,7 @@ class ObjectModel {
   MeshRepairReport repair_;
   std::uint64_t hash_ = 0;
   std::shared_ptr<fcl::CollisionGeometry<double>> bvh_;
+  std::shared_ptr<const detail::SurfaceIndex> surface_index_;
 };
 
 }  // namespace tipgrasp::grasping
