@@ -3,6 +3,7 @@
 #include <nanoflann.hpp>
 #include <sstream>
 
+#include "tipgrasp/core/detail/matrix_columns.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/detail/binary_io.hpp"
@@ -14,18 +15,7 @@ namespace {
 
 constexpr char kMagic[8] = {'T', 'G', 'K', 'D', 'T', 'R', '0', '1'};
 
-// nanoflann dataset over the columns of a column-major matrix.
-struct CodeColumns {
-  const Eigen::MatrixXd* m;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(m->cols()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return (*m)(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
-  }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
+using CodeColumns = tipgrasp::detail::MatrixColumns<Eigen::MatrixXd>;
 
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CodeColumns>,
                                                  CodeColumns, -1, std::size_t>;

@@ -6,6 +6,8 @@
 #include <memory>
 #include <nanoflann.hpp>
 
+#include "tipgrasp/core/detail/matrix_columns.hpp"
+
 namespace tipgrasp::grasping::detail {
 
 class SurfaceIndex {
@@ -28,17 +30,7 @@ class SurfaceIndex {
   }
 
  private:
-  struct Columns {
-    const Eigen::Matrix3Xd* m;
-    std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(m->cols()); }
-    double kdtree_get_pt(std::size_t i, std::size_t d) const {
-      return (*m)(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
-    }
-    template <class B>
-    bool kdtree_get_bbox(B&) const {
-      return false;
-    }
-  };
+  using Columns = tipgrasp::detail::MatrixColumns<Eigen::Matrix3Xd>;
   using Params = nanoflann::KDTreeSingleIndexAdaptorParams;
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Columns>, Columns, 3,
                                                    std::size_t>;

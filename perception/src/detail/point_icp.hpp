@@ -9,6 +9,8 @@
 #include <memory>
 #include <nanoflann.hpp>
 
+#include "tipgrasp/core/detail/matrix_columns.hpp"
+
 namespace tipgrasp::perception::detail {
 
 class PointKdTree {
@@ -33,17 +35,7 @@ class PointKdTree {
   }
 
  private:
-  struct Columns {
-    const Eigen::Matrix3Xf* m;
-    std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(m->cols()); }
-    float kdtree_get_pt(std::size_t i, std::size_t d) const {
-      return (*m)(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
-    }
-    template <class B>
-    bool kdtree_get_bbox(B&) const {
-      return false;
-    }
-  };
+  using Columns = tipgrasp::detail::MatrixColumns<Eigen::Matrix3Xf>;
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Columns>, Columns, 3,
                                                    std::size_t>;
   std::unique_ptr<Eigen::Matrix3Xf> data_;
