@@ -43,6 +43,19 @@ double codeResidual(const kinematics::HandModel& hand, const Eigen::VectorXd& q,
       .norm();
 }
 
+// Experiences for R*: the first n manifold configurations, their codes, and r correlated with the fingertip
+// spread (as grasps of objects of a size).
+struct Experiences {
+  Eigen::MatrixXd Q, codes;
+  Eigen::VectorXd r;
+};
+Experiences experiences(const Setup& s, Eigen::Index n) {
+  Experiences e{s.manifold.leftCols(n), graspCodesOf(s.model, s.manifold.leftCols(n), 10.0),
+                Eigen::VectorXd(n)};
+  for (Eigen::Index i = 0; i < n; ++i) e.r[i] = 0.01 + 0.05 * e.codes(0, i) / 10.0;
+  return e;
+}
+
 }  // namespace
 
 TEST(ForestHeuristic, ThetaGammaReproducesTheCodeFarBetterThanTheMeanConfiguration) {
@@ -83,11 +96,7 @@ TEST(ForestHeuristic, ScoreIsCalibratedOnTheManifoldAndLowForImpossibleCodes) {
 
 TEST(ForestHeuristic, RStarUsesTheCentroidDistance) {
   const auto& s = setup();
-  // Experiences: configurations with r correlated to the fingertip spread (as grasps of objects of a size).
-  const Eigen::MatrixXd Q = s.manifold.leftCols(3000);
-  const Eigen::MatrixXd codes = graspCodesOf(s.model, Q, 10.0);
-  Eigen::VectorXd r(Q.cols());
-  for (Eigen::Index i = 0; i < Q.cols(); ++i) r[i] = 0.01 + 0.05 * codes(0, i) / 10.0;
+  const auto [Q, codes, r] = experiences(s, 3000);
   Rng rng(3);
   const auto rstar = ForestHeuristic::trainRStar(s.model, Q, r, {}, rng);
   EXPECT_EQ(rstar->name(), "rstar");
@@ -106,10 +115,7 @@ TEST(ForestHeuristic, RStarUsesTheCentroidDistance) {
 // trained without the density (posterior alone).
 TEST(ForestHeuristic, RStarScoreIsPosteriorPlusExperienceDensity) {
   const auto& s = setup();
-  const Eigen::MatrixXd Q = s.manifold.leftCols(1500);
-  const Eigen::MatrixXd codes = graspCodesOf(s.model, Q, 10.0);
-  Eigen::VectorXd r(Q.cols());
-  for (Eigen::Index i = 0; i < Q.cols(); ++i) r[i] = 0.01 + 0.05 * codes(0, i) / 10.0;
+  const auto [Q, codes, r] = experiences(s, 1500);
   Rng a(4), b(4);
   const auto with = ForestHeuristic::trainRStar(s.model, Q, r, {}, a);
   ForestHeuristicOptions none;
