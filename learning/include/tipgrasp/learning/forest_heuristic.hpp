@@ -18,8 +18,9 @@
 /// forest places Θ, not whether γ resembles an experienced grasp, and an input unlike every experience can
 /// still land in a confident leaf. Measured on the balanced run's memory (1200 experiences of rivella and
 /// box; 3000 random leaf tuples per object): Spearman correlation of the score with the tuple's Q1 0.03–0.25
-/// for the posterior alone, 0.43–0.72 with p(x) (R's: 0.14–0.60); planning with R* alone, the jug went from
-/// 26 to 9 ms per grasp and the key from 32 to 17 ms. This is the paper's intent for R* ("it implicitly
+/// for the posterior alone, 0.43–0.72 with p(x) (R's: 0.14–0.60); planning with R* alone (bench_planner
+/// rstar_only, bench/results/2026-12-13-rstar-density.txt), the jug went from 23.4 to 10.6 ms per grasp and
+/// the key from 23.6 to 11.1 ms. This is the paper's intent for R* ("it implicitly
 /// suppresses grasps that are not robust") made explicit; the coverage threshold then separates objects whose
 /// grasps are unlike the experiences.
 ///
