@@ -3,8 +3,8 @@
 // only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
 // --train-rstar>, the learned R (α = 0.5), R* (with its fallback to R) and R* alone (rstar_only: the paper's
 // planner, no fallback), side by side in one run, with each stage's share of the plan time (for rstar the
-// stages are the fallback's when it fell back); and the
-// time of one Q1 evaluation. Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env
+// stages are the fallback's when it fell back) and the failed validations per plan by reason (fail_*); and
+// the time of one Q1 evaluation. Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env
 // PLANS_PER_CASE, default 50; MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1
 // override PlannerOptions::q1_bound_pool and q1_bound_ray; LEAF_CANDIDATES overrides leaf_candidates)
 #include <benchmark/benchmark.h>
@@ -70,6 +70,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
     long q1_evals = 0, failures = 0, fell_back = 0, restarts = 0;
+    std::vector<long> by_reason(7, 0);
     int found = 0;
     for (int i = 0; i < n; ++i) {
       const auto* learned = mode == "forest" || mode == "rstar" || mode == "rstar_only"
@@ -94,7 +95,10 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       heuristic += r.stats.heuristic_time_s;
       post += r.stats.post_optimization_time_s;
       validation += r.stats.validation_time_s;
-      for (int f : r.stats.validation_failures) failures += f;
+      for (std::size_t k = 0; k < r.stats.validation_failures.size(); ++k) {
+        failures += r.stats.validation_failures[k];
+        by_reason.at(k) += r.stats.validation_failures[k];
+      }
       restarts += r.stats.restarts;
       if (!r.found()) continue;
       ++found;
@@ -116,6 +120,10 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["validation_share"] = validation / total;
     state.counters["failed_validations"] = double(failures) / n;
     state.counters["restarts"] = double(restarts) / n;
+    for (std::size_t k = 1; k < by_reason.size(); ++k)  // failed validations per plan by reason
+      if (by_reason[k] > 0)
+        state.counters[std::string("fail_") + toString(static_cast<ValidationFailure>(k))] =
+            double(by_reason[k]) / n;
     if (mode == "rstar") state.counters["fell_back"] = double(fell_back) / n;
   }
 }

@@ -59,12 +59,6 @@ class ObjectCache {
   std::map<std::string, std::pair<grasping::ObjectModel, grasping::Hfts>> cache_;
 };
 
-double centroidDistance(const grasping::ObjectModel& object, const std::vector<Contact>& contacts) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& k : contacts) c += k.p / static_cast<double>(contacts.size());
-  return (c - object.centerOfMass()).norm();
-}
-
 learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects,
                                     const std::string& name, int generation, const std::string& heuristic,
                                     int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed) {
@@ -213,13 +207,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         ++plans;
         const auto p = session.plan(object, hfts, o.planner, rng);
         if (!p.result.found()) continue;
-        learning::Experience e;
+        auto e = experienceOf(object, p.result, g);
         e.object = n;
-        e.q = p.result.q;
-        e.centroid_distance = centroidDistance(object, p.result.contacts);
-        e.q1 = p.result.q1;
-        e.epsilon = p.result.epsilon;
-        e.generation = g;
         memory->addExperience(e);
         ++have;
       }

@@ -62,7 +62,12 @@ int run(int argc, char** argv) {
                    "--memory")
       ->check(CLI::IsMember({"kdtree", "forest", "rstar"}))
       ->capture_default_str();
-  plan->add_option("--memory", heuristic_choice.memory, "Memory database (made by tipgrasp evolve)");
+  plan->add_option("--memory", heuristic_choice.memory,
+                   "Memory database (made by tipgrasp evolve; with --record, created if absent)");
+  bool record = false;
+  plan->add_flag("--record", record,
+                 "Store a found grasp in --memory as an experience: the next 'tipgrasp evolve' generation "
+                 "dreams on it and R* learns from it when next trained");
   plan->add_option("--json", json_file, "Also write the result to this file");
   plan->add_option("--scene", scene_file, "Write a PLY scene (object, hand, contacts) of a found grasp");
   plan->add_option("--cache", cache_dir, "Cache folder for the kd-tree and HFTS files")
@@ -250,12 +255,19 @@ int run(int argc, char** argv) {
   } else if (*plan) {
     const auto obj =
         apps::loadObjectArgument(object, unit.empty() ? std::nullopt : std::optional<std::string>(unit));
+    if (record && heuristic_choice.memory.empty())
+      throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory DB)", "none"));
     const apps::PlanningSession session(hand, cache_dir, heuristic_choice);
     if (!alpha_given) planner_options.alpha = apps::defaultAlpha(heuristic_choice.kind);
     Rng rng(seed);
     const auto plan_result = session.plan(obj, session.hfts(obj), planner_options, rng);
     const auto& result = plan_result.result;
-    write_json(formatJson(apps::planReport(session, obj, plan_result, planner_options, seed)));
+    auto report = apps::planReport(session, obj, plan_result, planner_options, seed);
+    if (record)
+      report["recorded_experience"] =
+          result.found() ? Json(apps::recordExperience(heuristic_choice.memory, session.hand(), obj, result))
+                         : Json(nullptr);
+    write_json(formatJson(report));
     if (!scene_file.empty() && result.found())
       grasping::writeGraspScenePly(scene_file, obj, session.hand(), result.q, result.X_OH, result.contacts);
     return result.found() ? 0 : 1;

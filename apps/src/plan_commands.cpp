@@ -198,6 +198,34 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
   return out;
 }
 
+learning::Experience experienceOf(const grasping::ObjectModel& object, const grasping::PlanResult& plan,
+                                  int generation) {
+  if (!plan.found() || plan.contacts.empty())
+    throw InvalidArgument(
+        describeMismatch("an experience of '" + object.name() + "'", "a found grasp",
+                         std::string("a plan with status ") + grasping::toString(plan.status)));
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& c : plan.contacts) centroid += c.p / static_cast<double>(plan.contacts.size());
+  learning::Experience e;
+  e.object = object.name();
+  e.q = plan.q;
+  e.centroid_distance = (centroid - object.centerOfMass()).norm();
+  e.q1 = plan.q1;
+  e.epsilon = plan.epsilon;
+  e.generation = generation;
+  return e;
+}
+
+std::int64_t recordExperience(const std::filesystem::path& memory_file, const kinematics::HandModel& hand,
+                              const grasping::ObjectModel& object, const grasping::PlanResult& plan) {
+  if (memory_file.empty())
+    throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory)", "none"));
+  auto e = experienceOf(object, plan, 0);
+  const auto memory = learning::Memory::open(memory_file, hand);
+  e.generation = memory->latestGeneration().value_or(0);
+  return memory->addExperience(e);
+}
+
 namespace {
 
 struct MeanStd {

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -118,6 +119,34 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   int table_rows = -1;
   while (std::getline(table, line)) ++table_rows;
   EXPECT_EQ(table_rows, 4);
+  fs::remove_all(dir);
+}
+
+// What `plan --record` stored, of any object, is dreamt on by the next generation with the gathered ones.
+TEST(Evolve, RecordedExperiencesOfAnyObjectAreDreamtOn) {
+  const auto dir = tempDir("evolve_recorded");
+  auto o = smallEvolution(dir, 1);
+  o.eval_grasps = 0;
+  const apps::PlanningSession kd("sdh", o.cache_dir);
+  const auto pen = apps::loadObjectArgument("pen", std::nullopt);
+  grasping::PlannerOptions po;
+  po.time_limit = 30;
+  po.max_restarts = 100;
+  Rng rng(2);
+  const auto p = kd.plan(pen, kd.hfts(pen), po, rng).result;
+  ASSERT_TRUE(p.found());
+  const auto id = apps::recordExperience(o.memory, kd.hand(), pen, p);
+  std::ostringstream log;
+  apps::runEvolution(o, log);
+  const auto memory = learning::Memory::open(o.memory, kd.hand());
+  const auto gens = memory->generations();
+  ASSERT_EQ(gens.size(), 2u);
+  EXPECT_EQ(gens[1].experiences, 2u * 8u + 1u);  // the training objects' quota and the recorded one
+  EXPECT_TRUE(memory->pendingExperiences().empty());
+  const auto all = memory->allExperiences();
+  EXPECT_EQ(
+      std::count_if(all.begin(), all.end(), [&](const auto& e) { return e.id == id && e.object == "pen"; }),
+      1);
   fs::remove_all(dir);
 }
 

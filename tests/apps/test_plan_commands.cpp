@@ -123,3 +123,52 @@ TEST(PlanCommands, LearnedHeuristicsNeedATrainedMemory) {
   EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"oracle", {}, {}}), InvalidArgument);
   std::filesystem::remove_all(dir);
 }
+
+// `plan --record`: a found grasp becomes an experience in M_E and M*_E; r is the distance from the centre of
+// mass to the contacts' centroid (closed form on placed contacts).
+TEST(PlanCommands, RecordedGraspsBecomePendingExperiences) {
+  const auto ball = apps::loadObjectArgument("ball", std::nullopt);
+  grasping::PlanResult placed;
+  placed.status = grasping::PlanStatus::Found;
+  const Eigen::Vector3d c = ball.centerOfMass();
+  for (const Eigen::Vector3d& d :
+       {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(-0.03, 0, 0.03), Eigen::Vector3d(0, 0, 0.03)})
+    placed.contacts.push_back(Contact{c + d, d.normalized()});
+  placed.q = Eigen::VectorXd::Constant(7, 0.1);
+  placed.q1 = 0.25;
+  placed.epsilon = 0.001;
+  const auto e = apps::experienceOf(ball, placed, 4);
+  EXPECT_NEAR(e.centroid_distance, 0.02, 1e-12);
+  EXPECT_EQ(e.object, "ball");
+  EXPECT_EQ(e.generation, 4);
+  EXPECT_DOUBLE_EQ(e.q1, 0.25);
+  grasping::PlanResult none;
+  none.status = grasping::PlanStatus::TimeLimitReached;
+  EXPECT_THROW(apps::experienceOf(ball, none, 0), InvalidArgument);
+
+  const auto dir = tempDir("record");
+  std::filesystem::create_directories(dir);
+  const auto db = dir / "memory.db";
+  EXPECT_THROW(apps::recordExperience({}, session().hand(), ball, placed), InvalidArgument);
+  EXPECT_THROW(apps::recordExperience(db, session().hand(), ball, none), InvalidArgument);
+  grasping::PlannerOptions o;
+  o.time_limit = 30;
+  o.max_restarts = 100;
+  Rng rng(5);
+  const auto r = session().planner().plan(ball, session().hfts(ball), o, rng);
+  ASSERT_TRUE(r.found());
+  const auto first = apps::recordExperience(db, session().hand(), ball, r);  // creates the memory
+  const auto second = apps::recordExperience(db, session().hand(), ball, placed);
+  EXPECT_NE(first, second);
+  const auto memory = learning::Memory::open(db, session().hand());
+  const auto pending = memory->pendingExperiences();
+  ASSERT_EQ(pending.size(), 2u);
+  EXPECT_EQ(memory->allExperiences().size(), 2u);
+  const auto& stored = pending[0].id == first ? pending[0] : pending[1];
+  EXPECT_EQ(stored.object, "ball");
+  EXPECT_TRUE(stored.q.isApprox(r.q, 1e-12));
+  EXPECT_DOUBLE_EQ(stored.q1, r.q1);
+  EXPECT_DOUBLE_EQ(stored.epsilon, r.epsilon);
+  EXPECT_EQ(stored.generation, 0);
+  std::filesystem::remove_all(dir);
+}

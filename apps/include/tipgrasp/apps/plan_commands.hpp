@@ -107,6 +107,19 @@ grasping::ObjectModel loadObjectArgument(const std::string& object, const std::o
 Json planReport(const PlanningSession& session, const grasping::ObjectModel& object, const SessionPlan& plan,
                 const grasping::PlannerOptions& options, std::uint64_t seed);
 
+/// A found grasp as an experience of `object` (paper Sec. III-B: Θ_E the planned configuration, r the
+/// distance from the centre of mass to the contacts' centroid, metres), made by `generation`'s heuristic.
+/// Throws InvalidArgument for a plan that found no grasp.
+learning::Experience experienceOf(const grasping::ObjectModel& object, const grasping::PlanResult& plan,
+                                  int generation);
+
+/// `tipgrasp plan --record`: stores a found grasp in the memory at `memory` (created if absent) as an
+/// experience in M_E (the next `tipgrasp evolve` generation dreams on it, whatever the object) and M*_E (R*
+/// learns from it when next trained); committed before returning. Returns its id. Throws FileError for a
+/// memory of another hand or a corrupt one, InvalidArgument for a plan that found no grasp.
+std::int64_t recordExperience(const std::filesystem::path& memory, const kinematics::HandModel& hand,
+                              const grasping::ObjectModel& object, const grasping::PlanResult& plan);
+
 struct DemoOptions {
   /// The paper's six evaluation objects.
   std::vector<std::string> objects = {"rivella", "box", "pen", "jug", "ball", "key"};
