@@ -28,6 +28,18 @@ const apps::PlanningSession& session() {
   return s;
 }
 
+// A plan that is given time to succeed (the tests check what is done with a found grasp).
+grasping::PlannerOptions patientOptions() {
+  grasping::PlannerOptions o;
+  o.time_limit = 30;
+  o.max_restarts = 100;
+  return o;
+}
+grasping::PlanResult planGrasp(const grasping::ObjectModel& object, std::uint64_t seed) {
+  Rng rng(seed);
+  return session().planner().plan(object, session().hfts(object), patientOptions(), rng);
+}
+
 TEST(PlanCommands, ObjectArgumentTakesCatalogNamesAndMeshFilesWithUnits) {
   EXPECT_EQ(apps::loadObjectArgument("ball", std::nullopt).name(), "ball");
   const auto glue_file = (apps::dataDirectory() / "objects" / "glue_mm.stl").string();
@@ -40,13 +52,9 @@ TEST(PlanCommands, ObjectArgumentTakesCatalogNamesAndMeshFilesWithUnits) {
 
 TEST(PlanCommands, PlanReportHasTheDocumentedFields) {
   const auto ball = apps::loadObjectArgument("ball", std::nullopt);
-  grasping::PlannerOptions o;
-  o.time_limit = 30;
-  o.max_restarts = 100;
-  Rng rng(3);
-  const auto r = session().planner().plan(ball, session().hfts(ball), o, rng);
+  const auto r = planGrasp(ball, 3);
   ASSERT_TRUE(r.found());
-  const Json j = apps::planReport(session(), ball, apps::SessionPlan{r, false, ""}, o, 3);
+  const Json j = apps::planReport(session(), ball, apps::SessionPlan{r, false, ""}, patientOptions(), 3);
   EXPECT_EQ(j["status"], "found");
   EXPECT_EQ(j["contacts"].size(), 3u);
   EXPECT_EQ(j["q"].size(), 7u);
@@ -151,11 +159,7 @@ TEST(PlanCommands, RecordedGraspsBecomePendingExperiences) {
   const auto db = dir / "memory.db";
   EXPECT_THROW(apps::recordExperience({}, session().hand(), ball, placed), InvalidArgument);
   EXPECT_THROW(apps::recordExperience(db, session().hand(), ball, none), InvalidArgument);
-  grasping::PlannerOptions o;
-  o.time_limit = 30;
-  o.max_restarts = 100;
-  Rng rng(5);
-  const auto r = session().planner().plan(ball, session().hfts(ball), o, rng);
+  const auto r = planGrasp(ball, 5);
   ASSERT_TRUE(r.found());
   const auto first = apps::recordExperience(db, session().hand(), ball, r);  // creates the memory
   const auto second = apps::recordExperience(db, session().hand(), ball, placed);
