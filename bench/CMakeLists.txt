@@ -15,3 +15,7 @@ target_compile_definitions(bench_learning PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_
 add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE tipgrasp::perception benchmark::benchmark tipgrasp_warnings)
 target_compile_definitions(bench_perception PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
+
+add_executable(heuristic_error heuristic_error.cpp)
+target_link_libraries(heuristic_error PRIVATE tipgrasp::learning tipgrasp::grasping tipgrasp_warnings)
+target_compile_definitions(heuristic_error PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")

@@ -1,5 +1,6 @@
 // Learning figures (issue #4): one dreaming generation at N_i = 10^5 with its stages timed (GMM with BIC,
-// Gaussian sampling, resampling, forest training), GMM fits and forest training on the same data that
+// Gaussian sampling, resampling, forest training; Arg 0 trains R on exact codes only, Arg 1 with the default
+// turned-normal copies), GMM fits and forest training on the same data that
 // bench/compare_sklearn.py fits with scikit-learn, and heuristic query times. Run:
 //   build/release/bench/bench_learning [--benchmark_filter=...]
 // env: NI (default 100000), MHAT (default 8), SKLEARN_DATA_DIR (default /tmp/tipgrasp-sklearn): where the
@@ -77,7 +78,9 @@ void BM_DreamingGeneration(benchmark::State& state) {
     const auto r = dream(s.hand, s.checker, boot.manifold, s.experiences, o, rng);
     const double dream_s = since(t1);
     const auto t2 = Clock::now();
-    const auto h = ForestHeuristic::trainR(s.hand, r.manifold, {}, rng);
+    ForestHeuristicOptions fo;  // Arg 0: R on the exact codes only (before turned-normal copies)
+    if (state.range(0) == 0) fo.code_normal_turn_copies = 0;
+    const auto h = ForestHeuristic::trainR(s.hand, r.manifold, fo, rng);
     const double forest_s = since(t2);
     state.counters["bootstrap_s"] = boot_s;
     state.counters["gmm_bic_s"] = r.gmm_s;
@@ -90,7 +93,7 @@ void BM_DreamingGeneration(benchmark::State& state) {
     state.counters["leaves"] = static_cast<double>(h->forest().numLeaves());
   }
 }
-BENCHMARK(BM_DreamingGeneration)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_DreamingGeneration)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
 
 // One GMM fit of m components on the bootstrap manifold; the data and our figures go to SKLEARN_DATA_DIR for
 // compare_sklearn.py (same m, tol, max_iter, reg_covar, n_init = 1, k-means initialization).

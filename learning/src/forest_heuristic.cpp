@@ -1,8 +1,10 @@
 #include "tipgrasp/learning/forest_heuristic.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 
 #include "detail/parallel.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -39,6 +41,8 @@ double quantile(std::vector<double> v, double q) {
 Json toJson(const ForestHeuristicOptions& o) {
   return Json{{"forest", toJson(o.forest)},
               {"rstar_forest", toJson(o.rstar_forest)},
+              {"code_normal_turn_copies", o.code_normal_turn_copies},
+              {"code_normal_turn_rad", o.code_normal_turn},
               {"code_position_weight", o.code_position_weight},
               {"centroid_distance_weight", o.centroid_distance_weight},
               {"calibration_samples", o.calibration_samples},
@@ -47,17 +51,25 @@ Json toJson(const ForestHeuristicOptions& o) {
               {"coverage_quantile", o.coverage_quantile}};
 }
 
-Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, double weight) {
+Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, double weight,
+                             double max_normal_turn, std::uint64_t seed) {
   const int f = hand.numFingertips();
   Eigen::MatrixXd C(f * (f - 1), Q.cols());
+  const double cos_max = std::cos(max_normal_turn);
   detail::forEachBlock(
-      static_cast<std::size_t>(Q.cols()), kBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+      static_cast<std::size_t>(Q.cols()), kBlock, [&](std::size_t block, std::size_t b, std::size_t e) {
         kinematics::HandData data(hand);
+        Rng rng(seed + 0x9e3779b97f4a7c15ULL * (block + 1));  // one stream per block: any core count
         for (std::size_t i = b; i < e; ++i) {
           const auto c = static_cast<Eigen::Index>(i);
-          C.col(c) =
-              computeGraspCode(kinematics::fingertipContacts(hand, Q.col(c), data), GraspCodeOptions{weight})
-                  .values;
+          auto tips = kinematics::fingertipContacts(hand, Q.col(c), data);
+          if (max_normal_turn > 0)
+            for (auto& t : tips) {  // turn by an angle uniform on the cap of half-angle max_normal_turn
+              Eigen::Vector3d axis(rng.normal(), rng.normal(), rng.normal());
+              axis = (axis - axis.dot(t.n) * t.n).normalized();
+              t.n = Eigen::AngleAxisd(std::acos(rng.uniform(cos_max, 1.0)), axis) * t.n;
+            }
+          C.col(c) = computeGraspCode(tips, GraspCodeOptions{weight}).values;
         }
       });
   return C;
@@ -92,8 +104,21 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics:
                                                                const ForestHeuristicOptions& o, Rng& rng) {
   checkConfigurations(hand, manifold, "ForestHeuristic::trainR manifold");
   auto h = makeUntrained(Kind::R, hand, o);
-  const Eigen::MatrixXd X = graspCodesOf(hand, manifold, o.code_position_weight);
-  h->forest_ = RegressionForest::train(X, manifold, o.forest, rng);
+  if (o.code_normal_turn_copies < 0 ||
+      !(o.code_normal_turn >= 0 && o.code_normal_turn < std::numbers::pi / 2))
+    throw InvalidArgument(describeMismatch(
+        "ForestHeuristicOptions code_normal_turn_copies, code_normal_turn",
+        "copies >= 0 and an angle in [0, pi/2) rad",
+        std::to_string(o.code_normal_turn_copies) + ", " + std::to_string(o.code_normal_turn)));
+  const Eigen::MatrixXd X0 = graspCodesOf(hand, manifold, o.code_position_weight);
+  const Eigen::Index n = X0.cols();
+  const int copies = o.code_normal_turn > 0 ? o.code_normal_turn_copies : 0;
+  Eigen::MatrixXd X(X0.rows(), n * (1 + copies));
+  X.leftCols(n) = X0;
+  for (int c = 1; c <= copies; ++c)
+    X.middleCols(c * n, n) =
+        graspCodesOf(hand, manifold, o.code_position_weight, o.code_normal_turn, rng.nextSeed());
+  h->forest_ = RegressionForest::train(X, manifold.replicate(1, 1 + copies), o.forest, rng);
   h->calibrate(X, o, rng);
   return h;
 }

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <numbers>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/detail/binary_io.hpp"
@@ -74,6 +76,66 @@ TEST(ForestHeuristic, ThetaGammaReproducesTheCodeFarBetterThanTheMeanConfigurati
   }
   EXPECT_LT(forest, 0.5 * trivial) << "forest " << forest / codes.cols() << " trivial "
                                    << trivial / codes.cols();
+}
+
+// Turned normals change only the normal terms ‖n_i − n_j‖, each by at most 2 · 2 sin(θ/2) (triangle
+// inequality over the two turned normals); seeded.
+TEST(ForestHeuristic, TurnedNormalCodesKeepDistancesAndBoundTheNormalTerms) {
+  const auto& s = setup();
+  const double turn = 0.35;
+  const Eigen::MatrixXd exact = graspCodesOf(s.model, s.held_out, 10.0);
+  const Eigen::MatrixXd turned = graspCodesOf(s.model, s.held_out, 10.0, turn, 7);
+  EXPECT_EQ(turned, graspCodesOf(s.model, s.held_out, 10.0, turn, 7));
+  EXPECT_NE(turned, graspCodesOf(s.model, s.held_out, 10.0, turn, 8));
+  EXPECT_LT((turned.topRows(3) - exact.topRows(3)).cwiseAbs().maxCoeff(), 1e-12);
+  const Eigen::ArrayXXd change = (turned.bottomRows(3) - exact.bottomRows(3)).cwiseAbs();
+  EXPECT_LE(change.maxCoeff(), 4 * std::sin(turn / 2) + 1e-12);
+  EXPECT_GT(change.mean(), 0.1 * std::sin(turn / 2));
+}
+
+// The planner asks R about surface contacts, whose normals the pads meet only within a tolerance. On a dense
+// manifold (an evolved one: here 8000 configurations around one grasp, σ = 0.1 rad), R trained with turned
+// copies of its codes places contacts with normals turned by up to 20° better than R trained on exact codes,
+// measured as the fingertip distances its Θ_γ reproduces (the code's position terms, which turning leaves
+// alone; measured 1.5 mm against 5.7 mm); on exact codes it stays close (1.4 against 1.3 mm).
+TEST(ForestHeuristic, TurnedCodeCopiesPlaceContactsWithMisalignedNormals) {
+  const auto& s = setup();
+  const Eigen::VectorXd lo = s.model.lowerLimits(), hi = s.model.upperLimits();
+  const Eigen::VectorXd q0 = lo + 0.6 * (hi - lo);
+  Rng sample(31);
+  auto around = [&](Eigen::Index n) {
+    Eigen::MatrixXd Q(q0.size(), n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < q0.size(); ++j)
+        Q(j, i) = std::clamp(q0[j] + 0.1 * sample.normal(), lo[j], hi[j]);
+    return Q;
+  };
+  const Eigen::MatrixXd manifold = around(8000), held_out = around(300);
+  ForestHeuristicOptions exact_only;
+  exact_only.code_normal_turn_copies = 0;
+  Rng a(22), b(22);
+  const auto exact = ForestHeuristic::trainR(s.model, manifold, exact_only, a);
+  const auto turned = ForestHeuristic::trainR(s.model, manifold, {}, b);
+  const Eigen::MatrixXd exact_codes = graspCodesOf(s.model, held_out, 10.0);
+  const Eigen::MatrixXd turned_codes =
+      graspCodesOf(s.model, held_out, 10.0, 20.0 * std::numbers::pi / 180.0, 99);
+  auto distanceError = [&](const ForestHeuristic& h, const Eigen::MatrixXd& codes) {
+    double e = 0;
+    kinematics::HandData d(s.model);
+    for (Eigen::Index i = 0; i < codes.cols(); ++i) {
+      const auto q = h.evaluate(GraspCode{codes.col(i)}).q;
+      const auto reproduced =
+          computeGraspCode(kinematics::fingertipContacts(s.model, q, d), GraspCodeOptions{10.0});
+      e += (reproduced.values.head(3) - exact_codes.col(i).head(3)).norm() / 10.0;  // metres
+    }
+    return e / static_cast<double>(codes.cols());
+  };
+  const double exact_on_turned = distanceError(*exact, turned_codes);
+  const double turned_on_turned = distanceError(*turned, turned_codes);
+  const double exact_on_exact = distanceError(*exact, exact_codes);
+  const double turned_on_exact = distanceError(*turned, exact_codes);
+  EXPECT_LT(turned_on_turned, 0.5 * exact_on_turned) << turned_on_turned << " vs " << exact_on_turned;
+  EXPECT_LT(turned_on_exact, 1.3 * exact_on_exact) << turned_on_exact << " vs " << exact_on_exact;
 }
 
 TEST(ForestHeuristic, ScoreIsCalibratedOnTheManifoldAndLowForImpossibleCodes) {

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -52,6 +53,17 @@ struct ForestHeuristicOptions {
     o.min_samples_split = 60;
     return o;
   }();
+  /// R's training codes: besides each manifold sample's exact code C(F(Θ)), this many copies whose fingertip
+  /// normals are each turned by a random angle of up to code_normal_turn (rad; uniform on that cap, random
+  /// axis), all with the sample's Θ. Why: the planner asks R about codes of surface contacts, whose normals
+  /// are the surface's, while the hand only gets its pads within the validation's 45° of them. Where the pads
+  /// cannot align (measured on the 24 cm disk, at about the SDH's span: 19° on average; box 3°, rivella 4–6°)
+  /// the code asked about lies off the codes R learned, and after dreaming on the disk R's Θ_γ missed its
+  /// contacts by 1.5 cm (0.09 cm on the same contacts given the pads' normals). With these copies:
+  /// 0.09 cm (bench/heuristic_error, README of bench/results/2026-12-14-normal-turn). 0 copies or angle:
+  /// exact codes only, as before.
+  int code_normal_turn_copies = 3;
+  double code_normal_turn = 20.0 * std::numbers::pi / 180.0;
   /// Position weight of the grasp code (1/m); the same as the kd-tree baseline's and the HFTS's.
   double code_position_weight = 10.0;
   /// Weight of r (1/m) in R*'s input, so that it is on the code's scale.
@@ -128,8 +140,11 @@ class ForestHeuristic final : public grasping::ReachabilityHeuristic {
   std::uint64_t hand_hash_ = 0;
 };
 
-/// Codes C(F(Θ)) of every column (position weight in 1/m): (f(f−1)) × N.
+/// Codes C(F(Θ)) of every column (position weight in 1/m): (f(f−1)) × N. With max_normal_turn > 0 (rad, below
+/// π/2), each fingertip normal is first turned by a random angle of up to it (uniform on the cap, random
+/// axis; seeded, the same for any number of cores).
 Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& configurations,
-                             double code_position_weight);
+                             double code_position_weight, double max_normal_turn = 0.0,
+                             std::uint64_t seed = 0);
 
 }  // namespace tipgrasp::learning
