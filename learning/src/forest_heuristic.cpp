@@ -110,16 +110,16 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainR(const kinematics:
         "ForestHeuristicOptions code_normal_turn_copies, code_normal_turn",
         "copies >= 0 and an angle in [0, pi/2) rad",
         std::to_string(o.code_normal_turn_copies) + ", " + std::to_string(o.code_normal_turn)));
-  const Eigen::MatrixXd X0 = graspCodesOf(hand, manifold, o.code_position_weight);
-  const Eigen::Index n = X0.cols();
+  // The exact codes first, then the copies with turned normals.
+  const Eigen::Index n = manifold.cols();
   const int copies = o.code_normal_turn > 0 ? o.code_normal_turn_copies : 0;
-  Eigen::MatrixXd X(X0.rows(), n * (1 + copies));
-  X.leftCols(n) = X0;
+  Eigen::MatrixXd X(hand.numFingertips() * (hand.numFingertips() - 1), n * (1 + copies));
+  X.leftCols(n) = graspCodesOf(hand, manifold, o.code_position_weight);
   for (int c = 1; c <= copies; ++c)
     X.middleCols(c * n, n) =
         graspCodesOf(hand, manifold, o.code_position_weight, o.code_normal_turn, rng.nextSeed());
   h->forest_ = RegressionForest::train(X, manifold.replicate(1, 1 + copies), o.forest, rng);
-  h->calibrate(X, o, rng);
+  h->calibrate(X.leftCols(n), o, rng);  // on the samples' own codes
   return h;
 }
 

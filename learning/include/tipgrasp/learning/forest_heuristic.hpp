@@ -57,11 +57,12 @@ struct ForestHeuristicOptions {
   /// normals are each turned by a random angle of up to code_normal_turn (rad; uniform on that cap, random
   /// axis), all with the sample's Θ. Why: the planner asks R about codes of surface contacts, whose normals
   /// are the surface's, while the hand only gets its pads within the validation's 45° of them. Where the pads
-  /// cannot align (measured on the 24 cm disk, at about the SDH's span: 19° on average; box 3°, rivella 4–6°)
-  /// the code asked about lies off the codes R learned, and after dreaming on the disk R's Θ_γ missed its
-  /// contacts by 1.5 cm (0.09 cm on the same contacts given the pads' normals). With these copies:
-  /// 0.09 cm (bench/heuristic_error, README of bench/results/2026-12-14-normal-turn). 0 copies or angle:
-  /// exact codes only, as before.
+  /// cannot align (the 24 cm disk, about the SDH's span: 18–20° on average; box 3°, rivella 4–7°) the code
+  /// asked about lies off the codes R learned: after dreaming on the disk, R's Θ_γ missed its planned
+  /// contacts by 1.5 cm (0.09 cm on the same positions given the pads' normals). With these copies: 0.09 cm;
+  /// on the paper's six objects the mean ε is 3–9% lower, each object within ±40%; forest training at N_i =
+  /// 10^5 takes 3.8x as long (one dreaming generation 6.8 → 20.8 s). Measured with bench/heuristic_error, see
+  /// bench/results/2026-12-14-normal-turn. 0 copies or angle: exact codes only, as before.
   int code_normal_turn_copies = 3;
   double code_normal_turn = 20.0 * std::numbers::pi / 180.0;
   /// Position weight of the grasp code (1/m); the same as the kd-tree baseline's and the HFTS's.
