@@ -66,7 +66,8 @@ Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::Mat
           if (max_normal_turn > 0)
             for (auto& t : tips) {  // turn by an angle uniform on the cap of half-angle max_normal_turn
               Eigen::Vector3d axis(rng.normal(), rng.normal(), rng.normal());
-              axis = (axis - axis.dot(t.n) * t.n).normalized();
+              axis -= axis.dot(t.n) * t.n;
+              axis = axis.norm() > 1e-9 ? axis.normalized() : t.n.unitOrthogonal();
               t.n = Eigen::AngleAxisd(std::acos(rng.uniform(cos_max, 1.0)), axis) * t.n;
             }
           C.col(c) = computeGraspCode(tips, GraspCodeOptions{weight}).values;

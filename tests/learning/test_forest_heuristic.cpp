@@ -136,6 +136,13 @@ TEST(ForestHeuristic, TurnedCodeCopiesPlaceContactsWithMisalignedNormals) {
   const double turned_on_exact = distanceError(*turned, exact_codes);
   EXPECT_LT(turned_on_turned, 0.5 * exact_on_turned) << turned_on_turned << " vs " << exact_on_turned;
   EXPECT_LT(turned_on_exact, 1.3 * exact_on_exact) << turned_on_exact << " vs " << exact_on_exact;
+  for (const auto& [copies, turn] : {std::pair{-1, 0.3}, std::pair{3, -0.1}, std::pair{3, 2.0}}) {
+    ForestHeuristicOptions bad;
+    bad.code_normal_turn_copies = copies;
+    bad.code_normal_turn = turn;
+    Rng c(1);
+    EXPECT_THROW(ForestHeuristic::trainR(s.model, manifold.leftCols(500), bad, c), InvalidArgument);
+  }
 }
 
 TEST(ForestHeuristic, ScoreIsCalibratedOnTheManifoldAndLowForImpossibleCodes) {
