@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <numeric>
 
 #include "ceres_grasp_refinement.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
@@ -69,8 +70,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     Rng rng(1);
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
-    long q1_evals = 0, failures = 0, fell_back = 0, restarts = 0;
-    std::vector<long> by_reason(7, 0);
+    long q1_evals = 0, fell_back = 0, restarts = 0;
+    std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
     int found = 0;
     for (int i = 0; i < n; ++i) {
       const auto* learned = mode == "forest" || mode == "rstar" || mode == "rstar_only"
@@ -95,10 +96,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       heuristic += r.stats.heuristic_time_s;
       post += r.stats.post_optimization_time_s;
       validation += r.stats.validation_time_s;
-      for (std::size_t k = 0; k < r.stats.validation_failures.size(); ++k) {
-        failures += r.stats.validation_failures[k];
-        by_reason.at(k) += r.stats.validation_failures[k];
-      }
+      for (std::size_t k = 0; k < by_reason.size(); ++k) by_reason[k] += r.stats.validation_failures.at(k);
       restarts += r.stats.restarts;
       if (!r.found()) continue;
       ++found;
@@ -118,7 +116,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["heuristic_share"] = heuristic / total;
     state.counters["post_opt_share"] = post / total;
     state.counters["validation_share"] = validation / total;
-    state.counters["failed_validations"] = double(failures) / n;
+    state.counters["failed_validations"] =
+        double(std::accumulate(by_reason.begin(), by_reason.end(), 0L)) / n;
     state.counters["restarts"] = double(restarts) / n;
     for (std::size_t k = 1; k < by_reason.size(); ++k)  // failed validations per plan by reason
       if (by_reason[k] > 0)

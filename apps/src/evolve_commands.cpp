@@ -208,7 +208,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         const auto p = session.plan(object, hfts, o.planner, rng);
         if (!p.result.found()) continue;
         auto e = experienceOf(object, p.result, g);
-        e.object = n;
+        e.object = n;  // the name as given (a mesh path's model is named by its stem): the quota counts by it
         memory->addExperience(e);
         ++have;
       }
