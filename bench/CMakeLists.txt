@@ -19,3 +19,7 @@ target_compile_definitions(bench_perception PRIVATE TIPGRASP_DATA_DIR="${TIPGRAS
 add_executable(heuristic_error heuristic_error.cpp)
 target_link_libraries(heuristic_error PRIVATE tipgrasp::learning tipgrasp::grasping tipgrasp_warnings)
 target_compile_definitions(heuristic_error PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
+
+add_executable(rstar_codes rstar_codes.cpp)
+target_link_libraries(rstar_codes PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp_warnings)
+target_compile_definitions(rstar_codes PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")

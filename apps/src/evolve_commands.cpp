@@ -268,15 +268,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
       progress << "R*: only " << stars.size() << " experiences (need " << o.rstar_min_experiences
                << "); not trained" << std::endl;
     } else {
-      Eigen::MatrixXd Q(hand.numActuated(), static_cast<Eigen::Index>(stars.size()));
-      Eigen::VectorXd r(static_cast<Eigen::Index>(stars.size()));
-      for (std::size_t i = 0; i < stars.size(); ++i) {
-        Q.col(static_cast<Eigen::Index>(i)) = stars[i].q;
-        r[static_cast<Eigen::Index>(i)] = stars[i].centroid_distance;
-      }
       Rng rng(mixSeed(o.seed, "rstar", *memory->latestGeneration()));
-      auto ro = o.forest;
-      const auto rstar = learning::ForestHeuristic::trainRStar(hand, Q, r, ro, rng);
+      const auto rstar = learning::ForestHeuristic::trainRStar(hand, stars, o.forest, rng);
       memory->putModel("rstar", *memory->latestGeneration(), rstar->serialize());
       progress << "R*: trained on |M*_E| = " << stars.size() << " experiences" << std::endl;
       // Fig. 9: R vs R* on every evaluation object.

@@ -213,6 +213,7 @@ learning::Experience experienceOf(const grasping::ObjectModel& object, const gra
   e.q1 = plan.q1;
   e.epsilon = plan.epsilon;
   e.generation = generation;
+  e.contacts = plan.contacts;
   return e;
 }
 

@@ -10,6 +10,7 @@
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/detail/binary_io.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
+#include "tipgrasp/learning/memory.hpp"
 
 namespace tipgrasp::learning {
 namespace {
@@ -130,13 +131,25 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinemat
                                                                    const ForestHeuristicOptions& o,
                                                                    Rng& rng) {
   checkConfigurations(hand, Q, "ForestHeuristic::trainRStar experiences");
+  return trainRStar(hand, Q, graspCodesOf(hand, Q, o.code_position_weight), r, o, rng);
+}
+
+std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(
+    const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& C,
+    const Eigen::VectorXd& r, const ForestHeuristicOptions& o, Rng& rng) {
+  checkConfigurations(hand, Q, "ForestHeuristic::trainRStar experiences");
+  const int f = hand.numFingertips();
+  if (C.rows() != f * (f - 1) || C.cols() != Q.cols() || !C.allFinite())
+    throw InvalidArgument(describeMismatch(
+        "ForestHeuristic::trainRStar grasp codes",
+        std::to_string(f * (f - 1)) + " x " + std::to_string(Q.cols()) + " finite entries",
+        std::to_string(C.rows()) + " x " + std::to_string(C.cols()) + (C.allFinite() ? "" : ", not finite")));
   if (r.size() != Q.cols() || !r.allFinite() || (r.array() < 0).any())
     throw InvalidArgument(
         describeMismatch("ForestHeuristic::trainRStar centroid distances",
                          std::to_string(Q.cols()) + " finite distances >= 0 (m)",
                          std::to_string(r.size()) + " values" + (r.allFinite() ? "" : ", some not finite")));
   auto h = makeUntrained(Kind::RStar, hand, o);
-  const Eigen::MatrixXd C = graspCodesOf(hand, Q, o.code_position_weight);
   Eigen::MatrixXd X(C.rows() + 1, C.cols());
   X.topRows(C.rows()) = C;
   X.row(C.rows()) = o.centroid_distance_weight * r.transpose();
@@ -147,6 +160,42 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinemat
   }
   h->calibrate(X, o, rng);
   return h;
+}
+
+std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(const kinematics::HandModel& hand,
+                                                                   const std::vector<Experience>& experiences,
+                                                                   const ForestHeuristicOptions& o,
+                                                                   Rng& rng) {
+  const auto n = static_cast<Eigen::Index>(experiences.size());
+  Eigen::MatrixXd Q(hand.numActuated(), n);
+  Eigen::VectorXd r(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& e = experiences[static_cast<std::size_t>(i)];
+    if (e.q.size() != Q.rows())
+      throw InvalidArgument(describeMismatch("ForestHeuristic::trainRStar experience " + std::to_string(e.id),
+                                             std::to_string(Q.rows()) + " joints",
+                                             std::to_string(e.q.size())));
+    Q.col(i) = e.q;
+    r[i] = e.centroid_distance;
+  }
+  checkConfigurations(hand, Q, "ForestHeuristic::trainRStar experiences");
+  const bool all_have_contacts = std::all_of(experiences.begin(), experiences.end(),
+                                             [](const Experience& e) { return !e.contacts.empty(); });
+  Eigen::MatrixXd C = all_have_contacts
+                          ? Eigen::MatrixXd(hand.numFingertips() * (hand.numFingertips() - 1), n)
+                          : graspCodesOf(hand, Q, o.code_position_weight);
+  const GraspCodeOptions code_options{o.code_position_weight};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& contacts = experiences[static_cast<std::size_t>(i)].contacts;
+    if (contacts.empty()) continue;
+    if (static_cast<int>(contacts.size()) != hand.numFingertips())
+      throw InvalidArgument(describeMismatch("ForestHeuristic::trainRStar experience " +
+                                                 std::to_string(experiences[static_cast<std::size_t>(i)].id),
+                                             "none or " + std::to_string(hand.numFingertips()) + " contacts",
+                                             std::to_string(contacts.size())));
+    C.col(i) = computeGraspCode(contacts, code_options).values;
+  }
+  return trainRStar(hand, Q, C, r, o, rng);
 }
 
 grasping::ReachabilityEstimate ForestHeuristic::evaluate(const GraspCode& code, double r) const {

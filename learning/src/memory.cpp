@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -13,7 +14,8 @@ namespace tipgrasp::learning {
 namespace {
 
 constexpr const char* kFormat = "tipgrasp-memory";
-constexpr int kSchemaVersion = 1;
+// 2: experiences keep their contacts (a nullable BLOB of f × 6 doubles: p then n of each, object frame).
+constexpr int kSchemaVersion = 2;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -27,7 +29,7 @@ CREATE TABLE IF NOT EXISTS manifold_history(generation INTEGER PRIMARY KEY, rows
   cols INTEGER NOT NULL, data BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS experiences(id INTEGER PRIMARY KEY AUTOINCREMENT, object TEXT NOT NULL, q BLOB NOT NULL,
   centroid_distance REAL NOT NULL, q1 REAL NOT NULL, epsilon REAL NOT NULL, generation INTEGER NOT NULL,
-  consumed_by INTEGER, created TEXT NOT NULL);
+  consumed_by INTEGER, created TEXT NOT NULL, contacts BLOB);
 CREATE INDEX IF NOT EXISTS experiences_pending ON experiences(consumed_by);
 CREATE TABLE IF NOT EXISTS models(kind TEXT PRIMARY KEY, generation INTEGER NOT NULL, data BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS evaluations(generation INTEGER NOT NULL, object TEXT NOT NULL, heuristic TEXT NOT NULL,
@@ -162,6 +164,7 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
   std::unique_ptr<Memory> m(new Memory());
   m->path_ = file;
   m->dof_ = hand.numActuated();
+  m->fingertips_ = hand.numFingertips();
   m->db_ = std::make_unique<Db>();
   auto& db = *m->db_;
   db.file = file.string();
@@ -221,6 +224,14 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
   {
     Stmt s(db, "SELECT key, value FROM meta");
     while (s.step()) meta[s.text(0)] = s.text(1);
+  }
+  if (meta["format"] == kFormat && meta["schema_version"] == "1") {  // upgrade: experiences gain contacts
+    Transaction t(db);
+    db.exec("ALTER TABLE experiences ADD COLUMN contacts BLOB");
+    Stmt up(db, "UPDATE meta SET value = ? WHERE key = 'schema_version'");
+    up.bind(1, std::to_string(kSchemaVersion)).run();
+    t.commit();
+    meta["schema_version"] = std::to_string(kSchemaVersion);
   }
   if (meta["format"] != kFormat || meta["schema_version"] != std::to_string(kSchemaVersion))
     throw FileError(describeMismatch(
@@ -290,23 +301,40 @@ std::int64_t Memory::addExperience(const Experience& e) {
                          "a finite configuration of " + std::to_string(dof_) + " joints and finite r, Q1, ε",
                          std::to_string(e.q.size()) + " joints" +
                              (e.q.allFinite() && std::isfinite(e.centroid_distance) ? "" : ", NaN")));
+  const bool contacts_ok =
+      e.contacts.empty() || (static_cast<int>(e.contacts.size()) == fingertips_ &&
+                             std::all_of(e.contacts.begin(), e.contacts.end(), [](const Contact& c) {
+                               return c.p.allFinite() && c.n.allFinite() && std::abs(c.n.norm() - 1.0) < 1e-4;
+                             }));
+  if (!contacts_ok)
+    throw InvalidArgument(describeMismatch(
+        "Memory::addExperience contacts",
+        "none or " + std::to_string(fingertips_) + " (one per fingertip) with finite points and unit normals",
+        std::to_string(e.contacts.size()) + " contacts, not all finite with unit normals"));
+  std::vector<double> contacts;
+  for (const auto& c : e.contacts)
+    contacts.insert(contacts.end(), {c.p.x(), c.p.y(), c.p.z(), c.n.x(), c.n.y(), c.n.z()});
   Stmt s(
       *db_,
-      "INSERT INTO experiences(object, q, centroid_distance, q1, epsilon, generation, consumed_by, created) "
-      "VALUES (?, ?, ?, ?, ?, ?, NULL, ?)");
+      "INSERT INTO experiences(object, q, centroid_distance, q1, epsilon, generation, consumed_by, created, "
+      "contacts) VALUES (?, ?, ?, ?, ?, ?, NULL, ?, ?)");
   s.bind(1, e.object)
       .bindBlob(2, e.q.data(), sizeof(double) * static_cast<std::size_t>(e.q.size()))
       .bind(3, e.centroid_distance)
       .bind(4, e.q1)
       .bind(5, e.epsilon)
       .bind(6, static_cast<std::int64_t>(e.generation))
-      .bind(7, now())
-      .run();
+      .bind(7, now());
+  if (contacts.empty())
+    s.bindNull(8);
+  else
+    s.bindBlob(8, contacts.data(), sizeof(double) * contacts.size());
+  s.run();
   return sqlite3_last_insert_rowid(db_->db);
 }
 
 namespace {
-std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof) {
+std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof, int fingertips) {
   Stmt s(db, sql);
   std::vector<Experience> out;
   while (s.step()) {
@@ -318,6 +346,11 @@ std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof
     e.q1 = s.f64(4);
     e.epsilon = s.f64(5);
     e.generation = static_cast<int>(s.i64(6));
+    if (!s.isNull(7)) {
+      const auto c = matrixFromBlob(s.blob(7), 6, fingertips, db, "an experience's contacts");
+      for (int i = 0; i < fingertips; ++i)
+        e.contacts.push_back(Contact{c.col(i).head<3>(), c.col(i).tail<3>()});
+    }
     out.push_back(std::move(e));
   }
   return out;
@@ -327,15 +360,16 @@ std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof
 std::vector<Experience> Memory::pendingExperiences() const {
   return readExperiences(
       *db_,
-      "SELECT id, object, q, centroid_distance, q1, epsilon, generation FROM experiences WHERE "
+      "SELECT id, object, q, centroid_distance, q1, epsilon, generation, contacts FROM experiences WHERE "
       "consumed_by IS NULL ORDER BY id",
-      dof_);
+      dof_, fingertips_);
 }
 
 std::vector<Experience> Memory::allExperiences() const {
-  return readExperiences(
-      *db_, "SELECT id, object, q, centroid_distance, q1, epsilon, generation FROM experiences ORDER BY id",
-      dof_);
+  return readExperiences(*db_,
+                         "SELECT id, object, q, centroid_distance, q1, epsilon, generation, contacts FROM "
+                         "experiences ORDER BY id",
+                         dof_, fingertips_);
 }
 
 void Memory::commitGeneration(const GenerationRecord& r, const Eigen::MatrixXd& M,

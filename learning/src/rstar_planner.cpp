@@ -19,14 +19,14 @@ RStarPlanner::RStarPlanner(const kinematics::HandModel& hand, const kinematics::
 bool RStarCoverage::skip(std::uint64_t object) {
   const std::lock_guard<std::mutex> lock(mutex_);
   auto& e = entries_[object];
-  if (e.consecutive_fallbacks < window_) return false;
+  if (e.consecutive_uncovered < window_) return false;
   return ++e.skipped % retry_every_ != 0;
 }
 
-void RStarCoverage::record(std::uint64_t object, bool fell_back) {
+void RStarCoverage::record(std::uint64_t object, bool uncovered) {
   const std::lock_guard<std::mutex> lock(mutex_);
   auto& e = entries_[object];
-  e.consecutive_fallbacks = fell_back ? e.consecutive_fallbacks + 1 : 0;
+  e.consecutive_uncovered = uncovered ? e.consecutive_uncovered + 1 : 0;
 }
 
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
@@ -52,10 +52,11 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;
-  const bool covered =
-      first.found() && first.reachability >= rstar_->coverageThreshold() && first.q1 >= o.min_q1;
-  if (coverage) coverage->record(object.contentHash(), !covered);
-  if (covered) {
+  // A grasp of too low a quality says nothing about whether R* covers the object: only a missing or
+  // low-scoring grasp counts towards skipping R* for it.
+  const bool scored = first.found() && first.reachability >= rstar_->coverageThreshold();
+  if (coverage) coverage->record(object.contentHash(), !scored);
+  if (scored && first.q1 >= o.min_q1) {
     out.result = std::move(first);
     return out;
   }

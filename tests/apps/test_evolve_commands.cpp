@@ -21,6 +21,7 @@
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/learning/memory.hpp"
+#include "tipgrasp/learning/rstar_planner.hpp"
 
 namespace {
 
@@ -115,6 +116,41 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   EXPECT_EQ(rstar.heuristic().name(), "rstar");
   const auto box = apps::loadObjectArgument("box", std::nullopt);
   EXPECT_TRUE(rstar.plan(box, rstar.hfts(box), po, rng).result.found());
+  for (const auto& e : memory->allExperiences()) EXPECT_EQ(e.contacts.size(), 3u);  // R*'s input C(γ)
+  // The fallback rule, with a Q1 floor no grasp reaches (every plan falls back): an R* grasp that covers the
+  // object (scores at least the threshold) falls back as "low_quality" and does not count towards skipping
+  // R*; only 3 plans in a row that R* does not cover send the next ones straight to R ("known_uncovered").
+  const auto r_model = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
+  const auto rstar_model = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
+  const learning::RStarPlanner fallback_planner(rstar.hand(), rstar.checker(), rstar_model, r_model);
+  learning::RStarCoverage coverage;
+  learning::RStarPlannerOptions ro;
+  ro.rstar = ro.fallback = po;
+  ro.min_q1 = 1e9;
+  const auto box_hfts = rstar.hfts(box);
+  int uncovered_in_a_row = 0, low_quality = 0;
+  for (int i = 0; i < 12; ++i) {
+    const auto p = fallback_planner.plan(box, box_hfts, ro, rng, &coverage);
+    ASSERT_TRUE(p.fell_back);
+    EXPECT_TRUE(p.result.found()) << i;
+    if (uncovered_in_a_row >= 3) {
+      EXPECT_EQ(p.fallback_reason, "known_uncovered") << i;
+      continue;
+    }
+    if (p.fallback_reason == "low_quality") {
+      EXPECT_GE(p.rstar_score, rstar_model->coverageThreshold());
+      ++low_quality;
+      uncovered_in_a_row = 0;
+    } else {
+      EXPECT_TRUE(p.fallback_reason == "below_coverage" || p.fallback_reason == "not_found")
+          << p.fallback_reason;
+      if (p.fallback_reason == "below_coverage") {
+        EXPECT_LT(p.rstar_score, rstar_model->coverageThreshold());
+      }
+      ++uncovered_in_a_row;
+    }
+  }
+  EXPECT_GT(low_quality, 0);
   std::ifstream table(o.out_dir / "rstar_table.csv");
   int table_rows = -1;
   while (std::getline(table, line)) ++table_rows;

@@ -132,8 +132,8 @@ TEST(PlanCommands, LearnedHeuristicsNeedATrainedMemory) {
   std::filesystem::remove_all(dir);
 }
 
-// `plan --record`: a found grasp becomes an experience in M_E and M*_E; r is the distance from the centre of
-// mass to the contacts' centroid (closed form on placed contacts).
+// `plan --record`: a found grasp becomes an experience in M_E and M*_E with its contacts; r is the distance
+// from the centre of mass to the contacts' centroid (closed form on placed contacts).
 TEST(PlanCommands, RecordedGraspsBecomePendingExperiences) {
   const auto ball = apps::loadObjectArgument("ball", std::nullopt);
   grasping::PlanResult placed;
@@ -174,5 +174,10 @@ TEST(PlanCommands, RecordedGraspsBecomePendingExperiences) {
   EXPECT_DOUBLE_EQ(stored.q1, r.q1);
   EXPECT_DOUBLE_EQ(stored.epsilon, r.epsilon);
   EXPECT_EQ(stored.generation, 0);
+  ASSERT_EQ(stored.contacts.size(), r.contacts.size());  // γ, R*'s input
+  for (std::size_t i = 0; i < r.contacts.size(); ++i) {
+    EXPECT_EQ(stored.contacts[i].p, r.contacts[i].p);
+    EXPECT_EQ(stored.contacts[i].n, r.contacts[i].n);
+  }
   std::filesystem::remove_all(dir);
 }

@@ -2,8 +2,10 @@
 // r in R*'s input, serialization, and refusal of another hand's or corrupt blobs.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numbers>
 
@@ -12,6 +14,7 @@
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
+#include "tipgrasp/learning/memory.hpp"
 #include "tipgrasp/learning/rstar_planner.hpp"
 
 namespace {
@@ -243,6 +246,81 @@ TEST(ForestHeuristic, RStarCoverageSeparatesUnexperiencedGraspsWithTheDensity) {
   EXPECT_GT(near_with - far_with, near_without - far_without)
       << "with density " << near_with << "/" << far_with << ", without " << near_without << "/"
       << far_without;
+}
+
+// R* learns the codes of its experiences' grasps C(γ), which carry the surface's normals, not the pads':
+// here every contact normal is the pad's turned by 25° (about a random axis), as on an object whose surface
+// the pads meet at an angle. Held-out grasps of the same kind, asked about with their contact normals, are
+// covered when R* learned the contacts, and much less when it learned C(F(Θ)) (experiences without
+// contacts). Training from experiences is the same as training from the matrices it assembles.
+TEST(ForestHeuristic, RStarLearnsTheCodesOfItsExperiencesGrasps) {
+  const auto& s = setup();
+  const double turn = 25.0 * std::numbers::pi / 180.0;
+  Rng axes(31);
+  auto surfaceContacts = [&](const Eigen::VectorXd& q) {
+    kinematics::HandData d(s.model);
+    auto tips = kinematics::fingertipContacts(s.model, q, d);
+    for (auto& t : tips) {
+      Eigen::Vector3d axis(axes.normal(), axes.normal(), axes.normal());
+      axis = (axis - axis.dot(t.n) * t.n).normalized();
+      t.n = Eigen::AngleAxisd(turn, axis) * t.n;
+    }
+    return tips;
+  };
+  auto rOf = [](const std::vector<Contact>& c) { return 0.01 + 0.05 * (c[0].p - c[1].p).norm(); };
+  // Experiences are one kind of grasp, as a training object's are: the configurations of the manifold whose
+  // fingertip normals oppose most (largest sum of the two largest normal terms); every 5th held out.
+  const Eigen::MatrixXd pads = graspCodesOf(s.model, s.manifold, 10.0);
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(pads.cols()));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<Eigen::Index>(i);
+  auto opposition = [&](Eigen::Index i) {
+    Eigen::Vector3d n = pads.col(i).tail<3>();
+    std::sort(n.data(), n.data() + 3);
+    return n[1] + n[2];
+  };
+  std::sort(order.begin(), order.end(), [&](auto i, auto j) { return opposition(i) > opposition(j); });
+  std::vector<Eigen::Index> train, held_out;
+  for (std::size_t k = 0; k < 2000; ++k) (k % 5 == 4 ? held_out : train).push_back(order[k]);
+  const auto n = static_cast<Eigen::Index>(train.size());
+  std::vector<Experience> with_contacts, without_contacts;
+  Eigen::MatrixXd Q(s.model.numActuated(), n), C(6, n);
+  for (Eigen::Index i = 0; i < n; ++i) Q.col(i) = s.manifold.col(train[static_cast<std::size_t>(i)]);
+  Eigen::VectorXd r(n);
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) {
+    Experience e;
+    e.id = i + 1;
+    e.q = Q.col(i);
+    e.contacts = surfaceContacts(e.q);
+    e.centroid_distance = r[i] = rOf(e.contacts);
+    C.col(i) = computeGraspCode(e.contacts, GraspCodeOptions{10.0}).values;
+    with_contacts.push_back(e);
+    e.contacts.clear();
+    without_contacts.push_back(e);
+  }
+  Rng a(6), b(6), c(6), d(6);
+  const auto learned_contacts = ForestHeuristic::trainRStar(s.model, with_contacts, {}, a);
+  const auto learned_pads = ForestHeuristic::trainRStar(s.model, without_contacts, {}, b);
+  EXPECT_EQ(learned_contacts->serialize(), ForestHeuristic::trainRStar(s.model, Q, C, r, {}, c)->serialize());
+  EXPECT_EQ(learned_pads->serialize(), ForestHeuristic::trainRStar(s.model, Q, r, {}, d)->serialize());
+  auto fractionCovered = [&](const ForestHeuristic& h) {
+    Rng again(32);
+    std::swap(again, axes);  // the same held-out contacts for both models
+    int covered = 0;
+    for (const auto i : held_out) {
+      const auto contacts = surfaceContacts(s.manifold.col(i));
+      covered += h.evaluate(computeGraspCode(contacts, h.codeOptions()), rOf(contacts)).score >=
+                 h.coverageThreshold();
+    }
+    std::swap(again, axes);
+    return static_cast<double>(covered) / static_cast<double>(held_out.size());
+  };
+  const double with = fractionCovered(*learned_contacts), without = fractionCovered(*learned_pads);
+  std::printf("held-out grasps covered: R* on contact codes %.3f, on C(F(theta)) %.3f\n", with, without);
+  EXPECT_GT(with, 0.8) << with;               // measured 0.88
+  EXPECT_LT(without, with - 0.3) << without;  // measured 0.47
+  with_contacts[7].contacts.pop_back();
+  Rng e(7);
+  EXPECT_THROW(ForestHeuristic::trainRStar(s.model, with_contacts, {}, e), InvalidArgument);
 }
 
 // Memories saved before the experience density hold version-01 blobs (no density after the forest): they

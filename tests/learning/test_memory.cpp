@@ -171,6 +171,99 @@ TEST(Memory, BadExperiencesAreRefused) {
   fs::remove(file);
 }
 
+// Experiences keep their grasp γ (R*'s input, Eq. 12) bit for bit; bad contacts are refused and store
+// nothing.
+TEST(Memory, ExperienceContactsRoundTripAndBadOnesAreRefused) {
+  const auto file = freshFile("contacts");
+  Rng rng(9);
+  auto e = experience(0.4);
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d n(rng.normal(), rng.normal(), rng.normal());
+    e.contacts.push_back(
+        Contact{Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.03, n.normalized()});
+  }
+  {
+    auto m = Memory::open(file, sdh());
+    m->addExperience(e);
+    m->addExperience(experience(0.5));  // none (as before schema 2)
+    auto bad = e;
+    bad.contacts.pop_back();  // not one per fingertip
+    EXPECT_THROW(m->addExperience(bad), InvalidArgument);
+    bad = e;
+    bad.contacts[1].p.x() = std::nan("");
+    EXPECT_THROW(m->addExperience(bad), InvalidArgument);
+    bad = e;
+    bad.contacts[2].n *= 2.0;  // not a unit normal
+    EXPECT_THROW(m->addExperience(bad), InvalidArgument);
+  }
+  const auto all = Memory::open(file, sdh())->allExperiences();
+  ASSERT_EQ(all.size(), 2u);
+  ASSERT_EQ(all[0].contacts.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(all[0].contacts[i].p, e.contacts[i].p);
+    EXPECT_EQ(all[0].contacts[i].n, e.contacts[i].n);
+  }
+  EXPECT_TRUE(all[1].contacts.empty());
+  fs::remove(file);
+}
+
+// A memory of schema 1 (experiences without contacts, as sessions before this one wrote them) is upgraded in
+// place when opened and keeps everything; a schema this build does not know is refused and left alone.
+TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
+  const auto file = freshFile("schema");
+  {
+    auto m = Memory::open(file, sdh());
+    m->addExperience(experience(0.1));
+    GenerationRecord r;
+    m->commitGeneration(r, Eigen::MatrixXd::Constant(7, 50, 0.3), {}, {});
+  }
+  auto sql = [&](const char* statement) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+    char* err = nullptr;
+    EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+    sqlite3_free(err);
+    sqlite3_close(db);
+  };
+  auto schema = [&] {
+    sqlite3* db = nullptr;
+    sqlite3_open(file.c_str(), &db);
+    sqlite3_stmt* s = nullptr;
+    sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'schema_version'", -1, &s, nullptr);
+    std::string v =
+        sqlite3_step(s) == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(s, 0)) : "";
+    sqlite3_finalize(s);
+    sqlite3_close(db);
+    return v;
+  };
+  // Back to schema 1 as it was written: no contacts column.
+  sql("ALTER TABLE experiences DROP COLUMN contacts; UPDATE meta SET value = '1' WHERE key = "
+      "'schema_version';");
+  ASSERT_EQ(schema(), "1");
+  {
+    auto m = Memory::open(file, sdh());
+    EXPECT_EQ(schema(), "2");
+    const auto old = m->allExperiences();
+    ASSERT_EQ(old.size(), 1u);
+    EXPECT_EQ(old[0].q, experience(0.1).q);
+    EXPECT_TRUE(old[0].contacts.empty());
+    EXPECT_EQ(m->manifold(), Eigen::MatrixXd::Constant(7, 50, 0.3));
+    auto e = experience(0.2);
+    e.contacts.assign(3, Contact{Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d::UnitX()});
+    m->addExperience(e);
+    EXPECT_EQ(m->allExperiences().at(1).contacts.size(), 3u);
+  }
+  sql("UPDATE meta SET value = '3' WHERE key = 'schema_version';");
+  try {
+    Memory::open(file, sdh());
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("schema '3'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(schema(), "3");
+  fs::remove(file);
+}
+
 // Kill a writer with SIGKILL at seeded random moments; every time the memory must open, pass the integrity
 // check, hold the last generation the writer reported whole, and hold every experience it reported.
 TEST(Memory, SurvivesSigkillAtAnyMoment) {

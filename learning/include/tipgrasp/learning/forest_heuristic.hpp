@@ -1,7 +1,17 @@
 #pragma once
 /// The learned heuristics of the paper: R (Sec. III-C), a regression forest from grasp codes C(F(Θ)) to
 /// configurations Θ trained on the grasping manifold M_M (Eq. 7), and R* (Sec. III-D), the same over
-/// (C(F(Θ)), r) trained on the successful experiences M*_E (Eq. 12).
+/// (C(γ), r) trained on the successful experiences M*_E (Eq. 12).
+///
+/// R*'s codes are those of the experiences' grasps γ, with the surface's normals, as the planner will ask
+/// about them, not C(F(Θ)) with the pads' normals (which meet the surface at up to the validation's 45°):
+/// the code's normal terms are where R*'s density is sharpest. Measured (bench/rstar_codes on the balanced
+/// run's memory: R* on 600 R grasps each of rivella and box, 30 plans per object,
+/// bench/results/2026-12-14-rstar-contact-codes): R's own grasps of rivella score -52 under R* on C(F(Θ))
+/// (threshold -20: not covered) and -18 under R* on C(γ) (threshold -23: covered); R* alone places Θ_γ at
+/// ε 0.065/0.032 cm on rivella/box instead of 0.20/0.046 cm at Q1 0.108/0.165 instead of 0.090/0.162 (R:
+/// 0.133/0.255); R* with its fallback falls back on 10 instead of 28 of 30 rivella plans and on 1 instead
+/// of 26 ball plans.
 ///
 /// Score (how R enters Γ = Q + α R): the forest gives ℓ = log p(Θ_γ | C(γ)) (Eq. 10). A density in a 7-D
 /// configuration space has no scale comparable to Q1, so the score is the density relative to that of a
@@ -40,6 +50,8 @@
 #include "tipgrasp/learning/regression_forest.hpp"
 
 namespace tipgrasp::learning {
+
+struct Experience;
 
 struct ForestHeuristicOptions {
   /// The forest of R (trained on N_i = 10^5 manifold samples).
@@ -101,6 +113,19 @@ class ForestHeuristic final : public grasping::ReachabilityHeuristic {
   static std::shared_ptr<const ForestHeuristic> trainRStar(const kinematics::HandModel& hand,
                                                            const Eigen::MatrixXd& configurations,
                                                            const Eigen::VectorXd& centroid_distances,
+                                                           const ForestHeuristicOptions& options, Rng& rng);
+  /// R* over experiences with the codes of their grasps γ (Eq. 12's C(γ)): codes (f(f−1)) × N with the
+  /// options' position weight, configurations d × N, r (m) per column.
+  static std::shared_ptr<const ForestHeuristic> trainRStar(const kinematics::HandModel& hand,
+                                                           const Eigen::MatrixXd& configurations,
+                                                           const Eigen::MatrixXd& codes,
+                                                           const Eigen::VectorXd& centroid_distances,
+                                                           const ForestHeuristicOptions& options, Rng& rng);
+
+  /// R* over M*_E: each experience's input is (C(γ), r) with γ its stored contacts, or C(F(Θ_E)) for an
+  /// experience stored without contacts. Throws InvalidArgument for an empty set or a bad experience.
+  static std::shared_ptr<const ForestHeuristic> trainRStar(const kinematics::HandModel& hand,
+                                                           const std::vector<Experience>& experiences,
                                                            const ForestHeuristicOptions& options, Rng& rng);
 
   grasping::ReachabilityEstimate evaluate(const GraspCode& code,

@@ -6,7 +6,9 @@
 /// Durability: experiences are committed one by one as they are made; a generation (its manifold, models,
 /// figures, and the consumption of M_E) is one transaction. Killing the process at any moment leaves the last
 /// committed generation whole and loses no committed experience. A database made for another hand model, or
-/// one that is corrupt or of another schema, is refused with a FileError that says so.
+/// one that is corrupt or of another schema, is refused with a FileError that says so. A schema-1 memory
+/// (before experiences kept their contacts) is upgraded in place to schema 2 when opened; its experiences
+/// keep no contacts.
 ///
 /// Storage: the latest generation's full M_M, and a seeded subsample of every generation's M_M (for plots);
 /// the latest models. Not thread-safe: one Memory per thread (SQLite serializes writers across processes).
@@ -20,20 +22,24 @@
 #include <vector>
 
 #include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/types.hpp"
 #include "tipgrasp/kinematics/hand_model.hpp"
 
 namespace tipgrasp::learning {
 
-/// One successful grasp: the post-optimized configuration Θ_E and r (object centre of mass to the
-/// contacts' centroid).
+/// One successful grasp: the post-optimized configuration Θ_E, r (object centre of mass to the contacts'
+/// centroid) and the grasp γ itself, whose code C(γ) is R*'s input (Eq. 12).
 struct Experience {
   std::int64_t id = 0;  ///< assigned by the memory
   std::string object;
   Eigen::VectorXd q;             ///< rad, the hand's actuated joints
   double centroid_distance = 0;  ///< r, metres
-  double q1 = 0;                 ///< validation Q1 at the achieved contacts
-  double epsilon = 0;            ///< metres
-  int generation = 0;            ///< the generation whose heuristic planned it
+  /// γ: the planned contacts (object frame, m; outward surface normals), one per fingertip; empty for
+  /// experiences stored before the memory kept them (schema 1), whose code is then C(F(Θ_E)).
+  std::vector<Contact> contacts;
+  double q1 = 0;       ///< validation Q1 at the achieved contacts
+  double epsilon = 0;  ///< metres
+  int generation = 0;  ///< the generation whose heuristic planned it
 };
 
 /// One generation's record (Algorithm 1's figures).
@@ -85,7 +91,7 @@ class Memory {
   std::vector<GenerationRecord> generations() const;
 
   /// Adds a successful experience to M_E and M*_E (its own transaction). Throws InvalidArgument for a wrong
-  /// dimension or non-finite values.
+  /// dimension, non-finite values, or contacts that are neither none nor one per fingertip with unit normals.
   std::int64_t addExperience(const Experience& e);
   /// M_E: experiences not yet consumed by a generation.
   std::vector<Experience> pendingExperiences() const;
@@ -111,7 +117,7 @@ class Memory {
  private:
   Memory() = default;
   std::filesystem::path path_;
-  int dof_ = 0;
+  int dof_ = 0, fingertips_ = 0;
   std::unique_ptr<Db> db_;
 };
 

@@ -47,19 +47,21 @@ struct RStarPlannerOptions {
 };
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe): after `window`
-/// consecutive plans of an object in which R* fell back, R* is skipped for it (straight to R) except every
-/// `retry_every`-th plan, which tries R* again (a success clears the record). Objects are told apart by
-/// content hash.
+/// consecutive plans of an object in which R* did not cover it (found no grasp, or only one scoring below the
+/// coverage threshold), R* is skipped for it (straight to R) except every `retry_every`-th plan, which tries
+/// R* again (a covering grasp clears the record). A fallback for a covering grasp of too low a Q1 does not
+/// count: it says nothing about the object (measured on the box, R*'s own training object: 3 such fallbacks
+/// in a row had made R* skip it for 19 of 30 plans). Objects are told apart by content hash.
 class RStarCoverage {
  public:
   explicit RStarCoverage(int window = 3, int retry_every = 20) : window_(window), retry_every_(retry_every) {}
   /// true: skip R* for this plan of the object (and count the plan).
   bool skip(std::uint64_t object);
-  void record(std::uint64_t object, bool fell_back);
+  void record(std::uint64_t object, bool uncovered);
 
  private:
   struct Entry {
-    int consecutive_fallbacks = 0;
+    int consecutive_uncovered = 0;
     int skipped = 0;
   };
   std::mutex mutex_;
