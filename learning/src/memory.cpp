@@ -225,15 +225,8 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
     Stmt s(db, "SELECT key, value FROM meta");
     while (s.step()) meta[s.text(0)] = s.text(1);
   }
-  if (meta["format"] == kFormat && meta["schema_version"] == "1") {  // upgrade: experiences gain contacts
-    Transaction t(db);
-    db.exec("ALTER TABLE experiences ADD COLUMN contacts BLOB");
-    Stmt up(db, "UPDATE meta SET value = ? WHERE key = 'schema_version'");
-    up.bind(1, std::to_string(kSchemaVersion)).run();
-    t.commit();
-    meta["schema_version"] = std::to_string(kSchemaVersion);
-  }
-  if (meta["format"] != kFormat || meta["schema_version"] != std::to_string(kSchemaVersion))
+  const bool schema_one = meta["schema_version"] == "1";
+  if (meta["format"] != kFormat || (meta["schema_version"] != std::to_string(kSchemaVersion) && !schema_one))
     throw FileError(describeMismatch(
         "memory database " + db.file, std::string(kFormat) + " schema " + std::to_string(kSchemaVersion),
         "format '" + meta["format"] + "' schema '" + meta["schema_version"] + "'"));
@@ -242,6 +235,13 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
                                      "a memory of hand '" + hand.name() + "' (content hash " + hash + ")",
                                      "a memory of hand '" + meta["hand_name"] + "' (content hash " +
                                          meta["hand_hash"] + "); use another --memory file for this hand"));
+  if (schema_one) {  // upgrade (only a memory of this hand): experiences gain their contacts
+    Transaction t(db);
+    db.exec("ALTER TABLE experiences ADD COLUMN contacts BLOB");
+    Stmt up(db, "UPDATE meta SET value = ? WHERE key = 'schema_version'");
+    up.bind(1, std::to_string(kSchemaVersion)).run();
+    t.commit();
+  }
   db.exec(kSchema);  // no-op for a complete schema; restores an index dropped by hand
   return m;
 }

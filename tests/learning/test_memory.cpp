@@ -208,7 +208,8 @@ TEST(Memory, ExperienceContactsRoundTripAndBadOnesAreRefused) {
 }
 
 // A memory of schema 1 (experiences without contacts, as sessions before this one wrote them) is upgraded in
-// place when opened and keeps everything; a schema this build does not know is refused and left alone.
+// place when opened for its hand and keeps everything; for another hand, or with a schema this build does not
+// know, it is refused and left alone.
 TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
   const auto file = freshFile("schema");
   {
@@ -240,6 +241,10 @@ TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
   sql("ALTER TABLE experiences DROP COLUMN contacts; UPDATE meta SET value = '1' WHERE key = "
       "'schema_version';");
   ASSERT_EQ(schema(), "1");
+  const auto other = kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) +
+                                                         "/hands/four_finger/four_finger.urdf");
+  EXPECT_THROW(Memory::open(file, other), FileError);
+  EXPECT_EQ(schema(), "1");  // another hand's memory is refused before anything is changed
   {
     auto m = Memory::open(file, sdh());
     EXPECT_EQ(schema(), "2");
