@@ -64,6 +64,12 @@ GraspValidator::GraspValidator(const kinematics::HandModel& hand,
       link = hand.joints()[hand.links()[link].parent_joint].parent_link;
     fingertip_links_.push_back(link);
   }
+  is_fingertip_link_.assign(hand.links().size(), false);
+  for (const int l : fingertip_links_) is_fingertip_link_[static_cast<std::size_t>(l)] = true;
+  for (const bool tips : {false, true})
+    for (std::size_t l = 0; l < hand.links().size(); ++l)
+      if (!hand.links()[l].collision.empty() && is_fingertip_link_[l] == tips)
+        penetration_order_.push_back(static_cast<int>(l));
   link_shapes_.resize(hand.links().size());
   for (std::size_t l = 0; l < hand.links().size(); ++l)
     for (const auto& shape : hand.links()[l].collision)
@@ -72,20 +78,29 @@ GraspValidator::GraspValidator(const kinematics::HandModel& hand,
 
 namespace {
 
-// Per link, the deepest depth_of(shape, X_O_shape) over its collision shapes with the hand at (q, X_OH).
+using LinkShapes = std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometry<double>>>>;
+
+// The deepest depth_of(shape, X_O_shape) over link l's collision shapes, data holding the hand's forward
+// kinematics and the hand at X_OH.
 template <typename Depth>
-std::vector<double> perLinkDeepest(
-    const kinematics::HandModel& hand,
-    const std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometry<double>>>>& link_shapes,
-    const Eigen::VectorXd& q, const Pose& X_OH, const Depth& depth_of) {
+double linkDeepest(const kinematics::HandModel& hand, const LinkShapes& link_shapes, std::size_t l,
+                   const kinematics::HandData& data, const Pose& X_OH, const Depth& depth_of) {
+  const auto& shapes = hand.links()[l].collision;
+  double depth = 0.0;
+  for (std::size_t k = 0; k < shapes.size(); ++k)
+    depth = std::max(depth, depth_of(*link_shapes[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
+  return depth;
+}
+
+// linkDeepest of every link with the hand at (q, X_OH).
+template <typename Depth>
+std::vector<double> perLinkDeepest(const kinematics::HandModel& hand, const LinkShapes& link_shapes,
+                                   const Eigen::VectorXd& q, const Pose& X_OH, const Depth& depth_of) {
   kinematics::HandData data(hand);
   kinematics::forwardKinematics(hand, q, data);
   std::vector<double> depth(hand.links().size(), 0.0);
-  for (std::size_t l = 0; l < hand.links().size(); ++l) {
-    const auto& shapes = hand.links()[l].collision;
-    for (std::size_t k = 0; k < shapes.size(); ++k)
-      depth[l] = std::max(depth[l], depth_of(*link_shapes[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
-  }
+  for (std::size_t l = 0; l < hand.links().size(); ++l)
+    depth[l] = linkDeepest(hand, link_shapes, l, data, X_OH, depth_of);
   return depth;
 }
 
@@ -130,15 +145,23 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   if (r.epsilon > o.max_position_error && fail(ValidationFailure::PositionError)) return r;
   if (worst_angle > o.max_normal_angle && fail(ValidationFailure::NormalMisaligned)) return r;
   if (checker_->inCollision(data) && fail(ValidationFailure::SelfCollision)) return r;
-  const auto depth = linkPenetrations(object, q, X_OH);
+  // Link penetration (data holds the hand's forward kinematics at q). Up to the first link over its
+  // allowance unless all_checks: the pad links come last, as their pads touch the object in every
+  // candidate and so always need contacts computed, while a rejected hand mostly has a finger's middle link
+  // or the palm in the object.
   bool penetrates = false;
-  for (std::size_t l = 0; l < depth.size(); ++l) {
-    const bool tip = std::find(fingertip_links_.begin(), fingertip_links_.end(), static_cast<int>(l)) !=
-                     fingertip_links_.end();
-    if (depth[l] > (tip ? o.fingertip_link_penetration : o.other_link_penetration)) penetrates = true;
-    if (depth[l] > r.max_penetration) {
-      r.max_penetration = depth[l];
+  for (const int l : penetration_order_) {
+    const double depth = linkDeepest(*hand_, link_shapes_, static_cast<std::size_t>(l), data, X_OH,
+                                     [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) {
+                                       return penetration(&shape, X_OS, object);
+                                     });
+    if (depth > r.max_penetration) {
+      r.max_penetration = depth;
       r.deepest_link = hand_->links()[l].name;
+    }
+    if (depth > (is_fingertip_link_[l] ? o.fingertip_link_penetration : o.other_link_penetration)) {
+      penetrates = true;
+      if (!all_checks) break;
     }
   }
   if (penetrates && fail(ValidationFailure::ObjectPenetration)) return r;

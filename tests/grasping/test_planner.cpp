@@ -2,6 +2,9 @@
 // validator on hands placed by hand.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -129,6 +132,60 @@ TEST(Validator, HandInsideTheObjectPenetrates) {
   far.translation() << 1.0, 0, 0;
   for (double d : fx().planner.validator().linkPenetrations(box, fx().hand.openConfiguration(), far))
     EXPECT_EQ(d, 0.0);
+}
+
+// validate() stops at the first link over its allowance (pad links last): the verdict must be the one of
+// every link's depth (linkPenetrations, and validate with all_checks), and what it reports a depth of a link
+// over the allowance. Seeded hands around a box, each with its own fingertips as the contacts (ε = 0, normals
+// aligned), so that the penetration check decides.
+TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
+  const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.06, 0.04)));
+  const auto& v = fx().planner.validator();
+  const ValidationOptions o;
+  Rng rng(17);
+  int penetrating = 0, clear = 0, stopped_early = 0;
+  for (int n = 0; n < 600; ++n) {
+    Eigen::VectorXd q(fx().hand.numActuated());
+    for (Eigen::Index j = 0; j < q.size(); ++j)
+      q[j] = rng.uniform(fx().hand.lowerLimits()[j], fx().hand.upperLimits()[j]);
+    Pose X_OH = Pose::Identity();
+    X_OH.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                        .normalized()
+                        .toRotationMatrix();
+    X_OH.translation() << rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12);
+    kinematics::HandData data(fx().hand);
+    std::vector<Contact> contacts;
+    for (const auto& t : kinematics::fingertipContacts(fx().hand, q, data))
+      contacts.push_back(Contact{X_OH * t.p, -(X_OH.linear() * t.n)});
+    const auto fast = v.validate(box, q, X_OH, contacts, o);
+    if (fast.failure == ValidationFailure::SelfCollision) continue;
+    const auto all = v.validate(box, q, X_OH, contacts, o, true);
+    const auto depth = v.linkPenetrations(box, q, X_OH);
+    bool over = false;
+    for (std::size_t l = 0; l < depth.size(); ++l) {
+      const bool tip = std::find(v.fingertipLinks().begin(), v.fingertipLinks().end(), static_cast<int>(l)) !=
+                       v.fingertipLinks().end();
+      over = over || depth[l] > (tip ? o.fingertip_link_penetration : o.other_link_penetration);
+    }
+    EXPECT_EQ(fast.failure == ValidationFailure::ObjectPenetration, over) << n;
+    EXPECT_EQ(all.failure, fast.failure) << n;
+    EXPECT_EQ(all.max_penetration, *std::max_element(depth.begin(), depth.end())) << n;
+    if (over) {
+      ++penetrating;
+      EXPECT_EQ(fast.max_penetration, depth[fx().hand.linkIndex(fast.deepest_link)]) << n;
+      EXPECT_GT(fast.max_penetration, o.other_link_penetration) << n;
+      EXPECT_LE(fast.max_penetration, all.max_penetration) << n;
+      stopped_early += fast.max_penetration < all.max_penetration;
+    } else {
+      ++clear;
+      EXPECT_EQ(fast.max_penetration, all.max_penetration) << n;
+    }
+  }
+  std::printf("penetrating %d (stopped before the deepest link %d), clear %d\n", penetrating, stopped_early,
+              clear);
+  EXPECT_GT(penetrating, 20);
+  EXPECT_GT(stopped_early, 0);  // the early stop happened
+  EXPECT_GT(clear, 20);
 }
 
 TEST(Validator, FarContactsFailOnPositionError) {

@@ -58,7 +58,8 @@ struct ValidationResult {
   /// The achieved contacts: surface samples nearest each fingertip, object frame.
   std::vector<Contact> achieved_contacts;
   GraspQuality quality;
-  /// Deepest penetration of any link into the object and which link, metres.
+  /// Deepest penetration of any link into the object and which link, metres. When validate() stopped at a
+  /// penetration (not all_checks), the deepest of the links checked up to the first one over its allowance.
   double max_penetration = 0.0;
   std::string deepest_link;
   /// Deepest penetration of any link into the scene obstacles and which link, metres.
@@ -94,6 +95,9 @@ class GraspValidator {
   const kinematics::HandModel* hand_;
   const kinematics::SelfCollisionChecker* checker_;
   std::vector<int> fingertip_links_;
+  std::vector<bool> is_fingertip_link_;
+  /// Links with collision geometry in the order validate() checks their penetration: others, then pads.
+  std::vector<int> penetration_order_;
   /// FCL geometry of each link's shapes, built once (immutable, shared by concurrent queries).
   std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometry<double>>>> link_shapes_;
 };
