@@ -32,7 +32,8 @@ Json toJson(const ValidationOptions& o) {
               {"other_link_penetration_m", o.other_link_penetration},
               {"quality", toJson(o.quality)},
               {"scene", o.scene ? o.scene->describe() : Json(nullptr)},
-              {"scene_penetration_m", o.scene_penetration}};
+              {"scene_penetration_m", o.scene_penetration},
+              {"min_q1", o.min_q1}};
 }
 
 const char* toString(ValidationFailure f) {
@@ -51,6 +52,8 @@ const char* toString(ValidationFailure f) {
       return "object_penetration";
     case ValidationFailure::SceneCollision:
       return "scene_collision";
+    case ValidationFailure::LowQuality:
+      return "low_quality";
   }
   return "unknown";
 }
@@ -176,7 +179,10 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   }
   // Q1 with 8 edges (~0.5 ms) last: most rejected hands fail the cheaper checks above.
   r.quality = computeQ1(r.achieved_contacts, object.centerOfMass(), o.quality);
-  if (!r.quality.force_closure) fail(ValidationFailure::NotForceClosure);
+  if (!r.quality.force_closure)
+    fail(ValidationFailure::NotForceClosure);
+  else if (r.quality.q1 < o.min_q1)
+    fail(ValidationFailure::LowQuality);
   return r;
 }
 

@@ -1,5 +1,7 @@
 #include "tipgrasp/learning/rstar_planner.hpp"
 
+#include <algorithm>
+
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::learning {
@@ -48,22 +50,18 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
   ro.max_restarts = o.rstar_max_restarts;
+  ro.validation.min_q1 = std::max(ro.validation.min_q1, o.min_q1);  // too weak a grasp: search on
   auto first = rstar_planner_.plan(object, hfts, ro, rng);
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;
-  // A grasp of too low a quality says nothing about whether R* covers the object: only a missing or
-  // low-scoring grasp counts towards skipping R* for it.
-  const bool scored = first.found() && first.reachability >= rstar_->coverageThreshold();
-  if (coverage) coverage->record(object.contentHash(), !scored);
-  if (scored && first.q1 >= o.min_q1) {
+  const bool covered = first.found() && first.reachability >= rstar_->coverageThreshold();
+  if (coverage) coverage->record(object.contentHash(), !covered);
+  if (covered) {
     out.result = std::move(first);
     return out;
   }
-  return fallBack(!first.found()                                     ? "not_found"
-                  : first.reachability < rstar_->coverageThreshold() ? "below_coverage"
-                                                                     : "low_quality",
-                  first.time_s);
+  return fallBack(first.found() ? "below_coverage" : "not_found", first.time_s);
 }
 
 }  // namespace tipgrasp::learning

@@ -117,40 +117,37 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   const auto box = apps::loadObjectArgument("box", std::nullopt);
   EXPECT_TRUE(rstar.plan(box, rstar.hfts(box), po, rng).result.found());
   for (const auto& e : memory->allExperiences()) EXPECT_EQ(e.contacts.size(), 3u);  // R*'s input C(γ)
-  // The fallback rule, with a Q1 floor no grasp reaches (every plan falls back): an R* grasp that covers the
-  // object (scores at least the threshold) falls back as "low_quality" and does not count towards skipping
-  // R*; only 3 plans in a row that R* does not cover send the next ones straight to R ("known_uncovered").
+  // R*'s grasps must reach the Q1 floor: with a floor no grasp reaches, R* validates force-closure grasps
+  // as LowQuality and searches on to its restart limit, so every plan falls back ("not_found"), and after 3
+  // such plans the object goes straight to R ("known_uncovered"). With the session's floor (what the
+  // experiences reached), R*'s own grasps all reach it.
   const auto r_model = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
   const auto rstar_model = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
   const learning::RStarPlanner fallback_planner(rstar.hand(), rstar.checker(), rstar_model, r_model);
-  learning::RStarCoverage coverage;
+  const auto box_hfts = rstar.hfts(box);
   learning::RStarPlannerOptions ro;
   ro.rstar = ro.fallback = po;
   ro.min_q1 = 1e9;
-  const auto box_hfts = rstar.hfts(box);
-  int uncovered_in_a_row = 0, low_quality = 0;
-  for (int i = 0; i < 12; ++i) {
+  learning::RStarCoverage coverage;
+  int low_quality = 0;
+  for (int i = 0; i < 6; ++i) {
     const auto p = fallback_planner.plan(box, box_hfts, ro, rng, &coverage);
     ASSERT_TRUE(p.fell_back);
     EXPECT_TRUE(p.result.found()) << i;
-    if (uncovered_in_a_row >= 3) {
-      EXPECT_EQ(p.fallback_reason, "known_uncovered") << i;
-      continue;
-    }
-    if (p.fallback_reason == "low_quality") {
-      EXPECT_GE(p.rstar_score, rstar_model->coverageThreshold());
-      ++low_quality;
-      uncovered_in_a_row = 0;
-    } else {
-      EXPECT_TRUE(p.fallback_reason == "below_coverage" || p.fallback_reason == "not_found")
-          << p.fallback_reason;
-      if (p.fallback_reason == "below_coverage") {
-        EXPECT_LT(p.rstar_score, rstar_model->coverageThreshold());
-      }
-      ++uncovered_in_a_row;
-    }
+    EXPECT_EQ(p.fallback_reason, i < 3 ? "not_found" : "known_uncovered") << i;
+    low_quality +=
+        p.rstar_stats.validation_failures[static_cast<int>(grasping::ValidationFailure::LowQuality)];
   }
   EXPECT_GT(low_quality, 0);
+  ro.min_q1 = apps::experienceQualityFloor(memory->allExperiences());
+  int own = 0;
+  for (int i = 0; i < 6; ++i) {
+    const auto p = fallback_planner.plan(box, box_hfts, ro, rng);
+    if (p.fell_back) continue;
+    ++own;
+    EXPECT_GE(p.result.q1, ro.min_q1);
+  }
+  EXPECT_GT(own, 0);
   std::ifstream table(o.out_dir / "rstar_table.csv");
   int table_rows = -1;
   while (std::getline(table, line)) ++table_rows;

@@ -62,6 +62,12 @@ TEST_P(PlannerOnObject, FoundGraspsPassTheValidatorIndependentlyAndHaveSmallErro
     const auto check = fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, true);
     EXPECT_TRUE(check.valid()) << toString(check.failure);
     EXPECT_NEAR(check.epsilon, r.epsilon, 1e-12);
+    // A Q1 floor just above the grasp's Q1 rejects it as too weak, just below it keeps it.
+    v.min_q1 = check.quality.q1 * (1 + 1e-9);
+    EXPECT_EQ(fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v).failure,
+              ValidationFailure::LowQuality);
+    v.min_q1 = check.quality.q1 * (1 - 1e-9);
+    EXPECT_TRUE(fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v).valid());
     // Contacts are surface samples, in fingertip order; the hand's fingertips sit on them.
     for (std::size_t k = 0; k < r.contacts.size(); ++k) {
       EXPECT_LE((r.fingertips_achieved[k].p - r.contacts[k].p).norm(), r.epsilon + 1e-12);

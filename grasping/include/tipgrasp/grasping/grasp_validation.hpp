@@ -36,6 +36,9 @@ struct ValidationOptions {
   std::shared_ptr<const SceneObstacles> scene;
   /// Penetration allowed into the scene, metres (the map's voxels are coarse: half a 1 cm voxel is noise).
   double scene_penetration = 0.002;
+  /// Least Q1 (at the achieved contacts, with `quality`) of a valid grasp; a force-closure grasp below it
+  /// fails with LowQuality. 0: any force closure. R* sets it to what its experiences reached.
+  double min_q1 = 0.0;
 };
 
 Json toJson(const ValidationOptions& options);
@@ -47,7 +50,8 @@ enum class ValidationFailure {
   SelfCollision,
   NotForceClosure,
   ObjectPenetration,
-  SceneCollision
+  SceneCollision,
+  LowQuality
 };
 const char* toString(ValidationFailure f);
 
@@ -74,7 +78,7 @@ class GraspValidator {
 
   /// Checks the hand at q (within limits) and X_OH against `object`; `contacts_O` are the planned contacts.
   /// Checks in order: ε, pad normals, self-collision, link penetration, scene collision, force
-  /// closure; stops at the first
+  /// closure, Q1 at least options.min_q1; stops at the first
   /// failure unless `all_checks`.
   ValidationResult validate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
                             const std::vector<Contact>& contacts_O, const ValidationOptions& options,

@@ -95,7 +95,7 @@ struct PlanStatistics {
   double post_optimization_time_s = 0.0;
   double validation_time_s = 0.0;
   /// Failed validations by reason (index = ValidationFailure).
-  std::vector<int> validation_failures = std::vector<int>(7, 0);
+  std::vector<int> validation_failures = std::vector<int>(8, 0);
   /// For object-penetration failures: how often each link was the deepest.
   std::map<std::string, int> penetrating_links;
   /// For scene-collision failures: how often each link was the deepest into the scene.

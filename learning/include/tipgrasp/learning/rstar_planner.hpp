@@ -20,7 +20,8 @@ struct RStarPlanResult {
   grasping::PlanResult result;
   /// true if the grasp (or the failure) came from the fallback with R.
   bool fell_back = false;
-  /// Why: "" (no fallback), "not_found", "below_coverage", "low_quality", "known_uncovered".
+  /// Why: "" (no fallback), "not_found" (no valid grasp of Q1 >= min_q1 within R*'s restarts or time),
+  /// "below_coverage", "known_uncovered".
   std::string fallback_reason;
   /// R*'s own attempt (its time counts in result.time_s).
   double rstar_time_s = 0.0;
@@ -41,17 +42,19 @@ struct RStarPlannerOptions {
   /// run): 16 instead of 8 takes box from 12.4 to 6.8 ms mean (R: 21.7 ms); with the session's coverage
   /// memory an uncovered object pays the attempts only on its first plans.
   int rstar_max_restarts = 16;
-  /// An R* grasp whose validated Q1 is below this is not covered either (R* is meant to plan grasps as stable
-  /// as its experiences): sessions set it to the 5% quantile of M*_E's Q1. 0 disables the test.
+  /// R*'s grasps must reach this validated Q1 (R* is meant to plan grasps as stable as its experiences): a
+  /// weaker one fails validation (LowQuality) and R* searches on, within its restarts. Sessions set it to the
+  /// 5% quantile of M*_E's Q1. 0: any force closure. Measured against falling back to R for such a grasp
+  /// (bench/rstar_codes with experiences of all six objects, bench/results/2026-12-14-rstar-low-quality.txt,
+  /// both ways twice in one run): rivella falls back on 4 instead of 10 of 30 plans, its Q1 0.127 instead
+  /// of 0.120 (R: 0.146), the pen on 1 instead of 11; plan times unchanged (within ±10%).
   double min_q1 = 0.0;
 };
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe): after `window`
-/// consecutive plans of an object in which R* did not cover it (found no grasp, or only one scoring below the
-/// coverage threshold), R* is skipped for it (straight to R) except every `retry_every`-th plan, which tries
-/// R* again (a covering grasp clears the record). A fallback for a covering grasp of too low a Q1 does not
-/// count: it says nothing about the object (measured on the box, R*'s own training object: 3 such fallbacks
-/// in a row had made R* skip it for 19 of 30 plans). Objects are told apart by content hash.
+/// consecutive plans of an object in which R* did not cover it (found no grasp of Q1 >= min_q1, or only one
+/// scoring below the coverage threshold), R* is skipped for it (straight to R) except every `retry_every`-th
+/// plan, which tries R* again (a covering grasp clears the record). Objects are told apart by content hash.
 class RStarCoverage {
  public:
   explicit RStarCoverage(int window = 3, int retry_every = 20) : window_(window), retry_every_(retry_every) {}
