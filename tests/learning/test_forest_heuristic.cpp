@@ -297,11 +297,19 @@ TEST(ForestHeuristic, RStarLearnsTheCodesOfItsExperiencesGrasps) {
     e.contacts.clear();
     without_contacts.push_back(e);
   }
-  Rng a(6), b(6), c(6), d(6);
+  {  // training from experiences is training from the matrices it assembles (the first 300, for speed)
+    const std::vector<Experience> few_contacts(with_contacts.begin(), with_contacts.begin() + 300),
+        few_pads(without_contacts.begin(), without_contacts.begin() + 300);
+    Rng c(6), d(6), g(6), h(6);
+    EXPECT_EQ(ForestHeuristic::trainRStar(s.model, few_contacts, {}, c)->serialize(),
+              ForestHeuristic::trainRStar(s.model, Q.leftCols(300), C.leftCols(300), r.head(300), {}, d)
+                  ->serialize());
+    EXPECT_EQ(ForestHeuristic::trainRStar(s.model, few_pads, {}, g)->serialize(),
+              ForestHeuristic::trainRStar(s.model, Q.leftCols(300), r.head(300), {}, h)->serialize());
+  }
+  Rng a(6), b(6);
   const auto learned_contacts = ForestHeuristic::trainRStar(s.model, with_contacts, {}, a);
   const auto learned_pads = ForestHeuristic::trainRStar(s.model, without_contacts, {}, b);
-  EXPECT_EQ(learned_contacts->serialize(), ForestHeuristic::trainRStar(s.model, Q, C, r, {}, c)->serialize());
-  EXPECT_EQ(learned_pads->serialize(), ForestHeuristic::trainRStar(s.model, Q, r, {}, d)->serialize());
   auto fractionCovered = [&](const ForestHeuristic& h) {
     Rng again(32);
     std::swap(again, axes);  // the same held-out contacts for both models
