@@ -3,14 +3,16 @@
 // only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
 // --train-rstar>, the learned R (α = 0.5), R* (with its fallback to R) and R* alone (rstar_only: the paper's
 // planner, no fallback), side by side in one run, with each stage's share of the plan time (for rstar the
-// stages are the fallback's when it fell back) and the failed validations per plan by reason (fail_*); and
-// the time of one Q1 evaluation. Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env
-// PLANS_PER_CASE, default 50; MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1
-// override PlannerOptions::q1_bound_pool and q1_bound_ray; LEAF_CANDIDATES overrides leaf_candidates)
+// stages are the fallback's when it fell back), the failed validations per plan by reason (fail_*) and the
+// object-penetration failures per plan by deepest link (pen_<link>); and the time of one Q1 evaluation.
+// Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
+// MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
+// LEAF_CANDIDATES and ITERATIONS_PER_LEVEL override leaf_candidates and iterations_per_level)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
 #include <numeric>
 
 #include "ceres_grasp_refinement.hpp"
@@ -65,6 +67,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   if (const char* e = std::getenv("Q1_BOUND_POOL")) o.q1_bound_pool = std::max(0, std::atoi(e));
   if (const char* e = std::getenv("Q1_BOUND_RAY")) o.q1_bound_ray = std::atoi(e) != 0;
   if (const char* e = std::getenv("LEAF_CANDIDATES")) o.leaf_candidates = std::max(1, std::atoi(e));
+  if (const char* e = std::getenv("ITERATIONS_PER_LEVEL")) o.iterations_per_level = std::max(1, std::atoi(e));
   const int n = plansPerCase();
   for (auto _ : state) {
     Rng rng(1);
@@ -72,6 +75,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0;
     std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
+    std::map<std::string, long> penetrating;  // object-penetration failures by deepest link
     int found = 0;
     for (int i = 0; i < n; ++i) {
       const auto* learned = mode == "forest" || mode == "rstar" || mode == "rstar_only"
@@ -98,6 +102,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       validation += r.stats.validation_time_s;
       for (std::size_t k = 0; k < by_reason.size(); ++k) by_reason[k] += r.stats.validation_failures.at(k);
       restarts += r.stats.restarts;
+      for (const auto& [link, count] : r.stats.penetrating_links) penetrating[link] += count;
       if (!r.found()) continue;
       ++found;
       eps += r.epsilon;
@@ -123,6 +128,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       if (by_reason[k] > 0)
         state.counters[std::string("fail_") + toString(static_cast<ValidationFailure>(k))] =
             double(by_reason[k]) / n;
+    for (const auto& [link, count] : penetrating)  // per plan, by the deepest link
+      state.counters["pen_" + link] = double(count) / n;
     if (mode == "rstar") state.counters["fell_back"] = double(fell_back) / n;
   }
 }

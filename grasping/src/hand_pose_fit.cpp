@@ -28,9 +28,14 @@ Eigen::VectorXd clampToLimits(const kinematics::HandModel& hand, const Eigen::Ve
   return q.cwiseMax(hand.lowerLimits()).cwiseMin(hand.upperLimits());
 }
 
-// Generic projected LM: `eval(x, r, J)` fills residuals and Jacobian; `apply(x, dx)` returns the updated x.
-template <class X, class Eval, class Apply>
-int levenbergMarquardt(X& x, Eval eval, Apply apply, const LeastSquaresOptions& o) {
+// Generic projected LM: `eval(x, r, J)` fills residuals and Jacobian; `apply(x, dx)` returns the updated x
+// (projected onto the bounds); `q_of(x)` gives the bounded variables, the first entries of dx. A bounded
+// variable at its bound whose descent direction points out of the box is held fixed for that step (the
+// active set): projecting a step that pushes against a limit would otherwise shorten every other
+// variable's step too, and the solve crawls.
+template <class X, class Eval, class Apply, class Bounded>
+int levenbergMarquardt(X& x, Eval eval, Apply apply, Bounded q_of, const Eigen::VectorXd& lower,
+                       const Eigen::VectorXd& upper, const LeastSquaresOptions& o) {
   Eigen::VectorXd r, r_new;
   Eigen::MatrixXd J, J_new;
   eval(x, r, J);
@@ -38,9 +43,19 @@ int levenbergMarquardt(X& x, Eval eval, Apply apply, const LeastSquaresOptions& 
   int it = 0;
   for (; it < o.max_iterations; ++it) {
     const Eigen::MatrixXd A = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
+    Eigen::VectorXd g = J.transpose() * r;
     Eigen::MatrixXd M = A;
     M.diagonal() += lambda * A.diagonal() + Eigen::VectorXd::Constant(A.rows(), 1e-12);
+    {
+      const Eigen::VectorXd& q = q_of(x);
+      for (Eigen::Index k = 0; k < q.size(); ++k)
+        if ((q[k] <= lower[k] && g[k] > 0) || (q[k] >= upper[k] && g[k] < 0)) {
+          M.row(k).setZero();
+          M.col(k).setZero();
+          M(k, k) = 1.0;
+          g[k] = 0.0;
+        }
+    }
     const Eigen::VectorXd dx = M.ldlt().solve(-g);
     if (!dx.allFinite()) break;
     X candidate = apply(x, dx);
@@ -126,7 +141,8 @@ CodeMatchResult matchGraspCode(const kinematics::HandModel& hand, const Eigen::V
   res.iterations = levenbergMarquardt(
       res.q, eval,
       [&](const Eigen::VectorXd& q, const Eigen::VectorXd& dq) { return clampToLimits(hand, q + dq); },
-      options);
+      [](const Eigen::VectorXd& q) -> const Eigen::VectorXd& { return q; }, hand.lowerLimits(),
+      hand.upperLimits(), options);
   eval(res.q, r, J);
   res.final_residual = r.norm();
   return res;
@@ -166,7 +182,9 @@ GraspFitResult refineGrasp(const kinematics::HandModel& hand, const Eigen::Vecto
   };
   State x{clampToLimits(hand, q0), X_OH0};
   GraspFitResult res;
-  res.iterations = levenbergMarquardt(x, eval, apply, options);
+  res.iterations = levenbergMarquardt(
+      x, eval, apply, [](const State& s) -> const Eigen::VectorXd& { return s.q; }, hand.lowerLimits(),
+      hand.upperLimits(), options);
   res.q = x.q;
   res.X_OH = x.X;
   const auto tips = kinematics::fingertipContacts(hand, x.q, data);

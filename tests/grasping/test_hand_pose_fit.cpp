@@ -157,3 +157,95 @@ TEST(HandPoseFit, JointRefinementReachesTheMinimumCeresFinds) {
 }
 
 }  // namespace
+
+namespace {
+
+// The refinement's cost Σ‖X p_i(q) − c_i‖² + s² Σ‖R n_i(q) + n_i‖² and its gradient by central differences
+// (the oracle: no Jacobian of ours), over q and the six left-SE(3) pose directions. At a joint limit the
+// difference is one-sided, inward.
+struct RefinementCost {
+  std::vector<Contact> contacts;
+  double s = 0.005;
+  double operator()(const Eigen::VectorXd& q, const Pose& X) const {
+    kinematics::HandData d(sdh());
+    const auto tips = kinematics::fingertipContacts(sdh(), q, d);
+    double c = 0;
+    for (std::size_t i = 0; i < tips.size(); ++i) {
+      const Contact t = transform(X, tips[i]);
+      c += (t.p - contacts[i].p).squaredNorm() + s * s * (t.n + contacts[i].n).squaredNorm();
+    }
+    return c;
+  }
+  // Projected gradient: at a bound, the component pointing out of the box is dropped.
+  Eigen::VectorXd projectedGradient(const Eigen::VectorXd& q, const Pose& X) const {
+    const Eigen::Index d = q.size();
+    Eigen::VectorXd g(d + 6);
+    const double h = 1e-6;
+    const auto& lo = sdh().lowerLimits();
+    const auto& hi = sdh().upperLimits();
+    for (Eigen::Index k = 0; k < d; ++k) {
+      Eigen::VectorXd a = q, b = q;
+      a[k] = std::max(lo[k], q[k] - h);
+      b[k] = std::min(hi[k], q[k] + h);
+      g[k] = ((*this)(b, X) - (*this)(a, X)) / (b[k] - a[k]);
+      if ((q[k] <= lo[k] && g[k] > 0) || (q[k] >= hi[k] && g[k] < 0)) g[k] = 0;
+    }
+    for (int k = 0; k < 6; ++k) {
+      auto moved = [&](double t) {
+        Pose D = Pose::Identity();
+        if (k < 3)
+          D.linear() = Eigen::AngleAxisd(t, Eigen::Vector3d::Unit(k)).toRotationMatrix();
+        else
+          D.translation() = t * Eigen::Vector3d::Unit(k - 3);
+        return Pose(D * X);
+      };
+      g[d + k] = ((*this)(q, moved(h)) - (*this)(q, moved(-h))) / (2 * h);
+    }
+    return g;
+  }
+};
+
+TEST(HandPoseFit, JointRefinementEndsAtAStationaryPointOfTheBoundedProblem) {
+  // First-order optimality (KKT) of the bound-constrained least squares (200 iterations at most): on
+  // contacts no configuration reaches (pushed 1–3 cm apart), and on contacts made by a hand with one joint
+  // beyond its limit (the minimum then has that joint at its limit), the projected gradient at the result
+  // is small against the start's. Measured: before the solver held joints at an active limit fixed, it used
+  // all 200 iterations in 15 of 16 trials and stopped at 0.009–2.0 of the start's projected gradient (1 of
+  // 16 below 1e-4); with it, 15 of 16 end below 1e-5 (the last at 0.017, still descending).
+  Rng rng(77);
+  const auto& lo = sdh().lowerLimits();
+  const auto& hi = sdh().upperLimits();
+  int at_limit = 0, stationary = 0;
+  for (int trial = 0; trial < 16; ++trial) {
+    Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(sdh(), rng);
+    const Pose X = randomPose(rng);
+    if (trial % 2) {  // one joint 0.1–0.3 rad beyond a limit
+      const auto k = static_cast<Eigen::Index>(rng.uniformIndex(7));
+      q_true[k] = rng.uniform01() < 0.5 ? lo[k] - rng.uniform(0.1, 0.3) : hi[k] + rng.uniform(0.1, 0.3);
+    }
+    RefinementCost cost{contactsOf(q_true, X)};
+    if (trial % 2 == 0) {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& c : cost.contacts) centroid += c.p / 3.0;
+      for (auto& c : cost.contacts) c.p += rng.uniform(0.01, 0.03) * (c.p - centroid).normalized();
+    }
+    const Eigen::VectorXd q0 = (q_true + 0.1 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); }))
+                                   .cwiseMax(lo)
+                                   .cwiseMin(hi);
+    kinematics::HandData d(sdh());
+    const Pose X0 = fitHandPose(kinematics::fingertipContacts(sdh(), q0, d), cost.contacts, cost.s);
+    LeastSquaresOptions o;
+    o.max_iterations = 200;
+    const auto fit = refineGrasp(sdh(), q0, X0, cost.contacts, o);
+    const double g0 = cost.projectedGradient(q0, X0).norm();
+    const double g1 = cost.projectedGradient(fit.q, fit.X_OH).norm();
+    EXPECT_LT(g1, 0.05 * g0) << "trial " << trial << ": |grad| " << g0 << " -> " << g1;
+    stationary += g1 < 1e-4 * g0;
+    EXPECT_LE(cost(fit.q, fit.X_OH), cost(q0, X0)) << "trial " << trial;
+    for (Eigen::Index k = 0; k < 7; ++k) at_limit += fit.q[k] <= lo[k] || fit.q[k] >= hi[k];
+  }
+  EXPECT_GE(stationary, 14);
+  EXPECT_GE(at_limit, 8);  // the limits are really active in these problems
+}
+
+}  // namespace
