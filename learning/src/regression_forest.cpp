@@ -295,38 +295,58 @@ ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
     throw InvalidArgument(describeMismatch(
         "RegressionForest::predict", "a finite input of dimension " + std::to_string(input_dim_),
         "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
+  // Per-thread scratch (sized once): a query allocates nothing but its result, and the small products run
+  // coefficient-wise (lazyProduct) rather than through Eigen's blocked kernels, which cost more than the
+  // arithmetic at these sizes (D + 1, d ≤ ~20).
+  struct Scratch {
+    Eigen::VectorXd phi, diff;
+    Eigen::MatrixXd mu;
+    std::vector<double> scale, lp;
+    std::vector<const Leaf*> leaves;
+  };
+  thread_local Scratch w;
   const int T = numTrees();
-  Eigen::VectorXd phi(input_dim_ + 1);
-  phi.head(input_dim_) = x;
-  phi[input_dim_] = 1.0;
-  std::vector<const Leaf*> leaves(static_cast<std::size_t>(T));
-  Eigen::MatrixXd mu(output_dim_, T);
-  std::vector<double> scale(static_cast<std::size_t>(T));
+  const Eigen::Index D = input_dim_, d = output_dim_;
+  w.phi.resize(D + 1);
+  w.phi.head(D) = x;
+  w.phi[D] = 1.0;
+  w.mu.resize(d, T);
+  w.diff.resize(d);
+  w.scale.resize(static_cast<std::size_t>(T));
+  w.lp.resize(static_cast<std::size_t>(T));
+  w.leaves.resize(static_cast<std::size_t>(T));
   ForestPrediction p;
-  p.mean = Eigen::VectorXd::Zero(output_dim_);
+  p.mean = Eigen::VectorXd::Zero(d);
   for (int t = 0; t < T; ++t) {
-    const Leaf& leaf = leafOf(trees_[static_cast<std::size_t>(t)], x);
-    leaves[static_cast<std::size_t>(t)] = &leaf;
-    mu.col(t) = leaf.W * phi;
-    scale[static_cast<std::size_t>(t)] = 1.0 + phi.dot(leaf.A_inv * phi);
-    p.mean += mu.col(t);
-    p.mean_variance += scale[static_cast<std::size_t>(t)] * leaf.L.squaredNorm();
+    const auto ti = static_cast<std::size_t>(t);
+    const Leaf& leaf = leafOf(trees_[ti], x);
+    w.leaves[ti] = &leaf;
+    w.mu.col(t).noalias() = leaf.W.lazyProduct(w.phi);
+    w.scale[ti] = 1.0 + w.phi.dot(leaf.A_inv.lazyProduct(w.phi));
+    p.mean += w.mu.col(t);
+    p.mean_variance += w.scale[ti] * leaf.L.squaredNorm();
   }
   p.mean /= T;
   p.mean_variance /= T;
-  // log p(mean|x) = log (1/T) Σ_t N(mean | μ_t, s_t Σ_t), by log-sum-exp.
-  std::vector<double> lp(static_cast<std::size_t>(T));
+  // log p(mean|x) = log (1/T) Σ_t N(mean | μ_t, s_t Σ_t), by log-sum-exp; L⁻¹(mean − μ_t) by forward
+  // substitution.
   double mx = -std::numeric_limits<double>::infinity();
   for (int t = 0; t < T; ++t) {
-    const Leaf& leaf = *leaves[static_cast<std::size_t>(t)];
-    const double st = scale[static_cast<std::size_t>(t)];
-    const Eigen::VectorXd y = leaf.L.triangularView<Eigen::Lower>().solve(p.mean - mu.col(t));
-    lp[static_cast<std::size_t>(t)] =
-        -0.5 * y.squaredNorm() / st - 0.5 * output_dim_ * (kLog2Pi + std::log(st)) - leaf.log_det_L;
-    mx = std::max(mx, lp[static_cast<std::size_t>(t)]);
+    const auto ti = static_cast<std::size_t>(t);
+    const Leaf& leaf = *w.leaves[ti];
+    const double st = w.scale[ti];
+    double y2 = 0;
+    for (Eigen::Index i = 0; i < d; ++i) {
+      double v = p.mean[i] - w.mu(i, t);
+      for (Eigen::Index j = 0; j < i; ++j) v -= leaf.L(i, j) * w.diff[j];
+      w.diff[i] = v / leaf.L(i, i);
+      y2 += w.diff[i] * w.diff[i];
+    }
+    w.lp[ti] = -0.5 * y2 / st - 0.5 * static_cast<double>(d) * (kLog2Pi + std::log(st)) - leaf.log_det_L;
+    mx = std::max(mx, w.lp[ti]);
   }
   double sum = 0;
-  for (double v : lp) sum += std::exp(v - mx);
+  for (int t = 0; t < T; ++t) sum += std::exp(w.lp[static_cast<std::size_t>(t)] - mx);
   p.log_density = mx + std::log(sum / T);
   return p;
 }
