@@ -107,6 +107,20 @@ TEST(HandPoseFit, MismatchedSizesAreRefused) {
 
 namespace {
 
+// Contacts no configuration reaches: each pushed 1–3 cm away from their centroid.
+void pushApart(std::vector<Contact>& contacts, Rng& rng) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& c : contacts) centroid += c.p / static_cast<double>(contacts.size());
+  for (auto& c : contacts) c.p += rng.uniform(0.01, 0.03) * (c.p - centroid).normalized();
+}
+
+// A start near q_true: 0.1 rad normal noise per joint, clamped to the limits.
+Eigen::VectorXd perturbedStart(const Eigen::VectorXd& q_true, Rng& rng) {
+  return (q_true + 0.1 * Eigen::VectorXd::NullaryExpr(q_true.size(), [&] { return rng.normal(); }))
+      .cwiseMax(sdh().lowerLimits())
+      .cwiseMin(sdh().upperLimits());
+}
+
 TEST(HandPoseFit, JointRefinementReachesTheMinimumCeresFinds) {
   // Second implementation: the same least-squares problem solved by Ceres (bounded joints, pose on a
   // left-SE(3) manifold). From the same start both must end at the same cost, on reachable contacts (ε → 0)
@@ -118,14 +132,8 @@ TEST(HandPoseFit, JointRefinementReachesTheMinimumCeresFinds) {
     const Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(sdh(), rng);
     const Pose X = randomPose(rng);
     auto contacts = contactsOf(q_true, X);
-    if (trial % 2) {
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (const auto& c : contacts) centroid += c.p / 3.0;
-      for (auto& c : contacts) c.p += rng.uniform(0.01, 0.03) * (c.p - centroid).normalized();
-    }
-    const Eigen::VectorXd q0 = (q_true + 0.1 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); }))
-                                   .cwiseMax(sdh().lowerLimits())
-                                   .cwiseMin(sdh().upperLimits());
+    if (trial % 2) pushApart(contacts, rng);
+    const Eigen::VectorXd q0 = perturbedStart(q_true, rng);
     kinematics::HandData d(sdh());
     const Pose X0 = fitHandPose(kinematics::fingertipContacts(sdh(), q0, d), contacts, 0.005);
     LeastSquaresOptions o;
@@ -224,14 +232,8 @@ TEST(HandPoseFit, JointRefinementEndsAtAStationaryPointOfTheBoundedProblem) {
       q_true[k] = rng.uniform01() < 0.5 ? lo[k] - rng.uniform(0.1, 0.3) : hi[k] + rng.uniform(0.1, 0.3);
     }
     RefinementCost cost{contactsOf(q_true, X)};
-    if (trial % 2 == 0) {
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (const auto& c : cost.contacts) centroid += c.p / 3.0;
-      for (auto& c : cost.contacts) c.p += rng.uniform(0.01, 0.03) * (c.p - centroid).normalized();
-    }
-    const Eigen::VectorXd q0 = (q_true + 0.1 * Eigen::VectorXd::NullaryExpr(7, [&] { return rng.normal(); }))
-                                   .cwiseMax(lo)
-                                   .cwiseMin(hi);
+    if (trial % 2 == 0) pushApart(cost.contacts, rng);
+    const Eigen::VectorXd q0 = perturbedStart(q_true, rng);
     kinematics::HandData d(sdh());
     const Pose X0 = fitHandPose(kinematics::fingertipContacts(sdh(), q0, d), cost.contacts, cost.s);
     LeastSquaresOptions o;
