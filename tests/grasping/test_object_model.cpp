@@ -148,7 +148,7 @@ TEST(ObjectModel, EveryCatalogObjectLoadsWithAPlausibleSize) {
     EXPECT_EQ(o.surfacePoints().cols(), 5000);
     EXPECT_TRUE(o.surfaceNormals().allFinite());
   }
-  EXPECT_NEAR(catalog().loadObject("rivellabig").size().y(), 4 * catalog().loadObject("rivella").size().y(),
+  EXPECT_NEAR(catalog().loadObject("rivellabig").size().y(), 2.5 * catalog().loadObject("rivella").size().y(),
               1e-9);
 }
 

@@ -36,7 +36,7 @@ struct MeshRepairReport {
 struct ObjectModelOptions {
   /// Metres per file unit (1 for m, 0.001 for mm). Applied to the file's coordinates.
   double unit_scale = 1.0;
-  /// A uniform scale applied after the unit (rivellabig = rivella × 4).
+  /// A uniform scale applied after the unit (rivellabig = rivella × 2.5).
   double extra_scale = 1.0;
   /// Plausible largest bounding-box side for a graspable object, metres. Outside it the load is refused
   /// with a message naming the likely unit fix.
