@@ -1,6 +1,8 @@
 #include "tipgrasp/learning/rstar_planner.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -18,17 +20,53 @@ RStarPlanner::RStarPlanner(const kinematics::HandModel& hand, const kinematics::
         describeMismatch("RStarPlanner", "an R* and an R heuristic", rstar_->name() + " and " + r_->name()));
 }
 
-bool RStarCoverage::skip(std::uint64_t object) {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  auto& e = entries_[object];
-  if (e.consecutive_uncovered < window_) return false;
-  return ++e.skipped % retry_every_ != 0;
+RStarCoverage::RStarCoverage(double prior_covered, double prior_uncovered)
+    : prior_covered_(prior_covered), prior_uncovered_(prior_uncovered) {
+  if (!(prior_covered > 0) || !(prior_uncovered > 0) || !std::isfinite(prior_covered) ||
+      !std::isfinite(prior_uncovered))
+    throw InvalidArgument(
+        describeMismatch("RStarCoverage prior", "two finite pseudo-counts > 0",
+                         std::to_string(prior_covered) + ", " + std::to_string(prior_uncovered)));
 }
 
-void RStarCoverage::record(std::uint64_t object, bool uncovered) {
+bool RStarCoverage::skip(std::uint64_t object, Rng& rng) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = entries_.find(object);
+  if (it == entries_.end()) return false;
+  const auto& e = it->second;
+  const int uncovered = e.attempts - e.covered;
+  if (uncovered == 0 || e.r_plans == 0) return false;
+  const double t_f = e.uncovered_time_s / uncovered, t_r = e.r_time_s / e.r_plans;
+  const double t_s = e.covered > 0 ? e.covered_time_s / e.covered : 0.0;
+  const double p = rng.beta(e.covered + prior_covered_, uncovered + prior_uncovered_);
+  return p * (t_r - t_s) <= (1.0 - p) * t_f;
+}
+
+void RStarCoverage::recordAttempt(std::uint64_t object, bool covered, double rstar_time_s) {
   const std::lock_guard<std::mutex> lock(mutex_);
   auto& e = entries_[object];
-  e.consecutive_uncovered = uncovered ? e.consecutive_uncovered + 1 : 0;
+  ++e.attempts;
+  if (covered) {
+    ++e.covered;
+    e.covered_time_s += rstar_time_s;
+  } else {
+    e.uncovered_time_s += rstar_time_s;
+  }
+}
+
+void RStarCoverage::recordR(std::uint64_t object, double r_time_s) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto& e = entries_[object];
+  ++e.r_plans;
+  e.r_time_s += r_time_s;
+}
+
+double RStarCoverage::coverageProbability(std::uint64_t object) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = entries_.find(object);
+  const int n = it == entries_.end() ? 0 : it->second.attempts,
+            k = it == entries_.end() ? 0 : it->second.covered;
+  return (k + prior_covered_) / (n + prior_covered_ + prior_uncovered_);
 }
 
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
@@ -42,10 +80,11 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     fo.objective = grasping::PlannerObjective::QualityAndReachability;
     fo.time_limit = std::max(1e-3, o.fallback.time_limit - spent_s);
     out.result = r_planner_.plan(object, hfts, fo, rng);
+    if (coverage) coverage->recordR(object.contentHash(), out.result.time_s);
     out.result.time_s += spent_s;
     return out;
   };
-  if (coverage && coverage->skip(object.contentHash())) return fallBack("known_uncovered", 0.0);
+  if (coverage && coverage->skip(object.contentHash(), rng)) return fallBack("known_uncovered", 0.0);
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
@@ -56,7 +95,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;
   const bool covered = first.found() && first.reachability >= rstar_->coverageThreshold();
-  if (coverage) coverage->record(object.contentHash(), !covered);
+  if (coverage) coverage->recordAttempt(object.contentHash(), covered, first.time_s);
   if (covered) {
     out.result = std::move(first);
     return out;

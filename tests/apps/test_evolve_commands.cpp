@@ -118,9 +118,9 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   EXPECT_TRUE(rstar.plan(box, rstar.hfts(box), po, rng).result.found());
   for (const auto& e : memory->allExperiences()) EXPECT_EQ(e.contacts.size(), 3u);  // R*'s input C(γ)
   // R*'s grasps must reach the Q1 floor: with a floor no grasp reaches, R* validates force-closure grasps
-  // as LowQuality and searches on to its restart limit, so every plan falls back ("not_found"), and after 3
-  // such plans the object goes straight to R ("known_uncovered"). With the session's floor (what the
-  // experiences reached), R*'s own grasps all reach it.
+  // as LowQuality and searches on to its restart limit, so every plan falls back: "not_found" where R* is
+  // tried, "known_uncovered" where the coverage record says R* is not worth trying. The record sees every
+  // attempt fail. With the session's floor (what the experiences reached), R*'s own grasps all reach it.
   const auto r_model = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
   const auto rstar_model = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
   const learning::RStarPlanner fallback_planner(rstar.hand(), rstar.checker(), rstar_model, r_model);
@@ -129,15 +129,20 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   ro.rstar = ro.fallback = po;
   ro.min_q1 = 1e9;
   learning::RStarCoverage coverage;
-  int low_quality = 0;
+  int low_quality = 0, attempts = 0;
   for (int i = 0; i < 6; ++i) {
     const auto p = fallback_planner.plan(box, box_hfts, ro, rng, &coverage);
     ASSERT_TRUE(p.fell_back);
     EXPECT_TRUE(p.result.found()) << i;
-    EXPECT_EQ(p.fallback_reason, i < 3 ? "not_found" : "known_uncovered") << i;
+    if (i == 0) {
+      EXPECT_EQ(p.fallback_reason, "not_found");  // an unseen object: R* is tried
+    }
+    EXPECT_TRUE(p.fallback_reason == "not_found" || p.fallback_reason == "known_uncovered") << i;
+    attempts += p.fallback_reason == "not_found";
     low_quality +=
         p.rstar_stats.validation_failures[static_cast<int>(grasping::ValidationFailure::LowQuality)];
   }
+  EXPECT_NEAR(coverage.coverageProbability(box.contentHash()), 3.0 / (4.0 + attempts), 1e-12);
   EXPECT_GT(low_quality, 0);
   ro.min_q1 = apps::experienceQualityFloor(memory->allExperiences());
   int own = 0;

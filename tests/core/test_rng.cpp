@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "tipgrasp/core/rng.hpp"
@@ -74,6 +75,39 @@ TEST(Rng, UniformIndexPassesChiSquare) {
   for (int c : count) chi2 += (c - n / bins) * (c - n / bins) / double(n / bins);
   EXPECT_LT(chi2, 27.88);
   EXPECT_EQ(r.uniformIndex(1), 0u);
+}
+
+TEST(Rng, GammaAndBetaMomentsMatchTheory) {
+  // Gamma(k, 1): mean k, variance k; Beta(a, b): mean a/(a+b), variance ab/((a+b)^2 (a+b+1)). Both below and
+  // above shape 1 (the two branches). n = 100000 draws: the mean's sd is sqrt(var/n).
+  Rng r(4);
+  const int n = 100000;
+  for (const double k : {0.4, 1.0, 3.5}) {
+    double s = 0, s2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = r.gamma(k);
+      ASSERT_GT(x, 0.0);
+      s += x;
+      s2 += x * x;
+    }
+    const double mean = s / n, var = s2 / n - mean * mean;
+    EXPECT_NEAR(mean, k, 5 * std::sqrt(k / n)) << k;
+    EXPECT_NEAR(var, k, 0.05 * k) << k;
+  }
+  for (const auto& [a, b] : std::vector<std::pair<double, double>>{{1, 1}, {3, 1}, {2, 7}, {0.5, 0.5}}) {
+    double s = 0, s2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = r.beta(a, b);
+      ASSERT_GE(x, 0.0);
+      ASSERT_LE(x, 1.0);
+      s += x;
+      s2 += x * x;
+    }
+    const double mean = s / n, var = s2 / n - mean * mean;
+    const double want_var = a * b / ((a + b) * (a + b) * (a + b + 1));
+    EXPECT_NEAR(mean, a / (a + b), 5 * std::sqrt(want_var / n)) << a << "," << b;
+    EXPECT_NEAR(var, want_var, 0.05 * want_var) << a << "," << b;
+  }
 }
 
 }  // namespace

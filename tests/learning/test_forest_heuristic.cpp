@@ -406,21 +406,62 @@ TEST(ForestHeuristic, SerializeRoundTripAndRefusals) {
   EXPECT_THROW(s.r->evaluate(GraspCode{Eigen::VectorXd::Zero(4)}), InvalidArgument);
 }
 
-TEST(RStarCoverage, SkipsAnObjectAfterRepeatedFallbacksAndRetries) {
-  learning::RStarCoverage c(3, 5);
-  const std::uint64_t a = 1, b = 2;
-  for (int i = 0; i < 2; ++i) {
-    EXPECT_FALSE(c.skip(a));
-    c.record(a, true);
+// The skip rule against its closed form: with k of n attempts covered, p ~ Beta(k + a, n − k + b) and a skip
+// when p (t_R − t_s) <= (1 − p) t_f, i.e. p <= p* = t_f / (t_R − t_s + t_f). For integer parameters the Beta
+// CDF is a binomial tail: I_x(α, β) = Σ_{j=α}^{α+β−1} C(α+β−1, j) x^j (1 − x)^{α+β−1−j}.
+double betaCdfIntegers(double x, int alpha, int beta) {
+  const int m = alpha + beta - 1;
+  double sum = 0;
+  for (int j = alpha; j <= m; ++j)
+    sum += std::exp(std::lgamma(m + 1.0) - std::lgamma(j + 1.0) - std::lgamma(m - j + 1.0)) * std::pow(x, j) *
+           std::pow(1 - x, m - j);
+  return sum;
+}
+
+TEST(RStarCoverage, SkipsAsOftenAsThePosteriorSaysRStarWouldNotSaveTime) {
+  learning::RStarCoverage c(3.0, 1.0);
+  Rng rng(11);
+  const std::uint64_t never = 1, sometimes = 2, unseen = 3, slow = 4, always = 5;
+  // Never covered: 8 attempts of 10 ms, R takes 20 ms; no covering time (t_s = 0).
+  for (int i = 0; i < 8; ++i) {
+    c.recordAttempt(never, false, 0.010);
+    c.recordR(never, 0.020);
   }
-  EXPECT_FALSE(c.skip(a));
-  c.record(a, false);  // a success clears the record
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_FALSE(c.skip(a));
-    c.record(a, true);
+  // Covered 3 of 6: 5 ms when it covers, 15 ms when not; R 30 ms.
+  for (int i = 0; i < 6; ++i) {
+    c.recordAttempt(sometimes, i % 2 == 0, i % 2 == 0 ? 0.005 : 0.015);
+    if (i % 2 == 1) c.recordR(sometimes, 0.030);
   }
-  int skipped = 0;
-  for (int i = 0; i < 10; ++i) skipped += c.skip(a);
-  EXPECT_EQ(skipped, 8);    // every 5th plan tries R* again
-  EXPECT_FALSE(c.skip(b));  // other objects are unaffected
+  const int draws = 40000;
+  int skipped_never = 0, skipped_sometimes = 0;
+  for (int i = 0; i < draws; ++i) {
+    skipped_never += c.skip(never, rng);
+    skipped_sometimes += c.skip(sometimes, rng);
+  }
+  const double want_never = betaCdfIntegers(0.010 / (0.020 + 0.010), 3, 9);
+  const double want_sometimes = betaCdfIntegers(0.015 / (0.030 - 0.005 + 0.015), 6, 4);
+  const auto sd = [&](double q) { return std::sqrt(q * (1 - q) / draws); };
+  EXPECT_NEAR(skipped_never / double(draws), want_never, 5 * sd(want_never));
+  EXPECT_NEAR(skipped_sometimes / double(draws), want_sometimes, 5 * sd(want_sometimes));
+  EXPECT_GT(want_never, 0.5);  // the cases differ: mostly skipped, mostly tried
+  EXPECT_LT(want_sometimes, 0.3);
+  EXPECT_NEAR(c.coverageProbability(never), 3.0 / 12.0, 1e-12);
+  EXPECT_NEAR(c.coverageProbability(sometimes), 6.0 / 10.0, 1e-12);
+  EXPECT_NEAR(c.coverageProbability(unseen), 3.0 / 4.0, 1e-12);
+  // Never skipped: an unseen object, one R* has always covered; always: R* slower than R even when it covers.
+  for (int i = 0; i < 3; ++i) c.recordAttempt(always, true, 0.004);
+  c.recordAttempt(slow, true, 0.050);
+  c.recordAttempt(slow, false, 0.010);
+  c.recordR(slow, 0.020);
+  int skipped_unseen = 0, skipped_always = 0, skipped_slow = 0;
+  for (int i = 0; i < 1000; ++i) {
+    skipped_unseen += c.skip(unseen, rng);
+    skipped_always += c.skip(always, rng);
+    skipped_slow += c.skip(slow, rng);
+  }
+  EXPECT_EQ(skipped_unseen, 0);
+  EXPECT_EQ(skipped_always, 0);
+  EXPECT_EQ(skipped_slow, 1000);
+  EXPECT_THROW(learning::RStarCoverage(0.0, 1.0), InvalidArgument);
+  EXPECT_THROW(learning::RStarCoverage(1.0, std::nan("")), InvalidArgument);
 }

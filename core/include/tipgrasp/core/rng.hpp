@@ -21,6 +21,10 @@ class Rng {
   std::uint64_t uniformIndex(std::uint64_t n);
   /// Standard normal (Marsaglia polar method).
   double normal();
+  /// Gamma(shape, 1) for shape > 0 (Marsaglia and Tsang, 2000; shape < 1 by the boost U^(1/shape)).
+  double gamma(double shape);
+  /// Beta(a, b) for a, b > 0, as G_a / (G_a + G_b) of two gamma variates.
+  double beta(double a, double b);
   /// A fresh seed for a child generator (for parallel or nested work).
   std::uint64_t nextSeed() { return engine_(); }
 

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <unordered_map>
 
+#include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
 
@@ -52,25 +53,52 @@ struct RStarPlannerOptions {
   double min_q1 = 0.0;
 };
 
-/// What R* has shown about objects across plans (a mutable workspace, thread-safe): after `window`
-/// consecutive plans of an object in which R* did not cover it (found no grasp of Q1 >= min_q1, or only one
-/// scoring below the coverage threshold), R* is skipped for it (straight to R) except every `retry_every`-th
-/// plan, which tries R* again (a covering grasp clears the record). Objects are told apart by content hash.
+/// What R* has shown about objects across plans (a mutable workspace, thread-safe), to decide per plan
+/// whether trying R* first is expected to save time. Objects are told apart by content hash. Per object it
+/// keeps the R* attempts n, those that covered it k, and the mean times of a covering attempt t_s, of an
+/// uncovering one t_f (s; its fallback then costs t_R on top) and of a plan with R t_R (fallbacks' and
+/// skipped plans').
+///
+/// R* first costs p t_s + (1 − p)(t_f + t_R) in expectation and R alone t_R, so R* is worth trying while
+/// p (t_R − t_s) > (1 − p) t_f, with p the probability that R* covers the object. Each plan draws p from its
+/// posterior Beta(k + a, n − k + b) (Thompson sampling; a, b the prior below): an object R* covers is still
+/// tried after a few unlucky plans, one R* never covers is tried ever more rarely. Until R* has failed on the
+/// object once (t_f and t_R known) it is always tried; before its first covering attempt t_s counts as 0.
+///
+/// Why not a fixed rule (the first version: skip after 3 consecutive uncovered plans, retry every 20th): on
+/// the R vs R* table it turned a few unlucky plans at the start into falling back on the whole object. With
+/// R* retrained under 3 seeds on the balanced run's 1200 experiences, 30 plans per object, the box fell back
+/// on 22 of 30 plans with one seed (3 not found, then 19 skipped) and on 1 with the others, and the ball on
+/// 30, 2 and 25 (4 below the coverage threshold, then skipped). Measured with bench/rstar_seeds.sh, 3 seeds ×
+/// 100 plans per object, both rules alternated twice in one run (bench/results/2026-12-15-rstar-seeds):
+/// - 1200 experiences: the ball's fallbacks went from 23 (0–67) to 7 (0–17) per 100 plans, and R*/R time
+///   from 0.45 to 0.34. The pen went from 1.22–1.29 to 1.05–1.16, the key from 0.65 to 0.60–0.63. Rivella
+///   went from 0.51 to 0.53–0.57 (3 → 5 fallbacks). Box and jug are unchanged.
+/// - 2920 experiences (generation 73): rivella's fallbacks went from 6.7 (1–17) to 2.7 (1–4), and R*/R from
+///   0.50–0.52 to 0.44. The box went from 0.41–0.43 to 0.46–0.47. The other four are uncovered under
+///   either rule (1.0–1.2).
 class RStarCoverage {
  public:
-  explicit RStarCoverage(int window = 3, int retry_every = 20) : window_(window), retry_every_(retry_every) {}
-  /// true: skip R* for this plan of the object (and count the plan).
-  bool skip(std::uint64_t object);
-  void record(std::uint64_t object, bool uncovered);
+  /// The prior: R* is taken to have covered a new object in `prior_covered` and not in `prior_uncovered`
+  /// pseudo-plans (both > 0).
+  explicit RStarCoverage(double prior_covered = 3.0, double prior_uncovered = 1.0);
+  /// true: skip R* for this plan of the object (plan with R alone). Draws p from `rng`.
+  bool skip(std::uint64_t object, Rng& rng);
+  /// An R* attempt on the object: whether it covered it, and its time (s).
+  void recordAttempt(std::uint64_t object, bool covered, double rstar_time_s);
+  /// A plan with R on the object (a fallback's or a skipped plan's own time, s).
+  void recordR(std::uint64_t object, double r_time_s);
+  /// The posterior mean of p for the object (the prior's for an unseen one).
+  double coverageProbability(std::uint64_t object) const;
 
  private:
   struct Entry {
-    int consecutive_uncovered = 0;
-    int skipped = 0;
+    int attempts = 0, covered = 0, r_plans = 0;
+    double covered_time_s = 0.0, uncovered_time_s = 0.0, r_time_s = 0.0;  // sums
   };
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::unordered_map<std::uint64_t, Entry> entries_;
-  int window_, retry_every_;
+  double prior_covered_, prior_uncovered_;
 };
 
 class RStarPlanner {
@@ -78,8 +106,8 @@ class RStarPlanner {
   /// `rstar` must be an R* heuristic and `r` an R heuristic, both for `hand`; they are kept alive.
   RStarPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
                std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r);
-  /// With `coverage`, objects R* has repeatedly not covered go straight to R (fallback_reason
-  /// "known_uncovered").
+  /// With `coverage`, a plan of an object R* is not expected to save time on goes straight to R
+  /// (fallback_reason "known_uncovered"); see RStarCoverage.
   RStarPlanResult plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                        const RStarPlannerOptions& options, Rng& rng, RStarCoverage* coverage = nullptr) const;
 

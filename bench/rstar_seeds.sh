@@ -1,0 +1,44 @@
+#!/bin/bash
+# The R vs R* table (P.4, Fig. 9) over several training seeds of R*: R* is retrained on the same experiences
+# with each seed (on a copy of the memory, which is left untouched), then the table is aggregated as mean and
+# range over the seeds. One seed's table is one draw: R*'s coverage of an object depends on its training seed.
+# Usage (from the repository root, after a Release build):
+#   bash bench/rstar_seeds.sh MEMORY OUT_DIR [SEEDS (default "1 2 3")] [TABLE_GRASPS (default 100)]
+# Writes OUT_DIR/seed<S>/rstar_table.csv per seed and OUT_DIR/rstar_table_seeds.csv (the aggregate).
+set -euo pipefail
+T=$(realpath "${TIPGRASP:-build/release/apps/tipgrasp}")
+MEMORY=$(realpath "$1")
+OUT=$2
+SEEDS=${3:-1 2 3}
+GRASPS=${4:-100}
+GENERATIONS=$(sqlite3 "$MEMORY" "select max(generation) from generations;")
+mkdir -p "$OUT"
+for S in $SEEDS; do
+  cp "$MEMORY" "$OUT/seed$S.db"
+  "$T" evolve --memory "$OUT/seed$S.db" --generations "$GENERATIONS" --eval-grasps 1 --no-baseline \
+    --train-rstar --table-grasps "$GRASPS" --seed "$S" --out "$OUT/seed$S" > "$OUT/seed$S.log" 2>&1
+  rm -f "$OUT/seed$S.db"
+done
+/usr/bin/python3 - "$OUT" $SEEDS <<'EOF'
+import csv, sys, statistics
+out, seeds = sys.argv[1], sys.argv[2:]
+rows = {}
+for s in seeds:
+    for r in csv.DictReader(open(f"{out}/seed{s}/rstar_table.csv")):
+        rows.setdefault((r["object"], r["heuristic"]), []).append(r)
+objects = list(dict.fromkeys(o for o, _ in rows))
+with open(f"{out}/rstar_table_seeds.csv", "w") as f:
+    w = csv.writer(f)
+    w.writerow(["object", "seeds", "time_ratio_mean", "time_ratio_min", "time_ratio_max", "q1_ratio_mean",
+                "err_cm_R", "err_cm_Rstar_mean", "fell_back_mean", "fell_back_min", "fell_back_max"])
+    for o in objects:
+        r, rs = rows[(o, "R")], rows[(o, "R*")]
+        ratio = [float(b["time_s_mean"]) / float(a["time_s_mean"]) for a, b in zip(r, rs)]
+        q = [float(b["q1_mean"]) / float(a["q1_mean"]) for a, b in zip(r, rs)]
+        fb = [int(b["fell_back"]) for b in rs]
+        w.writerow([o, len(rs), f"{statistics.mean(ratio):.3f}", f"{min(ratio):.3f}", f"{max(ratio):.3f}",
+                    f"{statistics.mean(q):.3f}", f"{statistics.mean(float(a['err_cm_mean']) for a in r):.3f}",
+                    f"{statistics.mean(float(b['err_cm_mean']) for b in rs):.3f}",
+                    f"{statistics.mean(fb):.1f}", min(fb), max(fb)])
+print(open(f"{out}/rstar_table_seeds.csv").read())
+EOF
