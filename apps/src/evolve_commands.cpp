@@ -40,6 +40,15 @@ Stats stats(const std::vector<double>& v) {
   return s;
 }
 
+// The mean of a figure in an evaluation's extra JSON ("epsilon_fit_cm" …): NaN where there was none to
+// average (stored as null).
+double extraMean(const Json& extra, const char* key) {
+  const auto it = extra.find(key);
+  if (it == extra.end() || !it->is_object()) return std::nan("");
+  const auto m = it->find("mean");
+  return m != it->end() && m->is_number() ? m->get<double>() : std::nan("");
+}
+
 // Objects and their HFTS (from the on-disk HFTS cache), loaded once per run and shared by every session.
 class ObjectCache {
  public:
@@ -192,8 +201,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         const auto e = evaluate(session, objects, n, g, "forest", o.eval_grasps, o.planner, o.seed);
         memory->addEvaluation(e);
         progress << "[gen " << g << "] eval " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm (fit "
-                 << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << "), success "
-                 << fmt(e.success_rate) << ", " << fmt(e.mean_time_s) << " s/grasp" << std::endl;
+                 << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "), success " << fmt(e.success_rate) << ", "
+                 << fmt(e.mean_time_s) << " s/grasp" << std::endl;
       }
     const double eval_s = since(t_eval);
     if (g >= o.generations) break;
@@ -295,8 +304,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
           memory->addEvaluation(e);
           csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << ","
               << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
-              << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << "," << fmt(e.mean_q1) << ","
-              << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << ","
+              << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "," << fmt(e.mean_q1) << "," << fmt(e.std_q1)
+              << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << ","
               << e.extra["fell_back_to_r"].get<int>();
           for (const char* reason : {"not_found", "below_coverage", "known_uncovered"})
             csv << "," << e.extra["fallback_reasons"][reason].get<int>();
@@ -350,7 +359,7 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
       }
       for (const auto& n : eval_objects) {
         const auto* e = find(g.generation, n, "forest");
-        csv << "," << (e ? fmt(e->extra["epsilon_fit_cm"]["mean"].get<double>()) : "");
+        csv << "," << (e ? fmt(extraMean(e->extra, "epsilon_fit_cm")) : "");
       }
       for (const auto& n : eval_objects) {
         const auto* e = find(g.generation, n, "forest");
@@ -367,9 +376,9 @@ Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::s
     for (const auto& e : evals)
       csv << e.generation << "," << e.object << "," << e.heuristic << "," << e.grasps << ","
           << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
-          << fmt(e.extra["epsilon_fit_cm"]["mean"].get<double>()) << ","
-          << fmt(e.extra["epsilon_final_cm"]["mean"].get<double>()) << "," << fmt(e.mean_q1) << ","
-          << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << "\n";
+          << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "," << fmt(extraMean(e.extra, "epsilon_final_cm"))
+          << "," << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << ","
+          << fmt(e.std_time_s) << "\n";
   }
   // Plots: Fig. 6 (|S_n|) and Fig. 7/8 (ε per generation, the kd-tree baseline dashed).
   std::vector<double> gx, sn;

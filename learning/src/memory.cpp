@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <limits>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -435,7 +436,35 @@ void Memory::putModel(const std::string& kind, int generation, const std::vector
       .run();
 }
 
+namespace {
+
+// SQLite stores NaN as NULL, which the evaluations' REAL NOT NULL columns refuse. An undefined statistic
+// (EvaluationRecord) is stored as 0 and read back as NaN by the same rule.
+bool qualityUndefined(const EvaluationRecord& e) {
+  return e.success_rate == 0;
+}
+bool timeUndefined(const EvaluationRecord& e) {
+  return e.grasps == 0;
+}
+
+}  // namespace
+
 void Memory::addEvaluation(const EvaluationRecord& e) {
+  auto figure = [&](const char* name, double v, bool may_be_undefined) {
+    if (std::isfinite(v)) return v;
+    if (may_be_undefined && std::isnan(v)) return 0.0;
+    throw InvalidArgument(describeMismatch(
+        "evaluation of '" + e.heuristic + "' on '" + e.object + "', generation " +
+            std::to_string(e.generation),
+        std::string("a finite ") + name + (may_be_undefined ? " (or NaN: none to average)" : ""),
+        std::to_string(v)));
+  };
+  if (!std::isfinite(e.success_rate) || e.success_rate < 0 || e.success_rate > 1 || e.grasps < 0)
+    throw InvalidArgument(describeMismatch(
+        "evaluation of '" + e.heuristic + "' on '" + e.object + "'",
+        "grasps >= 0 and a success rate in [0, 1]",
+        std::to_string(e.grasps) + " grasps, success rate " + std::to_string(e.success_rate)));
+  const bool q = qualityUndefined(e), t = timeUndefined(e);
   Stmt s(*db_,
          "INSERT OR REPLACE INTO evaluations(generation, object, heuristic, grasps, success_rate, "
          "mean_epsilon_cm, "
@@ -445,12 +474,12 @@ void Memory::addEvaluation(const EvaluationRecord& e) {
       .bind(3, e.heuristic)
       .bind(4, static_cast<std::int64_t>(e.grasps))
       .bind(5, e.success_rate)
-      .bind(6, e.mean_epsilon_cm)
-      .bind(7, e.std_epsilon_cm)
-      .bind(8, e.mean_q1)
-      .bind(9, e.std_q1)
-      .bind(10, e.mean_time_s)
-      .bind(11, e.std_time_s)
+      .bind(6, figure("mean ε", e.mean_epsilon_cm, q))
+      .bind(7, figure("ε standard deviation", e.std_epsilon_cm, q))
+      .bind(8, figure("mean Q1", e.mean_q1, q))
+      .bind(9, figure("Q1 standard deviation", e.std_q1, q))
+      .bind(10, figure("mean time", e.mean_time_s, t))
+      .bind(11, figure("time standard deviation", e.std_time_s, t))
       .bind(12, e.extra.dump())
       .run();
 }
@@ -468,12 +497,14 @@ std::vector<EvaluationRecord> Memory::evaluations() const {
     e.heuristic = s.text(2);
     e.grasps = static_cast<int>(s.i64(3));
     e.success_rate = s.f64(4);
-    e.mean_epsilon_cm = s.f64(5);
-    e.std_epsilon_cm = s.f64(6);
-    e.mean_q1 = s.f64(7);
-    e.std_q1 = s.f64(8);
-    e.mean_time_s = s.f64(9);
-    e.std_time_s = s.f64(10);
+    const bool q = qualityUndefined(e), t = timeUndefined(e);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    e.mean_epsilon_cm = q ? nan : s.f64(5);
+    e.std_epsilon_cm = q ? nan : s.f64(6);
+    e.mean_q1 = q ? nan : s.f64(7);
+    e.std_q1 = q ? nan : s.f64(8);
+    e.mean_time_s = t ? nan : s.f64(9);
+    e.std_time_s = t ? nan : s.f64(10);
     e.extra = Json::parse(s.text(11));
     out.push_back(std::move(e));
   }

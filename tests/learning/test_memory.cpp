@@ -7,9 +7,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <thread>
 
@@ -94,10 +96,40 @@ TEST(Memory, ExperiencesGenerationsAndModelsRoundTrip) {
   ev.object = "box";
   ev.heuristic = "forest";
   ev.grasps = 10;
+  ev.success_rate = 1.0;
   ev.mean_epsilon_cm = 0.4;
   m->addEvaluation(ev);
   ASSERT_EQ(m->evaluations().size(), 1u);
   EXPECT_EQ(m->evaluations()[0].mean_epsilon_cm, 0.4);
+  // An evaluation that found no grasp: its ε and Q1 figures are NaN (SQLite would store NULL and refuse the
+  // row) and read back as NaN; its time figures stay. A NaN anywhere else is refused, and stores nothing.
+  EvaluationRecord none = ev;
+  none.object = "rivellabig";
+  none.success_rate = 0;
+  none.mean_epsilon_cm = none.std_epsilon_cm = none.mean_q1 = none.std_q1 = std::nan("");
+  none.mean_time_s = 1.02;
+  none.extra = Json{{"epsilon_fit_cm", {{"mean", std::nan("")}}}};
+  m->addEvaluation(none);
+  ASSERT_EQ(m->evaluations().size(), 2u);
+  const auto back = m->evaluations()[1];
+  EXPECT_EQ(back.object, "rivellabig");
+  EXPECT_TRUE(std::isnan(back.mean_epsilon_cm) && std::isnan(back.std_epsilon_cm));
+  EXPECT_TRUE(std::isnan(back.mean_q1) && std::isnan(back.std_q1));
+  EXPECT_EQ(back.mean_time_s, 1.02);
+  EXPECT_EQ(m->evaluations()[0].mean_epsilon_cm, 0.4);  // found grasps: unchanged
+  EvaluationRecord bad = ev;
+  bad.object = "pen";
+  bad.success_rate = 0.5;  // some grasps were found, so their mean ε cannot be NaN
+  bad.mean_epsilon_cm = std::nan("");
+  EXPECT_THROW(m->addEvaluation(bad), InvalidArgument);
+  bad = ev;
+  bad.object = "pen";
+  bad.mean_time_s = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(m->addEvaluation(bad), InvalidArgument);
+  bad = ev;
+  bad.success_rate = 1.5;
+  EXPECT_THROW(m->addEvaluation(bad), InvalidArgument);
+  EXPECT_EQ(m->evaluations().size(), 2u);
   // A second generation with the same number is refused and changes nothing.
   GenerationRecord dup;
   EXPECT_THROW(m->commitGeneration(dup, M * 2, {}, {}), FileError);

@@ -61,12 +61,14 @@ struct GenerationRecord {
 };
 
 /// One evaluation of a heuristic on an object at a generation.
+/// One evaluation of a heuristic on an object. The ε and Q1 statistics are over the grasps found: NaN when
+/// none was (success_rate 0); the time statistics are over all plans: NaN when there were none (grasps 0).
 struct EvaluationRecord {
   int generation = 0;
   std::string object, heuristic;
   int grasps = 0;
   double success_rate = 0;
-  double mean_epsilon_cm = 0, std_epsilon_cm = 0;
+  double mean_epsilon_cm = 0, std_epsilon_cm = 0;  ///< cm
   double mean_q1 = 0, std_q1 = 0;
   double mean_time_s = 0, std_time_s = 0;
   Json extra = Json::object();
@@ -109,6 +111,8 @@ class Memory {
   /// Stores (or replaces) models outside a generation (e.g. R* trained after the evolution).
   void putModel(const std::string& kind, int generation, const std::vector<char>& bytes);
 
+  /// Stores (or replaces) an evaluation. Statistics may be NaN only where EvaluationRecord says they are
+  /// undefined (they are read back as NaN); any other non-finite figure throws InvalidArgument.
   void addEvaluation(const EvaluationRecord& e);
   std::vector<EvaluationRecord> evaluations() const;
 
