@@ -11,7 +11,7 @@ MEMORY=$(realpath "$1")
 OUT=$2
 SEEDS=${3:-1 2 3}
 GRASPS=${4:-100}
-GENERATIONS=$(sqlite3 "$MEMORY" "select max(generation) from generations;")
+GENERATIONS=$(/usr/bin/python3 -c 'import sqlite3, sys; print(sqlite3.connect(sys.argv[1]).execute("select max(generation) from generations").fetchone()[0])' "$MEMORY")
 mkdir -p "$OUT"
 for S in $SEEDS; do
   cp "$MEMORY" "$OUT/seed$S.db"
