@@ -75,8 +75,8 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   Rng rng(mixSeed(seed, "eval/" + heuristic + "/" + name, generation));
   std::vector<double> eps, eps_fit, eps_final, q1, time;
   int found = 0, fell_back = 0;
-  std::map<std::string, int> fallback_reasons{
-      {"not_found", 0}, {"below_coverage", 0}, {"known_uncovered", 0}};
+  std::map<std::string, int> fallback_reasons;
+  for (const char* reason : learning::kRStarFallbackReasons) fallback_reasons[reason] = 0;
   for (int i = 0; i < grasps; ++i) {
     const auto p = session.plan(object, hfts, planner, rng);
     time.push_back(p.result.time_s);
@@ -294,7 +294,9 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
       std::ofstream csv(o.out_dir / "rstar_table.csv");
       csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
              "time_s_mean,"
-             "time_s_std,fell_back,fell_back_not_found,fell_back_below_coverage,fell_back_known_uncovered\n";
+             "time_s_std,fell_back";
+      for (const char* reason : learning::kRStarFallbackReasons) csv << ",fell_back_" << reason;
+      csv << "\n";
       Json table = Json::array();
       for (const auto& n : o.eval_objects)
         for (const auto& [label, s] : std::vector<std::pair<std::string, const PlanningSession*>>{
@@ -307,7 +309,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
               << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "," << fmt(e.mean_q1) << "," << fmt(e.std_q1)
               << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << ","
               << e.extra["fell_back_to_r"].get<int>();
-          for (const char* reason : {"not_found", "below_coverage", "known_uncovered"})
+          for (const char* reason : learning::kRStarFallbackReasons)
             csv << "," << e.extra["fallback_reasons"][reason].get<int>();
           csv << "\n";
           progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "

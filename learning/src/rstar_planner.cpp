@@ -64,9 +64,8 @@ void RStarCoverage::recordR(std::uint64_t object, double r_time_s) {
 double RStarCoverage::coverageProbability(std::uint64_t object) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   const auto it = entries_.find(object);
-  const int n = it == entries_.end() ? 0 : it->second.attempts,
-            k = it == entries_.end() ? 0 : it->second.covered;
-  return (k + prior_covered_) / (n + prior_covered_ + prior_uncovered_);
+  const Entry e = it == entries_.end() ? Entry{} : it->second;
+  return (e.covered + prior_covered_) / (e.attempts + prior_covered_ + prior_uncovered_);
 }
 
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,

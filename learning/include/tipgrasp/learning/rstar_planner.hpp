@@ -7,6 +7,7 @@
 /// training experiences' 5% quantile): the object asks for grasps unlike any experienced one. The fallback
 /// then plans with R in the remaining time.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -17,6 +18,10 @@
 #include "tipgrasp/learning/forest_heuristic.hpp"
 
 namespace tipgrasp::learning {
+
+/// Every RStarPlanResult::fallback_reason but "" (for tables that count them).
+inline constexpr std::array<const char*, 3> kRStarFallbackReasons{"not_found", "below_coverage",
+                                                                  "known_uncovered"};
 
 struct RStarPlanResult {
   grasping::PlanResult result;
