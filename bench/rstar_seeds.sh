@@ -5,6 +5,7 @@
 # Usage (from the repository root, after a Release build):
 #   bash bench/rstar_seeds.sh MEMORY OUT_DIR [SEEDS (default "1 2 3")] [TABLE_GRASPS (default 100)]
 # Writes OUT_DIR/seed<S>/rstar_table.csv per seed and OUT_DIR/rstar_table_seeds.csv (the aggregate).
+# Env EVOLVE_ARGS: more options for tipgrasp evolve (e.g. "--rstar-coverage-holdout 0.2").
 set -euo pipefail
 T=$(realpath "${TIPGRASP:-build/release/apps/tipgrasp}")
 MEMORY=$(realpath "$1")
@@ -16,7 +17,7 @@ mkdir -p "$OUT"
 for S in $SEEDS; do
   cp "$MEMORY" "$OUT/seed$S.db"
   "$T" evolve --memory "$OUT/seed$S.db" --generations "$GENERATIONS" --eval-grasps 1 --no-baseline \
-    --train-rstar --table-grasps "$GRASPS" --seed "$S" --out "$OUT/seed$S" > "$OUT/seed$S.log" 2>&1
+    --train-rstar --table-grasps "$GRASPS" --seed "$S" --out "$OUT/seed$S" ${EVOLVE_ARGS:-} > "$OUT/seed$S.log" 2>&1
   rm -f "$OUT/seed$S.db"
 done
 /usr/bin/python3 - "$OUT" $SEEDS <<'EOF'

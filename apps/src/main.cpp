@@ -137,6 +137,11 @@ int run(int argc, char** argv) {
                    "After the last generation, train R* on M*_E and write the R vs R* table (Fig. 9)");
   evolve->add_option("--table-grasps", evolve_options.table_grasps, "Grasps per object for the R vs R* table")
       ->capture_default_str();
+  evolve
+      ->add_option("--rstar-coverage-holdout", evolve_options.forest.coverage_holdout,
+                   "Share of M*_E held out to set R*'s coverage threshold (0: on its training samples)")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
   evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")
       ->capture_default_str();
   evolve->add_option("--time-limit", evolve_options.planner.time_limit, "Budget per plan, seconds")

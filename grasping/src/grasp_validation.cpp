@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tipgrasp/kinematics/fcl_geometry.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
@@ -12,8 +13,14 @@ namespace tipgrasp::grasping {
 namespace {
 
 // Deepest contact between a shape at X_OS and the object mesh (object frame), 0 if apart.
-double penetration(const fcl::CollisionGeometryd* shape, const Pose& X_OS, const ObjectModel& object) {
-  fcl::CollisionRequestd request(64, true);
+// FCL's deepest contact of `shape` at X_OS with the object, from at most `max_contacts` contacts. With few,
+// a link deep in a finely meshed scan can be reported shallower than it is (rivella's palm: 8 mm for a
+// 3 cm overlap with 64); validate() keeps 64 (its verdicts as before) but first rejects a link on the
+// samples' bound, which catches those.
+constexpr std::size_t kValidationContacts = 64, kAllContacts = std::size_t{1} << 20;
+double penetration(const fcl::CollisionGeometryd* shape, const Pose& X_OS, const ObjectModel& object,
+                   std::size_t max_contacts) {
+  fcl::CollisionRequestd request(max_contacts, true);
   fcl::CollisionResultd result;
   if (fcl::collide(shape, X_OS, object.collisionGeometry().get(), Pose::Identity(), request, result) == 0)
     return 0.0;
@@ -21,6 +28,45 @@ double penetration(const fcl::CollisionGeometryd* shape, const Pose& X_OS, const
   for (std::size_t i = 0; i < result.numContacts(); ++i)
     depth = std::max(depth, result.getContact(i).penetration_depth);
   return std::max(depth, 1e-12);  // touching counts as (a hair of) penetration
+}
+
+// A lower bound on how deep `shape` at X_OS (object frame) is in the object: the deepest surface sample
+// inside it, measured from the shape's boundary. Any point of the object inside the shape at depth d means
+// the two cannot be separated by a translation shorter than d, so the penetration depth is at least d.
+// 0 for a mesh shape (no bound) or a model without a mesh (its samples are a cloud's points). Stops at the
+// first sample deeper than `stop_above`.
+double sampleDepthBound(const kinematics::CollisionShape& shape, const Pose& X_OS, const ObjectModel& object,
+                        double stop_above) {
+  if (!object.hasMesh()) return 0.0;
+  const Eigen::Matrix3d R_SO = X_OS.linear().transpose();
+  const Eigen::Vector3d t = X_OS.translation();
+  using Type = kinematics::CollisionShape::Type;
+  switch (shape.type) {
+    case Type::Box: {
+      const Eigen::Vector3d half = 0.5 * shape.size;
+      return object.deepestSurfaceSample(
+          t, half.norm(),
+          [&](const Eigen::Vector3d& p) { return (half - (R_SO * (p - t)).cwiseAbs()).minCoeff(); },
+          stop_above);
+    }
+    case Type::Cylinder: {
+      const double radius = shape.size.x(), half_length = 0.5 * shape.size.y();
+      return object.deepestSurfaceSample(
+          t, std::hypot(radius, half_length),
+          [&](const Eigen::Vector3d& p) {
+            const Eigen::Vector3d x = R_SO * (p - t);
+            return std::min(radius - x.head<2>().norm(), half_length - std::abs(x.z()));
+          },
+          stop_above);
+    }
+    case Type::Sphere:
+      return object.deepestSurfaceSample(
+          t, shape.size.x(), [&](const Eigen::Vector3d& p) { return shape.size.x() - (p - t).norm(); },
+          stop_above);
+    case Type::Mesh:
+      return 0.0;
+  }
+  return 0.0;
 }
 
 }  // namespace
@@ -113,8 +159,20 @@ std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, 
                                                      const Pose& X_OH) const {
   return perLinkDeepest(*hand_, link_shapes_, q, X_OH,
                         [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) {
-                          return penetration(&shape, X_OS, object);
+                          return penetration(&shape, X_OS, object, kAllContacts);
                         });
+}
+
+std::vector<double> GraspValidator::linkSampleDepths(const ObjectModel& object, const Eigen::VectorXd& q,
+                                                     const Pose& X_OH) const {
+  kinematics::HandData data(*hand_);
+  kinematics::forwardKinematics(*hand_, q, data);
+  std::vector<double> depth(hand_->links().size(), 0.0);
+  for (std::size_t l = 0; l < hand_->links().size(); ++l)
+    for (const auto& shape : hand_->links()[l].collision)
+      depth[l] = std::max(depth[l], sampleDepthBound(shape, X_OH * data.X_HL[l] * shape.X_LS, object,
+                                                     std::numeric_limits<double>::infinity()));
+  return depth;
 }
 
 std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& scene,
@@ -153,10 +211,29 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   // candidate and so always need contacts computed, while a rejected hand mostly has a finger's middle link
   // or the palm in the object.
   bool penetrates = false;
+  // First the cheap bound from the surface samples (a kd-tree walk that stops at the first sample too deep;
+  // FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its allowance
+  // penetrates by at least that much, whatever FCL would add. Skipped for all_checks, which reports FCL's
+  // depths of every link.
+  if (!all_checks)
+    for (const int l : penetration_order_) {
+      const auto lu = static_cast<std::size_t>(l);
+      const double allowance =
+          is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
+      for (const auto& shape : hand_->links()[lu].collision) {
+        const double bound = sampleDepthBound(shape, X_OH * data.X_HL[lu] * shape.X_LS, object, allowance);
+        if (bound > allowance) {
+          r.max_penetration = bound;
+          r.deepest_link = hand_->links()[lu].name;
+          fail(ValidationFailure::ObjectPenetration);
+          return r;
+        }
+      }
+    }
   for (const int l : penetration_order_) {
     const double depth = linkDeepest(*hand_, link_shapes_, static_cast<std::size_t>(l), data, X_OH,
                                      [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) {
-                                       return penetration(&shape, X_OS, object);
+                                       return penetration(&shape, X_OS, object, kValidationContacts);
                                      });
     if (depth > r.max_penetration) {
       r.max_penetration = depth;

@@ -332,6 +332,12 @@ Eigen::Index ObjectModel::nearestSurfaceSample(const Eigen::Vector3d& p_O) const
   return surface_index_->nearest(p_O);
 }
 
+double ObjectModel::deepestSurfaceSample(const Eigen::Vector3d& center_O, double radius,
+                                         const std::function<double(const Eigen::Vector3d&)>& depth,
+                                         double stop_above) const {
+  return surface_index_->deepest(center_O, radius, depth, stop_above);
+}
+
 Json ObjectModel::describe() const {
   return Json{{"name", name_},
               {"size_m", toJson(size())},

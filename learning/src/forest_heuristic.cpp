@@ -49,7 +49,8 @@ Json toJson(const ForestHeuristicOptions& o) {
               {"calibration_samples", o.calibration_samples},
               {"rstar_density_max_components", o.rstar_density_max_components},
               {"rstar_density_fit", toJson(o.rstar_density_fit)},
-              {"coverage_quantile", o.coverage_quantile}};
+              {"coverage_quantile", o.coverage_quantile},
+              {"coverage_holdout", o.coverage_holdout}};
 }
 
 Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::MatrixXd& Q, double weight,
@@ -149,6 +150,17 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(
         describeMismatch("ForestHeuristic::trainRStar centroid distances",
                          std::to_string(Q.cols()) + " finite distances >= 0 (m)",
                          std::to_string(r.size()) + " values" + (r.allFinite() ? "" : ", some not finite")));
+  if (!(o.coverage_holdout >= 0.0 && o.coverage_holdout < 1.0))
+    throw InvalidArgument(describeMismatch("ForestHeuristicOptions::coverage_holdout", "a share in [0, 1)",
+                                           std::to_string(o.coverage_holdout)));
+  const auto n = static_cast<std::size_t>(Q.cols());
+  const auto n_out = static_cast<std::size_t>(std::floor(o.coverage_holdout * static_cast<double>(n)));
+  if (n_out > 0 && (n_out < 20 || n - n_out < 2 * static_cast<std::size_t>(o.rstar_forest.min_samples_split)))
+    throw InvalidArgument(describeMismatch(
+        "ForestHeuristicOptions::coverage_holdout",
+        "at least 20 held-out experiences and " + std::to_string(2 * o.rstar_forest.min_samples_split) +
+            " to train on",
+        std::to_string(n_out) + " and " + std::to_string(n - n_out) + " of " + std::to_string(n)));
   auto h = makeUntrained(Kind::RStar, hand, o);
   Eigen::MatrixXd X(C.rows() + 1, C.cols());
   X.topRows(C.rows()) = C;
@@ -159,6 +171,33 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(
     h->density_ = selectGaussianMixtureByBic(X, m, o.rstar_density_fit, rng).best.model;
   }
   h->calibrate(X, o, rng);
+  // The held-out threshold: a seeded split, the auxiliary R* on the rest, its scores on the held-out part
+  // relative to its own training samples' median (drawn from rng after the model, so that the model is the
+  // same for any share).
+  if (n_out > 0) {
+    std::vector<Eigen::Index> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<Eigen::Index>(i);
+    for (std::size_t i = n - 1; i > 0; --i) std::swap(order[i], order[rng.uniformIndex(i + 1)]);
+    auto columns = [&](const auto& M, std::size_t b, std::size_t e) {
+      Eigen::MatrixXd out(M.rows(), static_cast<Eigen::Index>(e - b));
+      for (std::size_t i = b; i < e; ++i) out.col(static_cast<Eigen::Index>(i - b)) = M.col(order[i]);
+      return out;
+    };
+    const Eigen::MatrixXd r_row = r.transpose();
+    auto aux_options = o;
+    aux_options.coverage_holdout = 0.0;
+    const auto aux = trainRStar(hand, columns(Q, n_out, n), columns(C, n_out, n),
+                                columns(r_row, n_out, n).row(0).transpose(), aux_options, rng);
+    const Eigen::MatrixXd C_out = columns(C, 0, n_out), r_out = columns(r_row, 0, n_out);
+    std::vector<double> scores(n_out);
+    detail::forEachIndex(n_out, [&](std::size_t i) {
+      Eigen::VectorXd x(C.rows() + 1);
+      x.head(C.rows()) = C_out.col(static_cast<Eigen::Index>(i));
+      x[C.rows()] = o.centroid_distance_weight * r_out(0, static_cast<Eigen::Index>(i));
+      scores[i] = aux->logDensity(x).second - aux->reference_log_density_;
+    });
+    h->coverage_threshold_ = quantile(scores, o.coverage_quantile);
+  }
   return h;
 }
 

@@ -149,7 +149,7 @@ TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
   const auto& v = fx().planner.validator();
   const ValidationOptions o;
   Rng rng(17);
-  int penetrating = 0, clear = 0, stopped_early = 0;
+  int penetrating = 0, clear = 0, stopped_early = 0, by_bound = 0;
   for (int n = 0; n < 600; ++n) {
     Eigen::VectorXd q(fx().hand.numActuated());
     for (Eigen::Index j = 0; j < q.size(); ++j)
@@ -178,20 +178,71 @@ TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
     EXPECT_EQ(all.max_penetration, *std::max_element(depth.begin(), depth.end())) << n;
     if (over) {
       ++penetrating;
-      EXPECT_EQ(fast.max_penetration, depth[fx().hand.linkIndex(fast.deepest_link)]) << n;
+      // FCL's depth of the link it stopped at, or the samples' lower bound on it.
+      EXPECT_LE(fast.max_penetration, depth[fx().hand.linkIndex(fast.deepest_link)] + 1e-9) << n;
       EXPECT_GT(fast.max_penetration, o.other_link_penetration) << n;
-      EXPECT_LE(fast.max_penetration, all.max_penetration) << n;
+      EXPECT_LE(fast.max_penetration, all.max_penetration + 1e-9) << n;
       stopped_early += fast.max_penetration < all.max_penetration;
+      by_bound += fast.max_penetration < depth[fx().hand.linkIndex(fast.deepest_link)];
     } else {
       ++clear;
       EXPECT_EQ(fast.max_penetration, all.max_penetration) << n;
     }
   }
-  std::printf("penetrating %d (stopped before the deepest link %d), clear %d\n", penetrating, stopped_early,
-              clear);
+  std::printf("penetrating %d (stopped before the deepest link %d, by the samples' bound %d), clear %d\n",
+              penetrating, stopped_early, by_bound, clear);
   EXPECT_GT(penetrating, 20);
-  EXPECT_GT(stopped_early, 0);  // the early stop happened
+  EXPECT_GT(stopped_early, 0);           // the early stop happened
+  EXPECT_GT(by_bound, penetrating / 2);  // mostly without FCL's contacts
   EXPECT_GT(clear, 20);
+}
+
+// The surface samples' bound (linkSampleDepths) against FCL's penetration depth (linkPenetrations), an
+// independent computation: never deeper (a sample inside a link at depth d means a translation shorter than
+// d cannot separate them), and close to it for a link deep in the object. Seeded hands around a box and
+// rivella (a scanned mesh), with the links' primitive shapes.
+TEST(Validator, SampleDepthBoundNeverExceedsFclDepth) {
+  const auto& v = fx().planner.validator();
+  const std::vector<ObjectModel> objects{
+      ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.06, 0.04))),
+      fx().catalog.loadObject("rivella")};
+  Rng rng(23);
+  for (const auto& object : objects) {
+    int links_inside = 0, bounded = 0, tight = 0;
+    for (int n = 0; n < 300; ++n) {
+      Eigen::VectorXd q(fx().hand.numActuated());
+      for (Eigen::Index j = 0; j < q.size(); ++j)
+        q[j] = rng.uniform(fx().hand.lowerLimits()[j], fx().hand.upperLimits()[j]);
+      Pose X_OH = Pose::Identity();
+      X_OH.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                          .normalized()
+                          .toRotationMatrix();
+      X_OH.translation() =
+          object.centerOfMass() +
+          Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+      const auto bound = v.linkSampleDepths(object, q, X_OH);
+      const auto depth = v.linkPenetrations(object, q, X_OH);
+      ASSERT_EQ(bound.size(), depth.size());
+      for (std::size_t l = 0; l < depth.size(); ++l) {
+        EXPECT_GE(bound[l], 0.0);
+        EXPECT_LE(bound[l], depth[l] + 1e-9) << object.name() << " hand " << n << " link " << l;
+        if (depth[l] > 0.005) {
+          ++links_inside;
+          bounded += bound[l] > 0.0;
+          tight += bound[l] > 0.5 * depth[l];
+        }
+      }
+    }
+    std::printf("%s: links over 5 mm deep %d, with a bound > 0 %d, within half of FCL's depth %d\n",
+                object.name().c_str(), links_inside, bounded, tight);
+    EXPECT_GT(links_inside, 50) << object.name();
+    EXPECT_GT(bounded, links_inside * 3 / 4) << object.name();
+  }
+  // No mesh (a cloud's points): no bound.
+  const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.1, 0.1)));
+  const auto cloud = ObjectModel::fromCloud("cloud", box.surfacePoints(), box.surfaceNormals());
+  for (const double b : v.linkSampleDepths(cloud, fx().hand.openConfiguration(), Pose::Identity()))
+    EXPECT_EQ(b, 0.0);
 }
 
 TEST(Validator, FarContactsFailOnPositionError) {

@@ -211,41 +211,94 @@ TEST(ForestHeuristic, RStarScoreIsPosteriorPlusExperienceDensity) {
   }
 }
 
-// What the density is for: grasps unlike every experience. Experiences are one kind of grasp (fingertips
-// close together); a reachable grasp of another kind (fingertips far apart) must fall below the coverage
-// threshold, held-out grasps of the experienced kind above it. The posterior alone separates them less.
-TEST(ForestHeuristic, RStarCoverageSeparatesUnexperiencedGraspsWithTheDensity) {
-  const auto& s = setup();
-  const Eigen::MatrixXd codes = graspCodesOf(s.model, s.manifold, 10.0);
-  std::vector<Eigen::Index> order(static_cast<std::size_t>(codes.cols()));
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<Eigen::Index>(i);
-  std::sort(order.begin(), order.end(),
-            [&](auto i, auto j) { return codes.col(i).head(3).sum() < codes.col(j).head(3).sum(); });
-  // Train on the closest 3000 but every 4th (held out); the 1000 widest are the other kind.
-  std::vector<Eigen::Index> train, near, far(order.end() - 1000, order.end());
-  for (std::size_t k = 0; k < 4000; ++k) (k % 4 == 3 ? near : train).push_back(order[k]);
-  Eigen::MatrixXd Q(s.model.numActuated(), static_cast<Eigen::Index>(train.size()));
-  for (std::size_t k = 0; k < train.size(); ++k)
-    Q.col(static_cast<Eigen::Index>(k)) = s.manifold.col(train[k]);
-  const Eigen::VectorXd r = Eigen::VectorXd::Constant(Q.cols(), 0.02);
-  auto fraction_covered = [&](const ForestHeuristic& h, const std::vector<Eigen::Index>& idx) {
+// Grasps of one kind (fingertips close together) and of another (far apart), from the manifold: `train`
+// the closest 3000 but every 4th, `near` those held out (the experienced kind, not experienced), `far` the
+// 1000 widest.
+struct TwoKinds {
+  Eigen::MatrixXd codes, Q;
+  Eigen::VectorXd r;
+  std::vector<Eigen::Index> near, far;
+  double fractionCovered(const ForestHeuristic& h, bool of_near) const {
     int covered = 0;
+    const auto& idx = of_near ? near : far;
     for (const auto i : idx)
       covered += h.evaluate(GraspCode{codes.col(i)}, 0.02).score >= h.coverageThreshold();
     return static_cast<double>(covered) / static_cast<double>(idx.size());
-  };
+  }
+};
+TwoKinds twoKinds(const Setup& s) {
+  TwoKinds k;
+  k.codes = graspCodesOf(s.model, s.manifold, 10.0);
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(k.codes.cols()));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<Eigen::Index>(i);
+  std::sort(order.begin(), order.end(),
+            [&](auto i, auto j) { return k.codes.col(i).head(3).sum() < k.codes.col(j).head(3).sum(); });
+  std::vector<Eigen::Index> train;
+  k.far.assign(order.end() - 1000, order.end());
+  for (std::size_t j = 0; j < 4000; ++j) (j % 4 == 3 ? k.near : train).push_back(order[j]);
+  k.Q.resize(s.model.numActuated(), static_cast<Eigen::Index>(train.size()));
+  for (std::size_t j = 0; j < train.size(); ++j)
+    k.Q.col(static_cast<Eigen::Index>(j)) = s.manifold.col(train[j]);
+  k.r = Eigen::VectorXd::Constant(k.Q.cols(), 0.02);
+  return k;
+}
+
+// What the density is for: grasps unlike every experience. A reachable grasp of the other kind must fall
+// below the coverage threshold, held-out grasps of the experienced kind above it. The posterior alone
+// separates them less.
+TEST(ForestHeuristic, RStarCoverageSeparatesUnexperiencedGraspsWithTheDensity) {
+  const auto& s = setup();
+  const auto k = twoKinds(s);
   Rng a(5), b(5);
-  const auto with = ForestHeuristic::trainRStar(s.model, Q, r, {}, a);
+  const auto with = ForestHeuristic::trainRStar(s.model, k.Q, k.r, {}, a);
   ForestHeuristicOptions none;
   none.rstar_density_max_components = 0;
-  const auto without = ForestHeuristic::trainRStar(s.model, Q, r, none, b);
-  const double near_with = fraction_covered(*with, near), far_with = fraction_covered(*with, far);
-  const double near_without = fraction_covered(*without, near), far_without = fraction_covered(*without, far);
+  const auto without = ForestHeuristic::trainRStar(s.model, k.Q, k.r, none, b);
+  const double near_with = k.fractionCovered(*with, true), far_with = k.fractionCovered(*with, false);
+  const double near_without = k.fractionCovered(*without, true),
+               far_without = k.fractionCovered(*without, false);
   EXPECT_GT(near_with, 0.8) << near_with;  // measured 0.875 (posterior alone: 0.85 near, 0.17 far)
   EXPECT_LT(far_with, 0.05) << far_with;
   EXPECT_GT(near_with - far_with, near_without - far_without)
       << "with density " << near_with << "/" << far_with << ", without " << near_without << "/"
       << far_without;
+}
+
+// The held-out threshold is what its quantile says of new grasps of the experienced kind: with
+// coverage_quantile 5%, about 95% of the held-out `near` grasps (never seen by either model) are covered;
+// the in-sample threshold covers fewer of them (a training sample scores higher than a new one). The other
+// kind stays uncovered. Sizes: 1000 near grasps, so the binomial sd at 95% is 0.7%; the bounds leave room
+// for the auxiliary model's own 25% split.
+TEST(ForestHeuristic, RStarHeldOutCoverageThresholdCoversItsQuantileOfNewGrasps) {
+  const auto& s = setup();
+  const auto k = twoKinds(s);
+  ForestHeuristicOptions held_out;
+  held_out.coverage_holdout = 0.25;
+  Rng a(5), b(5);
+  const auto in_sample = ForestHeuristic::trainRStar(s.model, k.Q, k.r, {}, a);
+  const auto calibrated = ForestHeuristic::trainRStar(s.model, k.Q, k.r, held_out, b);
+  const double near_in = k.fractionCovered(*in_sample, true), near_out = k.fractionCovered(*calibrated, true);
+  EXPECT_GT(near_out, 0.9) << near_out;  // measured 0.964 (in-sample 0.875); thresholds -6.6 and -4.5
+  EXPECT_LT(near_out, 0.99) << near_out;
+  EXPECT_GT(near_out, near_in) << "held-out " << near_out << ", in-sample " << near_in;
+  EXPECT_LT(calibrated->coverageThreshold(), in_sample->coverageThreshold());
+  EXPECT_LT(k.fractionCovered(*calibrated, false), 0.1);
+  // The model is the one trained without holding out (on all experiences, same seed): only the threshold
+  // moved.
+  EXPECT_EQ(calibrated->referenceLogDensity(), in_sample->referenceLogDensity());
+  for (const auto i : {k.near[0], k.near[1], k.far[0]})
+    EXPECT_EQ(calibrated->evaluate(GraspCode{k.codes.col(i)}, 0.02).score,
+              in_sample->evaluate(GraspCode{k.codes.col(i)}, 0.02).score);
+  // Bad shares, and too few experiences to hold out from.
+  for (const double h : {-0.1, 1.0, std::nan("")}) {
+    ForestHeuristicOptions bad;
+    bad.coverage_holdout = h;
+    Rng c(6);
+    EXPECT_THROW(ForestHeuristic::trainRStar(s.model, k.Q, k.r, bad, c), InvalidArgument) << h;
+  }
+  Rng d(7);
+  EXPECT_THROW(ForestHeuristic::trainRStar(s.model, k.Q.leftCols(60), k.r.head(60), held_out, d),
+               InvalidArgument);
 }
 
 // R* learns the codes of its experiences' grasps C(γ), which carry the surface's normals, not the pads':

@@ -1,8 +1,9 @@
 #pragma once
-// Exact nearest-neighbour search over an object's surface samples (nanoflann kd-tree); internal to
-// tipgrasp::grasping (ObjectModel holds one, built with the model).
+// Exact nearest-neighbour and radius searches over an object's surface samples (nanoflann kd-tree); internal
+// to tipgrasp::grasping (ObjectModel holds one, built with the model).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <memory>
 #include <nanoflann.hpp>
 
@@ -29,7 +30,31 @@ class SurfaceIndex {
     return static_cast<Eigen::Index>(index);
   }
 
+  /// The largest depth(p) over the samples p within `radius` of `center` (0 if none is positive); stops at
+  /// the first one above `stop_above`. Thread-safe.
+  template <class Depth>
+  double deepest(const Eigen::Vector3d& center, double radius, const Depth& depth, double stop_above) const {
+    DeepestResult<Depth> result{radius * radius, &depth, points_.get(), stop_above};
+    tree_.findNeighbors(result, center.data(), nanoflann::SearchParams());
+    return result.deepest;
+  }
+
  private:
+  // A nanoflann result set that keeps nothing but the deepest sample's depth.
+  template <class Depth>
+  struct DeepestResult {
+    double radius2;
+    const Depth* depth;
+    const Eigen::Matrix3Xd* points;
+    double stop_above;
+    double deepest = 0.0;
+    bool full() const { return true; }
+    double worstDist() const { return radius2; }
+    bool addPoint(double d2, std::size_t index) {
+      if (d2 < radius2) deepest = std::max(deepest, (*depth)(points->col(static_cast<Eigen::Index>(index))));
+      return deepest <= stop_above;  // false: stop the search
+    }
+  };
   using Columns = tipgrasp::detail::MatrixColumns<Eigen::Matrix3Xd>;
   using Params = nanoflann::KDTreeSingleIndexAdaptorParams;
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Columns>, Columns, 3,

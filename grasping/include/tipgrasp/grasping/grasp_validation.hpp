@@ -63,7 +63,9 @@ struct ValidationResult {
   std::vector<Contact> achieved_contacts;
   GraspQuality quality;
   /// Deepest penetration of any link into the object and which link, metres. When validate() stopped at a
-  /// penetration (not all_checks), the deepest of the links checked up to the first one over its allowance.
+  /// penetration (not all_checks), the deepest of the links checked up to the first one over its allowance;
+  /// when the surface samples' bound rejected a link (linkSampleDepths), that link and its bound (a lower
+  /// bound on its depth: the true depth is at least this).
   double max_penetration = 0.0;
   std::string deepest_link;
   /// Deepest penetration of any link into the scene obstacles and which link, metres.
@@ -84,8 +86,18 @@ class GraspValidator {
                             const std::vector<Contact>& contacts_O, const ValidationOptions& options,
                             bool all_checks = false) const;
 
-  /// Deepest penetration of each link with collision geometry into the object (0 if apart), metres.
+  /// Deepest penetration of each link with collision geometry into the object (0 if apart), metres: FCL's
+  /// deepest contact over all contacts. validate() asks FCL for at most 64 contacts per link (with all_checks
+  /// too), which can report a link deep in a finely meshed scan shallower than it is; its samples' bound
+  /// (linkSampleDepths) rejects those links first.
   std::vector<double> linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
+                                       const Pose& X_OH) const;
+
+  /// Per link, a lower bound on its penetration into the object from the surface samples: the deepest
+  /// sample inside any of its primitive shapes (boxes, cylinders, spheres), measured from the shape's
+  /// boundary; 0 if none is inside, for mesh shapes, and for objects without a mesh. Metres. validate()
+  /// rejects a link on this bound before computing FCL's contacts.
+  std::vector<double> linkSampleDepths(const ObjectModel& object, const Eigen::VectorXd& q,
                                        const Pose& X_OH) const;
 
   /// Deepest penetration of each link into the scene obstacles (0 if apart), metres.

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -93,6 +95,12 @@ class ObjectModel {
 
   /// Column of surfacePoints() nearest p_O (object frame, metres); exact (kd-tree, ~1 µs). Thread-safe.
   Eigen::Index nearestSurfaceSample(const Eigen::Vector3d& p_O) const;
+  /// The largest depth(p) over the surface samples p within `radius` of `center_O` (object frame, metres),
+  /// 0 if none is positive; stops at the first sample deeper than `stop_above` (and returns its depth).
+  /// Thread-safe.
+  double deepestSurfaceSample(const Eigen::Vector3d& center_O, double radius,
+                              const std::function<double(const Eigen::Vector3d&)>& depth,
+                              double stop_above = std::numeric_limits<double>::infinity()) const;
 
   /// {"name", "size_m", "com", "surface_samples", "repair": {...}}
   Json describe() const;

@@ -96,6 +96,13 @@ struct ForestHeuristicOptions {
   /// R*'s coverage threshold: the score at this quantile of the training samples' scores. An object whose
   /// best grasp scores lower is not covered by R* (the planner falls back to R).
   double coverage_quantile = 0.05;
+  /// Share of R*'s experiences held out to measure that quantile (0: on the training samples themselves).
+  /// With a share h, an auxiliary R* is trained on the other 1 − h, and the threshold is the quantile of its
+  /// scores on the held-out experiences, relative to the median score of its own training samples: what a
+  /// grasp like the experiences but not among them scores. The model itself is then trained on all of them.
+  /// Why: a training sample scores higher than a new grasp from the same distribution (its leaf and its
+  /// mixture component were fitted to it), so the in-sample quantile excludes grasps R* would plan well.
+  double coverage_holdout = 0.0;
 };
 
 Json toJson(const ForestHeuristicOptions& options);
