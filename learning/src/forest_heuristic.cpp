@@ -153,14 +153,10 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(
   if (!(o.coverage_holdout >= 0.0 && o.coverage_holdout < 1.0))
     throw InvalidArgument(describeMismatch("ForestHeuristicOptions::coverage_holdout", "a share in [0, 1)",
                                            std::to_string(o.coverage_holdout)));
+  // Held out only with enough on either side (else the in-sample threshold, as with share 0).
   const auto n = static_cast<std::size_t>(Q.cols());
-  const auto n_out = static_cast<std::size_t>(std::floor(o.coverage_holdout * static_cast<double>(n)));
-  if (n_out > 0 && (n_out < 20 || n - n_out < 2 * static_cast<std::size_t>(o.rstar_forest.min_samples_split)))
-    throw InvalidArgument(describeMismatch(
-        "ForestHeuristicOptions::coverage_holdout",
-        "at least 20 held-out experiences and " + std::to_string(2 * o.rstar_forest.min_samples_split) +
-            " to train on",
-        std::to_string(n_out) + " and " + std::to_string(n - n_out) + " of " + std::to_string(n)));
+  auto n_out = static_cast<std::size_t>(std::floor(o.coverage_holdout * static_cast<double>(n)));
+  if (n_out < 20 || n - n_out < 2 * static_cast<std::size_t>(o.rstar_forest.min_samples_split)) n_out = 0;
   auto h = makeUntrained(Kind::RStar, hand, o);
   Eigen::MatrixXd X(C.rows() + 1, C.cols());
   X.topRows(C.rows()) = C;

@@ -83,11 +83,19 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     out.result.time_s += spent_s;
     return out;
   };
+  if (o.rstar_leaf_candidates < 1 || o.rstar_max_restarts < 1 ||
+      !(o.rstar_time_share > 0.0 && o.rstar_time_share <= 1.0))
+    throw InvalidArgument(describeMismatch(
+        "RStarPlannerOptions",
+        "rstar_leaf_candidates >= 1, rstar_max_restarts >= 1, rstar_time_share in (0, 1]",
+        std::to_string(o.rstar_leaf_candidates) + ", " + std::to_string(o.rstar_max_restarts) + ", " +
+            std::to_string(o.rstar_time_share)));
   if (coverage && coverage->skip(object.contentHash(), rng)) return fallBack("known_uncovered", 0.0);
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
   ro.max_restarts = o.rstar_max_restarts;
+  ro.leaf_candidates = o.rstar_leaf_candidates;
   ro.validation.min_q1 = std::max(ro.validation.min_q1, o.min_q1);  // too weak a grasp: search on
   auto first = rstar_planner_.plan(object, hfts, ro, rng);
   out.rstar_time_s = first.time_s;

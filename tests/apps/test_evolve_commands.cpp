@@ -130,6 +130,7 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   ro.min_q1 = 1e9;
   learning::RStarCoverage coverage;
   int low_quality = 0, attempts = 0;
+  double max_failed_per_search = 0;
   for (int i = 0; i < 6; ++i) {
     const auto p = fallback_planner.plan(box, box_hfts, ro, rng, &coverage);
     ASSERT_TRUE(p.fell_back);
@@ -139,11 +140,20 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
     }
     EXPECT_TRUE(p.fallback_reason == "not_found" || p.fallback_reason == "known_uncovered") << i;
     attempts += p.fallback_reason == "not_found";
+    // R* validates at most rstar_leaf_candidates hands per search (its search's own leaf_candidates, 4 in
+    // po, are replaced).
+    long failed = 0;
+    for (const int n : p.rstar_stats.validation_failures) failed += n;
+    EXPECT_LE(failed, static_cast<long>(p.rstar_stats.restarts) * ro.rstar_leaf_candidates) << i;
+    if (p.fallback_reason == "not_found")
+      max_failed_per_search =
+          std::max(max_failed_per_search, static_cast<double>(failed) / std::max(1, p.rstar_stats.restarts));
     low_quality +=
         p.rstar_stats.validation_failures[static_cast<int>(grasping::ValidationFailure::LowQuality)];
   }
   EXPECT_NEAR(coverage.coverageProbability(box.contentHash()), 3.0 / (4.0 + attempts), 1e-12);
   EXPECT_GT(low_quality, 0);
+  EXPECT_GT(max_failed_per_search, 1.0);  // more than one hand per search: the option, not a limit of 1
   ro.min_q1 = apps::experienceQualityFloor(memory->allExperiences());
   int own = 0;
   for (int i = 0; i < 6; ++i) {

@@ -275,7 +275,9 @@ TEST(ForestHeuristic, RStarHeldOutCoverageThresholdCoversItsQuantileOfNewGrasps)
   ForestHeuristicOptions held_out;
   held_out.coverage_holdout = 0.25;
   Rng a(5), b(5);
-  const auto in_sample = ForestHeuristic::trainRStar(s.model, k.Q, k.r, {}, a);
+  ForestHeuristicOptions in_sample_options;
+  in_sample_options.coverage_holdout = 0.0;
+  const auto in_sample = ForestHeuristic::trainRStar(s.model, k.Q, k.r, in_sample_options, a);
   const auto calibrated = ForestHeuristic::trainRStar(s.model, k.Q, k.r, held_out, b);
   const double near_in = k.fractionCovered(*in_sample, true), near_out = k.fractionCovered(*calibrated, true);
   EXPECT_GT(near_out, 0.9) << near_out;  // measured 0.964 (in-sample 0.875); thresholds -6.6 and -4.5
@@ -296,9 +298,12 @@ TEST(ForestHeuristic, RStarHeldOutCoverageThresholdCoversItsQuantileOfNewGrasps)
     Rng c(6);
     EXPECT_THROW(ForestHeuristic::trainRStar(s.model, k.Q, k.r, bad, c), InvalidArgument) << h;
   }
-  Rng d(7);
-  EXPECT_THROW(ForestHeuristic::trainRStar(s.model, k.Q.leftCols(60), k.r.head(60), held_out, d),
-               InvalidArgument);
+  // Too few experiences to hold out from (15 of 60): the in-sample threshold.
+  Rng d(7), e(7);
+  ForestHeuristicOptions in;
+  in.coverage_holdout = 0.0;
+  EXPECT_EQ(ForestHeuristic::trainRStar(s.model, k.Q.leftCols(60), k.r.head(60), held_out, d)->serialize(),
+            ForestHeuristic::trainRStar(s.model, k.Q.leftCols(60), k.r.head(60), in, e)->serialize());
 }
 
 // R* learns the codes of its experiences' grasps C(γ), which carry the surface's normals, not the pads':

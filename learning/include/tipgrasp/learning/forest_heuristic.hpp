@@ -93,16 +93,22 @@ struct ForestHeuristicOptions {
     o.covariance_regularization = 1e-4;
     return o;
   }();
-  /// R*'s coverage threshold: the score at this quantile of the training samples' scores. An object whose
-  /// best grasp scores lower is not covered by R* (the planner falls back to R).
+  /// R*'s coverage threshold: the score at this quantile of the experiences' scores (held out, below). An
+  /// object whose best grasp scores lower is not covered by R* (the planner falls back to R).
   double coverage_quantile = 0.05;
   /// Share of R*'s experiences held out to measure that quantile (0: on the training samples themselves).
   /// With a share h, an auxiliary R* is trained on the other 1 − h, and the threshold is the quantile of its
   /// scores on the held-out experiences, relative to the median score of its own training samples: what a
   /// grasp like the experiences but not among them scores. The model itself is then trained on all of them.
+  /// With fewer than 20 to hold out, or fewer than 2 rstar_forest.min_samples_split left, in-sample.
   /// Why: a training sample scores higher than a new grasp from the same distribution (its leaf and its
   /// mixture component were fitted to it), so the in-sample quantile excludes grasps R* would plan well.
-  double coverage_holdout = 0.0;
+  /// Measured (bench/rstar_seeds.sh, 3 seeds × 100 plans, balanced run's 1200 experiences,
+  /// bench/results/2026-12-16-rstar-seeds, r32-lc2 vs r32-lc2-holdout20): 0.2 instead of 0 takes the ball's
+  /// fallbacks from 56 to 7 per 100 plans (R*/R time 0.77 → 0.35, R*'s Q1 0.70 of R's) and the key's from
+  /// 39 to 15 (0.62 → 0.51, Q1 0.64 of R's); rivella, box, pen and jug as before. Training R* takes about
+  /// 1.8x as long (the auxiliary model).
+  double coverage_holdout = 0.2;
 };
 
 Json toJson(const ForestHeuristicOptions& options);

@@ -45,10 +45,23 @@ struct RStarPlannerOptions {
   /// Share of rstar.time_limit given to R* before falling back; the fallback gets the rest of
   /// fallback.time_limit.
   double rstar_time_share = 0.5;
-  /// R* searches (restarts) before falling back. Measured (bench_planner, 50 plans, memory of the balanced
-  /// run): 16 instead of 8 takes box from 12.4 to 6.8 ms mean (R: 21.7 ms); with the session's coverage
-  /// memory an uncovered object pays the attempts only on its first plans.
-  int rstar_max_restarts = 16;
+  /// R* searches (restarts) before falling back, and the leaf tuples it turns into hands and validates per
+  /// search (PlannerOptions::leaf_candidates of R*'s search; the fallback keeps its own). R*'s best leaves
+  /// are near-duplicates of one grasp kind, so when the first fails the next ones mostly fail the same way,
+  /// and a new search is the better use of the time; with an uncovered object the session's coverage record
+  /// makes the attempts rare (RStarCoverage).
+  /// Measured with bench/rstar_seeds.sh (R* retrained with seeds 1-3 on the balanced run's 1200
+  /// experiences, 100 plans per object and heuristic, bench/results/2026-12-16-rstar-seeds), R*/R plan time
+  /// mean (range) and fallbacks per 100 plans:
+  /// - 16 restarts × 4 hands (before): rivella 0.39 (0.37-0.42), 2.7; box 0.60 (0.36-0.73), 18; key 0.77.
+  /// - 32 × 4: rivella 0.36, 0.3; box 0.50 (0.36-0.64), 1.0; key 0.76.
+  /// - 16 × 2: rivella 0.42, 5.0; box 0.48, 15; key 0.70.
+  /// - 32 × 2 (these defaults): rivella 0.33 (0.30-0.35), 0.3; box 0.40 (0.26-0.51), 1.3; key 0.62.
+  /// Q1 relative to R's within ±2% across the four. Pen, jug (100 fallbacks in all) and the ball (56-57) are
+  /// not helped. For R, 2 hands per search is mixed (bench_planner: rivella +8%, box −7%, key −13%), so R
+  /// keeps PlannerOptions' 4.
+  int rstar_max_restarts = 32;
+  int rstar_leaf_candidates = 2;
   /// R*'s grasps must reach this validated Q1 (R* is meant to plan grasps as stable as its experiences): a
   /// weaker one fails validation (LowQuality) and R* searches on, within its restarts. Sessions set it to the
   /// 5% quantile of M*_E's Q1. 0: any force closure. Measured against falling back to R for such a grasp
