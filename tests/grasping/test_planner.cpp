@@ -35,6 +35,20 @@ const Fixture& fx() {
   return f;
 }
 
+// A seeded random hand: q uniform within the joint limits, X_OH a uniform rotation and a position uniform in
+// the cube of half-side `half` (m) around `center` (object frame).
+std::pair<Eigen::VectorXd, Pose> randomHand(Rng& rng, const Eigen::Vector3d& center, double half) {
+  Eigen::VectorXd q(fx().hand.numActuated());
+  for (Eigen::Index j = 0; j < q.size(); ++j)
+    q[j] = rng.uniform(fx().hand.lowerLimits()[j], fx().hand.upperLimits()[j]);
+  Pose X_OH = Pose::Identity();
+  X_OH.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                      .normalized()
+                      .toRotationMatrix();
+  for (int k = 0; k < 3; ++k) X_OH.translation()[k] = center[k] + rng.uniform(-half, half);
+  return {q, X_OH};
+}
+
 PlannerOptions testOptions() {
   PlannerOptions o;
   o.time_limit = 30.0;  // generous: sanitizer builds are slow; the restart limit ends hopeless searches
@@ -151,14 +165,7 @@ TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
   Rng rng(17);
   int penetrating = 0, clear = 0, stopped_early = 0, by_bound = 0;
   for (int n = 0; n < 600; ++n) {
-    Eigen::VectorXd q(fx().hand.numActuated());
-    for (Eigen::Index j = 0; j < q.size(); ++j)
-      q[j] = rng.uniform(fx().hand.lowerLimits()[j], fx().hand.upperLimits()[j]);
-    Pose X_OH = Pose::Identity();
-    X_OH.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                        .normalized()
-                        .toRotationMatrix();
-    X_OH.translation() << rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12);
+    const auto [q, X_OH] = randomHand(rng, Eigen::Vector3d::Zero(), 0.12);
     kinematics::HandData data(fx().hand);
     std::vector<Contact> contacts;
     for (const auto& t : kinematics::fingertipContacts(fx().hand, q, data))
@@ -210,16 +217,7 @@ TEST(Validator, SampleDepthBoundNeverExceedsFclDepth) {
   for (const auto& object : objects) {
     int links_inside = 0, bounded = 0, tight = 0;
     for (int n = 0; n < 300; ++n) {
-      Eigen::VectorXd q(fx().hand.numActuated());
-      for (Eigen::Index j = 0; j < q.size(); ++j)
-        q[j] = rng.uniform(fx().hand.lowerLimits()[j], fx().hand.upperLimits()[j]);
-      Pose X_OH = Pose::Identity();
-      X_OH.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                          .normalized()
-                          .toRotationMatrix();
-      X_OH.translation() =
-          object.centerOfMass() +
-          Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+      const auto [q, X_OH] = randomHand(rng, object.centerOfMass(), 0.1);
       const auto bound = v.linkSampleDepths(object, q, X_OH);
       const auto depth = v.linkPenetrations(object, q, X_OH);
       ASSERT_EQ(bound.size(), depth.size());
