@@ -3,8 +3,9 @@
 /// fall back to Γ = Q + α R for an object R* does not cover.
 ///
 /// "Does not cover": R* found no valid grasp (Q1 at least RStarPlannerOptions::min_q1) within its restarts
-/// and share of the time budget, or the grasp it found scores below R*'s coverage threshold (the score of its
-/// training experiences' 5% quantile): the object asks for grasps unlike any experienced one. The fallback
+/// and share of the time budget, or the grasp it found scores below R*'s coverage threshold (the 5% quantile
+/// of the scores of held-out experiences, ForestHeuristicOptions::coverage_holdout): the object asks for
+/// grasps unlike any experienced one. The fallback
 /// then plans with R in the remaining time.
 
 #include <array>
