@@ -12,7 +12,6 @@
 namespace tipgrasp::grasping {
 namespace {
 
-// Deepest contact between a shape at X_OS and the object mesh (object frame), 0 if apart.
 // FCL's deepest contact of `shape` at X_OS with the object, from at most `max_contacts` contacts. With few,
 // a link deep in a finely meshed scan can be reported shallower than it is (rivella's palm: 8 mm for a
 // 3 cm overlap with 64); validate() keeps 64 (its verdicts as before) but first rejects a link on the
@@ -129,15 +128,15 @@ namespace {
 
 using LinkShapes = std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometry<double>>>>;
 
-// The deepest depth_of(shape, X_O_shape) over link l's collision shapes, data holding the hand's forward
-// kinematics and the hand at X_OH.
+// The deepest depth_of(shape, its FCL geometry, X_O_shape) over link l's collision shapes, data holding the
+// hand's forward kinematics and the hand at X_OH.
 template <typename Depth>
 double linkDeepest(const kinematics::HandModel& hand, const LinkShapes& link_shapes, std::size_t l,
                    const kinematics::HandData& data, const Pose& X_OH, const Depth& depth_of) {
   const auto& shapes = hand.links()[l].collision;
   double depth = 0.0;
   for (std::size_t k = 0; k < shapes.size(); ++k)
-    depth = std::max(depth, depth_of(*link_shapes[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
+    depth = std::max(depth, depth_of(shapes[k], *link_shapes[l][k], X_OH * data.X_HL[l] * shapes[k].X_LS));
   return depth;
 }
 
@@ -158,28 +157,24 @@ std::vector<double> perLinkDeepest(const kinematics::HandModel& hand, const Link
 std::vector<double> GraspValidator::linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
                                                      const Pose& X_OH) const {
   return perLinkDeepest(*hand_, link_shapes_, q, X_OH,
-                        [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) {
-                          return penetration(&shape, X_OS, object, kAllContacts);
-                        });
+                        [&](const kinematics::CollisionShape&, const fcl::CollisionGeometryd& geometry,
+                            const Pose& X_OS) { return penetration(&geometry, X_OS, object, kAllContacts); });
 }
 
 std::vector<double> GraspValidator::linkSampleDepths(const ObjectModel& object, const Eigen::VectorXd& q,
                                                      const Pose& X_OH) const {
-  kinematics::HandData data(*hand_);
-  kinematics::forwardKinematics(*hand_, q, data);
-  std::vector<double> depth(hand_->links().size(), 0.0);
-  for (std::size_t l = 0; l < hand_->links().size(); ++l)
-    for (const auto& shape : hand_->links()[l].collision)
-      depth[l] = std::max(depth[l], sampleDepthBound(shape, X_OH * data.X_HL[l] * shape.X_LS, object,
-                                                     std::numeric_limits<double>::infinity()));
-  return depth;
+  return perLinkDeepest(
+      *hand_, link_shapes_, q, X_OH,
+      [&](const kinematics::CollisionShape& shape, const fcl::CollisionGeometryd&, const Pose& X_OS) {
+        return sampleDepthBound(shape, X_OS, object, std::numeric_limits<double>::infinity());
+      });
 }
 
 std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& scene,
                                                           const Eigen::VectorXd& q, const Pose& X_OH) const {
-  return perLinkDeepest(
-      *hand_, link_shapes_, q, X_OH,
-      [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) { return scene.penetration(shape, X_OS); });
+  return perLinkDeepest(*hand_, link_shapes_, q, X_OH,
+                        [&](const kinematics::CollisionShape&, const fcl::CollisionGeometryd& geometry,
+                            const Pose& X_OS) { return scene.penetration(geometry, X_OS); });
 }
 
 ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen::VectorXd& q,
@@ -220,21 +215,23 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
       const auto lu = static_cast<std::size_t>(l);
       const double allowance =
           is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
-      for (const auto& shape : hand_->links()[lu].collision) {
-        const double bound = sampleDepthBound(shape, X_OH * data.X_HL[lu] * shape.X_LS, object, allowance);
-        if (bound > allowance) {
-          r.max_penetration = bound;
-          r.deepest_link = hand_->links()[lu].name;
-          fail(ValidationFailure::ObjectPenetration);
-          return r;
-        }
+      const double bound =
+          linkDeepest(*hand_, link_shapes_, lu, data, X_OH,
+                      [&](const kinematics::CollisionShape& shape, const fcl::CollisionGeometryd&,
+                          const Pose& X_OS) { return sampleDepthBound(shape, X_OS, object, allowance); });
+      if (bound > allowance) {
+        r.max_penetration = bound;
+        r.deepest_link = hand_->links()[lu].name;
+        fail(ValidationFailure::ObjectPenetration);
+        return r;
       }
     }
   for (const int l : penetration_order_) {
-    const double depth = linkDeepest(*hand_, link_shapes_, static_cast<std::size_t>(l), data, X_OH,
-                                     [&](const fcl::CollisionGeometryd& shape, const Pose& X_OS) {
-                                       return penetration(&shape, X_OS, object, kValidationContacts);
-                                     });
+    const double depth = linkDeepest(
+        *hand_, link_shapes_, static_cast<std::size_t>(l), data, X_OH,
+        [&](const kinematics::CollisionShape&, const fcl::CollisionGeometryd& geometry, const Pose& X_OS) {
+          return penetration(&geometry, X_OS, object, kValidationContacts);
+        });
     if (depth > r.max_penetration) {
       r.max_penetration = depth;
       r.deepest_link = hand_->links()[l].name;

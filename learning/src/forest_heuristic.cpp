@@ -174,23 +174,15 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(
     std::vector<Eigen::Index> order(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<Eigen::Index>(i);
     for (std::size_t i = n - 1; i > 0; --i) std::swap(order[i], order[rng.uniformIndex(i + 1)]);
-    auto columns = [&](const auto& M, std::size_t b, std::size_t e) {
-      Eigen::MatrixXd out(M.rows(), static_cast<Eigen::Index>(e - b));
-      for (std::size_t i = b; i < e; ++i) out.col(static_cast<Eigen::Index>(i - b)) = M.col(order[i]);
-      return out;
-    };
-    const Eigen::MatrixXd r_row = r.transpose();
+    const std::vector<Eigen::Index> held_out(order.begin(),
+                                             order.begin() + static_cast<std::ptrdiff_t>(n_out)),
+        rest(order.begin() + static_cast<std::ptrdiff_t>(n_out), order.end());
     auto aux_options = o;
     aux_options.coverage_holdout = 0.0;
-    const auto aux = trainRStar(hand, columns(Q, n_out, n), columns(C, n_out, n),
-                                columns(r_row, n_out, n).row(0).transpose(), aux_options, rng);
-    const Eigen::MatrixXd C_out = columns(C, 0, n_out), r_out = columns(r_row, 0, n_out);
+    const auto aux = trainRStar(hand, Q(Eigen::all, rest), C(Eigen::all, rest), r(rest), aux_options, rng);
     std::vector<double> scores(n_out);
     detail::forEachIndex(n_out, [&](std::size_t i) {
-      Eigen::VectorXd x(C.rows() + 1);
-      x.head(C.rows()) = C_out.col(static_cast<Eigen::Index>(i));
-      x[C.rows()] = o.centroid_distance_weight * r_out(0, static_cast<Eigen::Index>(i));
-      scores[i] = aux->logDensity(x).second - aux->reference_log_density_;
+      scores[i] = aux->logDensity(X.col(held_out[i])).second - aux->reference_log_density_;
     });
     h->coverage_threshold_ = quantile(scores, o.coverage_quantile);
   }
