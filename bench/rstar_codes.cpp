@@ -6,7 +6,8 @@
 // mean ε_heuristic (cm), the mean score each R* gives the planner's grasps (0 = a median experience; below
 // the coverage threshold = not covered), and the plans that fell back (by reason).
 // Run: build/release/bench/rstar_codes MEMORY   (env EXPERIENCES, default 600; PLANS, default 30;
-// TRAIN_OBJECTS, default rivella,box; OBJECTS, default rivella,box,pen,jug,ball,key)
+// TRAIN_OBJECTS, default rivella,box, each name optionally with :COUNT experiences; OBJECTS, default
+// rivella,box,pen,jug,ball,key)
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -50,11 +51,16 @@ int main(int argc, char** argv) {
   o.alpha = 0.5;
   o.time_limit = 1.0;
   std::vector<learning::Experience> experiences;
-  for (const auto& name : envList("TRAIN_OBJECTS", "rivella,box")) {
+  for (const auto& entry : envList("TRAIN_OBJECTS", "rivella,box")) {
+    // "name" or "name:count" (count experiences of that object instead of EXPERIENCES).
+    const auto colon = entry.find(':');
+    const std::string name = entry.substr(0, colon);
+    const int count =
+        colon == std::string::npos ? experiences_per_object : std::atoi(entry.c_str() + colon + 1);
     const auto object = catalog.loadObject(name);
     const auto hfts = with_r.hfts(object);
     Rng rng(7);
-    for (int i = 0; i < experiences_per_object; ++i)
+    for (int i = 0; i < count; ++i)
       if (const auto p = with_r.planner().plan(object, hfts, o, rng); p.found())
         experiences.push_back(apps::experienceOf(object, p, 0));
   }

@@ -5,7 +5,8 @@
 # Usage (from the repository root, after a Release build):
 #   bash bench/rstar_seeds.sh MEMORY OUT_DIR [SEEDS (default "1 2 3")] [TABLE_GRASPS (default 100)]
 # Writes OUT_DIR/seed<S>/rstar_table.csv per seed and OUT_DIR/rstar_table_seeds.csv (the aggregate).
-# Env EVOLVE_ARGS: more options for tipgrasp evolve (e.g. "--rstar-coverage-holdout 0.2").
+# Env EVOLVE_ARGS: more options for tipgrasp evolve (e.g. "--rstar-adapt 0"). With adaptation (evolve's
+# default), the aggregate has an "R* adapted" row per object beside the "R*" one.
 set -euo pipefail
 T=$(realpath "${TIPGRASP:-build/release/apps/tipgrasp}")
 MEMORY=$(realpath "$1")
@@ -30,16 +31,20 @@ for s in seeds:
 objects = list(dict.fromkeys(o for o, _ in rows))
 with open(f"{out}/rstar_table_seeds.csv", "w") as f:
     w = csv.writer(f)
-    w.writerow(["object", "seeds", "time_ratio_mean", "time_ratio_min", "time_ratio_max", "q1_ratio_mean",
-                "err_cm_R", "err_cm_Rstar_mean", "fell_back_mean", "fell_back_min", "fell_back_max"])
-    for o in objects:
-        r, rs = rows[(o, "R")], rows[(o, "R*")]
-        ratio = [float(b["time_s_mean"]) / float(a["time_s_mean"]) for a, b in zip(r, rs)]
-        q = [float(b["q1_mean"]) / float(a["q1_mean"]) for a, b in zip(r, rs)]
-        fb = [int(b["fell_back"]) for b in rs]
-        w.writerow([o, len(rs), f"{statistics.mean(ratio):.3f}", f"{min(ratio):.3f}", f"{max(ratio):.3f}",
-                    f"{statistics.mean(q):.3f}", f"{statistics.mean(float(a['err_cm_mean']) for a in r):.3f}",
-                    f"{statistics.mean(float(b['err_cm_mean']) for b in rs):.3f}",
-                    f"{statistics.mean(fb):.1f}", min(fb), max(fb)])
+    w.writerow(["object", "heuristic", "seeds", "time_ratio_mean", "time_ratio_min", "time_ratio_max",
+                "q1_ratio_mean", "err_cm_R", "err_cm_Rstar_mean", "fell_back_mean", "fell_back_min",
+                "fell_back_max"])
+    for h in ("R*", "R* adapted"):  # the second only with evolve --rstar-adapt
+        for o in objects:
+            if (o, h) not in rows:
+                continue
+            r, rs = rows[(o, "R")], rows[(o, h)]
+            ratio = [float(b["time_s_mean"]) / float(a["time_s_mean"]) for a, b in zip(r, rs)]
+            q = [float(b["q1_mean"]) / float(a["q1_mean"]) for a, b in zip(r, rs)]
+            fb = [int(b["fell_back"]) for b in rs]
+            w.writerow([o, h, len(rs), f"{statistics.mean(ratio):.3f}", f"{min(ratio):.3f}", f"{max(ratio):.3f}",
+                        f"{statistics.mean(q):.3f}", f"{statistics.mean(float(a['err_cm_mean']) for a in r):.3f}",
+                        f"{statistics.mean(float(b['err_cm_mean']) for b in rs):.3f}",
+                        f"{statistics.mean(fb):.1f}", min(fb), max(fb)])
 print(open(f"{out}/rstar_table_seeds.csv").read())
 EOF

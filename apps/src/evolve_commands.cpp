@@ -124,6 +124,96 @@ std::string fmt(double v) {
   return b;
 }
 
+// After the last generation (Sec. III-D, Fig. 9): R* trained on M*_E (every experience), then R and R* on
+// every evaluation object; with EvolveOptions::rstar_adapt_experiences, R* then learns the objects it has
+// too few experiences of (planned with R* and its fallback to R, stored) and is measured again.
+Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const std::string& cache,
+                ObjectCache& objects, learning::Memory& memory, std::ostream& progress) {
+  const auto stars = memory.allExperiences();
+  if (stars.size() < o.rstar_min_experiences) {
+    progress << "R*: only " << stars.size() << " experiences (need " << o.rstar_min_experiences
+             << "); not trained" << std::endl;
+    return nullptr;
+  }
+  const int g = *memory.latestGeneration();
+  auto train = [&](const std::vector<learning::Experience>& experiences, const char* tag) {
+    Rng rng(mixSeed(o.seed, tag, g));
+    auto rstar = learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng);
+    memory.putModel("rstar", g, rstar->serialize());
+    progress << "R*: trained on |M*_E| = " << experiences.size() << " experiences" << std::endl;
+    return rstar;
+  };
+  const auto rf = learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second);
+  const PlanningSession with_r(hand, cache, rf);
+  auto with_rstar = std::make_unique<PlanningSession>(hand, cache, rf, train(stars, "rstar"),
+                                                      experienceQualityFloor(stars));
+  std::filesystem::create_directories(o.out_dir);
+  std::ofstream csv(o.out_dir / "rstar_table.csv");
+  csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
+         "time_s_mean,time_s_std,fell_back";
+  for (const char* reason : learning::kRStarFallbackReasons) csv << ",fell_back_" << reason;
+  csv << "\n";
+  Json table = Json::array();
+  auto row = [&](const std::string& n, const std::string& label, const std::string& heuristic,
+                 const PlanningSession& s) {
+    const auto e = evaluate(s, objects, n, g, heuristic, o.table_grasps, o.planner, o.seed);
+    memory.addEvaluation(e);
+    csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm)
+        << "," << fmt(e.std_epsilon_cm) << "," << fmt(extraMean(e.extra, "epsilon_fit_cm")) << ","
+        << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s)
+        << "," << e.extra["fell_back_to_r"].get<int>();
+    for (const char* reason : learning::kRStarFallbackReasons)
+      csv << "," << e.extra["fallback_reasons"][reason].get<int>();
+    csv << "\n";
+    progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
+             << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)
+             << ", fell back to R " << e.extra["fell_back_to_r"].get<int>() << std::endl;
+    table.push_back({{"object", n},
+                     {"heuristic", label},
+                     {"err_cm", e.mean_epsilon_cm},
+                     {"q1", e.mean_q1},
+                     {"time_s", e.mean_time_s},
+                     {"success_rate", e.success_rate}});
+  };
+  for (const auto& n : o.eval_objects) {
+    row(n, "R", "table_r", with_r);
+    row(n, "R*", "table_rstar", *with_rstar);
+  }
+  if (o.rstar_adapt_experiences <= 0) return table;
+  // "R* is not generative for new types of objects": the system plans them with R* and its fallback to R,
+  // and what it plans becomes experience. Stored as pending, so the next generation dreams on it too.
+  int added = 0;
+  for (const auto& n : o.eval_objects) {
+    int have = static_cast<int>(
+        std::count_if(stars.begin(), stars.end(), [&](const auto& e) { return e.object == n; }));
+    if (have >= o.rstar_adapt_experiences) continue;
+    const auto& [object, hfts] = objects.get(n);
+    Rng rng(mixSeed(o.seed, "adapt/" + n, g));
+    int plans = 0, fell_back = 0, got = 0;
+    const int wanted = o.rstar_adapt_experiences - have;
+    while (got < wanted && plans < wanted * o.max_plans_per_experience) {
+      ++plans;
+      const auto p = with_rstar->plan(object, hfts, o.planner, rng);
+      fell_back += p.fell_back;
+      if (!p.result.found()) continue;
+      auto e = experienceOf(object, p.result, g);
+      e.object = n;
+      memory.addExperience(e);
+      ++got;
+      ++added;
+    }
+    progress << "[adapt] " << n << ": " << have + got << " experiences after " << plans << " plans ("
+             << fell_back << " fell back to R)" << std::endl;
+  }
+  if (added > 0) {
+    const auto adapted = memory.allExperiences();
+    with_rstar = std::make_unique<PlanningSession>(hand, cache, rf, train(adapted, "rstar/adapted"),
+                                                   experienceQualityFloor(adapted));
+  }
+  for (const auto& n : o.eval_objects) row(n, "R* adapted", "table_rstar_adapted", *with_rstar);
+  return table;
+}
+
 }  // namespace
 
 Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
@@ -275,57 +365,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
   }
 
   Json summary{{"memory", o.memory.string()}, {"generation", *memory->latestGeneration()}};
-  if (o.train_rstar) {
-    const auto stars = memory->allExperiences();
-    if (stars.size() < o.rstar_min_experiences) {
-      progress << "R*: only " << stars.size() << " experiences (need " << o.rstar_min_experiences
-               << "); not trained" << std::endl;
-    } else {
-      Rng rng(mixSeed(o.seed, "rstar", *memory->latestGeneration()));
-      const auto rstar = learning::ForestHeuristic::trainRStar(hand, stars, o.forest, rng);
-      memory->putModel("rstar", *memory->latestGeneration(), rstar->serialize());
-      progress << "R*: trained on |M*_E| = " << stars.size() << " experiences" << std::endl;
-      // Fig. 9: R vs R* on every evaluation object.
-      const auto rf = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
-      const PlanningSession with_r(hand, cache, rf),
-          with_rstar(hand, cache, rf, rstar, experienceQualityFloor(stars));
-      const int g = *memory->latestGeneration();
-      std::filesystem::create_directories(o.out_dir);
-      std::ofstream csv(o.out_dir / "rstar_table.csv");
-      csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
-             "time_s_mean,"
-             "time_s_std,fell_back";
-      for (const char* reason : learning::kRStarFallbackReasons) csv << ",fell_back_" << reason;
-      csv << "\n";
-      Json table = Json::array();
-      for (const auto& n : o.eval_objects)
-        for (const auto& [label, s] : std::vector<std::pair<std::string, const PlanningSession*>>{
-                 {"R", &with_r}, {"R*", &with_rstar}}) {
-          const auto e = evaluate(*s, objects, n, g, label == "R" ? "table_r" : "table_rstar", o.table_grasps,
-                                  o.planner, o.seed);
-          memory->addEvaluation(e);
-          csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << ","
-              << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
-              << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "," << fmt(e.mean_q1) << "," << fmt(e.std_q1)
-              << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << ","
-              << e.extra["fell_back_to_r"].get<int>();
-          for (const char* reason : learning::kRStarFallbackReasons)
-            csv << "," << e.extra["fallback_reasons"][reason].get<int>();
-          csv << "\n";
-          progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
-                   << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success "
-                   << fmt(e.success_rate) << ", fell back to R " << e.extra["fell_back_to_r"].get<int>()
-                   << std::endl;
-          table.push_back({{"object", n},
-                           {"heuristic", label},
-                           {"err_cm", e.mean_epsilon_cm},
-                           {"q1", e.mean_q1},
-                           {"time_s", e.mean_time_s},
-                           {"success_rate", e.success_rate}});
-        }
-      summary["rstar_table"] = table;
-    }
-  }
+  if (o.train_rstar) summary["rstar_table"] = rstarTable(o, hand, cache, objects, *memory, progress);
   memory.reset();
   summary["report"] = writeEvolutionReport(o.memory, o.hand, o.eval_objects, o.out_dir);
   return summary;

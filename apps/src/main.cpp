@@ -142,6 +142,13 @@ int run(int argc, char** argv) {
                    "Share of M*_E held out to set R*'s coverage threshold (0: on its training samples)")
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
+  evolve
+      ->add_option(
+          "--rstar-adapt", evolve_options.rstar_adapt_experiences,
+          "After the R vs R* table: experiences R* gathers (and learns) on each evaluation object it "
+          "has fewer of, then the table again (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")
       ->capture_default_str();
   evolve->add_option("--time-limit", evolve_options.planner.time_limit, "Budget per plan, seconds")

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -68,6 +69,7 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   o.train_rstar = true;
   o.rstar_min_experiences = 50;
   o.table_grasps = 3;
+  o.rstar_adapt_experiences = 0;  // adaptation: RStarLearnsAnObject… below
   apps::runEvolution(o, log);
   const auto hand = apps::loadHand("sdh");
   const auto memory = learning::Memory::open(o.memory, hand);
@@ -167,6 +169,81 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   int table_rows = -1;
   while (std::getline(table, line)) ++table_rows;
   EXPECT_EQ(table_rows, 4);
+  fs::remove_all(dir);
+}
+
+// Sec. III-D: R* is not generative for an object type it has no experiences of, so the system plans that
+// object with R* and its fallback to R, stores what it plans, and R* learns it: the adapted R* scores new
+// grasps of the object (planned by R, not in its training set) higher than the R* before, and the next
+// generation dreams on the new experiences.
+TEST(Evolve, RStarLearnsAnObjectFromWhatItPlansThereAndTheNextGenerationDreamsOnIt) {
+  const auto dir = tempDir("evolve_adapt");
+  auto o = smallEvolution(dir, 4);
+  o.train_rstar = true;
+  o.rstar_min_experiences = 60;
+  o.table_grasps = 3;
+  o.rstar_adapt_experiences = 0;
+  std::ostringstream log;
+  apps::runEvolution(o, log);
+  const auto hand = apps::loadHand("sdh");
+  const auto before = learning::ForestHeuristic::deserialize(
+      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+  o.eval_objects = {"box", "ball", "pen"};
+  o.eval_grasps = 2;
+  o.rstar_adapt_experiences = 12;
+  apps::runEvolution(o, log);
+  {
+    const auto memory = learning::Memory::open(o.memory, hand);
+    ASSERT_EQ(memory->latestGeneration(), 4);
+    const auto pending = memory->pendingExperiences();
+    ASSERT_EQ(pending.size(), 12u) << log.str();
+    for (const auto& e : pending) {
+      EXPECT_EQ(e.object, "pen");
+      EXPECT_EQ(e.generation, 4);
+      EXPECT_EQ(e.contacts.size(), 3u);
+    }
+    EXPECT_EQ(memory->allExperiences().size(), 4u * 16u + 12u);  // box and ball had 32 each: not adapted
+    const auto after = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
+    // Fresh pen grasps planned by R (another seed than the adaptation's plans).
+    const apps::PlanningSession forest("sdh", o.cache_dir, apps::HeuristicChoice{"forest", o.memory, {}});
+    const auto pen = apps::loadObjectArgument("pen", std::nullopt);
+    grasping::PlannerOptions po;
+    po.alpha = apps::defaultAlpha("forest");
+    po.time_limit = 5.0;
+    Rng rng(99);
+    double gain = 0;
+    int n = 0;
+    for (int i = 0; i < 10; ++i) {
+      const auto p = forest.plan(pen, forest.hfts(pen), po, rng).result;
+      if (!p.found()) continue;
+      const auto e = apps::experienceOf(pen, p, 4);
+      gain +=
+          after->evaluate(computeGraspCode(e.contacts, after->codeOptions()), e.centroid_distance).score -
+          before->evaluate(computeGraspCode(e.contacts, before->codeOptions()), e.centroid_distance).score;
+      ++n;
+    }
+    ASSERT_GT(n, 5);
+    EXPECT_GT(gain / n, 10.0) << "mean gain in R* score (log-density) " << gain / n;
+  }
+  std::ifstream table(o.out_dir / "rstar_table.csv");
+  std::string line;
+  std::getline(table, line);
+  std::map<std::string, int> rows;
+  while (std::getline(table, line)) {
+    std::stringstream in(line);
+    std::string object, heuristic;
+    std::getline(in, object, ',');
+    std::getline(in, heuristic, ',');
+    ++rows[heuristic];
+  }
+  EXPECT_EQ(rows, (std::map<std::string, int>{{"R", 3}, {"R*", 3}, {"R* adapted", 3}}));
+  // The next generation dreams on the pen's experiences beside the training objects' quota.
+  o.generations = 5;
+  o.train_rstar = false;
+  apps::runEvolution(o, log);
+  const auto memory = learning::Memory::open(o.memory, hand);
+  EXPECT_EQ(memory->generations().back().experiences, 2u * 8u + 12u);
+  EXPECT_TRUE(memory->pendingExperiences().empty());
   fs::remove_all(dir);
 }
 

@@ -46,6 +46,12 @@ struct EvolveOptions {
   bool train_rstar = false;
   std::size_t rstar_min_experiences = 100;
   int table_grasps = 100;
+  /// Then R* learns the evaluation objects it has fewer experiences of than this (paper Sec. III-D: R* is
+  /// not generative for new types of objects, so the system falls back to R and learns them): each is
+  /// planned with R* and its fallback until it has that many, the grasps are stored as experiences (the next
+  /// generation dreams on them), R* is retrained on all experiences and the table gains an "R* adapted" row
+  /// per object. 0: no adaptation.
+  int rstar_adapt_experiences = 60;
   /// CSVs and PNG plots go here.
   std::filesystem::path out_dir = "tipgrasp-evolve";
   std::uint64_t seed = 1;

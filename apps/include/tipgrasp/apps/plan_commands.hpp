@@ -38,6 +38,11 @@ double defaultAlpha(const std::string& heuristic_kind);
 
 /// The stability R* grasps must reach: per object, the 5% quantile of its experiences' validated Q1; the
 /// smallest over the objects (an object with naturally low Q1, a thin pen, sets the bar for all). 0 if none.
+/// Why not each object's own quantile (and the smallest for a new object): measured with bench/rstar_seeds.sh
+/// (3 seeds × 100 plans, after --rstar-adapt 60, both ways alternated twice, bench/results/
+/// 2026-12-16-rstar-adapt), R* on the box then reaches 0.98 of R's Q1 instead of 0.90, but takes 0.59-0.74
+/// of R's time instead of 0.48-0.50 and falls back on 20-24 plans of 100 instead of 5-9; the key takes
+/// 0.68-0.76 against 0.70-0.75 and the rest are within noise.
 double experienceQualityFloor(const std::vector<learning::Experience>& experiences);
 
 /// One plan through a session: the planner's result, and for R* whether it fell back to R.
