@@ -126,7 +126,7 @@ std::string fmt(double v) {
 
 // After the last generation (Sec. III-D, Fig. 9): R* trained on M*_E (every experience), then R and R* on
 // every evaluation object; with EvolveOptions::rstar_adapt_experiences, R* then learns the objects it has
-// too few experiences of (planned with R* and its fallback to R, stored) and is measured again.
+// too few experiences of (planned with R, stored) and is measured again.
 Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const std::string& cache,
                 ObjectCache& objects, learning::Memory& memory, std::ostream& progress) {
   const auto stars = memory.allExperiences();
@@ -136,11 +136,13 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
     return nullptr;
   }
   const int g = *memory.latestGeneration();
-  auto train = [&](const std::vector<learning::Experience>& experiences, const char* tag) {
+  auto train = [&](const std::vector<learning::Experience>& all, const char* tag) {
     Rng rng(mixSeed(o.seed, tag, g));
+    const auto experiences = strongestExperiences(all, o.rstar_strongest_share);
     auto rstar = learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng);
     memory.putModel("rstar", g, rstar->serialize());
-    progress << "R*: trained on |M*_E| = " << experiences.size() << " experiences" << std::endl;
+    progress << "R*: trained on " << experiences.size() << " of |M*_E| = " << all.size() << " experiences"
+             << std::endl;
     return rstar;
   };
   const auto rf = learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second);
@@ -180,21 +182,25 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
     row(n, "R*", "table_rstar", *with_rstar);
   }
   if (o.rstar_adapt_experiences <= 0) return table;
-  // "R* is not generative for new types of objects": the system plans them with R* and its fallback to R,
-  // and what it plans becomes experience. Stored as pending, so the next generation dreams on it too.
+  // "R* is not generative for new types of objects, the system falls back to R and re-enables its
+  // evolution": such an object is planned with R, and the grasps become experiences, stored as pending, so
+  // the next generation dreams on them too. Why R and not R* with its fallback (R*'s own grasps where it
+  // covers the object): bench/results/2026-12-16-rstar-adapt, two runs of each, alternated: on the key
+  // R*'s Q1 rises from 0.74 to 0.86 of R's and its fallbacks fall from 17 to 6 per 100 plans, on the ball
+  // its Q1 from 0.77 to 0.94 of R's; and R's plans do not depend on the coverage record's timings, so the
+  // adaptation is the same in every run.
   int added = 0;
   for (const auto& n : o.eval_objects) {
-    int have = static_cast<int>(
+    const int have = static_cast<int>(
         std::count_if(stars.begin(), stars.end(), [&](const auto& e) { return e.object == n; }));
     if (have >= o.rstar_adapt_experiences) continue;
     const auto& [object, hfts] = objects.get(n);
     Rng rng(mixSeed(o.seed, "adapt/" + n, g));
-    int plans = 0, fell_back = 0, got = 0;
+    int plans = 0, got = 0;
     const int wanted = o.rstar_adapt_experiences - have;
     while (got < wanted && plans < wanted * o.max_plans_per_experience) {
       ++plans;
-      const auto p = with_rstar->plan(object, hfts, o.planner, rng);
-      fell_back += p.fell_back;
+      const auto p = with_r.plan(object, hfts, o.planner, rng);
       if (!p.result.found()) continue;
       auto e = experienceOf(object, p.result, g);
       e.object = n;
@@ -202,8 +208,8 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
       ++got;
       ++added;
     }
-    progress << "[adapt] " << n << ": " << have + got << " experiences after " << plans << " plans ("
-             << fell_back << " fell back to R)" << std::endl;
+    progress << "[adapt] " << n << ": " << have + got << " experiences after " << plans << " plans with R"
+             << std::endl;
   }
   if (added > 0) {
     const auto adapted = memory.allExperiences();

@@ -149,6 +149,11 @@ int run(int argc, char** argv) {
           "has fewer of, then the table again (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  evolve
+      ->add_option("--rstar-strongest", evolve_options.rstar_strongest_share,
+                   "R* learns from this share of each object's experiences, the most stable (by Q1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")
       ->capture_default_str();
   evolve->add_option("--time-limit", evolve_options.planner.time_limit, "Budget per plan, seconds")

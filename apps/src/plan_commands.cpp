@@ -26,6 +26,27 @@ double experienceQualityFloor(const std::vector<learning::Experience>& experienc
   return std::isfinite(floor) ? floor : 0.0;
 }
 
+std::vector<learning::Experience> strongestExperiences(const std::vector<learning::Experience>& experiences,
+                                                       double share) {
+  if (!(share > 0.0 && share <= 1.0))
+    throw InvalidArgument(
+        describeMismatch("strongestExperiences share", "a share in (0, 1]", std::to_string(share)));
+  std::map<std::string, std::vector<std::size_t>> by_object;
+  for (std::size_t i = 0; i < experiences.size(); ++i) by_object[experiences[i].object].push_back(i);
+  std::vector<bool> keep(experiences.size(), false);
+  for (auto& [name, idx] : by_object) {
+    std::stable_sort(idx.begin(), idx.end(),
+                     [&](std::size_t a, std::size_t b) { return experiences[a].q1 > experiences[b].q1; });
+    const auto k = std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::ceil(share * static_cast<double>(idx.size()))));
+    for (std::size_t j = 0; j < std::min(k, idx.size()); ++j) keep[idx[j]] = true;
+  }
+  std::vector<learning::Experience> out;
+  for (std::size_t i = 0; i < experiences.size(); ++i)
+    if (keep[i]) out.push_back(experiences[i]);
+  return out;
+}
+
 double defaultAlpha(const std::string& kind) {
   return kind == "kdtree" ? 3.0 : 0.5;
 }

@@ -173,10 +173,10 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
 }
 
 // Sec. III-D: R* is not generative for an object type it has no experiences of, so the system plans that
-// object with R* and its fallback to R, stores what it plans, and R* learns it: the adapted R* scores new
-// grasps of the object (planned by R, not in its training set) higher than the R* before, and the next
+// object with R, stores what it plans, and R* learns it: the adapted R* scores new grasps of the object
+// (planned by R with another seed, not in its training set) higher than the R* before, and the next
 // generation dreams on the new experiences.
-TEST(Evolve, RStarLearnsAnObjectFromWhatItPlansThereAndTheNextGenerationDreamsOnIt) {
+TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGenerationDreamsOnThem) {
   const auto dir = tempDir("evolve_adapt");
   auto o = smallEvolution(dir, 4);
   o.train_rstar = true;

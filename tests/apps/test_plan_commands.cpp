@@ -112,6 +112,35 @@ TEST(PlanCommands, RStarQualityFloorIsTheSmallestPerObjectFivePercentQuantile) {
   EXPECT_EQ(apps::experienceQualityFloor({}), 0.0);
 }
 
+TEST(PlanCommands, StrongestExperiencesKeepEachObjectsTopShareByQ1InOrder) {
+  std::vector<learning::Experience> ex;
+  const int order[10] = {3, 9, 0, 6, 1, 8, 2, 7, 5, 4};  // a's Q1 ranks, interleaved with b's
+  for (int i = 0; i < 10; ++i) {
+    learning::Experience a;
+    a.object = "a";
+    a.q1 = 0.1 * order[i];
+    a.id = i;
+    ex.push_back(a);
+    if (i < 3) {
+      learning::Experience b;
+      b.object = "b";
+      b.q1 = 0.3 - 0.1 * i;
+      b.id = 100 + i;
+      ex.push_back(b);
+    }
+  }
+  const auto half = apps::strongestExperiences(ex, 0.5);
+  std::vector<std::int64_t> ids;
+  for (const auto& e : half) ids.push_back(e.id);
+  // a: the five of rank 5..9 (ids 1, 3, 5, 7, 8); b: ceil(1.5) = 2, the two strongest (100, 101); in input
+  // order.
+  EXPECT_EQ(ids, (std::vector<std::int64_t>{100, 1, 101, 3, 5, 7, 8}));
+  EXPECT_EQ(apps::strongestExperiences(ex, 1.0).size(), ex.size());
+  EXPECT_EQ(apps::strongestExperiences(ex, 1e-6).size(), 2u);  // at least one per object
+  for (const double bad : {0.0, -0.5, 1.5, std::nan("")})
+    EXPECT_THROW(apps::strongestExperiences(ex, bad), InvalidArgument) << bad;
+}
+
 TEST(PlanCommands, LearnedHeuristicsNeedATrainedMemory) {
   const auto dir = tempDir("empty_memory");
   std::filesystem::create_directories(dir);

@@ -11,17 +11,19 @@
 using namespace tipgrasp;
 
 TEST(Plots, LinePlotDecodesAndDrawsTheSeries) {
-  const auto file = std::filesystem::temp_directory_path() / ("tipgrasp_plot_" + std::to_string(::getpid()) + ".png");
+  const auto file =
+      std::filesystem::temp_directory_path() / ("tipgrasp_plot_" + std::to_string(::getpid()) + ".png");
   apps::PlotSpec spec{"title", "x", "y", 640, 400};
   // A rising line and a flat dashed one.
-  apps::writeLinePlot(file, spec, {{"up", {0, 1, 2, 3}, {0, 1, 2, 3}, false}, {"flat", {0, 3}, {1.5, 1.5}, true}});
+  apps::writeLinePlot(file, spec,
+                      {{"up", {0, 1, 2, 3}, {0, 1, 2, 3}, false}, {"flat", {0, 3}, {1.5, 1.5}, true}});
   const cv::Mat img = cv::imread(file.string());
   std::filesystem::remove(file);
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 640);
   EXPECT_EQ(img.rows, 400);
-  // The plot area is (80, 62) to (80 + 640 - 300, 62 + 400 - 132): its top-right region holds the rising line's
-  // end (blue-ish), its bottom-right region none of it.
+  // The plot area is (80, 62) to (80 + 640 - 300, 62 + 400 - 132): its top-right region holds the rising
+  // line's end (blue-ish), its bottom-right region none of it.
   auto coloured = [&](cv::Rect r) {
     int n = 0;
     for (int y = r.y; y < r.y + r.height; ++y)

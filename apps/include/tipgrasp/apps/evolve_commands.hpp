@@ -48,10 +48,17 @@ struct EvolveOptions {
   int table_grasps = 100;
   /// Then R* learns the evaluation objects it has fewer experiences of than this (paper Sec. III-D: R* is
   /// not generative for new types of objects, so the system falls back to R and learns them): each is
-  /// planned with R* and its fallback until it has that many, the grasps are stored as experiences (the next
-  /// generation dreams on them), R* is retrained on all experiences and the table gains an "R* adapted" row
-  /// per object. 0: no adaptation.
+  /// planned with R until it has that many, the grasps are stored as experiences (the next generation dreams
+  /// on them), R* is retrained on all experiences and the table gains an "R* adapted" row per object.
+  /// 0: no adaptation. 60: see bench/results/2026-12-16-rstar-adapt (20 left the jug below coverage).
   int rstar_adapt_experiences = 60;
+  /// R* learns from the strongest share of each object's experiences (by validated Q1; see
+  /// strongestExperiences), in (0, 1]. A trade of speed for stability, measured with bench/rstar_seeds.sh
+  /// (bench/results/2026-12-16-rstar-adapt, 3 seeds × 100 plans, two runs each, alternated), R*/R over the
+  /// six objects' summed plan times and R*'s Q1 over R's, after adaptation: 1 (all): 0.30-0.33, Q1 0.76-1.00
+  /// of R's (rivella 0.79, box 0.84, jug 0.76); 0.5: 0.37-0.44, Q1 0.80-1.03 (rivella 0.89, box 0.93, jug
+  /// 1.03), with the pen falling back on half its plans and the key on 28-30 of 100.
+  double rstar_strongest_share = 1.0;
   /// CSVs and PNG plots go here.
   std::filesystem::path out_dir = "tipgrasp-evolve";
   std::uint64_t seed = 1;

@@ -45,6 +45,12 @@ double defaultAlpha(const std::string& heuristic_kind);
 /// 0.68-0.76 against 0.70-0.75 and the rest are within noise.
 double experienceQualityFloor(const std::vector<learning::Experience>& experiences);
 
+/// The experiences of each object (by name) whose validated Q1 is among the top `share` of that object's
+/// (at least one per object; ties broken by order), in their original order. Throws InvalidArgument unless
+/// share is in (0, 1].
+std::vector<learning::Experience> strongestExperiences(const std::vector<learning::Experience>& experiences,
+                                                       double share);
+
 /// One plan through a session: the planner's result, and for R* whether it fell back to R.
 struct SessionPlan {
   grasping::PlanResult result;
