@@ -157,6 +157,26 @@ void BM_HeuristicQuery(benchmark::State& state) {
 }
 BENCHMARK(BM_HeuristicQuery);
 
+// R*'s query (the forest over (C, r) and the density of the experiences' inputs): 1200 configurations of the
+// manifold stand in for experiences, r uniform in [2, 6] cm.
+void BM_RStarQuery(benchmark::State& state) {
+  auto& s = setup();
+  const Eigen::MatrixXd Q = s.manifold.leftCols(1200);
+  const Eigen::MatrixXd codes = graspCodesOf(s.hand, Q, 10.0);
+  static const auto h = [&] {
+    Rng rng(6);
+    Eigen::VectorXd r(Q.cols());
+    for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = rng.uniform(0.02, 0.06);
+    return ForestHeuristic::trainRStar(s.hand, Q, codes, r, {}, rng);
+  }();
+  Eigen::Index i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(h->evaluate(GraspCode{codes.col(i)}, 0.04));
+    i = (i + 1) % codes.cols();
+  }
+}
+BENCHMARK(BM_RStarQuery);
+
 }  // namespace
 
 BENCHMARK_MAIN();

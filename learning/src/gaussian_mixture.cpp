@@ -71,10 +71,25 @@ double GaussianMixture::logDensity(const Eigen::VectorXd& x) const {
     throw InvalidArgument(describeMismatch("GaussianMixture::logDensity",
                                            "a point of dimension " + std::to_string(dimension()),
                                            "dimension " + std::to_string(x.size())));
-  std::vector<double> lp(means_.size());
+  // One query at a time (R*'s experience density, per heuristic evaluation): per-thread scratch, so a query
+  // allocates nothing, and L_k⁻¹(x − μ_k) by forward substitution written out, which at these sizes (d ≤ ~20)
+  // costs less than Eigen's triangular solver and the temporaries of solve().
+  thread_local std::vector<double> lp, y;
+  const Eigen::Index d = x.size();
+  lp.resize(means_.size());
+  y.resize(static_cast<std::size_t>(d));
   for (std::size_t k = 0; k < means_.size(); ++k) {
-    const Eigen::VectorXd y = cholesky_[k].triangularView<Eigen::Lower>().solve(x - means_[k]);
-    lp[k] = log_normalizer_[k] - 0.5 * y.squaredNorm();
+    const Eigen::MatrixXd& L = cholesky_[k];
+    const Eigen::VectorXd& mu = means_[k];
+    double y2 = 0;
+    for (Eigen::Index i = 0; i < d; ++i) {
+      double v = x[i] - mu[i];
+      for (Eigen::Index j = 0; j < i; ++j) v -= L(i, j) * y[static_cast<std::size_t>(j)];
+      v /= L(i, i);
+      y[static_cast<std::size_t>(i)] = v;
+      y2 += v * v;
+    }
+    lp[k] = log_normalizer_[k] - 0.5 * y2;
   }
   return logSumExp(lp.data(), static_cast<int>(lp.size()));
 }
