@@ -17,7 +17,7 @@ echo "== Learning from experience: tipgrasp evolve (memory tipgrasp-demo/memory.
 ./build/release/apps/tipgrasp evolve --memory tipgrasp-demo/memory.db --generations 5 --ni 20000 \
   --eval-grasps 10 --train-rstar --table-grasps 10 --out tipgrasp-demo/evolve
 echo
-echo "== A grasp planned by R* from that memory on an object it never trained on (pen)"
+echo "== A grasp planned by R* from that memory on the pen (R* learned it in the adaptation above, from 60 grasps planned there with R)"
 ./build/release/apps/tipgrasp plan --object pen --heuristic rstar --memory tipgrasp-demo/memory.db \
   --json tipgrasp-demo/pen_rstar.json --scene tipgrasp-demo/pen_rstar.ply > /dev/null && \
   python3 -c "import json; d=json.load(open('tipgrasp-demo/pen_rstar.json')); print(d['status'], 'in', round(d['time_s'],3), 's, Q1', round(d['q1'],3), ', eps', round(d['epsilon_cm'],4), 'cm, fell back to R:', d['params']['fell_back_to_r'])"
