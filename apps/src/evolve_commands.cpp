@@ -229,6 +229,10 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         "evolve options", "generations >= 0, experiences per object >= 1, training objects",
         std::to_string(o.generations) + " generations, " + std::to_string(o.experiences_per_object) +
             " per object, " + std::to_string(o.objects.size()) + " objects"));
+  if (o.rstar_adapt_experiences < 0 || !(o.rstar_strongest_share > 0.0 && o.rstar_strongest_share <= 1.0))
+    throw InvalidArgument(describeMismatch(
+        "evolve R* options", "--rstar-adapt >= 0 and --rstar-strongest in (0, 1]",
+        std::to_string(o.rstar_adapt_experiences) + " and " + std::to_string(o.rstar_strongest_share)));
   const auto hand = loadHand(o.hand);
   const kinematics::SelfCollisionChecker checker(hand);
   auto memory = learning::Memory::open(o.memory, hand);

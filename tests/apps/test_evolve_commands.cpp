@@ -247,6 +247,29 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
   fs::remove_all(dir);
 }
 
+// Options that would only fail after hours of generations are refused before the first, and touch nothing.
+TEST(Evolve, BadOptionsAreRefusedBeforeAnyWork) {
+  const auto dir = tempDir("evolve_bad");
+  std::ostringstream log;
+  for (int k = 0; k < 5; ++k) {
+    auto o = smallEvolution(dir, 1);
+    if (k == 0) o.rstar_adapt_experiences = -1;
+    if (k == 1) o.rstar_strongest_share = 0.0;
+    if (k == 2) o.rstar_strongest_share = 1.5;
+    if (k == 3) o.experiences_per_object = 0;
+    if (k == 4) o.memory.clear();
+    try {
+      apps::runEvolution(o, log);
+      ADD_FAILURE() << "case " << k << " was accepted";
+    } catch (const InvalidArgument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(k < 3 ? "rstar" : k == 3 ? "per object" : "--memory"), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(o.memory)) << k;
+  }
+  fs::remove_all(dir);
+}
+
 // What `plan --record` stored, of any object, is dreamt on by the next generation with the gathered ones.
 TEST(Evolve, RecordedExperiencesOfAnyObjectAreDreamtOn) {
   const auto dir = tempDir("evolve_recorded");
