@@ -58,6 +58,14 @@ apps::EvolveOptions smallEvolution(const fs::path& dir, int generations) {
   return o;
 }
 
+// Planning with a memory's R in these tests: its α and a generous budget (they assert outcomes, not speed).
+grasping::PlannerOptions learnedPlannerOptions() {
+  grasping::PlannerOptions po;
+  po.alpha = apps::defaultAlpha("forest");
+  po.time_limit = 5.0;
+  return po;
+}
+
 }  // namespace
 
 TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
@@ -108,9 +116,7 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   // The memory plans on an object it never saw, with R and (after training R*) with R*.
   const apps::PlanningSession forest("sdh", o.cache_dir, apps::HeuristicChoice{"forest", o.memory, {}});
   const auto pen = apps::loadObjectArgument("pen", std::nullopt);
-  grasping::PlannerOptions po;
-  po.alpha = apps::defaultAlpha("forest");
-  po.time_limit = 5.0;
+  const auto po = learnedPlannerOptions();
   Rng rng(1);
   EXPECT_TRUE(forest.plan(pen, forest.hfts(pen), po, rng).result.found());
   // R* from the same memory plans on a training object; the R vs R* table has a row per object and heuristic.
@@ -207,9 +213,7 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
     // Fresh pen grasps planned by R (another seed than the adaptation's plans).
     const apps::PlanningSession forest("sdh", o.cache_dir, apps::HeuristicChoice{"forest", o.memory, {}});
     const auto pen = apps::loadObjectArgument("pen", std::nullopt);
-    grasping::PlannerOptions po;
-    po.alpha = apps::defaultAlpha("forest");
-    po.time_limit = 5.0;
+    const auto po = learnedPlannerOptions();
     Rng rng(99);
     double gain = 0;
     int n = 0;
