@@ -39,7 +39,7 @@ std::vector<learning::Experience> strongestExperiences(const std::vector<learnin
                      [&](std::size_t a, std::size_t b) { return experiences[a].q1 > experiences[b].q1; });
     const auto k = std::max<std::size_t>(
         1, static_cast<std::size_t>(std::ceil(share * static_cast<double>(idx.size()))));
-    for (std::size_t j = 0; j < std::min(k, idx.size()); ++j) keep[idx[j]] = true;
+    for (std::size_t j = 0; j < k; ++j) keep[idx[j]] = true;  // k <= idx.size() as share <= 1
   }
   std::vector<learning::Experience> out;
   for (std::size_t i = 0; i < experiences.size(); ++i)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "detail/forward_substitution.hpp"
 #include "detail/parallel.hpp"
 #include "tipgrasp/core/error.hpp"
 
@@ -72,24 +73,15 @@ double GaussianMixture::logDensity(const Eigen::VectorXd& x) const {
                                            "a point of dimension " + std::to_string(dimension()),
                                            "dimension " + std::to_string(x.size())));
   // One query at a time (R*'s experience density, per heuristic evaluation): per-thread scratch, so a query
-  // allocates nothing, and L_k⁻¹(x − μ_k) by forward substitution written out, which at these sizes (d ≤ ~20)
-  // costs less than Eigen's triangular solver and the temporaries of solve().
+  // allocates nothing.
   thread_local std::vector<double> lp, y;
-  const Eigen::Index d = x.size();
   lp.resize(means_.size());
-  y.resize(static_cast<std::size_t>(d));
+  y.resize(static_cast<std::size_t>(x.size()));
   for (std::size_t k = 0; k < means_.size(); ++k) {
-    const Eigen::MatrixXd& L = cholesky_[k];
     const Eigen::VectorXd& mu = means_[k];
-    double y2 = 0;
-    for (Eigen::Index i = 0; i < d; ++i) {
-      double v = x[i] - mu[i];
-      for (Eigen::Index j = 0; j < i; ++j) v -= L(i, j) * y[static_cast<std::size_t>(j)];
-      v /= L(i, i);
-      y[static_cast<std::size_t>(i)] = v;
-      y2 += v * v;
-    }
-    lp[k] = log_normalizer_[k] - 0.5 * y2;
+    lp[k] =
+        log_normalizer_[k] - 0.5 * detail::forwardSubstitutionSquaredNorm(
+                                       cholesky_[k], [&](Eigen::Index i) { return x[i] - mu[i]; }, y.data());
   }
   return logSumExp(lp.data(), static_cast<int>(lp.size()));
 }

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 
+#include "detail/forward_substitution.hpp"
 #include "detail/parallel.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/detail/binary_io.hpp"
@@ -335,13 +336,8 @@ ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
     const auto ti = static_cast<std::size_t>(t);
     const Leaf& leaf = *w.leaves[ti];
     const double st = w.scale[ti];
-    double y2 = 0;
-    for (Eigen::Index i = 0; i < d; ++i) {
-      double v = p.mean[i] - w.mu(i, t);
-      for (Eigen::Index j = 0; j < i; ++j) v -= leaf.L(i, j) * w.diff[j];
-      w.diff[i] = v / leaf.L(i, i);
-      y2 += w.diff[i] * w.diff[i];
-    }
+    const double y2 = detail::forwardSubstitutionSquaredNorm(
+        leaf.L, [&](Eigen::Index i) { return p.mean[i] - w.mu(i, t); }, w.diff.data());
     w.lp[ti] = -0.5 * y2 / st - 0.5 * static_cast<double>(d) * (kLog2Pi + std::log(st)) - leaf.log_det_L;
     mx = std::max(mx, w.lp[ti]);
   }
