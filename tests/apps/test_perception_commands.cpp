@@ -37,6 +37,7 @@ CliResult cli(const std::string& args) {
   e << std::ifstream(dir / "err").rdbuf();
   r.out = o.str();
   r.err = e.str();
+  fs::remove_all(dir);
   return r;
 }
 

@@ -22,8 +22,15 @@ std::filesystem::path tempDir(const std::string& tag) {
   return d;
 }
 
+// The session's HFTS cache, removed when the test program exits (after the session, built after it).
+struct CacheDir {
+  std::filesystem::path path = tempDir("plan_cache");
+  ~CacheDir() { std::filesystem::remove_all(path); }
+};
+
 const apps::PlanningSession& session() {
-  static const apps::PlanningSession s("sdh", tempDir("plan_cache"),
+  static const CacheDir cache;
+  static const apps::PlanningSession s("sdh", cache.path,
                                        apps::HeuristicChoice{"kdtree", {}, {20000, 1, 10.0}});
   return s;
 }

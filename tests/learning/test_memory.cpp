@@ -31,12 +31,29 @@ const kinematics::HandModel& sdh() {
   return h;
 }
 
-fs::path freshFile(const std::string& name) {
-  const auto p =
-      fs::temp_directory_path() / ("tipgrasp_test_" + name + "_" + std::to_string(::getpid()) + ".db");
+void removeDatabase(const fs::path& p) {
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(p.string() + suffix);
-  return p;
 }
+
+// A database path under the temp dir, free at construction and removed with SQLite's -wal and -shm files at
+// scope exit. Declared before the Memory that opens it, so the database is closed first.
+class FreshFile {
+ public:
+  explicit FreshFile(const std::string& name)
+      : path_(fs::temp_directory_path() /
+              ("tipgrasp_test_" + name + "_" + std::to_string(::getpid()) + ".db")) {
+    removeDatabase(path_);
+  }
+  ~FreshFile() { removeDatabase(path_); }
+  FreshFile(const FreshFile&) = delete;
+  FreshFile& operator=(const FreshFile&) = delete;
+  const fs::path& path() const { return path_; }
+  operator const fs::path&() const { return path_; }
+  const char* c_str() const { return path_.c_str(); }
+
+ private:
+  fs::path path_;
+};
 
 Experience experience(double v, const std::string& object = "box") {
   Experience e;
@@ -51,7 +68,7 @@ Experience experience(double v, const std::string& object = "box") {
 }  // namespace
 
 TEST(Memory, ExperiencesGenerationsAndModelsRoundTrip) {
-  const auto file = freshFile("roundtrip");
+  const FreshFile file("roundtrip");
   Eigen::MatrixXd M = Eigen::MatrixXd::Random(7, 3000);
   {
     auto m = Memory::open(file, sdh());
@@ -134,11 +151,10 @@ TEST(Memory, ExperiencesGenerationsAndModelsRoundTrip) {
   GenerationRecord dup;
   EXPECT_THROW(m->commitGeneration(dup, M * 2, {}, {}), FileError);
   EXPECT_EQ(m->manifold(), M);
-  fs::remove(file);
 }
 
 TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
-  const auto file = freshFile("refuse");
+  const FreshFile file("refuse");
   Memory::open(file, sdh())->addExperience(experience(0.3));
   const auto other = kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) +
                                                          "/hands/four_finger/four_finger.urdf");
@@ -149,15 +165,15 @@ TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
     EXPECT_NE(std::string(e.what()).find("memory of hand"), std::string::npos) << e.what();
   }
   // Random bytes.
-  const auto junk = freshFile("junk");
+  const FreshFile junk("junk");
   {
-    std::ofstream out(junk, std::ios::binary);
+    std::ofstream out(junk.path(), std::ios::binary);
     Rng rng(1);
     for (int i = 0; i < 8192; ++i) out.put(static_cast<char>(rng.uniformIndex(256)));
   }
   EXPECT_THROW(Memory::open(junk, sdh()), FileError);
   // A real SQLite database made by something else.
-  const auto foreign = freshFile("foreign");
+  const FreshFile foreign("foreign");
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(foreign.c_str(), &db), SQLITE_OK);
@@ -182,16 +198,15 @@ TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
     sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE;", nullptr, nullptr,
                  nullptr);
     sqlite3_close(db);
-    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    std::fstream f(file.path(), std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(4096 * 3);
     for (int i = 0; i < 4096; ++i) f.put(static_cast<char>(0xA5));
   }
   EXPECT_THROW(Memory::open(file, sdh()), FileError);
-  for (const auto& p : {file, junk, foreign}) fs::remove(p);
 }
 
 TEST(Memory, BadExperiencesAreRefused) {
-  const auto file = freshFile("bad");
+  const FreshFile file("bad");
   auto m = Memory::open(file, sdh());
   auto e = experience(0.1);
   e.q[3] = std::nan("");
@@ -200,13 +215,12 @@ TEST(Memory, BadExperiencesAreRefused) {
   EXPECT_THROW(m->addExperience(e), InvalidArgument);
   EXPECT_TRUE(m->pendingExperiences().empty());
   EXPECT_THROW(m->commitGeneration({}, Eigen::MatrixXd::Zero(6, 10), {}, {}), InvalidArgument);
-  fs::remove(file);
 }
 
 // Experiences keep their grasp γ (R*'s input, Eq. 12) bit for bit; bad contacts are refused and store
 // nothing.
 TEST(Memory, ExperienceContactsRoundTripAndBadOnesAreRefused) {
-  const auto file = freshFile("contacts");
+  const FreshFile file("contacts");
   Rng rng(9);
   auto e = experience(0.4);
   for (int i = 0; i < 3; ++i) {
@@ -236,14 +250,13 @@ TEST(Memory, ExperienceContactsRoundTripAndBadOnesAreRefused) {
     EXPECT_EQ(all[0].contacts[i].n, e.contacts[i].n);
   }
   EXPECT_TRUE(all[1].contacts.empty());
-  fs::remove(file);
 }
 
 // A memory of schema 1 (experiences without contacts, as sessions before this one wrote them) is upgraded in
 // place when opened for its hand and keeps everything; for another hand, or with a schema this build does not
 // know, it is refused and left alone.
 TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
-  const auto file = freshFile("schema");
+  const FreshFile file("schema");
   {
     auto m = Memory::open(file, sdh());
     m->addExperience(experience(0.1));
@@ -298,13 +311,12 @@ TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
     EXPECT_NE(std::string(e.what()).find("schema '3'"), std::string::npos) << e.what();
   }
   EXPECT_EQ(schema(), "3");
-  fs::remove(file);
 }
 
 // Kill a writer with SIGKILL at seeded random moments; every time the memory must open, pass the integrity
 // check, hold the last generation the writer reported whole, and hold every experience it reported.
 TEST(Memory, SurvivesSigkillAtAnyMoment) {
-  const auto file = freshFile("sigkill");
+  const FreshFile file("sigkill");
   Rng rng(42);
   long last_generation_seen = -1;
   for (int round = 0; round < 6; ++round) {
@@ -359,5 +371,4 @@ TEST(Memory, SurvivesSigkillAtAnyMoment) {
     for (long id : experiences) EXPECT_TRUE(stored.count(id)) << "experience " << id << " lost";
   }
   EXPECT_GE(last_generation_seen, 1) << "the writer never committed: the test did not exercise anything";
-  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file.string() + suffix);
 }
