@@ -7,7 +7,8 @@
 // object-penetration failures per plan by deepest link (pen_<link>); and the time of one Q1 evaluation.
 // Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
 // MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
-// LEAF_CANDIDATES and ITERATIONS_PER_LEVEL override leaf_candidates and iterations_per_level)
+// LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
+// iterations_per_level and candidate_assignments)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -68,6 +69,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   if (const char* e = std::getenv("Q1_BOUND_RAY")) o.q1_bound_ray = std::atoi(e) != 0;
   if (const char* e = std::getenv("LEAF_CANDIDATES")) o.leaf_candidates = std::max(1, std::atoi(e));
   if (const char* e = std::getenv("ITERATIONS_PER_LEVEL")) o.iterations_per_level = std::max(1, std::atoi(e));
+  if (const char* e = std::getenv("CANDIDATE_ASSIGNMENTS")) o.candidate_assignments = std::atoi(e) != 0;
   const int n = plansPerCase();
   for (auto _ : state) {
     Rng rng(1);

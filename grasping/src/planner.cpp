@@ -67,6 +67,7 @@ Json toJson(const PlannerOptions& o) {
               {"time_limit_s", o.time_limit},
               {"max_restarts", o.max_restarts},
               {"leaf_candidates", o.leaf_candidates},
+              {"candidate_assignments", o.candidate_assignments},
               {"q1_bound_pool", o.q1_bound_pool},
               {"q1_bound_ray", o.q1_bound_ray},
               {"search_quality", toJson(o.search_quality)},
@@ -311,9 +312,40 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       }
     }
     candidates.resize(wanted);
+    // The candidate's contacts in their best assignment to the fingertips (Q1 is the same in every one).
+    auto bestAssignment = [&](std::vector<int>& leaves, Eval& e) {
+      if (!o.candidate_assignments || f > 5) return;
+      const bool quality = o.objective == PlannerObjective::QualityAndReachability;
+      if (quality && o.alpha == 0.0) return;
+      std::vector<int> perm = leaves;
+      std::sort(perm.begin(), perm.end());
+      const std::vector<int> searched = leaves;
+      do {
+        if (perm == searched) continue;
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (int i = 0; i < f; ++i) {
+          const auto& nd = nodes[perm[i]];
+          contacts[i] =
+              Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};
+          centroid += contacts[i].p / f;
+        }
+        const auto a = Clock::now();
+        auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options),
+                                        (centroid - object.centerOfMass()).norm());
+        ++st.heuristic_evaluations;
+        st.heuristic_time_s += seconds(a, Clock::now());
+        if (const double g = quality ? e.q1 + o.alpha * est.score : est.score; g > e.gamma) {
+          e.gamma = g;
+          e.reach = est.score;
+          e.q = std::move(est.q);
+          leaves = perm;
+        }
+      } while (std::next_permutation(perm.begin(), perm.end()));
+    };
     bool found = false;
     for (const auto& [gamma, key] : candidates) {
-      const auto& [leaves, e] = last_level.at(key);
+      auto [leaves, e] = last_level.at(key);
+      bestAssignment(leaves, e);
       for (int i = 0; i < f; ++i) {
         const auto& nd = nodes[leaves[i]];
         contacts[i] = Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};

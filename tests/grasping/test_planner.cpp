@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <thread>
 
 #include "tipgrasp/core/error.hpp"
@@ -308,6 +309,68 @@ TEST(Planner, TighterQ1BoundsNeverChangeTheGrasp) {
       EXPECT_EQ(rt.stats.restarts, rl.stats.restarts) << name;
       EXPECT_LT(rt.stats.q1_evaluations, rl.stats.q1_evaluations) << name;
       EXPECT_GT(rt.stats.q1_bound_rays, 0) << name;
+    }
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// The heuristic's score of `contacts` in the order given (the centroid distance does not depend on it).
+double reachabilityOf(const std::vector<Contact>& contacts, const ObjectModel& object) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& c : contacts) centroid += c.p / static_cast<double>(contacts.size());
+  return fx()
+      .heuristic
+      ->evaluate(computeGraspCode(contacts, fx().heuristic->codeOptions()),
+                 (centroid - object.centerOfMass()).norm())
+      .score;
+}
+
+TEST(Planner, FoundGraspsGiveTheirContactsToTheFingertipsInTheBestScoredAssignment) {
+  // Oracle: the heuristic itself on all 3! orders of the found grasp's contacts (Q1 is the same in each, so
+  // Γ ranks them by reachability). Without candidate_assignments the searched order is kept, and under
+  // Q + αR it is not always the best: the same check must then find a better order for some grasps.
+  for (const auto objective :
+       {PlannerObjective::QualityAndReachability, PlannerObjective::ReachabilityOnly}) {
+    int better_order_without = 0, found_with = 0;
+    for (const bool assign : {true, false}) {
+      for (const char* name : {"box", "key"}) {
+        const auto object = fx().catalog.loadObject(name);
+        const Hfts hfts = Hfts::build(object);
+        PlannerOptions o = testOptions();
+        o.objective = objective;
+        o.candidate_assignments = assign;
+        Rng rng(5);
+        for (int i = 0; i < 10; ++i) {
+          const auto r = fx().planner.plan(object, hfts, o, rng);
+          if (!r.found()) continue;
+          found_with += assign;
+          const double planned = reachabilityOf(r.contacts, object);
+          EXPECT_NEAR(r.reachability, planned, 1e-9 * (1 + std::abs(planned)));
+          std::vector<int> order{0, 1, 2};
+          double best_other = -std::numeric_limits<double>::infinity();
+          while (std::next_permutation(order.begin(), order.end())) {
+            std::vector<Contact> permuted;
+            for (const int k : order) permuted.push_back(r.contacts[static_cast<std::size_t>(k)]);
+            best_other = std::max(best_other, reachabilityOf(permuted, object));
+          }
+          if (assign) {
+            EXPECT_GE(planned, best_other) << name << " plan " << i << " " << toString(objective);
+          } else {
+            better_order_without += best_other > planned;
+          }
+        }
+      }
+    }
+    EXPECT_GE(found_with, 16) << toString(objective);
+    std::printf("%s: %d of the grasps planned without assignments had a better order\n", toString(objective),
+                better_order_without);
+    // Under Q + αR the searched order often is not the best. (Under R alone it was the best in all of these
+    // plans: climbing on reachability alone already lands on the best order of its contacts.)
+    if (objective == PlannerObjective::QualityAndReachability) {
+      EXPECT_GE(better_order_without, 2);
     }
   }
 }

@@ -51,6 +51,18 @@ struct PlannerOptions {
   /// turn before restarting: a failed validation (mostly a link hitting the object) is far cheaper to retry
   /// there.
   int leaf_candidates = 4;
+  /// Each leaf candidate's contacts go to the fingertips in the assignment that Γ ranks best, of all f!
+  /// (f ≤ 5; the searched order is kept for more fingertips, and when α = 0 under Q + αR). The search moves
+  /// one fingertip at a time to a sibling node, so it never swaps two fingertips' contacts; Q1 does not
+  /// depend on the assignment, but reachability (R, R*, the kd-tree's code distance) does. Costs f! − 1
+  /// heuristic queries per candidate (5 for three fingertips). Measured (bench_planner, 100 plans per case,
+  /// the balanced run's memory after R*'s adaptation, off/on alternated twice in one run,
+  /// bench/results/2026-12-16-assignments), restarts per plan off → on:
+  /// - R: rivella 3.13 → 2.26, box 3.66 → 2.18, jug 8.22 → 6.04, key 3.43 → 2.69 (failed validations
+  ///   −25 to −50%), pen and ball unchanged; plan time 0.65–0.88x on those four, Q1 within ±3%.
+  /// - kd-tree (α = 3): jug 12.9 → 9.8, key 3.2 → 2.9, the others within 8%; R*: rivella 3.94 → 3.23,
+  ///   jug 5.29 → 4.27, box 6.2 → 5.7, key 9.3 → 9.0.
+  bool candidate_assignments = true;
   /// Q1 is only computed (qhull) when its upper bound could lift Γ above the incumbent's; the bound is
   /// min over directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the
   /// incumbent's weakest facets, it uses a pool of this many facet normals from earlier Q1 evaluations of the
