@@ -132,6 +132,17 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   // only accepts improvements, so this pruning never changes its course). The bound: the 12 axis directions,
   // the weakest directions of the incumbent (most proposals move one or two fingertips, so the incumbent's
   // nearest facets still bound the new hull tightly) and the pool of earlier weakest directions.
+  // The heuristic on the fingertip contacts in `contacts`, timed and counted.
+  auto reachabilityOfContacts = [&] {
+    const auto a = Clock::now();
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& c : contacts) centroid += c.p / f;
+    auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options),
+                                    (centroid - object.centerOfMass()).norm());
+    ++st.heuristic_evaluations;
+    st.heuristic_time_s += seconds(a, Clock::now());
+    return est;
+  };
   auto evaluate = [&](const std::vector<int>& tuple, bool leaf, double threshold,
                       const std::vector<Eigen::Matrix<double, 6, 1>>& incumbent_weakest) {
     Eval e;
@@ -146,15 +157,9 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     }
     const bool quality = o.objective == PlannerObjective::QualityAndReachability;
     if (o.alpha != 0.0 || leaf || !quality) {
-      const auto a = Clock::now();
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (const auto& c : contacts) centroid += c.p / f;
-      const auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options),
-                                            (centroid - object.centerOfMass()).norm());
-      ++st.heuristic_evaluations;
-      st.heuristic_time_s += seconds(a, Clock::now());
+      auto est = reachabilityOfContacts();
       e.reach = est.score;
-      e.q = est.q;
+      e.q = std::move(est.q);
     }
     if (!quality) {
       e.gamma = e.reach;
@@ -322,18 +327,12 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       const std::vector<int> searched = leaves;
       do {
         if (perm == searched) continue;
-        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
         for (int i = 0; i < f; ++i) {
           const auto& nd = nodes[perm[i]];
           contacts[i] =
               Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};
-          centroid += contacts[i].p / f;
         }
-        const auto a = Clock::now();
-        auto est = heuristic_->evaluate(computeGraspCode(contacts, code_options),
-                                        (centroid - object.centerOfMass()).norm());
-        ++st.heuristic_evaluations;
-        st.heuristic_time_s += seconds(a, Clock::now());
+        auto est = reachabilityOfContacts();
         if (const double g = quality ? e.q1 + o.alpha * est.score : est.score; g > e.gamma) {
           e.gamma = g;
           e.reach = est.score;

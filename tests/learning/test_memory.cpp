@@ -49,7 +49,6 @@ class FreshFile {
   FreshFile& operator=(const FreshFile&) = delete;
   const fs::path& path() const { return path_; }
   operator const fs::path&() const { return path_; }
-  const char* c_str() const { return path_.c_str(); }
 
  private:
   fs::path path_;
@@ -176,7 +175,7 @@ TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
   const FreshFile foreign("foreign");
   {
     sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(foreign.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_open(foreign.path().c_str(), &db), SQLITE_OK);
     sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES (1);", nullptr, nullptr, nullptr);
     sqlite3_close(db);
   }
@@ -194,7 +193,7 @@ TEST(Memory, RefusesAnotherHandCorruptAndForeignFiles) {
   }
   {
     sqlite3* db = nullptr;
-    sqlite3_open(file.c_str(), &db);
+    sqlite3_open(file.path().c_str(), &db);
     sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE;", nullptr, nullptr,
                  nullptr);
     sqlite3_close(db);
@@ -265,7 +264,7 @@ TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
   }
   auto sql = [&](const char* statement) {
     sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_open(file.path().c_str(), &db), SQLITE_OK);
     char* err = nullptr;
     EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
     sqlite3_free(err);
@@ -273,7 +272,7 @@ TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
   };
   auto schema = [&] {
     sqlite3* db = nullptr;
-    sqlite3_open(file.c_str(), &db);
+    sqlite3_open(file.path().c_str(), &db);
     sqlite3_stmt* s = nullptr;
     sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'schema_version'", -1, &s, nullptr);
     std::string v =
@@ -326,7 +325,7 @@ TEST(Memory, SurvivesSigkillAtAnyMoment) {
     if (pid == 0) {
       dup2(out[1], 1);
       close(out[0]);
-      execl(TIPGRASP_MEMORY_CHILD, TIPGRASP_MEMORY_CHILD, file.c_str(), kSdh.c_str(),
+      execl(TIPGRASP_MEMORY_CHILD, TIPGRASP_MEMORY_CHILD, file.path().c_str(), kSdh.c_str(),
             static_cast<char*>(nullptr));
       _exit(127);
     }
