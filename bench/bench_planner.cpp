@@ -4,8 +4,9 @@
 // --train-rstar>, the learned R (α = 0.5), R* (with its fallback to R) and R* alone (rstar_only: the paper's
 // planner, no fallback), side by side in one run, with each stage's share of the plan time (for rstar the
 // stages are the fallback's when it fell back), the failed validations per plan by reason (fail_*) and the
-// object-penetration failures per plan by deepest link (pen_<link>); and the time of one Q1 evaluation.
-// Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
+// object-penetration failures per plan by deepest link (pen_<link>); the time of one Q1 evaluation, and of
+// one at the validation's settings on force-closure contacts (BM_Q1ForceClosure: what every found grasp
+// pays). Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
 // MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
 // LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
 // iterations_per_level and candidate_assignments)
@@ -172,6 +173,29 @@ void BM_Q1(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], ball.centerOfMass(), o).q1);
 }
 BENCHMARK(BM_Q1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// Q1 as validation computes it for a found grasp: force-closure contact triples (rejection-sampled on the
+// object's surface samples), the validation's friction and cone (ValidationOptions::quality), λ = 1/r_max.
+void BM_Q1ForceClosure(benchmark::State& state, const std::string& object_name) {
+  const auto object = setup().catalog.loadObject(object_name);
+  GraspQualityOptions o = ValidationOptions{}.quality;
+  o.torque_scale = 1.0 / object.maxRadius();
+  Rng rng(2);
+  std::vector<std::vector<Contact>> grasps;
+  while (grasps.size() < 256) {
+    std::vector<Contact> cs;
+    for (int k = 0; k < 3; ++k) {
+      const auto j = static_cast<Eigen::Index>(rng.uniformIndex(object.surfacePoints().cols()));
+      cs.push_back({object.surfacePoints().col(j), object.surfaceNormals().col(j)});
+    }
+    if (computeQ1(cs, object.centerOfMass(), o).force_closure) grasps.push_back(cs);
+  }
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], object.centerOfMass(), o).q1);
+}
+BENCHMARK_CAPTURE(BM_Q1ForceClosure, box, "box")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Q1ForceClosure, key, "key")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Q1ForceClosure, rivella, "rivella")->Unit(benchmark::kMicrosecond);
 
 // The surface sample nearest a fingertip (the validation's achieved contact, 3 per validation): the object's
 // kd-tree (Arg 1) against scanning the 5000 samples (Arg 0, what the validation did before).
