@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <unordered_map>
 
@@ -59,6 +60,7 @@ const char* toString(PlannerObjective o) {
 }
 
 Json toJson(const PlannerOptions& o) {
+  const Json min_gamma = std::isfinite(o.min_candidate_gamma) ? Json(o.min_candidate_gamma) : Json();
   return Json{{"objective", toString(o.objective)},
               {"table_contact_clearance_m", o.table_contact_clearance},
               {"alpha", o.alpha},
@@ -68,6 +70,8 @@ Json toJson(const PlannerOptions& o) {
               {"max_restarts", o.max_restarts},
               {"leaf_candidates", o.leaf_candidates},
               {"candidate_assignments", o.candidate_assignments},
+              {"min_candidate_gamma", min_gamma},
+              {"max_restarts_below_min_gamma", o.max_restarts_below_min_gamma},
               {"q1_bound_pool", o.q1_bound_pool},
               {"q1_bound_ray", o.q1_bound_ray},
               {"search_quality", toJson(o.search_quality)},
@@ -102,10 +106,13 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     o.search_quality.torque_scale = 1.0 / object.maxRadius();
     o.validation.quality.torque_scale = 1.0 / object.maxRadius();
   }
-  if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0)
-    throw InvalidArgument(describeMismatch(
-        "PlannerOptions", "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0, q1_bound_pool >= 0",
-        toJson(o).dump()));
+  if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0 ||
+      std::isnan(o.min_candidate_gamma) || o.max_restarts_below_min_gamma < 0)
+    throw InvalidArgument(describeMismatch("PlannerOptions",
+                                           "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0, "
+                                           "q1_bound_pool >= 0, min_candidate_gamma not NaN, "
+                                           "max_restarts_below_min_gamma >= 0",
+                                           toJson(o).dump()));
   const int f = hand_->numFingertips();
   const auto top = hfts.level(0);
   if (static_cast<int>(top.size()) < f)
@@ -341,10 +348,12 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         }
       } while (std::next_permutation(perm.begin(), perm.end()));
     };
-    bool found = false;
+    bool found = false, any_above = false;
     for (const auto& [gamma, key] : candidates) {
       auto [leaves, e] = last_level.at(key);
       bestAssignment(leaves, e);
+      if (e.gamma < o.min_candidate_gamma) continue;
+      any_above = true;
       for (int i = 0; i < f; ++i) {
         const auto& nd = nodes[leaves[i]];
         contacts[i] = Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};
@@ -389,6 +398,11 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       break;
     }
     if (found) break;
+    if (!any_above && ++st.restarts_below_min_gamma >= o.max_restarts_below_min_gamma &&
+        o.max_restarts_below_min_gamma > 0) {
+      result.status = PlanStatus::RestartLimitReached;
+      break;
+    }
   }
   result.time_s = seconds(t0, Clock::now());
   return result;

@@ -84,12 +84,13 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     return out;
   };
   if (o.rstar_leaf_candidates < 1 || o.rstar_max_restarts < 1 ||
-      !(o.rstar_time_share > 0.0 && o.rstar_time_share <= 1.0))
+      !(o.rstar_time_share > 0.0 && o.rstar_time_share <= 1.0) || o.rstar_max_uncovered_restarts < 0)
     throw InvalidArgument(describeMismatch(
         "RStarPlannerOptions",
-        "rstar_leaf_candidates >= 1, rstar_max_restarts >= 1, rstar_time_share in (0, 1]",
+        "rstar_leaf_candidates >= 1, rstar_max_restarts >= 1, rstar_time_share in (0, 1], "
+        "rstar_max_uncovered_restarts >= 0",
         std::to_string(o.rstar_leaf_candidates) + ", " + std::to_string(o.rstar_max_restarts) + ", " +
-            std::to_string(o.rstar_time_share)));
+            std::to_string(o.rstar_time_share) + ", " + std::to_string(o.rstar_max_uncovered_restarts)));
   if (coverage && coverage->skip(object.contentHash(), rng)) return fallBack("known_uncovered", 0.0);
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
@@ -97,6 +98,10 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   ro.max_restarts = o.rstar_max_restarts;
   ro.leaf_candidates = o.rstar_leaf_candidates;
   ro.validation.min_q1 = std::max(ro.validation.min_q1, o.min_q1);  // too weak a grasp: search on
+  if (o.rstar_max_uncovered_restarts > 0) {  // a grasp below coverage would be refused: search on
+    ro.min_candidate_gamma = rstar_->coverageThreshold();
+    ro.max_restarts_below_min_gamma = o.rstar_max_uncovered_restarts;
+  }
   auto first = rstar_planner_.plan(object, hfts, ro, rng);
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
@@ -107,7 +112,10 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     out.result = std::move(first);
     return out;
   }
-  return fallBack(first.found() ? "below_coverage" : "not_found", first.time_s);
+  const bool below =
+      first.found() || (ro.max_restarts_below_min_gamma > 0 &&
+                        first.stats.restarts_below_min_gamma >= ro.max_restarts_below_min_gamma);
+  return fallBack(below ? "below_coverage" : "not_found", first.time_s);
 }
 
 }  // namespace tipgrasp::learning

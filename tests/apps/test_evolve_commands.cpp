@@ -127,8 +127,10 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   for (const auto& e : memory->allExperiences()) EXPECT_EQ(e.contacts.size(), 3u);  // R*'s input C(γ)
   // R*'s grasps must reach the Q1 floor: with a floor no grasp reaches, R* validates force-closure grasps
   // as LowQuality and searches on to its restart limit, so every plan falls back: "not_found" where R* is
-  // tried, "known_uncovered" where the coverage record says R* is not worth trying. The record sees every
-  // attempt fail. With the session's floor (what the experiences reached), R*'s own grasps all reach it.
+  // tried (or "below_coverage" when rstar_max_uncovered_restarts of its searches ended below its coverage
+  // threshold first), "known_uncovered" where the coverage record says R* is not worth trying. The record
+  // sees every attempt fail. With the session's floor (what the experiences reached), R*'s own grasps all
+  // reach it.
   const auto r_model = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
   const auto rstar_model = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
   const learning::RStarPlanner fallback_planner(rstar.hand(), rstar.checker(), rstar_model, r_model);
@@ -143,11 +145,18 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
     const auto p = fallback_planner.plan(box, box_hfts, ro, rng, &coverage);
     ASSERT_TRUE(p.fell_back);
     EXPECT_TRUE(p.result.found()) << i;
+    const bool tried = p.fallback_reason != "known_uncovered";
     if (i == 0) {
-      EXPECT_EQ(p.fallback_reason, "not_found");  // an unseen object: R* is tried
+      EXPECT_TRUE(tried);  // an unseen object: R* is tried
     }
-    EXPECT_TRUE(p.fallback_reason == "not_found" || p.fallback_reason == "known_uncovered") << i;
-    attempts += p.fallback_reason == "not_found";
+    if (tried) {  // R* found nothing; "below_coverage" exactly when enough of its searches ended below
+      EXPECT_FALSE(p.rstar_stats.restarts == 0) << i;
+      EXPECT_EQ(p.fallback_reason, p.rstar_stats.restarts_below_min_gamma >= ro.rstar_max_uncovered_restarts
+                                       ? "below_coverage"
+                                       : "not_found")
+          << i;
+    }
+    attempts += tried;
     // R* validates at most rstar_leaf_candidates hands per search (its search's own leaf_candidates, 4 in
     // po, are replaced).
     long failed = 0;
@@ -171,6 +180,27 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
     EXPECT_GE(p.result.q1, ro.min_q1);
   }
   EXPECT_GT(own, 0);
+  // On an object it has no experiences of, R*'s searches end below its coverage threshold: it validates
+  // none of those leaves and, after rstar_max_uncovered_restarts of them, falls back as below_coverage;
+  // with the option at 0 it validates every search's leaves, as before.
+  const auto key = apps::loadObjectArgument("key", std::nullopt);
+  const auto key_hfts = rstar.hfts(key);
+  for (const int uncovered : {ro.rstar_max_uncovered_restarts, 0}) {
+    ro.rstar_max_uncovered_restarts = uncovered;
+    int below = 0;
+    for (int i = 0; i < 3; ++i) {
+      const auto p = fallback_planner.plan(key, key_hfts, ro, rng);
+      below += p.rstar_stats.restarts_below_min_gamma;
+      if (uncovered > 0 && p.fallback_reason == "below_coverage") {
+        EXPECT_EQ(p.rstar_stats.restarts_below_min_gamma, uncovered) << i;
+      }
+    }
+    if (uncovered > 0) {
+      EXPECT_GT(below, 0);
+    } else {
+      EXPECT_EQ(below, 0);
+    }
+  }
   std::ifstream table(o.out_dir / "rstar_table.csv");
   int table_rows = -1;
   while (std::getline(table, line)) ++table_rows;

@@ -376,3 +376,52 @@ TEST(Planner, FoundGraspsGiveTheirContactsToTheFingertipsInTheBestScoredAssignme
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
+  // Oracle: the found grasps' own Γ (under R alone Γ is the heuristic's score of the planned contacts, which
+  // the assignment test above checks against the heuristic). The floor is the median Γ of grasps planned
+  // without it, so some of those lie below it and the check can fail.
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o = testOptions();
+  o.objective = PlannerObjective::ReachabilityOnly;
+  std::vector<double> free_gamma;
+  Rng rng(11);
+  for (int i = 0; i < 10; ++i)
+    if (const auto r = fx().planner.plan(object, hfts, o, rng); r.found())
+      free_gamma.push_back(r.reachability);
+  ASSERT_GE(free_gamma.size(), 8u);
+  std::sort(free_gamma.begin(), free_gamma.end());
+  const double floor = free_gamma[free_gamma.size() / 2];
+  ASSERT_LT(free_gamma.front(), floor);
+  o.min_candidate_gamma = floor;
+  int found = 0;
+  for (int i = 0; i < 10; ++i) {
+    const auto r = fx().planner.plan(object, hfts, o, rng);
+    if (!r.found()) continue;
+    ++found;
+    EXPECT_GE(r.reachability, floor) << "plan " << i;
+  }
+  EXPECT_GE(found, 8);
+
+  // Nothing reaches an infinite floor: the plan ends after max_restarts_below_min_gamma restarts, having
+  // turned no candidate into a hand.
+  o.min_candidate_gamma = std::numeric_limits<double>::infinity();
+  o.max_restarts_below_min_gamma = 3;
+  const auto none = fx().planner.plan(object, hfts, o, rng);
+  EXPECT_EQ(none.status, PlanStatus::RestartLimitReached);
+  EXPECT_EQ(none.stats.restarts, 3);
+  EXPECT_EQ(none.stats.restarts_below_min_gamma, 3);
+  EXPECT_EQ(none.stats.post_optimization_time_s, 0.0);
+  for (const int n : none.stats.validation_failures) EXPECT_EQ(n, 0);
+
+  o.min_candidate_gamma = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
+  o.min_candidate_gamma = 0.0;
+  o.max_restarts_below_min_gamma = -1;
+  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
+}
+
+}  // namespace

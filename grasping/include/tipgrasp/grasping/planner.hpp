@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -63,6 +64,13 @@ struct PlannerOptions {
   /// - kd-tree (α = 3): jug 12.9 → 9.8, key 3.2 → 2.9, the others within 8%; R*: rivella 3.94 → 3.23,
   ///   jug 5.29 → 4.27, box 6.2 → 5.7, key 9.3 → 9.0.
   bool candidate_assignments = true;
+  /// Leaf candidates whose Γ (in their best assignment) is below this are not turned into hands; −∞ (the
+  /// default): none is left out. R* sets its coverage threshold here, as it would refuse such a grasp anyway
+  /// (RStarPlanner, RStarPlannerOptions::rstar_max_uncovered_restarts).
+  double min_candidate_gamma = -std::numeric_limits<double>::infinity();
+  /// The plan ends (status RestartLimitReached) after this many restarts whose every leaf candidate was below
+  /// min_candidate_gamma (PlanStatistics::restarts_below_min_gamma); 0: no such limit.
+  int max_restarts_below_min_gamma = 0;
   /// Q1 is only computed (qhull) when its upper bound could lift Γ above the incumbent's; the bound is
   /// min over directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the
   /// incumbent's weakest facets, it uses a pool of this many facet normals from earlier Q1 evaluations of the
@@ -106,6 +114,8 @@ struct PlanStatistics {
   double heuristic_time_s = 0.0;
   double post_optimization_time_s = 0.0;
   double validation_time_s = 0.0;
+  /// Restarts whose every leaf candidate had Γ below PlannerOptions::min_candidate_gamma (none validated).
+  int restarts_below_min_gamma = 0;
   /// Failed validations by reason (index = ValidationFailure).
   std::vector<int> validation_failures = std::vector<int>(8, 0);
   /// For object-penetration failures: how often each link was the deepest.

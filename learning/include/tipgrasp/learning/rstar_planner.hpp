@@ -3,7 +3,7 @@
 /// fall back to Γ = Q + α R for an object R* does not cover.
 ///
 /// "Does not cover": R* found no valid grasp (Q1 at least RStarPlannerOptions::min_q1) within its restarts
-/// and share of the time budget, or the grasp it found scores below R*'s coverage threshold (the 5% quantile
+/// and share of the time budget, or its searches end below R*'s coverage threshold (the 5% quantile
 /// of the scores of held-out experiences, ForestHeuristicOptions::coverage_holdout): the object asks for
 /// grasps unlike any experienced one. The fallback
 /// then plans with R in the remaining time.
@@ -29,7 +29,8 @@ struct RStarPlanResult {
   /// true if the grasp (or the failure) came from the fallback with R.
   bool fell_back = false;
   /// Why: "" (no fallback), "not_found" (no valid grasp of Q1 >= min_q1 within R*'s restarts or time),
-  /// "below_coverage", "known_uncovered".
+  /// "below_coverage" (R*'s grasp, or the best leaves of rstar_max_uncovered_restarts of its searches,
+  /// scored below its coverage threshold), "known_uncovered".
   std::string fallback_reason;
   /// R*'s own attempt (its time counts in result.time_s).
   double rstar_time_s = 0.0;
@@ -70,6 +71,21 @@ struct RStarPlannerOptions {
   /// both ways twice in one run): rivella falls back on 4 instead of 10 of 30 plans, its Q1 0.127 instead
   /// of 0.120 (R: 0.146), the pen on 1 instead of 11; plan times unchanged (within ±10%).
   double min_q1 = 0.0;
+  /// R* turns no leaf tuple scoring below its coverage threshold into a hand (it would refuse the grasp
+  /// anyway) and searches on; after this many searches whose leaves all scored below it, it falls back
+  /// ("below_coverage"). 0: such leaves are validated like the others, and the first valid grasp among
+  /// them falls back (before this option: R* ended at the first valid grasp, covered or not).
+  /// Measured with bench/rstar_seeds.sh on the balanced run's 1200 experiences (seeds 1-3, 100 plans per
+  /// object; 0 four times, 12 three times, alternated; bench/results/2026-12-16-rstar-uncovered-leaves),
+  /// R*/R plan time 0 → 12, mean over the runs and seeds:
+  /// - R*: ball 0.35 → 0.29 (fallbacks per 100 plans 7 → 0), key 0.69 → 0.60 (20 → 8), rivella 0.43 →
+  ///   0.42 (1 → 0); box, pen, jug within ±3% (pen and jug uncovered either way: 1.13-1.16, 1.04-1.08).
+  /// - R* adapted: pen 0.89 → 0.70, box 0.56 → 0.53, rivella 0.40 → 0.38, jug 0.168 → 0.154, key 0.60 →
+  ///   0.60, ball 0.27 → 0.27 (fallbacks within ±3 per 100 plans). Summed over the six objects, by seed:
+  ///   0.43, 0.48, 0.33 → 0.36, 0.47, 0.31. Q1 within ±2%.
+  /// Searching on without a limit (32 = rstar_max_restarts) costs more on uncovered objects (jug 1.20); 6
+  /// gives up on covered ones (the pen adapted fell back on 39 of 100 plans).
+  int rstar_max_uncovered_restarts = 12;
 };
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe), to decide per plan
