@@ -9,7 +9,8 @@
 // pays). Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
 // MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
 // LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
-// iterations_per_level and candidate_assignments)
+// iterations_per_level and candidate_assignments; RESTART_MEMORY=p gives each case's plans one
+// RestartMemory, with restart_memory_probability p)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -71,9 +72,13 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   if (const char* e = std::getenv("LEAF_CANDIDATES")) o.leaf_candidates = std::max(1, std::atoi(e));
   if (const char* e = std::getenv("ITERATIONS_PER_LEVEL")) o.iterations_per_level = std::max(1, std::atoi(e));
   if (const char* e = std::getenv("CANDIDATE_ASSIGNMENTS")) o.candidate_assignments = std::atoi(e) != 0;
+  const char* restart_memory = std::getenv("RESTART_MEMORY");
+  if (restart_memory) o.restart_memory_probability = std::atof(restart_memory);
   const int n = plansPerCase();
   for (auto _ : state) {
     Rng rng(1);
+    RestartMemory memory;  // one per case: its plans learn from each other
+    RestartMemory* const memory_used = restart_memory ? &memory : nullptr;
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0;
@@ -88,13 +93,13 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       if (mode == "rstar_only") {  // R* alone (the paper's planner: no fallback to R)
         auto ro = o;
         ro.objective = PlannerObjective::ReachabilityOnly;
-        r = learned->planner().plan(object, hfts, ro, rng);
+        r = learned->planner().plan(object, hfts, ro, rng, memory_used);
       } else if (learned) {
-        auto p = learned->plan(object, hfts, o, rng);
+        auto p = learned->plan(object, hfts, o, rng, memory_used);
         fell_back += p.fell_back;
         r = std::move(p.result);
       } else {
-        r = setup().planner.plan(object, hfts, o, rng);
+        r = setup().planner.plan(object, hfts, o, rng, memory_used);
       }
       times.push_back(r.time_s);
       total += r.time_s;

@@ -12,6 +12,7 @@ add_library(tipgrasp_grasping
   src/hand_pose_fit.cpp
   src/grasp_validation.cpp
   src/planner.cpp
+  src/restart_memory.cpp
   src/scene_export.cpp
   src/scene_obstacles.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)

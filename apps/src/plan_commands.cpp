@@ -110,17 +110,18 @@ void PlanningSession::makePlanners() {
 }
 
 SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                                  const grasping::PlannerOptions& options, Rng& rng) const {
+                                  const grasping::PlannerOptions& options, Rng& rng,
+                                  grasping::RestartMemory* memory) const {
   SessionPlan out;
   if (!rstar_planner_) {
-    out.result = planner_->plan(object, hfts, options, rng);
+    out.result = planner_->plan(object, hfts, options, rng, memory);
     return out;
   }
   learning::RStarPlannerOptions o;
   o.min_q1 = rstar_min_q1_;
   o.rstar = options;
   o.fallback = options;
-  auto r = rstar_planner_->plan(object, hfts, o, rng, &rstar_coverage_);
+  auto r = rstar_planner_->plan(object, hfts, o, rng, &rstar_coverage_, memory);
   out.result = std::move(r.result);
   out.fell_back = r.fell_back;
   out.fallback_reason = r.fallback_reason;

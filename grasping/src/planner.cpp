@@ -72,6 +72,7 @@ Json toJson(const PlannerOptions& o) {
               {"candidate_assignments", o.candidate_assignments},
               {"min_candidate_gamma", min_gamma},
               {"max_restarts_below_min_gamma", o.max_restarts_below_min_gamma},
+              {"restart_memory_probability", o.restart_memory_probability},
               {"q1_bound_pool", o.q1_bound_pool},
               {"q1_bound_ray", o.q1_bound_ray},
               {"search_quality", toJson(o.search_quality)},
@@ -99,7 +100,7 @@ GraspPlanner::GraspPlanner(const kinematics::HandModel& hand, const kinematics::
     : hand_(&hand), heuristic_(&heuristic), validator_(hand, checker) {}
 
 PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const PlannerOptions& options_in,
-                              Rng& rng) const {
+                              Rng& rng, RestartMemory* memory) const {
   const auto t0 = Clock::now();
   PlannerOptions o = options_in;
   if (o.torque_scale_from_object) {
@@ -107,11 +108,13 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     o.validation.quality.torque_scale = 1.0 / object.maxRadius();
   }
   if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0 ||
-      std::isnan(o.min_candidate_gamma) || o.max_restarts_below_min_gamma < 0)
+      std::isnan(o.min_candidate_gamma) || o.max_restarts_below_min_gamma < 0 ||
+      !(o.restart_memory_probability >= 0.0 && o.restart_memory_probability <= 1.0))
     throw InvalidArgument(describeMismatch("PlannerOptions",
                                            "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0, "
                                            "q1_bound_pool >= 0, min_candidate_gamma not NaN, "
-                                           "max_restarts_below_min_gamma >= 0",
+                                           "max_restarts_below_min_gamma >= 0, "
+                                           "restart_memory_probability in [0, 1]",
                                            toJson(o).dump()));
   const int f = hand_->numFingertips();
   const auto top = hfts.level(0);
@@ -253,6 +256,14 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       tuple[i] = pool[k];
       pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(k));
     }
+    // Or where an earlier plan's successful restart started (a tuple of distinct level-0 nodes).
+    if (memory && o.restart_memory_probability > 0.0)
+      if (auto start = memory->draw(object.contentHash(), o.objective, rng);
+          start && static_cast<int>(start->size()) == f && rng.uniform01() < o.restart_memory_probability &&
+          std::all_of(start->begin(), start->end(),
+                      [&](int n) { return std::find(top.begin(), top.end(), n) != top.end(); }))
+        tuple = *start;
+    std::vector<int> top_tuple;  // after the level-0 climb
     Eval best;
     std::unordered_map<std::uint64_t, std::pair<std::vector<int>, Eval>> last_level;
     for (int level = 0; level < hfts.numLevels(); ++level) {
@@ -297,6 +308,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         }
       }
       if (leaf) last_level.swap(seen);
+      if (level == 0) top_tuple = tuple;
       if (level + 1 < hfts.numLevels() && !time_left()) break;
     }
     if (!std::isfinite(best.gamma) || last_level.empty()) continue;  // search stopped early or degenerate
@@ -395,6 +407,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       result.epsilon_fit = std::sqrt(e2_fit);
       result.epsilon_heuristic = std::sqrt(e2_heuristic);
       found = true;
+      if (memory) memory->recordSuccess(object.contentHash(), o.objective, top_tuple);
       break;
     }
     if (found) break;

@@ -69,7 +69,8 @@ double RStarCoverage::coverageProbability(std::uint64_t object) const {
 }
 
 RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                                   const RStarPlannerOptions& o, Rng& rng, RStarCoverage* coverage) const {
+                                   const RStarPlannerOptions& o, Rng& rng, RStarCoverage* coverage,
+                                   grasping::RestartMemory* memory) const {
   RStarPlanResult out;
   // Γ = Q + αR with what is left of the budget.
   auto fallBack = [&](const char* reason, double spent_s) {
@@ -78,7 +79,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     auto fo = o.fallback;
     fo.objective = grasping::PlannerObjective::QualityAndReachability;
     fo.time_limit = std::max(1e-3, o.fallback.time_limit - spent_s);
-    out.result = r_planner_.plan(object, hfts, fo, rng);
+    out.result = r_planner_.plan(object, hfts, fo, rng, memory);
     if (coverage) coverage->recordR(object.contentHash(), out.result.time_s);
     out.result.time_s += spent_s;
     return out;
@@ -102,7 +103,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     ro.min_candidate_gamma = rstar_->coverageThreshold();
     ro.max_restarts_below_min_gamma = o.rstar_max_uncovered_restarts;
   }
-  auto first = rstar_planner_.plan(object, hfts, ro, rng);
+  auto first = rstar_planner_.plan(object, hfts, ro, rng, memory);
   out.rstar_time_s = first.time_s;
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;

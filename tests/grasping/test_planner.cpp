@@ -425,3 +425,76 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RestartMemory, KeepsTheNewestTuplesPerObjectAndObjective) {
+  EXPECT_THROW(RestartMemory(0), InvalidArgument);
+  RestartMemory m(2);
+  Rng rng(1);
+  EXPECT_FALSE(m.draw(7, PlannerObjective::ReachabilityOnly, rng).has_value());
+  m.recordSuccess(7, PlannerObjective::ReachabilityOnly, {1, 2, 3});
+  m.recordSuccess(7, PlannerObjective::ReachabilityOnly, {4, 5, 6});
+  m.recordSuccess(7, PlannerObjective::ReachabilityOnly, {7, 8, 9});  // replaces the oldest
+  EXPECT_EQ(m.size(7, PlannerObjective::ReachabilityOnly), 2u);
+  EXPECT_EQ(m.size(7, PlannerObjective::QualityAndReachability), 0u);
+  EXPECT_EQ(m.size(8, PlannerObjective::ReachabilityOnly), 0u);
+  int seen_new = 0, seen_kept = 0;
+  for (int i = 0; i < 50; ++i) {
+    const auto t = m.draw(7, PlannerObjective::ReachabilityOnly, rng);
+    ASSERT_TRUE(t.has_value());
+    EXPECT_NE(*t, (std::vector<int>{1, 2, 3}));
+    seen_new += *t == std::vector<int>{7, 8, 9};
+    seen_kept += *t == std::vector<int>{4, 5, 6};
+  }
+  EXPECT_GT(seen_new, 0);
+  EXPECT_GT(seen_kept, 0);
+}
+
+TEST(Planner, RestartMemoryStartsRestartsWhereEarlierPlansSucceeded) {
+  // Oracles: with probability 0 the memory only records, so the plans equal those without it; with
+  // probability 1 restarts start where earlier plans' grasps came from, so fewer are needed (the box with the
+  // kd-tree restarts ~8 times per plan without: bench_planner).
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o = testOptions();
+  const int n = 12;
+  const auto top = hfts.level(0);
+  auto run = [&](RestartMemory* memory, double p, std::vector<PlanResult>& out) {
+    o.restart_memory_probability = p;
+    Rng rng(21);
+    int restarts = 0;
+    for (int i = 0; i < n; ++i) {
+      out.push_back(fx().planner.plan(object, hfts, o, rng, memory));
+      restarts += out.back().stats.restarts;
+    }
+    return restarts;
+  };
+  std::vector<PlanResult> without, recording, remembering;
+  const int restarts_without = run(nullptr, 0.5, without);
+  RestartMemory recorder;
+  run(&recorder, 0.0, recording);
+  int found = 0;
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(without[i].status, recording[i].status) << i;
+    EXPECT_EQ(without[i].q, recording[i].q) << i;
+    EXPECT_EQ(without[i].stats.restarts, recording[i].stats.restarts) << i;
+    found += without[i].found();
+  }
+  ASSERT_GE(found, n - 1);
+  EXPECT_EQ(recorder.size(object.contentHash(), o.objective), static_cast<std::size_t>(found));
+  Rng draw_rng(3);
+  const auto recorded = recorder.draw(object.contentHash(), o.objective, draw_rng);
+  ASSERT_TRUE(recorded.has_value());
+  for (const int node : *recorded) EXPECT_NE(std::find(top.begin(), top.end(), node), top.end());
+  RestartMemory memory;
+  const int restarts_with = run(&memory, 1.0, remembering);
+  std::printf("restarts over %d plans of the box: %d without a memory, %d with one\n", n, restarts_without,
+              restarts_with);
+  EXPECT_LT(restarts_with, restarts_without);
+  o.restart_memory_probability = 1.5;
+  Rng rng(1);
+  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng, &memory), InvalidArgument);
+}
+
+}  // namespace

@@ -88,8 +88,10 @@ class PlanningSession {
   grasping::Hfts hfts(const grasping::ObjectModel& object) const;
   /// Plans one grasp with the session's heuristic (R*: ReachabilityOnly with fallback, and objects R* failed
   /// to cover 3 plans in a row go straight to R; options.time_limit is the whole budget). Thread-safe.
+  /// With `memory` (the caller's workspace), restarts may start where earlier plans' successful ones did.
   SessionPlan plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                   const grasping::PlannerOptions& options, Rng& rng) const;
+                   const grasping::PlannerOptions& options, Rng& rng,
+                   grasping::RestartMemory* memory = nullptr) const;
 
  private:
   void makePlanners();

@@ -18,6 +18,7 @@
 #include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/reachability_heuristic.hpp"
+#include "tipgrasp/grasping/restart_memory.hpp"
 
 namespace tipgrasp::grasping {
 
@@ -71,6 +72,14 @@ struct PlannerOptions {
   /// The plan ends (status RestartLimitReached) after this many restarts whose every leaf candidate was below
   /// min_candidate_gamma (PlanStatistics::restarts_below_min_gamma); 0: no such limit.
   int max_restarts_below_min_gamma = 0;
+  /// With a RestartMemory passed to plan(): the probability that a restart starts its level-0 climb at a
+  /// tuple the memory recorded for this object (one whose restart gave an earlier plan's grasp) instead of
+  /// at random. Measured with bench_planner (100 plans per object sharing one memory, against none;
+  /// bench/results/2026-12-16-restart-memory), restarts per plan at 0.5: kd-tree box 7.95 → 2.33, jug 9.79
+  /// → 4.70, key 2.85 → 1.51; R box 2.18 → 1.49, key 2.69 → 1.74; R* box 5.85 → 2.25, key 8.96 → 2.45, jug
+  /// 4.27 → 2.49. Q1 stays or rises. The grasps repeat more: off in tipgrasp evolve, whose dreaming and ε
+  /// assume varied grasps.
+  double restart_memory_probability = 0.5;
   /// Q1 is only computed (qhull) when its upper bound could lift Γ above the incumbent's; the bound is
   /// min over directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the
   /// incumbent's weakest facets, it uses a pool of this many facet normals from earlier Q1 evaluations of the
@@ -157,7 +166,10 @@ class GraspPlanner {
 
   /// Plans one grasp on `object` over its hierarchy `hfts`. Expected outcomes (time-out, no valid grasp
   /// within the restart limit) are statuses.
-  PlanResult plan(const ObjectModel& object, const Hfts& hfts, const PlannerOptions& options, Rng& rng) const;
+  /// With `memory`, restarts may start where earlier plans' successful restarts did, and a found grasp's
+  /// restart is recorded there (see RestartMemory; the same HFTS of the object is assumed throughout).
+  PlanResult plan(const ObjectModel& object, const Hfts& hfts, const PlannerOptions& options, Rng& rng,
+                  RestartMemory* memory = nullptr) const;
 
   const GraspValidator& validator() const { return validator_; }
 

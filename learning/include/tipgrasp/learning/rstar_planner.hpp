@@ -143,8 +143,11 @@ class RStarPlanner {
                std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r);
   /// With `coverage`, a plan of an object R* is not expected to save time on goes straight to R
   /// (fallback_reason "known_uncovered"); see RStarCoverage.
+  /// With `memory`, both R*'s search and the fallback start restarts where earlier successful ones did
+  /// (grasping::RestartMemory; they keep separate records by objective).
   RStarPlanResult plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                       const RStarPlannerOptions& options, Rng& rng, RStarCoverage* coverage = nullptr) const;
+                       const RStarPlannerOptions& options, Rng& rng, RStarCoverage* coverage = nullptr,
+                       grasping::RestartMemory* memory = nullptr) const;
 
  private:
   std::shared_ptr<const ForestHeuristic> rstar_, r_;
