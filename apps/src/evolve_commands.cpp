@@ -11,6 +11,7 @@
 #include "tipgrasp/apps/plots.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
+#include "tipgrasp/grasping/restart_memory.hpp"
 #include "tipgrasp/learning/memory.hpp"
 
 namespace tipgrasp::apps {
@@ -70,7 +71,8 @@ class ObjectCache {
 
 learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects,
                                     const std::string& name, int generation, const std::string& heuristic,
-                                    int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed) {
+                                    int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed,
+                                    grasping::RestartMemory* restart_memory = nullptr) {
   const auto& [object, hfts] = objects.get(name);
   Rng rng(mixSeed(seed, "eval/" + heuristic + "/" + name, generation));
   std::vector<double> eps, eps_fit, eps_final, q1, time;
@@ -78,7 +80,7 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   std::map<std::string, int> fallback_reasons;
   for (const char* reason : learning::kRStarFallbackReasons) fallback_reasons[reason] = 0;
   for (int i = 0; i < grasps; ++i) {
-    const auto p = session.plan(object, hfts, planner, rng);
+    const auto p = session.plan(object, hfts, planner, rng, restart_memory);
     time.push_back(p.result.time_s);
     fell_back += p.fell_back;
     if (p.fell_back) ++fallback_reasons[p.fallback_reason];
@@ -107,6 +109,7 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
                  {"fell_back_to_r", fell_back},
                  {"fallback_reasons", fallback_reasons},
                  {"alpha", planner.alpha},
+                 {"restart_memory_probability", restart_memory ? planner.restart_memory_probability : 0.0},
                  {"time_limit_s", planner.time_limit}};
   return e;
 }
@@ -154,11 +157,15 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
          "time_s_mean,time_s_std,fell_back";
   for (const char* reason : learning::kRStarFallbackReasons) csv << ",fell_back_" << reason;
-  csv << "\n";
+  csv << ",restart_memory\n";
+  auto table_planner = o.planner;
+  table_planner.restart_memory_probability = o.table_restart_memory;
   Json table = Json::array();
   auto row = [&](const std::string& n, const std::string& label, const std::string& heuristic,
                  const PlanningSession& s) {
-    const auto e = evaluate(s, objects, n, g, heuristic, o.table_grasps, o.planner, o.seed);
+    grasping::RestartMemory restarts;  // this row's plans only
+    const auto e = evaluate(s, objects, n, g, heuristic, o.table_grasps, table_planner, o.seed,
+                            o.table_restart_memory > 0 ? &restarts : nullptr);
     memory.addEvaluation(e);
     csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm)
         << "," << fmt(e.std_epsilon_cm) << "," << fmt(extraMean(e.extra, "epsilon_fit_cm")) << ","
@@ -166,7 +173,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
         << "," << e.extra["fell_back_to_r"].get<int>();
     for (const char* reason : learning::kRStarFallbackReasons)
       csv << "," << e.extra["fallback_reasons"][reason].get<int>();
-    csv << "\n";
+    csv << "," << fmt(o.table_restart_memory) << "\n";
     progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
              << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)
              << ", fell back to R " << e.extra["fell_back_to_r"].get<int>() << std::endl;
@@ -233,6 +240,9 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     throw InvalidArgument(describeMismatch(
         "evolve R* options", "--rstar-adapt >= 0 and --rstar-strongest in (0, 1]",
         std::to_string(o.rstar_adapt_experiences) + " and " + std::to_string(o.rstar_strongest_share)));
+  if (!(o.table_restart_memory >= 0.0 && o.table_restart_memory <= 1.0))
+    throw InvalidArgument(describeMismatch("evolve --table-restart-memory", "a probability in [0, 1]",
+                                           std::to_string(o.table_restart_memory)));
   const auto hand = loadHand(o.hand);
   const kinematics::SelfCollisionChecker checker(hand);
   auto memory = learning::Memory::open(o.memory, hand);

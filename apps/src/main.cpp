@@ -138,6 +138,12 @@ int run(int argc, char** argv) {
   evolve->add_option("--table-grasps", evolve_options.table_grasps, "Grasps per object for the R vs R* table")
       ->capture_default_str();
   evolve
+      ->add_option("--table-restart-memory", evolve_options.table_restart_memory,
+                   "R vs R* table: each row's plans share a restart memory, restarts starting from it with "
+                   "this probability (0: every plan from scratch)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  evolve
       ->add_option("--rstar-coverage-holdout", evolve_options.forest.coverage_holdout,
                    "Share of M*_E held out to set R*'s coverage threshold (0: on its training samples)")
       ->check(CLI::Range(0.0, 0.9))

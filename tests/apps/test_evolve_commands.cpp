@@ -227,6 +227,7 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
   o.eval_objects = {"box", "ball", "pen"};
   o.eval_grasps = 2;
   o.rstar_adapt_experiences = 12;
+  o.table_restart_memory = 0.5;  // the table's plans only: the adaptation below is the same either way
   apps::runEvolution(o, log);
   {
     const auto memory = learning::Memory::open(o.memory, hand);
@@ -262,6 +263,7 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
   std::ifstream table(o.out_dir / "rstar_table.csv");
   std::string line;
   std::getline(table, line);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "restart_memory");
   std::map<std::string, int> rows;
   while (std::getline(table, line)) {
     std::stringstream in(line);
@@ -269,6 +271,7 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
     std::getline(in, object, ',');
     std::getline(in, heuristic, ',');
     ++rows[heuristic];
+    EXPECT_EQ(line.substr(line.rfind(',') + 1), "0.5") << line;
   }
   EXPECT_EQ(rows, (std::map<std::string, int>{{"R", 3}, {"R*", 3}, {"R* adapted", 3}}));
   // The next generation dreams on the pen's experiences beside the training objects' quota.
@@ -285,8 +288,10 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
 TEST(Evolve, BadOptionsAreRefusedBeforeAnyWork) {
   const auto dir = tempDir("evolve_bad");
   std::ostringstream log;
-  for (int k = 0; k < 5; ++k) {
+  for (int k = 0; k < 7; ++k) {
     auto o = smallEvolution(dir, 1);
+    if (k == 5) o.table_restart_memory = -0.1;
+    if (k == 6) o.table_restart_memory = 1.5;
     if (k == 0) o.rstar_adapt_experiences = -1;
     if (k == 1) o.rstar_strongest_share = 0.0;
     if (k == 2) o.rstar_strongest_share = 1.5;
@@ -297,7 +302,12 @@ TEST(Evolve, BadOptionsAreRefusedBeforeAnyWork) {
       ADD_FAILURE() << "case " << k << " was accepted";
     } catch (const InvalidArgument& e) {
       const std::string what = e.what();
-      EXPECT_NE(what.find(k < 3 ? "rstar" : k == 3 ? "per object" : "--memory"), std::string::npos) << what;
+      EXPECT_NE(what.find(k < 3    ? "rstar"
+                          : k == 3 ? "per object"
+                          : k == 4 ? "--memory"
+                                   : "--table-restart-memory"),
+                std::string::npos)
+          << what;
     }
     EXPECT_FALSE(fs::exists(o.memory)) << k;
   }

@@ -46,6 +46,11 @@ struct EvolveOptions {
   bool train_rstar = false;
   std::size_t rstar_min_experiences = 100;
   int table_grasps = 100;
+  /// The table's plans with a grasping::RestartMemory, one per row (an object's plans with one heuristic
+  /// share it, as a cell planning one object again and again would): the probability that a restart starts
+  /// from it (PlannerOptions::restart_memory_probability), in [0, 1]. 0: none, each plan from scratch (the
+  /// paper's protocol). Gathering, evaluation and adaptation never use one.
+  double table_restart_memory = 0.0;
   /// Then R* learns the evaluation objects it has fewer experiences of than this (paper Sec. III-D: R* is
   /// not generative for new types of objects, so the system falls back to R and learns them): each is
   /// planned with R until it has that many, the grasps are stored as experiences (the next generation dreams
