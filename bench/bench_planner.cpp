@@ -81,7 +81,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     RestartMemory* const memory_used = restart_memory ? &memory : nullptr;
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
-    long q1_evals = 0, fell_back = 0, restarts = 0;
+    long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0;
     std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
     std::map<std::string, long> penetrating;  // object-penetration failures by deepest link
     int found = 0;
@@ -105,6 +105,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       total += r.time_s;
       q1_time += r.stats.q1_time_s;
       q1_evals += r.stats.q1_evaluations;
+      heuristic_evals += r.stats.heuristic_evaluations;
       heuristic += r.stats.heuristic_time_s;
       post += r.stats.post_optimization_time_s;
       validation += r.stats.validation_time_s;
@@ -127,6 +128,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["q1_evals"] = double(q1_evals) / n;
     state.counters["q1_share"] = q1_time / total;
     state.counters["heuristic_share"] = heuristic / total;
+    state.counters["heuristic_evals"] = double(heuristic_evals) / n;
     state.counters["post_opt_share"] = post / total;
     state.counters["validation_share"] = validation / total;
     state.counters["failed_validations"] =

@@ -6,8 +6,8 @@
 #include <limits>
 #include <numbers>
 
-#include "detail/forward_substitution.hpp"
 #include "detail/parallel.hpp"
+#include "detail/whitening.hpp"
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::learning {
@@ -46,6 +46,7 @@ GaussianMixture::GaussianMixture(Eigen::VectorXd weights, std::vector<Eigen::Vec
                                            "sum " + std::to_string(weights_.sum())));
   const auto d = means_[0].size();
   cholesky_.resize(m);
+  cholesky_inverse_.resize(m);
   log_normalizer_.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     if (means_[k].size() != d || covariances_[k].rows() != d || covariances_[k].cols() != d ||
@@ -62,6 +63,7 @@ GaussianMixture::GaussianMixture(Eigen::VectorXd weights, std::vector<Eigen::Vec
                                              "a positive definite covariance",
                                              "a singular or indefinite one"));
     cholesky_[k] = llt.matrixL();
+    cholesky_inverse_[k] = detail::lowerTriangularInverse(cholesky_[k]);
     log_normalizer_[k] = std::log(weights_[static_cast<Eigen::Index>(k)]) -
                          0.5 * static_cast<double>(d) * kLog2Pi - cholesky_[k].diagonal().array().log().sum();
   }
@@ -79,9 +81,9 @@ double GaussianMixture::logDensity(const Eigen::VectorXd& x) const {
   y.resize(static_cast<std::size_t>(x.size()));
   for (std::size_t k = 0; k < means_.size(); ++k) {
     const Eigen::VectorXd& mu = means_[k];
-    lp[k] =
-        log_normalizer_[k] - 0.5 * detail::forwardSubstitutionSquaredNorm(
-                                       cholesky_[k], [&](Eigen::Index i) { return x[i] - mu[i]; }, y.data());
+    lp[k] = log_normalizer_[k] -
+            0.5 * detail::whitenedSquaredNorm(
+                      cholesky_inverse_[k], [&](Eigen::Index i) { return x[i] - mu[i]; }, y.data());
   }
   return logSumExp(lp.data(), static_cast<int>(lp.size()));
 }

@@ -8,8 +8,8 @@
 #include <limits>
 #include <numbers>
 
-#include "detail/forward_substitution.hpp"
 #include "detail/parallel.hpp"
+#include "detail/whitening.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/detail/binary_io.hpp"
 
@@ -94,6 +94,8 @@ class TreeBuilder {
     }
     leaf.L = llt.matrixL();
     leaf.log_det_L = leaf.L.diagonal().array().log().sum();
+    leaf.L_inv = detail::lowerTriangularInverse(leaf.L);
+    leaf.trace_sigma = leaf.L.squaredNorm();
     leaf.num_samples = e - b;
     tree_.leaves.push_back(std::move(leaf));
     RegressionForest::Node node;
@@ -325,19 +327,19 @@ ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
     w.mu.col(t).noalias() = leaf.W.lazyProduct(w.phi);
     w.scale[ti] = 1.0 + w.phi.dot(leaf.A_inv.lazyProduct(w.phi));
     p.mean += w.mu.col(t);
-    p.mean_variance += w.scale[ti] * leaf.L.squaredNorm();
+    p.mean_variance += w.scale[ti] * leaf.trace_sigma;
   }
   p.mean /= T;
   p.mean_variance /= T;
-  // log p(mean|x) = log (1/T) Σ_t N(mean | μ_t, s_t Σ_t), by log-sum-exp; L⁻¹(mean − μ_t) by forward
-  // substitution.
+  // log p(mean|x) = log (1/T) Σ_t N(mean | μ_t, s_t Σ_t), by log-sum-exp; L⁻¹(mean − μ_t) with the
+  // leaf's L⁻¹.
   double mx = -std::numeric_limits<double>::infinity();
   for (int t = 0; t < T; ++t) {
     const auto ti = static_cast<std::size_t>(t);
     const Leaf& leaf = *w.leaves[ti];
     const double st = w.scale[ti];
-    const double y2 = detail::forwardSubstitutionSquaredNorm(
-        leaf.L, [&](Eigen::Index i) { return p.mean[i] - w.mu(i, t); }, w.diff.data());
+    const double y2 = detail::whitenedSquaredNorm(
+        leaf.L_inv, [&](Eigen::Index i) { return p.mean[i] - w.mu(i, t); }, w.diff.data());
     w.lp[ti] = -0.5 * y2 / st - 0.5 * static_cast<double>(d) * (kLog2Pi + std::log(st)) - leaf.log_det_L;
     mx = std::max(mx, w.lp[ti]);
   }
@@ -433,6 +435,8 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
         throw fail("leaves of the wrong shape");
       l.num_samples = ns;
       l.log_det_L = l.L.diagonal().array().log().sum();
+      l.L_inv = detail::lowerTriangularInverse(l.L);
+      l.trace_sigma = l.L.squaredNorm();
     }
     // Structure check: every reference in range, so prediction can never run off the arrays.
     // Children come after their parent (pre-order), so no cycle either.

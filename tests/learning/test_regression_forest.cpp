@@ -2,6 +2,7 @@
 // grows away from the data, determinism, save/load, corrupt bytes and bad input.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <filesystem>
 
@@ -100,6 +101,38 @@ TEST(RegressionForest, DensityFallsAwayFromTheData) {
   // Inside: the posterior's density at its mean is about that of N(0, σ² I) at 0.
   EXPECT_NEAR(inside, -std::log(2 * M_PI * truth.sigma * truth.sigma), 1.0);
   EXPECT_LT(outside, inside - 3.0);
+}
+
+// predict() (per-thread scratch, leaves' L⁻¹ precomputed) against Eq. 8-10 written out from the trees'
+// Gaussians with Eigen's LLT: the mean of the tree means, and log (1/T) Σ_t N(mean | μ_t, Σ_t), also after a
+// save/load round trip (L⁻¹ is derived, not stored).
+TEST(RegressionForest, PredictionMatchesTheTreesGaussiansWrittenOut) {
+  PiecewiseLinear truth;
+  Rng rng(8);
+  Eigen::MatrixXd X, Y;
+  truth.sample(2000, rng, X, Y);
+  Rng train_rng(9);
+  const auto trained = RegressionForest::train(X, Y, {}, train_rng);
+  const auto loaded = RegressionForest::deserialize(trained->serialize());
+  for (const auto* forest : {trained.get(), loaded.get()})
+    for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.25, 0.5), Eigen::Vector2d(-0.7, 0.1),
+                                     Eigen::Vector2d(0.9, -0.8), Eigen::Vector2d(3.0, 4.0)}) {
+      const auto trees = forest->treeGaussians(x);
+      Eigen::VectorXd mean = Eigen::VectorXd::Zero(Y.rows());
+      for (const auto& t : trees) mean += t.mean / static_cast<double>(trees.size());
+      double density = 0;
+      for (const auto& t : trees) {
+        const Eigen::LLT<Eigen::MatrixXd> llt(t.covariance);
+        const Eigen::VectorXd r = mean - t.mean;
+        const double maha = r.dot(llt.solve(r));
+        const double log_det = 2 * Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
+        density += std::exp(-0.5 * (maha + log_det + static_cast<double>(r.size()) * std::log(2 * M_PI))) /
+                   static_cast<double>(trees.size());
+      }
+      const auto p = forest->predict(x);
+      EXPECT_LT((p.mean - mean).norm(), 1e-12 * (1 + mean.norm()));
+      EXPECT_NEAR(p.log_density, std::log(density), 1e-9 * (1 + std::abs(std::log(density))));
+    }
 }
 
 TEST(RegressionForest, SameSeedSameForestAndSaveLoadRoundTrip) {

@@ -50,8 +50,9 @@ class GaussianMixture {
   Eigen::VectorXd weights_;
   std::vector<Eigen::VectorXd> means_;
   std::vector<Eigen::MatrixXd> covariances_;
-  std::vector<Eigen::MatrixXd> cholesky_;  ///< lower L_k, Σ_k = L_k L_kᵀ
-  std::vector<double> log_normalizer_;     ///< log π_k − d/2 log 2π − log det L_k
+  std::vector<Eigen::MatrixXd> cholesky_;          ///< lower L_k, Σ_k = L_k L_kᵀ
+  std::vector<Eigen::MatrixXd> cholesky_inverse_;  ///< L_k⁻¹ (lower), for one-point queries
+  std::vector<double> log_normalizer_;             ///< log π_k − d/2 log 2π − log det L_k
 };
 
 struct GmmFitOptions {

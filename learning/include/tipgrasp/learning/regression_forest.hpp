@@ -105,6 +105,9 @@ class RegressionForest {
     Eigen::MatrixXd A_inv;  ///< (D + 1) × (D + 1): (Σ φ φᵀ + λ I)⁻¹
     Eigen::MatrixXd L;      ///< lower Cholesky factor of the residual covariance Σ (d × d)
     double log_det_L = 0;   ///< Σ log diag(L)
+    /// Derived from L when the leaf is made or loaded (not stored): L⁻¹ (lower) and tr Σ = |L|².
+    Eigen::MatrixXd L_inv;
+    double trace_sigma = 0;
     int num_samples = 0;
   };
   struct Tree {
