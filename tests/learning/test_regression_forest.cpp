@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/learning/regression_forest.hpp"
@@ -41,6 +42,16 @@ struct PiecewiseLinear {
     }
   }
 };
+
+// A forest (default options) trained on n samples of `truth` drawn with data_seed, trained with train_seed.
+std::shared_ptr<const RegressionForest> trainedOn(const PiecewiseLinear& truth, int n,
+                                                  std::uint64_t data_seed, std::uint64_t train_seed) {
+  Rng rng(data_seed);
+  Eigen::MatrixXd X, Y;
+  truth.sample(n, rng, X, Y);
+  Rng train_rng(train_seed);
+  return RegressionForest::train(X, Y, {}, train_rng);
+}
 
 }  // namespace
 
@@ -91,11 +102,7 @@ TEST(RegressionForest, PredictiveIntervalsAreCalibrated) {
 
 TEST(RegressionForest, DensityFallsAwayFromTheData) {
   PiecewiseLinear truth;
-  Rng rng(5);
-  Eigen::MatrixXd X, Y;
-  truth.sample(3000, rng, X, Y);
-  Rng train_rng(6);
-  const auto forest = RegressionForest::train(X, Y, {}, train_rng);
+  const auto forest = trainedOn(truth, 3000, 5, 6);
   const double inside = forest->predict(Eigen::Vector2d(0.25, 0.5)).log_density;
   const double outside = forest->predict(Eigen::Vector2d(4.0, 6.0)).log_density;
   // Inside: the posterior's density at its mean is about that of N(0, σ² I) at 0.
@@ -107,18 +114,14 @@ TEST(RegressionForest, DensityFallsAwayFromTheData) {
 // Gaussians with Eigen's LLT: the mean of the tree means, and log (1/T) Σ_t N(mean | μ_t, Σ_t), also after a
 // save/load round trip (L⁻¹ is derived, not stored).
 TEST(RegressionForest, PredictionMatchesTheTreesGaussiansWrittenOut) {
-  PiecewiseLinear truth;
-  Rng rng(8);
-  Eigen::MatrixXd X, Y;
-  truth.sample(2000, rng, X, Y);
-  Rng train_rng(9);
-  const auto trained = RegressionForest::train(X, Y, {}, train_rng);
+  const PiecewiseLinear truth;
+  const auto trained = trainedOn(truth, 2000, 8, 9);
   const auto loaded = RegressionForest::deserialize(trained->serialize());
   for (const auto* forest : {trained.get(), loaded.get()})
     for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.25, 0.5), Eigen::Vector2d(-0.7, 0.1),
                                      Eigen::Vector2d(0.9, -0.8), Eigen::Vector2d(3.0, 4.0)}) {
       const auto trees = forest->treeGaussians(x);
-      Eigen::VectorXd mean = Eigen::VectorXd::Zero(Y.rows());
+      Eigen::VectorXd mean = Eigen::VectorXd::Zero(truth.out);
       for (const auto& t : trees) mean += t.mean / static_cast<double>(trees.size());
       double density = 0;
       for (const auto& t : trees) {
