@@ -144,6 +144,11 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   evolve
+      ->add_option("--rstar-centroid-weight", evolve_options.forest.centroid_distance_weight,
+                   "Weight (1/m) of the contacts' centroid distance r in R*'s input (C(gamma), w r)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  evolve
       ->add_option("--rstar-coverage-holdout", evolve_options.forest.coverage_holdout,
                    "Share of M*_E held out to set R*'s coverage threshold (0: on its training samples)")
       ->check(CLI::Range(0.0, 0.9))

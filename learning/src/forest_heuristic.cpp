@@ -150,6 +150,10 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::trainRStar(
         describeMismatch("ForestHeuristic::trainRStar centroid distances",
                          std::to_string(Q.cols()) + " finite distances >= 0 (m)",
                          std::to_string(r.size()) + " values" + (r.allFinite() ? "" : ", some not finite")));
+  if (!(o.centroid_distance_weight > 0.0 && std::isfinite(o.centroid_distance_weight)))
+    throw InvalidArgument(describeMismatch("ForestHeuristicOptions::centroid_distance_weight",
+                                           "a finite weight > 0 (1/m)",
+                                           std::to_string(o.centroid_distance_weight)));
   if (!(o.coverage_holdout >= 0.0 && o.coverage_holdout < 1.0))
     throw InvalidArgument(describeMismatch("ForestHeuristicOptions::coverage_holdout", "a share in [0, 1)",
                                            std::to_string(o.coverage_holdout)));

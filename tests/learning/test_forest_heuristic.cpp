@@ -180,6 +180,11 @@ TEST(ForestHeuristic, RStarUsesTheCentroidDistance) {
   }
   EXPECT_GT(agree, 3 * disagree);
   EXPECT_THROW(ForestHeuristic::trainRStar(s.model, Q, r.head(10), {}, rng), InvalidArgument);
+  for (const double w : {0.0, -1.0, std::nan("")}) {
+    ForestHeuristicOptions o;
+    o.centroid_distance_weight = w;
+    EXPECT_THROW(ForestHeuristic::trainRStar(s.model, Q, r, o, rng), InvalidArgument) << w;
+  }
 }
 
 // R*'s score is the joint log-density of (Θ_γ, x): the forest's log p(Θ_γ|x) plus the experience density's
@@ -200,7 +205,7 @@ TEST(ForestHeuristic, RStarScoreIsPosteriorPlusExperienceDensity) {
   for (Eigen::Index i = 0; i < other.cols(); ++i) {
     const double ri = 0.02 + 0.001 * static_cast<double>(i);
     Eigen::VectorXd x(other.rows() + 1);
-    x << other.col(i), 10.0 * ri;
+    x << other.col(i), ForestHeuristicOptions{}.centroid_distance_weight * ri;
     const double posterior = with->forest().predict(x).log_density;
     const double expected = std::clamp(
         posterior + with->experienceDensity()->logDensity(x) - with->referenceLogDensity(), -700.0, 700.0);
@@ -408,7 +413,7 @@ TEST(ForestHeuristic, LoadsVersion01BlobsWithoutDensity) {
   w.putBytes(s.model.lowerLimits().data(), sizeof(double) * static_cast<std::size_t>(s.model.numActuated()));
   w.putBytes(s.model.upperLimits().data(), sizeof(double) * static_cast<std::size_t>(s.model.numActuated()));
   w.put(h->codeOptions().position_weight);
-  w.put(10.0);  // centroid distance weight (the default)
+  w.put(ForestHeuristicOptions{}.centroid_distance_weight);  // the weight h was trained with
   w.put(h->referenceLogDensity());
   w.put(h->coverageThreshold());
   const auto f = h->forest().serialize();

@@ -79,8 +79,13 @@ struct ForestHeuristicOptions {
   double code_normal_turn = 20.0 * std::numbers::pi / 180.0;
   /// Position weight of the grasp code (1/m); the same as the kd-tree baseline's and the HFTS's.
   double code_position_weight = 10.0;
-  /// Weight of r (1/m) in R*'s input, so that it is on the code's scale.
-  double centroid_distance_weight = 10.0;
+  /// Weight of r (1/m) in R*'s input (C(γ), w r), > 0. Measured with bench/rstar_seeds.sh
+  /// (bench/results/2026-12-16-rstar-centroid-weight: 3 runs x 3 seeds x 100 plans per object): with 5
+  /// rather than the code's own 10, adapted R* takes 0.31-0.34 of R's summed plan time instead of 0.32-0.46
+  /// (the pen 0.74 -> 0.35, the key 0.57 -> 0.45, the box 0.52 -> 0.49 of R's), with the same Q1 relative to
+  /// R's within 0.03; with 3 or less R* no longer covers the box it was trained on (30 of 100 plans fall
+  /// back before adaptation).
+  double centroid_distance_weight = 5.0;
   /// Training samples on which ℓ_ref and the coverage threshold are measured (a seeded subset).
   std::size_t calibration_samples = 2000;
   /// R*'s experience density p(x): a GMM over the experiences' inputs, m = 1..this by BIC (0: none; the
@@ -174,7 +179,7 @@ class ForestHeuristic final : public grasping::ReachabilityHeuristic {
   std::shared_ptr<const RegressionForest> forest_;
   std::optional<GaussianMixture> density_;
   Eigen::VectorXd lower_, upper_;
-  double code_position_weight_ = 10.0, centroid_distance_weight_ = 10.0;
+  double code_position_weight_ = 10.0, centroid_distance_weight_ = 5.0;
   double reference_log_density_ = 0.0, coverage_threshold_ = 0.0;
   std::uint64_t hand_hash_ = 0;
 };
