@@ -4,7 +4,9 @@
 import csv, statistics as st
 objs = ['rivella', 'box', 'pen', 'jug', 'ball', 'key']
 groups = {'table without restart memory (every plan from scratch)': ['mem0-a', 'mem0-b'],
-          '--table-restart-memory 0.5 (each row\'s plans share one)': ['mem05-a', 'mem05-b']}
+          '--table-restart-memory 0.5 (each row\'s plans share one)': ['mem05-a', 'mem05-b'],
+          'w = 5 (d4593f5), from scratch': ['w5-d'],
+          'w = 5 (d4593f5), --table-restart-memory 0.5': ['w5mem-a', 'w5mem-b']}
 for name, runs in groups.items():
     print(f"{name}, {len(runs)} runs x 3 seeds (1, 2, 3) x 100 plans per object")
     for h in ['R*', 'R* adapted']:
