@@ -83,8 +83,8 @@ struct ForestHeuristicOptions {
   /// (bench/results/2026-12-16-rstar-centroid-weight: 3 runs x 3 seeds x 100 plans per object): with 5
   /// rather than the code's own 10, adapted R* takes 0.31-0.34 of R's summed plan time instead of 0.32-0.46
   /// (the pen 0.74 -> 0.35, the key 0.57 -> 0.45, the box 0.52 -> 0.49 of R's), with the same Q1 relative to
-  /// R's within 0.03; with 3 or less R* no longer covers the box it was trained on (30 of 100 plans fall
-  /// back before adaptation).
+  /// R's within 0.03. With 3, R* before adaptation no longer covers the box it was trained on (30 of 100
+  /// plans fall back); with 1, adapted R* falls back on 33 of 100 plans on the key.
   double centroid_distance_weight = 5.0;
   /// Training samples on which ℓ_ref and the coverage threshold are measured (a seeded subset).
   std::size_t calibration_samples = 2000;
