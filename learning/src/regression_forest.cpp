@@ -21,6 +21,13 @@ using grasping::detail::BinaryWriter;
 constexpr char kMagic[8] = {'T', 'G', 'R', 'F', 'O', 'R', '0', '1'};
 const double kLog2Pi = std::log(2.0 * std::numbers::pi);
 
+// The leaf's terms derived from its L (made or loaded): log det L, L⁻¹ and tr Σ.
+void deriveFromCholesky(RegressionForest::Leaf& leaf) {
+  leaf.log_det_L = leaf.L.diagonal().array().log().sum();
+  leaf.L_inv = detail::lowerTriangularInverse(leaf.L);
+  leaf.trace_sigma = leaf.L.squaredNorm();
+}
+
 // Sufficient statistics of a sample set: M = Σ z zᵀ, z = [x; 1; y] (P = D + 1 + d).
 struct Shapes {
   int D, d;
@@ -93,9 +100,7 @@ class TreeBuilder {
       llt.compute(S);
     }
     leaf.L = llt.matrixL();
-    leaf.log_det_L = leaf.L.diagonal().array().log().sum();
-    leaf.L_inv = detail::lowerTriangularInverse(leaf.L);
-    leaf.trace_sigma = leaf.L.squaredNorm();
+    deriveFromCholesky(leaf);
     leaf.num_samples = e - b;
     tree_.leaves.push_back(std::move(leaf));
     RegressionForest::Node node;
@@ -434,9 +439,7 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
           !getMatrix(rd, l.L, d, d) || !rd.get(ns))
         throw fail("leaves of the wrong shape");
       l.num_samples = ns;
-      l.log_det_L = l.L.diagonal().array().log().sum();
-      l.L_inv = detail::lowerTriangularInverse(l.L);
-      l.trace_sigma = l.L.squaredNorm();
+      deriveFromCholesky(l);
     }
     // Structure check: every reference in range, so prediction can never run off the arrays.
     // Children come after their parent (pre-order), so no cycle either.

@@ -424,10 +424,6 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
 }
 
-}  // namespace
-
-namespace {
-
 TEST(RestartMemory, KeepsTheNewestTuplesPerObjectAndObjective) {
   EXPECT_THROW(RestartMemory(0), InvalidArgument);
   RestartMemory m(2);

@@ -36,9 +36,13 @@ class RestartMemory {
 
  private:
   using Key = std::pair<std::uint64_t, int>;
+  struct Ring {
+    std::vector<std::vector<int>> tuples;
+    std::size_t next = 0;  ///< the slot overwritten next once full
+  };
+  const Ring* find(std::uint64_t object, PlannerObjective objective) const;
   mutable std::mutex mutex_;
-  std::map<Key, std::vector<std::vector<int>>> tuples_;
-  std::map<Key, std::size_t> next_;  // ring position once full
+  std::map<Key, Ring> rings_;
   std::size_t capacity_;
 };
 
