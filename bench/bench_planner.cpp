@@ -9,8 +9,8 @@
 // pays). Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
 // MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
 // LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
-// iterations_per_level and candidate_assignments; RESTART_MEMORY=p gives each case's plans one
-// RestartMemory, with restart_memory_probability p)
+// iterations_per_level and candidate_assignments, SCREEN_PAD_NORMALS=0|1 screen_pad_normals; RESTART_MEMORY=p
+// gives each case's plans one RestartMemory, with restart_memory_probability p)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -72,6 +72,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   if (const char* e = std::getenv("LEAF_CANDIDATES")) o.leaf_candidates = std::max(1, std::atoi(e));
   if (const char* e = std::getenv("ITERATIONS_PER_LEVEL")) o.iterations_per_level = std::max(1, std::atoi(e));
   if (const char* e = std::getenv("CANDIDATE_ASSIGNMENTS")) o.candidate_assignments = std::atoi(e) != 0;
+  if (const char* e = std::getenv("SCREEN_PAD_NORMALS")) o.screen_pad_normals = std::atoi(e) != 0;
   const char* restart_memory = std::getenv("RESTART_MEMORY");
   if (restart_memory) o.restart_memory_probability = std::atof(restart_memory);
   const int n = plansPerCase();
@@ -81,7 +82,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     RestartMemory* const memory_used = restart_memory ? &memory : nullptr;
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
-    long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0;
+    long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0, screened = 0, screen_rejections = 0;
     std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
     std::map<std::string, long> penetrating;  // object-penetration failures by deepest link
     int found = 0;
@@ -109,6 +110,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       heuristic += r.stats.heuristic_time_s;
       post += r.stats.post_optimization_time_s;
       validation += r.stats.validation_time_s;
+      screened += r.stats.screened;
+      screen_rejections += r.stats.screen_rejections;
       for (std::size_t k = 0; k < by_reason.size(); ++k) by_reason[k] += r.stats.validation_failures.at(k);
       restarts += r.stats.restarts;
       for (const auto& [link, count] : r.stats.penetrating_links) penetrating[link] += count;
@@ -131,6 +134,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["heuristic_evals"] = double(heuristic_evals) / n;
     state.counters["post_opt_share"] = post / total;
     state.counters["validation_share"] = validation / total;
+    state.counters["screened"] = double(screened) / n;
+    state.counters["screen_rejections"] = double(screen_rejections) / n;
     state.counters["failed_validations"] =
         double(std::accumulate(by_reason.begin(), by_reason.end(), 0L)) / n;
     state.counters["restarts"] = double(restarts) / n;

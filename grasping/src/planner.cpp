@@ -70,6 +70,7 @@ Json toJson(const PlannerOptions& o) {
               {"max_restarts", o.max_restarts},
               {"leaf_candidates", o.leaf_candidates},
               {"candidate_assignments", o.candidate_assignments},
+              {"screen_pad_normals", o.screen_pad_normals},
               {"min_candidate_gamma", min_gamma},
               {"max_restarts_below_min_gamma", o.max_restarts_below_min_gamma},
               {"restart_memory_probability", o.restart_memory_probability},
@@ -132,6 +133,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     double q1 = 0, reach = 0;
     Eigen::VectorXd q;
     bool pruned = false;  ///< gamma is only an upper bound (Q1 not computed): it could not beat the threshold
+    bool screened = false;  ///< passed screen_pad_normals (a tuple that failed it has gamma −∞)
     std::vector<Eigen::Matrix<double, 6, 1>> weakest;
   };
   std::vector<Contact> contacts(static_cast<std::size_t>(f));
@@ -237,6 +239,35 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     return e;
   };
 
+  // screen_pad_normals of `tuple` (its contacts: the nodes' means, or the medoids at the leaves) with
+  // Θ_γ = e.q: true if it passes or is not screened. A failing tuple's Γ becomes −∞ in `e` and in the memo,
+  // so it is never taken again in this plan.
+  kinematics::HandData screen_data(*hand_);
+  const double min_pad_cos = std::cos(o.validation.max_normal_angle);
+  auto passesScreen = [&](const std::vector<int>& tuple, bool leaf, Eval& e) {
+    if (!o.screen_pad_normals || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
+    for (int i = 0; i < f; ++i) {
+      const auto& nd = nodes[tuple[i]];
+      contacts[i] =
+          leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
+               : Contact{nd.p, nd.n};
+    }
+    const auto tips_H = kinematics::fingertipContacts(*hand_, e.q, screen_data);
+    const Eigen::Matrix3d R_OH = fitHandPose(tips_H, contacts, o.least_squares.normal_weight).linear();
+    bool passes = true;
+    for (int i = 0; i < f && passes; ++i) passes = -(R_OH * tips_H[i].n).dot(contacts[i].n) >= min_pad_cos;
+    ++st.screened;
+    if (passes) {
+      e.screened = true;
+    } else {
+      ++st.screen_rejections;
+      e.gamma = -std::numeric_limits<double>::infinity();
+      e.pruned = false;
+    }
+    if (const auto it = memo.find(tupleKey(tuple)); it != memo.end()) it->second = e;
+    return passes;
+  };
+
   auto time_left = [&] { return seconds(t0, Clock::now()) < o.time_limit; };
   while (true) {
     if (!time_left()) {
@@ -277,6 +308,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         }
       std::unordered_map<std::uint64_t, std::pair<std::vector<int>, Eval>> seen;
       best = evaluateMemo(tuple, leaf, kNoThreshold, {});
+      passesScreen(tuple, leaf, best);
       seen.emplace(tupleKey(tuple), std::make_pair(tuple, best));
       for (int it = 0; it < o.iterations_per_level; ++it) {
         std::vector<int> proposal = tuple;
@@ -296,13 +328,12 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         if (!moved) continue;
         const auto key = tupleKey(proposal);
         auto it_seen = seen.find(key);
-        const Eval e =
-            it_seen != seen.end()
-                ? it_seen->second.second
-                : seen.emplace(key, std::make_pair(proposal,
-                                                   evaluateMemo(proposal, leaf, best.gamma, best.weakest)))
-                      .first->second.second;
-        if (e.gamma > best.gamma) {
+        Eval& e = it_seen != seen.end()
+                      ? it_seen->second.second
+                      : seen.emplace(key, std::make_pair(proposal, evaluateMemo(proposal, leaf, best.gamma,
+                                                                                best.weakest)))
+                            .first->second.second;
+        if (e.gamma > best.gamma && passesScreen(proposal, leaf, e)) {
           best = e;
           tuple = proposal;
         }
@@ -356,6 +387,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
           e.gamma = g;
           e.reach = est.score;
           e.q = std::move(est.q);
+          e.screened = false;
           leaves = perm;
         }
       } while (std::next_permutation(perm.begin(), perm.end()));
@@ -366,6 +398,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       bestAssignment(leaves, e);
       if (e.gamma < o.min_candidate_gamma) continue;
       any_above = true;
+      if (!passesScreen(leaves, true, e)) continue;
       for (int i = 0; i < f; ++i) {
         const auto& nd = nodes[leaves[i]];
         contacts[i] = Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};

@@ -98,6 +98,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
   ro.max_restarts = o.rstar_max_restarts;
   ro.leaf_candidates = o.rstar_leaf_candidates;
+  ro.screen_pad_normals = o.rstar_screen_pad_normals;
   ro.validation.min_q1 = std::max(ro.validation.min_q1, o.min_q1);  // too weak a grasp: search on
   if (o.rstar_max_uncovered_restarts > 0) {  // a grasp below coverage would be refused: search on
     ro.min_candidate_gamma = rstar_->coverageThreshold();

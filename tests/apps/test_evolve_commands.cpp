@@ -151,6 +151,9 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
     }
     if (tried) {  // R* found nothing; "below_coverage" exactly when enough of its searches ended below
       EXPECT_FALSE(p.rstar_stats.restarts == 0) << i;
+      // R*'s search screens its pad normals (rstar_screen_pad_normals); the fallback keeps po's (off).
+      EXPECT_GT(p.rstar_stats.screened, 0) << i;
+      EXPECT_EQ(p.result.stats.screened, 0) << i;
       EXPECT_EQ(p.fallback_reason, p.rstar_stats.restarts_below_min_gamma >= ro.rstar_max_uncovered_restarts
                                        ? "below_coverage"
                                        : "not_found")

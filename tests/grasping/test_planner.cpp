@@ -424,6 +424,79 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
 }
 
+// The worst angle (rad) between a pad normal of Θ = the heuristic's configuration for `contacts` (in this
+// order) and its contact's inward normal, with the hand at the closed-form pose on the contacts.
+double worstPadAngleOfHeuristicHand(const std::vector<Contact>& contacts, const ObjectModel& object) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& c : contacts) centroid += c.p / static_cast<double>(contacts.size());
+  const auto est = fx().heuristic->evaluate(computeGraspCode(contacts, fx().heuristic->codeOptions()),
+                                            (centroid - object.centerOfMass()).norm());
+  kinematics::HandData data(fx().hand);
+  const auto tips_H = kinematics::fingertipContacts(fx().hand, est.q, data);
+  const Pose X_OH = fitHandPose(tips_H, contacts, LeastSquaresOptions{}.normal_weight);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const Eigen::Vector3d pad = X_OH.linear() * tips_H[i].n;
+    worst = std::max(worst, std::acos(std::clamp(-pad.dot(contacts[i].n), -1.0, 1.0)));
+  }
+  return worst;
+}
+
+TEST(Planner, PadNormalScreenTurnsOnlyHandsFacingTheirContactsIntoGrasps) {
+  // Oracle: FK of the heuristic's Θ for each found grasp's contacts, the closed-form pose and the pad
+  // angles, written out here. Without the screen, some found grasps came from a Θ facing a pad further
+  // away than the tolerance (the post-optimization rotated it in), so the check can fail.
+  for (const auto objective :
+       {PlannerObjective::ReachabilityOnly, PlannerObjective::QualityAndReachability}) {
+    for (const char* name : {"box", "key"}) {
+      const auto object = fx().catalog.loadObject(name);
+      const Hfts hfts = Hfts::build(object);
+      PlannerOptions o = testOptions();
+      o.objective = objective;
+      const double tolerance = o.validation.max_normal_angle;
+      int found = 0, rejected = 0, wide_without = 0;
+      for (const bool screen : {true, false}) {
+        o.screen_pad_normals = screen;
+        Rng rng(3);
+        for (int i = 0; i < 10; ++i) {
+          const auto r = fx().planner.plan(object, hfts, o, rng);
+          EXPECT_LE(r.stats.screen_rejections, r.stats.screened);
+          if (!screen) {
+            EXPECT_EQ(r.stats.screened, 0);
+          }
+          rejected += r.stats.screen_rejections;
+          if (!r.found()) continue;
+          const double worst = worstPadAngleOfHeuristicHand(r.contacts, object);
+          if (screen) {
+            ++found;
+            EXPECT_LE(worst, tolerance + 1e-9) << name << " plan " << i << " " << toString(objective);
+          } else {
+            wide_without += worst > tolerance;
+          }
+        }
+      }
+      EXPECT_GE(found, 8) << name << " " << toString(objective);
+      EXPECT_GT(rejected, 0) << name << " " << toString(objective);
+      std::printf("%s, %s: %d of 10 grasps planned without the screen came from a Θ beyond it\n", name,
+                  toString(objective), wide_without);
+      EXPECT_GE(wide_without, 1) << name << " " << toString(objective);
+    }
+  }
+  // With no tolerance no hand passes: the plan turns no candidate into a hand.
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o = testOptions();
+  o.screen_pad_normals = true;
+  o.validation.max_normal_angle = 0.0;
+  o.max_restarts = 5;
+  Rng rng(4);
+  const auto none = fx().planner.plan(object, hfts, o, rng);
+  EXPECT_FALSE(none.found());
+  EXPECT_EQ(none.stats.post_optimization_time_s, 0.0);
+  for (const int n : none.stats.validation_failures) EXPECT_EQ(n, 0);
+  EXPECT_GT(none.stats.screen_rejections, 0);
+}
+
 TEST(RestartMemory, KeepsTheNewestTuplesPerObjectAndObjective) {
   EXPECT_THROW(RestartMemory(0), InvalidArgument);
   RestartMemory m(2);

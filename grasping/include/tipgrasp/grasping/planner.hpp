@@ -65,6 +65,20 @@ struct PlannerOptions {
   /// - kd-tree (α = 3): jug 12.9 → 9.8, key 3.2 → 2.9, the others within 8%; R*: rivella 3.94 → 3.23,
   ///   jug 5.29 → 4.27, box 6.2 → 5.7, key 9.3 → 9.0.
   bool candidate_assignments = true;
+  /// A tuple only becomes the climb's incumbent, at any level, if the heuristic's Θ_γ for it, at the
+  /// closed-form hand pose on its contacts (fitHandPose; the nodes' mean points and normals above the
+  /// leaves), presents every pad within validation.max_normal_angle of its contact's inward normal; the leaf
+  /// candidates are screened the same way before their post-optimization. Costs FK and a 3×3 SVD per
+  /// screened tuple (~2 µs; only would-be incumbents are screened). The grasp code holds only pairwise normal
+  /// differences, so a Θ_γ that matches the code can face its pads away from the contacts; the
+  /// post-optimization then drags the hand centimetres to align them, into the object or into itself
+  /// (measured on R*'s leaf candidates: 90% of its validated hands had their worst pad within 0.49 rad (box),
+  /// 0.21 (key) and 0.34 (rivella) before the post-optimization; 50% of the ones that failed were over 0.73,
+  /// 1.14 and 0.35). Screening the levels above the leaves too is what cuts R*'s restarts (bench_planner,
+  /// box 5.9 → 3.9, key 9.0 → 4.2; the leaves alone left them as they were). Off by default: for R, whose
+  /// Θ_γ is coarser, the post-optimization rescues more of the hands it would reject (bench_planner on the
+  /// key: restarts 2.7 → 2.8–4.1); RStarPlannerOptions::rstar_screen_pad_normals turns it on for R*'s search.
+  bool screen_pad_normals = false;
   /// Leaf candidates whose Γ (in their best assignment) is below this are not turned into hands; −∞ (the
   /// default): none is left out. R* sets its coverage threshold here, as it would refuse such a grasp anyway
   /// (RStarPlanner, RStarPlannerOptions::rstar_max_uncovered_restarts).
@@ -123,6 +137,8 @@ struct PlanStatistics {
   double heuristic_time_s = 0.0;
   double post_optimization_time_s = 0.0;
   double validation_time_s = 0.0;
+  /// Leaf tuples screened (PlannerOptions::screen_pad_normals) and those it rejected.
+  long screened = 0, screen_rejections = 0;
   /// Restarts whose every leaf candidate had Γ below PlannerOptions::min_candidate_gamma (none validated).
   int restarts_below_min_gamma = 0;
   /// Failed validations by reason (index = ValidationFailure).

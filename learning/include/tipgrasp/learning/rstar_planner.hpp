@@ -64,6 +64,12 @@ struct RStarPlannerOptions {
   /// keeps PlannerOptions' 4.
   int rstar_max_restarts = 32;
   int rstar_leaf_candidates = 2;
+  /// R*'s search screens its tuples' pad normals (PlannerOptions::screen_pad_normals; the fallback to R
+  /// keeps its own options). Measured with bench/rstar_seeds.sh (3 seeds × 100 plans per object, 5 runs on
+  /// against 2 off, alternated; bench/results/2026-12-17-rstar-pad-normal-screen), R* adapted / R off → on:
+  /// rivella 0.36 → 0.30, box 0.46 → 0.34, key 0.43 → 0.26, jug 0.17 → 0.16, but pen 0.32 → 0.42 and
+  /// ball 0.24 → 0.27; Q1 relative to R's 0.83 → 0.79 (rivella), 0.87 → 0.82 (box), others within 0.02.
+  bool rstar_screen_pad_normals = true;
   /// R*'s grasps must reach this validated Q1 (R* is meant to plan grasps as stable as its experiences): a
   /// weaker one fails validation (LowQuality) and R* searches on, within its restarts. Sessions set it to the
   /// 5% quantile of M*_E's Q1. 0: any force closure. Measured against falling back to R for such a grasp
