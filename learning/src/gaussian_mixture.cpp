@@ -78,6 +78,17 @@ double GaussianMixture::logDensity(const Eigen::VectorXd& x) const {
   // allocates nothing.
   thread_local std::vector<double> lp, y;
   lp.resize(means_.size());
+  if (x.size() == 7) {  // R*'s input (the SDH's code and r): a fixed-size product, which Eigen unrolls
+    using M7 = Eigen::Matrix<double, 7, 7>;
+    using V7 = Eigen::Matrix<double, 7, 1>;
+    const V7 x7 = x;
+    for (std::size_t k = 0; k < means_.size(); ++k) {
+      const Eigen::Map<const M7> L_inv(cholesky_inverse_[k].data());  // zeros above the diagonal
+      const V7 diff = x7 - means_[k];
+      lp[k] = log_normalizer_[k] - 0.5 * L_inv.lazyProduct(diff).squaredNorm();
+    }
+    return logSumExp(lp.data(), static_cast<int>(lp.size()));
+  }
   y.resize(static_cast<std::size_t>(x.size()));
   for (std::size_t k = 0; k < means_.size(); ++k) {
     const Eigen::VectorXd& mu = means_[k];

@@ -298,59 +298,82 @@ std::vector<TreeGaussian> RegressionForest::treeGaussians(const Eigen::VectorXd&
   return out;
 }
 
-ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
-  if (x.size() != input_dim_ || !x.allFinite())
-    throw InvalidArgument(describeMismatch(
-        "RegressionForest::predict", "a finite input of dimension " + std::to_string(input_dim_),
-        "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
-  // Per-thread scratch (sized once): a query allocates nothing but its result, and the small products run
-  // coefficient-wise (lazyProduct) rather than through Eigen's blocked kernels, which cost more than the
-  // arithmetic at these sizes (D + 1, d ≤ ~20).
-  struct Scratch {
-    Eigen::VectorXd phi, diff;
-    Eigen::MatrixXd mu;
-    std::vector<double> scale, lp;
-    std::vector<const Leaf*> leaves;
-  };
-  thread_local Scratch w;
-  const int T = numTrees();
-  const Eigen::Index D = input_dim_, d = output_dim_;
-  w.phi.resize(D + 1);
-  w.phi.head(D) = x;
-  w.phi[D] = 1.0;
-  w.mu.resize(d, T);
-  w.diff.resize(d);
-  w.scale.resize(static_cast<std::size_t>(T));
-  w.lp.resize(static_cast<std::size_t>(T));
-  w.leaves.resize(static_cast<std::size_t>(T));
-  ForestPrediction p;
-  p.mean = Eigen::VectorXd::Zero(d);
+namespace {
+
+// predict()'s arithmetic over the trees' leaves, with the sizes P = D + 1 and d fixed at compile time where a
+// hand's forest has them (Eigen::Dynamic otherwise): at these sizes Eigen unrolls the fixed-size products,
+// and the loops of the dynamic ones cost more than their arithmetic (BM_RStarQuery). The leaves' matrices
+// are viewed in place. L⁻¹ is stored whole with zeros above the diagonal, so L⁻¹ b is a plain product.
+template <int P, int d>
+void combineLeaves(const std::vector<const RegressionForest::Leaf*>& leaves, const Eigen::VectorXd& phi_in,
+                   Eigen::Index d_rt, ForestPrediction& p) {
+  using Vd = Eigen::Matrix<double, d, 1>;
+  const Eigen::Index P_rt = phi_in.size();
+  const Eigen::Map<const Eigen::Matrix<double, P, 1>> phi(phi_in.data(), P_rt);
+  const int T = static_cast<int>(leaves.size());
+  thread_local Eigen::MatrixXd mu_scratch;
+  thread_local std::vector<double> scale, lp;
+  mu_scratch.resize(d_rt, T);
+  scale.resize(static_cast<std::size_t>(T));
+  lp.resize(static_cast<std::size_t>(T));
+  Vd mean = Vd::Zero(d_rt);
+  double mean_variance = 0.0;
   for (int t = 0; t < T; ++t) {
-    const auto ti = static_cast<std::size_t>(t);
-    const Leaf& leaf = leafOf(trees_[ti], x);
-    w.leaves[ti] = &leaf;
-    w.mu.col(t).noalias() = leaf.W.lazyProduct(w.phi);
-    w.scale[ti] = 1.0 + w.phi.dot(leaf.A_inv.lazyProduct(w.phi));
-    p.mean += w.mu.col(t);
-    p.mean_variance += w.scale[ti] * leaf.trace_sigma;
+    const auto& leaf = *leaves[static_cast<std::size_t>(t)];
+    const Eigen::Map<const Eigen::Matrix<double, d, P>> W(leaf.W.data(), d_rt, P_rt);
+    const Eigen::Map<const Eigen::Matrix<double, P, P>> A_inv(leaf.A_inv.data(), P_rt, P_rt);
+    const Vd mu = W.lazyProduct(phi);
+    mu_scratch.col(t) = mu;
+    const double st = 1.0 + phi.dot(A_inv.lazyProduct(phi));
+    scale[static_cast<std::size_t>(t)] = st;
+    mean += mu;
+    mean_variance += st * leaf.trace_sigma;
   }
-  p.mean /= T;
-  p.mean_variance /= T;
+  mean /= T;
   // log p(mean|x) = log (1/T) Σ_t N(mean | μ_t, s_t Σ_t), by log-sum-exp; L⁻¹(mean − μ_t) with the
   // leaf's L⁻¹.
   double mx = -std::numeric_limits<double>::infinity();
   for (int t = 0; t < T; ++t) {
     const auto ti = static_cast<std::size_t>(t);
-    const Leaf& leaf = *w.leaves[ti];
-    const double st = w.scale[ti];
-    const double y2 = detail::whitenedSquaredNorm(
-        leaf.L_inv, [&](Eigen::Index i) { return p.mean[i] - w.mu(i, t); }, w.diff.data());
-    w.lp[ti] = -0.5 * y2 / st - 0.5 * static_cast<double>(d) * (kLog2Pi + std::log(st)) - leaf.log_det_L;
-    mx = std::max(mx, w.lp[ti]);
+    const auto& leaf = *leaves[ti];
+    const Eigen::Map<const Eigen::Matrix<double, d, d>> L_inv(leaf.L_inv.data(), d_rt, d_rt);
+    const Vd diff = mean - mu_scratch.col(t);
+    const double y2 = L_inv.lazyProduct(diff).squaredNorm();
+    const double st = scale[ti];
+    lp[ti] = -0.5 * y2 / st - 0.5 * static_cast<double>(d_rt) * (kLog2Pi + std::log(st)) - leaf.log_det_L;
+    mx = std::max(mx, lp[ti]);
   }
   double sum = 0;
-  for (int t = 0; t < T; ++t) sum += std::exp(w.lp[static_cast<std::size_t>(t)] - mx);
+  for (int t = 0; t < T; ++t) sum += std::exp(lp[static_cast<std::size_t>(t)] - mx);
+  p.mean = mean;
+  p.mean_variance = mean_variance / T;
   p.log_density = mx + std::log(sum / T);
+}
+
+}  // namespace
+
+ForestPrediction RegressionForest::predict(const Eigen::VectorXd& x) const {
+  if (x.size() != input_dim_ || !x.allFinite())
+    throw InvalidArgument(describeMismatch(
+        "RegressionForest::predict", "a finite input of dimension " + std::to_string(input_dim_),
+        "dimension " + std::to_string(x.size()) + (x.allFinite() ? "" : ", not finite")));
+  // Per-thread scratch (sized once): a query allocates nothing but its result.
+  thread_local Eigen::VectorXd phi;
+  thread_local std::vector<const Leaf*> leaves;
+  const Eigen::Index D = input_dim_, d = output_dim_;
+  phi.resize(D + 1);
+  phi.head(D) = x;
+  phi[D] = 1.0;
+  leaves.resize(trees_.size());
+  for (std::size_t t = 0; t < trees_.size(); ++t) leaves[t] = &leafOf(trees_[t], x);
+  ForestPrediction p;
+  // The SDH's (7 joints): R over its 6-entry code, R* over (code, r).
+  if (d == 7 && D + 1 == 7)
+    combineLeaves<7, 7>(leaves, phi, d, p);
+  else if (d == 7 && D + 1 == 8)
+    combineLeaves<8, 7>(leaves, phi, d, p);
+  else
+    combineLeaves<Eigen::Dynamic, Eigen::Dynamic>(leaves, phi, d, p);
   return p;
 }
 

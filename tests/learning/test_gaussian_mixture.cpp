@@ -112,6 +112,24 @@ TEST(GaussianMixture, DensityMatchesDirectFormula) {
   const Eigen::Vector3d far(80, 80, 80);
   EXPECT_TRUE(std::isfinite(g.logDensity(far)));
   EXPECT_LT(g.logDensity(far), -700);
+  // In 7 dimensions (R*'s input for the SDH, which logDensity computes with a fixed-size product).
+  const int D = 7;
+  const Eigen::Vector3d w(0.5, 0.3, 0.2);
+  std::vector<Eigen::VectorXd> mu;
+  std::vector<Eigen::MatrixXd> cov;
+  for (int k = 0; k < 3; ++k) {
+    mu.push_back(Eigen::VectorXd::NullaryExpr(D, [&] { return rng.normal(); }));
+    const Eigen::MatrixXd B = Eigen::MatrixXd::NullaryExpr(D, D, [&] { return rng.normal(); });
+    cov.push_back(B * B.transpose() / D + 0.1 * Eigen::MatrixXd::Identity(D, D));
+  }
+  const GaussianMixture g7(w, mu, cov);
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::VectorXd x =
+        mu[static_cast<std::size_t>(i % 3)] + Eigen::VectorXd::NullaryExpr(D, [&] { return rng.normal(); });
+    double p = 0;
+    for (int k = 0; k < 3; ++k) p += w[k] * std::exp(logNormalDirect(x, mu[k], cov[k]));
+    EXPECT_NEAR(g7.logDensity(x), std::log(p), 1e-9 * (1 + std::abs(std::log(p))));
+  }
 }
 
 TEST(GaussianMixture, Eq6ClosedFormMatchesMonteCarlo) {

@@ -113,29 +113,61 @@ TEST(RegressionForest, DensityFallsAwayFromTheData) {
 // predict() (per-thread scratch, leaves' L⁻¹ precomputed) against Eq. 8-10 written out from the trees'
 // Gaussians with Eigen's LLT: the mean of the tree means, and log (1/T) Σ_t N(mean | μ_t, Σ_t), also after a
 // save/load round trip (L⁻¹ is derived, not stored).
+namespace {
+
+// Oracle: Eqs. 8–10 written out from the trees' Gaussians (treeGaussians) with Eigen's LLT.
+void expectPredictionIsTheTreesGaussiansWrittenOut(const RegressionForest& forest, const Eigen::VectorXd& x) {
+  const auto trees = forest.treeGaussians(x);
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(forest.outputDimension());
+  for (const auto& t : trees) mean += t.mean / static_cast<double>(trees.size());
+  double density = 0;
+  for (const auto& t : trees) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(t.covariance);
+    const Eigen::VectorXd r = mean - t.mean;
+    const double maha = r.dot(llt.solve(r));
+    const double log_det = 2 * Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
+    density += std::exp(-0.5 * (maha + log_det + static_cast<double>(r.size()) * std::log(2 * M_PI))) /
+               static_cast<double>(trees.size());
+  }
+  const auto p = forest.predict(x);
+  EXPECT_LT((p.mean - mean).norm(), 1e-12 * (1 + mean.norm()));
+  EXPECT_NEAR(p.log_density, std::log(density), 1e-9 * (1 + std::abs(std::log(density))));
+}
+
+}  // namespace
+
 TEST(RegressionForest, PredictionMatchesTheTreesGaussiansWrittenOut) {
   const PiecewiseLinear truth;
   const auto trained = trainedOn(truth, 2000, 8, 9);
   const auto loaded = RegressionForest::deserialize(trained->serialize());
   for (const auto* forest : {trained.get(), loaded.get()})
     for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.25, 0.5), Eigen::Vector2d(-0.7, 0.1),
-                                     Eigen::Vector2d(0.9, -0.8), Eigen::Vector2d(3.0, 4.0)}) {
-      const auto trees = forest->treeGaussians(x);
-      Eigen::VectorXd mean = Eigen::VectorXd::Zero(truth.out);
-      for (const auto& t : trees) mean += t.mean / static_cast<double>(trees.size());
-      double density = 0;
-      for (const auto& t : trees) {
-        const Eigen::LLT<Eigen::MatrixXd> llt(t.covariance);
-        const Eigen::VectorXd r = mean - t.mean;
-        const double maha = r.dot(llt.solve(r));
-        const double log_det = 2 * Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
-        density += std::exp(-0.5 * (maha + log_det + static_cast<double>(r.size()) * std::log(2 * M_PI))) /
-                   static_cast<double>(trees.size());
-      }
-      const auto p = forest->predict(x);
-      EXPECT_LT((p.mean - mean).norm(), 1e-12 * (1 + mean.norm()));
-      EXPECT_NEAR(p.log_density, std::log(density), 1e-9 * (1 + std::abs(std::log(density))));
+                                     Eigen::Vector2d(0.9, -0.8), Eigen::Vector2d(3.0, 4.0)})
+      expectPredictionIsTheTreesGaussiansWrittenOut(*forest, x);
+}
+
+TEST(RegressionForest, PredictionAtTheHandsSizesMatchesTheTreesGaussiansWrittenOut) {
+  // predict() has fixed-size kernels for 7 outputs (the SDH's joints) over 6 or 7 inputs (R's code, R*'s
+  // code and r); the dynamic one serves the rest (the test above, 2 → 2, and 5 → 7 here).
+  for (const int D : {6, 7, 5}) {
+    Rng rng(static_cast<std::uint64_t>(20 + D));
+    const int n = 1500, d = 7;
+    const Eigen::MatrixXd M = Eigen::MatrixXd::NullaryExpr(d, D, [&] { return rng.normal(); });
+    Eigen::MatrixXd X(D, n), Y(d, n);
+    for (int i = 0; i < n; ++i) {
+      for (int k = 0; k < D; ++k) X(k, i) = rng.uniform(-1.0, 1.0);
+      Y.col(i) = M * X.col(i) + (X(0, i) > 0 ? 1.0 : -1.0) * Eigen::VectorXd::Ones(d);
+      for (int k = 0; k < d; ++k) Y(k, i) += 0.05 * rng.normal();
     }
+    Rng train_rng(3);
+    const auto forest = RegressionForest::train(X, Y, {}, train_rng);
+    for (int i = 0; i < 5; ++i) {
+      Eigen::VectorXd x(D);
+      for (int k = 0; k < D; ++k) x[k] = rng.uniform(-1.2, 1.2);
+      SCOPED_TRACE("D = " + std::to_string(D));
+      expectPredictionIsTheTreesGaussiansWrittenOut(*forest, x);
+    }
+  }
 }
 
 TEST(RegressionForest, SameSeedSameForestAndSaveLoadRoundTrip) {
