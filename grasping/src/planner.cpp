@@ -155,16 +155,19 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     st.heuristic_time_s += seconds(a, Clock::now());
     return est;
   };
+  // A fingertip's contact on HFTS node `node`: its medoid sample at the leaves, its mean above them.
+  auto contactAt = [&](int node, bool leaf) {
+    const auto& nd = nodes[static_cast<std::size_t>(node)];
+    return leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
+                : Contact{nd.p, nd.n};
+  };
   auto evaluate = [&](const std::vector<int>& tuple, bool leaf, double threshold,
                       const std::vector<Eigen::Matrix<double, 6, 1>>& incumbent_weakest) {
     Eval e;
     for (int i = 0; i < f; ++i) {
       for (int j = 0; j < i; ++j)
         if (tuple[i] == tuple[j]) return e;  // two fingertips on one node
-      const auto& nd = nodes[tuple[i]];
-      contacts[i] =
-          leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
-               : Contact{nd.p, nd.n};
+      contacts[i] = contactAt(tuple[i], leaf);
       if (table && table->normal.dot(contacts[i].p) + table->d < o.table_contact_clearance) return e;
     }
     const bool quality = o.objective == PlannerObjective::QualityAndReachability;
@@ -246,12 +249,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   const double min_pad_cos = std::cos(o.validation.max_normal_angle);
   auto passesScreen = [&](const std::vector<int>& tuple, bool leaf, Eval& e) {
     if (!o.screen_pad_normals || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
-    for (int i = 0; i < f; ++i) {
-      const auto& nd = nodes[tuple[i]];
-      contacts[i] =
-          leaf ? Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)}
-               : Contact{nd.p, nd.n};
-    }
+    for (int i = 0; i < f; ++i) contacts[i] = contactAt(tuple[i], leaf);
     const auto tips_H = kinematics::fingertipContacts(*hand_, e.q, screen_data);
     const Eigen::Matrix3d R_OH = fitHandPose(tips_H, contacts, o.least_squares.normal_weight).linear();
     bool passes = true;
@@ -377,11 +375,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       const std::vector<int> searched = leaves;
       do {
         if (perm == searched) continue;
-        for (int i = 0; i < f; ++i) {
-          const auto& nd = nodes[perm[i]];
-          contacts[i] =
-              Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};
-        }
+        for (int i = 0; i < f; ++i) contacts[i] = contactAt(perm[i], true);
         auto est = reachabilityOfContacts();
         if (const double g = quality ? e.q1 + o.alpha * est.score : est.score; g > e.gamma) {
           e.gamma = g;
@@ -399,10 +393,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       if (e.gamma < o.min_candidate_gamma) continue;
       any_above = true;
       if (!passesScreen(leaves, true, e)) continue;
-      for (int i = 0; i < f; ++i) {
-        const auto& nd = nodes[leaves[i]];
-        contacts[i] = Contact{object.surfacePoints().col(nd.medoid), object.surfaceNormals().col(nd.medoid)};
-      }
+      for (int i = 0; i < f; ++i) contacts[i] = contactAt(leaves[i], true);
       const auto a = Clock::now();
       const auto match = matchGraspCode(*hand_, e.q, computeGraspCode(contacts, code_options), code_options,
                                         o.least_squares);
