@@ -83,6 +83,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0, screened = 0, screen_rejections = 0;
+    long below_min_gamma = 0, abandoned = 0;  // restarts whose best leaves all scored below PlannerOptions::min_candidate_gamma
     std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
     std::map<std::string, long> penetrating;  // object-penetration failures by deepest link
     int found = 0;
@@ -114,6 +115,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       screen_rejections += r.stats.screen_rejections;
       for (std::size_t k = 0; k < by_reason.size(); ++k) by_reason[k] += r.stats.validation_failures.at(k);
       restarts += r.stats.restarts;
+      below_min_gamma += r.stats.restarts_below_min_gamma;
+      abandoned += r.stats.restarts_abandoned;
       for (const auto& [link, count] : r.stats.penetrating_links) penetrating[link] += count;
       if (!r.found()) continue;
       ++found;
@@ -139,6 +142,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["failed_validations"] =
         double(std::accumulate(by_reason.begin(), by_reason.end(), 0L)) / n;
     state.counters["restarts"] = double(restarts) / n;
+    state.counters["below_min_gamma"] = double(below_min_gamma) / n;
+    state.counters["abandoned"] = double(abandoned) / n;
     for (std::size_t k = 1; k < by_reason.size(); ++k)  // failed validations per plan by reason
       if (by_reason[k] > 0)
         state.counters[std::string("fail_") + toString(static_cast<ValidationFailure>(k))] =

@@ -61,6 +61,8 @@ const char* toString(PlannerObjective o) {
 
 Json toJson(const PlannerOptions& o) {
   const Json min_gamma = std::isfinite(o.min_candidate_gamma) ? Json(o.min_candidate_gamma) : Json();
+  const Json abandon =
+      std::isfinite(o.abandon_below_min_gamma_margin) ? Json(o.abandon_below_min_gamma_margin) : Json();
   return Json{{"objective", toString(o.objective)},
               {"table_contact_clearance_m", o.table_contact_clearance},
               {"alpha", o.alpha},
@@ -73,6 +75,7 @@ Json toJson(const PlannerOptions& o) {
               {"screen_pad_normals", o.screen_pad_normals},
               {"min_candidate_gamma", min_gamma},
               {"max_restarts_below_min_gamma", o.max_restarts_below_min_gamma},
+              {"abandon_below_min_gamma_margin", abandon},
               {"restart_memory_probability", o.restart_memory_probability},
               {"q1_bound_pool", o.q1_bound_pool},
               {"q1_bound_ray", o.q1_bound_ray},
@@ -110,11 +113,13 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   }
   if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0 ||
       std::isnan(o.min_candidate_gamma) || o.max_restarts_below_min_gamma < 0 ||
+      !(o.abandon_below_min_gamma_margin >= 0.0) ||
       !(o.restart_memory_probability >= 0.0 && o.restart_memory_probability <= 1.0))
     throw InvalidArgument(describeMismatch("PlannerOptions",
                                            "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0, "
                                            "q1_bound_pool >= 0, min_candidate_gamma not NaN, "
                                            "max_restarts_below_min_gamma >= 0, "
+                                           "abandon_below_min_gamma_margin >= 0, "
                                            "restart_memory_probability in [0, 1]",
                                            toJson(o).dump()));
   const int f = hand_->numFingertips();
@@ -266,6 +271,32 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     return passes;
   };
 
+  // `tuple` (the incumbent of a level above the leaves, Γ = best.gamma exact) in the fingertip assignment Γ
+  // ranks best; a permutation must pass the screen like any incumbent.
+  auto adoptBestAssignment = [&](std::vector<int>& tuple, Eval& best) {
+    const bool quality = o.objective == PlannerObjective::QualityAndReachability;
+    if (f > 5 || (quality && o.alpha == 0.0) || !std::isfinite(best.gamma)) return;
+    std::vector<int> perm = tuple;
+    std::sort(perm.begin(), perm.end());
+    const std::vector<int> searched = tuple;
+    do {
+      if (perm == searched) continue;
+      for (int i = 0; i < f; ++i) contacts[i] = contactAt(perm[i], false);
+      auto est = reachabilityOfContacts();
+      const double g = quality ? best.q1 + o.alpha * est.score : est.score;
+      if (!(g > best.gamma)) continue;
+      Eval e = best;
+      e.gamma = g;
+      e.reach = est.score;
+      e.q = std::move(est.q);
+      e.screened = false;
+      if (!passesScreen(perm, false, e)) continue;
+      memo.insert_or_assign(tupleKey(perm), e);
+      best = std::move(e);
+      tuple = perm;
+    } while (std::next_permutation(perm.begin(), perm.end()));
+  };
+
   auto time_left = [&] { return seconds(t0, Clock::now()) < o.time_limit; };
   while (true) {
     if (!time_left()) {
@@ -294,6 +325,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         tuple = *start;
     std::vector<int> top_tuple;  // after the level-0 climb
     Eval best;
+    bool abandoned = false;
     std::unordered_map<std::uint64_t, std::pair<std::vector<int>, Eval>> last_level;
     for (int level = 0; level < hfts.numLevels(); ++level) {
       const bool leaf = level + 1 == hfts.numLevels();
@@ -338,7 +370,26 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       }
       if (leaf) last_level.swap(seen);
       if (level == 0) top_tuple = tuple;
+      // Abandoned only if no assignment of its contacts lifts it (the leaves' candidates get theirs).
+      const auto hopeless = [&] {
+        return std::isfinite(best.gamma) && best.gamma < o.min_candidate_gamma - o.abandon_below_min_gamma_margin;
+      };
+      if (!leaf && level > 0 && hopeless()) {
+        if (o.candidate_assignments) adoptBestAssignment(tuple, best);
+        if (hopeless()) {
+          abandoned = true;
+          break;
+        }
+      }
       if (level + 1 < hfts.numLevels() && !time_left()) break;
+    }
+    if (abandoned) {
+      ++st.restarts_abandoned;
+      if (++st.restarts_below_min_gamma >= o.max_restarts_below_min_gamma && o.max_restarts_below_min_gamma > 0) {
+        result.status = PlanStatus::RestartLimitReached;
+        break;
+      }
+      continue;
     }
     if (!std::isfinite(best.gamma) || last_level.empty()) continue;  // search stopped early or degenerate
     // The best few leaf tuples by Γ, best first (ties by key). A pruned tuple carries an upper bound of its

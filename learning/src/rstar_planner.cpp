@@ -85,13 +85,15 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     return out;
   };
   if (o.rstar_leaf_candidates < 1 || o.rstar_max_restarts < 1 ||
-      !(o.rstar_time_share > 0.0 && o.rstar_time_share <= 1.0) || o.rstar_max_uncovered_restarts < 0)
+      !(o.rstar_time_share > 0.0 && o.rstar_time_share <= 1.0) || o.rstar_max_uncovered_restarts < 0 ||
+      !(o.rstar_abandon_margin >= 0.0))
     throw InvalidArgument(describeMismatch(
         "RStarPlannerOptions",
         "rstar_leaf_candidates >= 1, rstar_max_restarts >= 1, rstar_time_share in (0, 1], "
-        "rstar_max_uncovered_restarts >= 0",
+        "rstar_max_uncovered_restarts >= 0, rstar_abandon_margin >= 0",
         std::to_string(o.rstar_leaf_candidates) + ", " + std::to_string(o.rstar_max_restarts) + ", " +
-            std::to_string(o.rstar_time_share) + ", " + std::to_string(o.rstar_max_uncovered_restarts)));
+            std::to_string(o.rstar_time_share) + ", " + std::to_string(o.rstar_max_uncovered_restarts) + ", " +
+            std::to_string(o.rstar_abandon_margin)));
   if (coverage && coverage->skip(object.contentHash(), rng)) return fallBack("known_uncovered", 0.0);
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;
@@ -103,6 +105,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   if (o.rstar_max_uncovered_restarts > 0) {  // a grasp below coverage would be refused: search on
     ro.min_candidate_gamma = rstar_->coverageThreshold();
     ro.max_restarts_below_min_gamma = o.rstar_max_uncovered_restarts;
+    ro.abandon_below_min_gamma_margin = o.rstar_abandon_margin;
   }
   auto first = rstar_planner_.plan(object, hfts, ro, rng, memory);
   out.rstar_time_s = first.time_s;

@@ -424,6 +424,85 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
 }
 
+TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  ASSERT_GE(hfts.numLevels(), 3);
+  PlannerOptions o = testOptions();
+  o.objective = PlannerObjective::ReachabilityOnly;
+
+  // A floor no tuple is below: abandonment never triggers, so every plan is the one planned without it
+  // (same seed, same draws).
+  o.min_candidate_gamma = std::numeric_limits<double>::lowest();
+  for (int i = 0; i < 3; ++i) {
+    Rng a(40 + i), b(40 + i);
+    auto without = o;
+    const auto r0 = fx().planner.plan(object, hfts, without, a);
+    o.abandon_below_min_gamma_margin = 0.0;
+    const auto r1 = fx().planner.plan(object, hfts, o, b);
+    o.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
+    ASSERT_TRUE(r0.found() && r1.found()) << i;
+    EXPECT_EQ(r1.stats.restarts_abandoned, 0) << i;
+    EXPECT_EQ(r1.stats.restarts, r0.stats.restarts) << i;
+    EXPECT_TRUE(r1.q.isApprox(r0.q)) << i;
+    EXPECT_TRUE(r1.X_OH.isApprox(r0.X_OH)) << i;
+  }
+
+  // An infinite floor: every restart is abandoned right after level 1, before any leaf is evaluated. Oracle:
+  // the count of heuristic queries a restart can make on levels 0 and 1 (the starting tuple and at most
+  // iterations_per_level proposals per level, then the f! − 1 other assignments of level 1's incumbent);
+  // descending to the leaves (no margin) takes more.
+  o.min_candidate_gamma = std::numeric_limits<double>::infinity();
+  o.max_restarts_below_min_gamma = 3;
+  o.abandon_below_min_gamma_margin = 0.0;
+  Rng rng(7);
+  const auto cut = fx().planner.plan(object, hfts, o, rng);
+  EXPECT_EQ(cut.status, PlanStatus::RestartLimitReached);
+  EXPECT_EQ(cut.stats.restarts, 3);
+  EXPECT_EQ(cut.stats.restarts_below_min_gamma, 3);
+  EXPECT_EQ(cut.stats.restarts_abandoned, 3);
+  const long per_restart = 2 * (o.iterations_per_level + 1) + 5;  // 3 fingertips: 3! − 1 other assignments
+  EXPECT_LE(cut.stats.heuristic_evaluations, 3 * per_restart);
+  o.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
+  Rng rng2(7);
+  const auto full = fx().planner.plan(object, hfts, o, rng2);
+  EXPECT_EQ(full.stats.restarts, 3);
+  EXPECT_EQ(full.stats.restarts_abandoned, 0);
+  EXPECT_GT(full.stats.heuristic_evaluations, 3 * per_restart);
+
+  // A floor some grasps are below (the median Γ of grasps planned without one): some restarts are
+  // abandoned, and every grasp found still reaches the floor. The kd-tree scores the node means above the
+  // leaves far below the leaves (its Γ = −code distance is ~−0.04 at the leaves here): with margins of
+  // 0.04 or less every restart is abandoned (measured), hence 0.08 (R*'s log-density is on one scale at all
+  // levels, and R* uses 0).
+  o.min_candidate_gamma = std::numeric_limits<double>::lowest();
+  o.max_restarts_below_min_gamma = 0;
+  std::vector<double> free_gamma;
+  Rng rng3(11);
+  for (int i = 0; i < 10; ++i)
+    if (const auto r = fx().planner.plan(object, hfts, o, rng3); r.found()) free_gamma.push_back(r.reachability);
+  ASSERT_GE(free_gamma.size(), 8u);
+  std::sort(free_gamma.begin(), free_gamma.end());
+  o.min_candidate_gamma = free_gamma[free_gamma.size() / 2];
+  o.abandon_below_min_gamma_margin = 0.08;
+  int found = 0, abandoned = 0;
+  for (int i = 0; i < 10; ++i) {
+    const auto r = fx().planner.plan(object, hfts, o, rng3);
+    abandoned += r.stats.restarts_abandoned;
+    EXPECT_LE(r.stats.restarts_abandoned, r.stats.restarts_below_min_gamma) << i;
+    if (!r.found()) continue;
+    ++found;
+    EXPECT_GE(r.reachability, o.min_candidate_gamma) << i;
+  }
+  EXPECT_GE(found, 8);
+  EXPECT_GT(abandoned, 0);
+
+  o.abandon_below_min_gamma_margin = -1.0;
+  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
+  o.abandon_below_min_gamma_margin = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
+}
+
 // The worst angle (rad) between a pad normal of Θ = the heuristic's configuration for `contacts` (in this
 // order) and its contact's inward normal, with the hand at the closed-form pose on the contacts.
 double worstPadAngleOfHeuristicHand(const std::vector<Contact>& contacts, const ObjectModel& object) {

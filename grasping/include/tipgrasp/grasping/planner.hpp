@@ -86,6 +86,18 @@ struct PlannerOptions {
   /// The plan ends (status RestartLimitReached) after this many restarts whose every leaf candidate was below
   /// min_candidate_gamma (PlanStatistics::restarts_below_min_gamma); 0: no such limit.
   int max_restarts_below_min_gamma = 0;
+  /// A restart is abandoned after a level above the leaves, from level 1 on (level 0's node means are too
+  /// coarse to tell), whose incumbent's Γ is finite and below min_candidate_gamma − this margin (Γ's units)
+  /// in every fingertip assignment of its contacts (the incumbent moves to the best one first, as the leaf
+  /// candidates do, when candidate_assignments): its leaves would almost surely be too. It counts as a
+  /// restart below min_candidate_gamma (and PlanStatistics::restarts_abandoned). ∞ (the default): restarts
+  /// always descend to the leaves. Traced on R*'s searches (the adapted memory of
+  /// bench/results/2026-12-17-rstar-abandon, 100 plans per object): of the pen's 405 restarts, 247 had their
+  /// level-2 incumbent below R*'s coverage threshold in every assignment and none of them found the grasp;
+  /// at level 1, 252 and 2 did. RStarPlannerOptions::rstar_abandon_margin sets it for R*. The margin suits a
+  /// heuristic that scores node means on its leaves' scale, as R*'s log-density does; the kd-tree scores
+  /// them far below its leaves (on the box, margins up to 0.04 abandon every restart).
+  double abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
   /// With a RestartMemory passed to plan(): the probability that a restart starts its level-0 climb at a
   /// tuple the memory recorded for this object (one whose restart gave an earlier plan's grasp) instead of
   /// at random. Measured with bench_planner (100 plans per object sharing one memory, against none;
@@ -141,6 +153,8 @@ struct PlanStatistics {
   long screened = 0, screen_rejections = 0;
   /// Restarts whose every leaf candidate had Γ below PlannerOptions::min_candidate_gamma (none validated).
   int restarts_below_min_gamma = 0;
+  /// Of those, the restarts abandoned above the leaves (PlannerOptions::abandon_below_min_gamma_margin).
+  int restarts_abandoned = 0;
   /// Failed validations by reason (index = ValidationFailure).
   std::vector<int> validation_failures = std::vector<int>(8, 0);
   /// For object-penetration failures: how often each link was the deepest.

@@ -92,6 +92,14 @@ struct RStarPlannerOptions {
   /// Searching on without a limit (32 = rstar_max_restarts) costs more on uncovered objects (jug 1.20); 6
   /// gives up on covered ones (the pen adapted fell back on 39 of 100 plans).
   int rstar_max_uncovered_restarts = 12;
+  /// With rstar_max_uncovered_restarts > 0, R*'s search abandons a restart whose incumbent above the
+  /// leaves scores below its coverage threshold by more than this (log-density units; PlannerOptions::
+  /// abandon_below_min_gamma_margin): such a restart counts as one below coverage. ∞: never. Measured with
+  /// bench/rstar_seeds.sh (3 seeds × 100 plans per object, 0 and ∞ alternated twice in one run;
+  /// bench/results/2026-12-17-rstar-abandon), R* adapted / R, ∞ → 0: pen 0.52, 0.49 → 0.41, 0.39;
+  /// jug 0.128, 0.114 → 0.098, 0.100; rivella 0.31, 0.30 → 0.29, 0.29; box 0.29, 0.27 → 0.26, 0.27; ball
+  /// and key within ±0.03. Q1 relative to R's within ±0.03.
+  double rstar_abandon_margin = 0.0;
 };
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe), to decide per plan
