@@ -83,7 +83,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     std::vector<double> times;
     double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0, screened = 0, screen_rejections = 0;
-    long below_min_gamma = 0, abandoned = 0;  // restarts whose best leaves all scored below PlannerOptions::min_candidate_gamma
+    long below_min_gamma = 0,
+         abandoned = 0;  // restarts whose best leaves all scored below PlannerOptions::min_candidate_gamma
     std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
     std::map<std::string, long> penetrating;  // object-penetration failures by deepest link
     int found = 0;

@@ -372,7 +372,8 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       if (level == 0) top_tuple = tuple;
       // Abandoned only if no assignment of its contacts lifts it (the leaves' candidates get theirs).
       const auto hopeless = [&] {
-        return std::isfinite(best.gamma) && best.gamma < o.min_candidate_gamma - o.abandon_below_min_gamma_margin;
+        return std::isfinite(best.gamma) &&
+               best.gamma < o.min_candidate_gamma - o.abandon_below_min_gamma_margin;
       };
       if (!leaf && level > 0 && hopeless()) {
         if (o.candidate_assignments) adoptBestAssignment(tuple, best);
@@ -385,7 +386,8 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     }
     if (abandoned) {
       ++st.restarts_abandoned;
-      if (++st.restarts_below_min_gamma >= o.max_restarts_below_min_gamma && o.max_restarts_below_min_gamma > 0) {
+      if (++st.restarts_below_min_gamma >= o.max_restarts_below_min_gamma &&
+          o.max_restarts_below_min_gamma > 0) {
         result.status = PlanStatus::RestartLimitReached;
         break;
       }

@@ -92,8 +92,8 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
         "rstar_leaf_candidates >= 1, rstar_max_restarts >= 1, rstar_time_share in (0, 1], "
         "rstar_max_uncovered_restarts >= 0, rstar_abandon_margin >= 0",
         std::to_string(o.rstar_leaf_candidates) + ", " + std::to_string(o.rstar_max_restarts) + ", " +
-            std::to_string(o.rstar_time_share) + ", " + std::to_string(o.rstar_max_uncovered_restarts) + ", " +
-            std::to_string(o.rstar_abandon_margin)));
+            std::to_string(o.rstar_time_share) + ", " + std::to_string(o.rstar_max_uncovered_restarts) +
+            ", " + std::to_string(o.rstar_abandon_margin)));
   if (coverage && coverage->skip(object.contentHash(), rng)) return fallBack("known_uncovered", 0.0);
   auto ro = o.rstar;
   ro.objective = grasping::PlannerObjective::ReachabilityOnly;

@@ -480,7 +480,8 @@ TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
   std::vector<double> free_gamma;
   Rng rng3(11);
   for (int i = 0; i < 10; ++i)
-    if (const auto r = fx().planner.plan(object, hfts, o, rng3); r.found()) free_gamma.push_back(r.reachability);
+    if (const auto r = fx().planner.plan(object, hfts, o, rng3); r.found())
+      free_gamma.push_back(r.reachability);
   ASSERT_GE(free_gamma.size(), 8u);
   std::sort(free_gamma.begin(), free_gamma.end());
   o.min_candidate_gamma = free_gamma[free_gamma.size() / 2];
