@@ -89,15 +89,19 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   FacetAlongRay out;
   const Eigen::Index m = W.cols();
-  if (m == 0 || !(u0.norm() > 0)) return out;
+  if (m == 0 || !(u0.norm() > 0) || !u0.allFinite()) {
+    out.bound = std::numeric_limits<double>::infinity();  // no direction, no bound
+    return out;
+  }
   const Vec6 c = u0.normalized();
   const double scale = W.cwiseAbs().maxCoeff();
   const double tol = 1e-12 * std::max(scale, 1e-300);
   // The result for the direction y (the final vertex, or the polar's unbounded direction).
   auto finish = [&](const Vec6& y, bool unbounded) {
     const double len = y.norm();
-    if (!(len > 0)) return out;
-    out.direction = y / len;
+    // No usable direction (a singular basis of dependent wrenches gave NaN): u0's own bound, still valid.
+    out.direction = len > 0 && y.allFinite() ? Vec6(y / len) : c;
+    if (!(len > 0 && y.allFinite())) unbounded = false;
     out.bound = std::max(0.0, (out.direction.transpose() * W).maxCoeff());
     out.outside = unbounded && out.bound <= tol;
     if (out.outside) out.bound = 0.0;
@@ -134,6 +138,7 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
       const Eigen::MatrixXd G = A.transpose() * A;
       d = c - A * G.ldlt().solve(A.transpose() * c);
     }
+    if (!d.allFinite()) return finish(y, false);
     if (!(d.norm() > 1e-12)) return finish(y, false);  // c in the active normals' span: optimal
     double step = 0;
     const Eigen::Index enter = ratio(y, d, step);
@@ -149,6 +154,7 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
     for (int j = 0; j < 6; ++j) B.row(j) = W.col(basis[static_cast<std::size_t>(j)]).transpose();
     const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(B);
     const Vec6 lambda = lu.transpose().solve(c);  // c = Bᵀ λ
+    if (!lambda.allFinite()) break;               // a singular basis: stop at the vertex reached
     int leave = -1;
     for (int j = 0; j < 6; ++j)
       if (lambda[j] < -1e-12 &&
@@ -156,6 +162,7 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
         leave = j;
     if (leave < 0) break;                         // optimal
     const Vec6 d = lu.solve(-Vec6::Unit(leave));  // off constraint `leave`, on the other five
+    if (!d.allFinite()) break;
     double step = 0;
     const Eigen::Index enter = ratio(y, d, step);
     if (enter < 0) return finish(d, true);

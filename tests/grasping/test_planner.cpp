@@ -83,6 +83,16 @@ TEST_P(PlannerOnObject, FoundGraspsPassTheValidatorIndependentlyAndHaveSmallErro
               ValidationFailure::LowQuality);
     v.min_q1 = check.quality.q1 * (1 - 1e-9);
     EXPECT_TRUE(fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v).valid());
+    // Farther floors, which the validator may decide from Q1's upper bounds without a hull: the verdict is
+    // the exact Q1's (from the all-checks validation above, which always builds the hull).
+    for (const double scale : {0.3, 0.9, 1.1, 1.5, 3.0, 10.0}) {
+      v.min_q1 = check.quality.q1 * scale;
+      const auto fast = fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v);
+      EXPECT_EQ(fast.failure, scale < 1 ? ValidationFailure::None : ValidationFailure::LowQuality) << scale;
+      if (scale < 1) {
+        EXPECT_DOUBLE_EQ(fast.quality.q1, check.quality.q1);
+      }
+    }
     // Contacts are surface samples, in fingertip order; the hand's fingertips sit on them.
     for (std::size_t k = 0; k < r.contacts.size(); ++k) {
       EXPECT_LE((r.fingertips_achieved[k].p - r.contacts[k].p).norm(), r.epsilon + 1e-12);

@@ -76,7 +76,9 @@ struct FacetAlongRay {
 /// simplex method (Bland's rule, at most `max_pivots` pivots) from y = 0; at its optimum y*, the facet with
 /// normal y*/|y*| at distance 1/|y*| is the one the ray along u0 crosses. Whatever y it stops at, the bound
 /// it returns is recomputed as max_i û·w_i, so it is a valid bound even when stopped early. From W's own
-/// weakest facet normal it returns Q1 itself. u0 need not be unit (it must be non-zero).
+/// weakest facet normal it returns Q1 itself. u0 need not be unit; a zero or non-finite u0 gives no bound
+/// (∞). When the pivots meet a singular basis (linearly dependent wrenches) it stops at the vertex reached,
+/// or returns u0's own bound, max_i û0·w_i.
 FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W,
                                 const Eigen::Matrix<double, 6, 1>& u0, int max_pivots = 24);
 

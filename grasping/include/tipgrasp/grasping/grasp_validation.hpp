@@ -61,6 +61,8 @@ struct ValidationResult {
   double epsilon = 0.0;
   /// The achieved contacts: surface samples nearest each fingertip, object frame.
   std::vector<Contact> achieved_contacts;
+  /// Q1 at the achieved contacts; empty (q1 0) when validate() stopped before it, at an earlier failure or
+  /// (not all_checks) at a LowQuality decided by an upper bound of Q1 below min_q1, with no hull built.
   GraspQuality quality;
   /// Deepest penetration of any link into the object and which link, metres. When validate() stopped at a
   /// penetration (not all_checks), the deepest of the links checked up to the first one over its allowance;
