@@ -271,28 +271,31 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
     return passes;
   };
 
-  // `tuple` (the incumbent of a level above the leaves, Γ = best.gamma exact) in the fingertip assignment Γ
-  // ranks best; a permutation must pass the screen like any incumbent.
-  auto adoptBestAssignment = [&](std::vector<int>& tuple, Eval& best) {
+  // `tuple`'s contacts in the fingertip assignment Γ ranks best (Q1 is the same in every one; e.gamma exact).
+  // Above the leaves `tuple` is a climb's incumbent: a permutation must pass the screen like any incumbent,
+  // and is remembered. A leaf candidate is screened afterwards, in its best assignment.
+  auto adoptBestAssignment = [&](std::vector<int>& tuple, Eval& e, bool leaf) {
     const bool quality = o.objective == PlannerObjective::QualityAndReachability;
-    if (f > 5 || (quality && o.alpha == 0.0) || !std::isfinite(best.gamma)) return;
+    if (f > 5 || (quality && o.alpha == 0.0) || !std::isfinite(e.gamma)) return;
     std::vector<int> perm = tuple;
     std::sort(perm.begin(), perm.end());
     const std::vector<int> searched = tuple;
     do {
       if (perm == searched) continue;
-      for (int i = 0; i < f; ++i) contacts[i] = contactAt(perm[i], false);
+      for (int i = 0; i < f; ++i) contacts[i] = contactAt(perm[i], leaf);
       auto est = reachabilityOfContacts();
-      const double g = quality ? best.q1 + o.alpha * est.score : est.score;
-      if (!(g > best.gamma)) continue;
-      Eval e = best;
-      e.gamma = g;
-      e.reach = est.score;
-      e.q = std::move(est.q);
-      e.screened = false;
-      if (!passesScreen(perm, false, e)) continue;
-      memo.insert_or_assign(tupleKey(perm), e);
-      best = std::move(e);
+      const double g = quality ? e.q1 + o.alpha * est.score : est.score;
+      if (!(g > e.gamma)) continue;
+      Eval better = e;
+      better.gamma = g;
+      better.reach = est.score;
+      better.q = std::move(est.q);
+      better.screened = false;
+      if (!leaf) {
+        if (!passesScreen(perm, false, better)) continue;
+        memo.insert_or_assign(tupleKey(perm), better);
+      }
+      e = std::move(better);
       tuple = perm;
     } while (std::next_permutation(perm.begin(), perm.end()));
   };
@@ -376,7 +379,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
                best.gamma < o.min_candidate_gamma - o.abandon_below_min_gamma_margin;
       };
       if (!leaf && level > 0 && hopeless()) {
-        if (o.candidate_assignments) adoptBestAssignment(tuple, best);
+        if (o.candidate_assignments) adoptBestAssignment(tuple, best, false);
         if (hopeless()) {
           abandoned = true;
           break;
@@ -418,31 +421,10 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       }
     }
     candidates.resize(wanted);
-    // The candidate's contacts in their best assignment to the fingertips (Q1 is the same in every one).
-    auto bestAssignment = [&](std::vector<int>& leaves, Eval& e) {
-      if (!o.candidate_assignments || f > 5) return;
-      const bool quality = o.objective == PlannerObjective::QualityAndReachability;
-      if (quality && o.alpha == 0.0) return;
-      std::vector<int> perm = leaves;
-      std::sort(perm.begin(), perm.end());
-      const std::vector<int> searched = leaves;
-      do {
-        if (perm == searched) continue;
-        for (int i = 0; i < f; ++i) contacts[i] = contactAt(perm[i], true);
-        auto est = reachabilityOfContacts();
-        if (const double g = quality ? e.q1 + o.alpha * est.score : est.score; g > e.gamma) {
-          e.gamma = g;
-          e.reach = est.score;
-          e.q = std::move(est.q);
-          e.screened = false;
-          leaves = perm;
-        }
-      } while (std::next_permutation(perm.begin(), perm.end()));
-    };
     bool found = false, any_above = false;
     for (const auto& [gamma, key] : candidates) {
       auto [leaves, e] = last_level.at(key);
-      bestAssignment(leaves, e);
+      if (o.candidate_assignments) adoptBestAssignment(leaves, e, true);
       if (e.gamma < o.min_candidate_gamma) continue;
       any_above = true;
       if (!passesScreen(leaves, true, e)) continue;

@@ -389,6 +389,17 @@ TEST(Planner, FoundGraspsGiveTheirContactsToTheFingertipsInTheBestScoredAssignme
 
 namespace {
 
+// Γ of the grasps found in 10 plans with `o` (under R alone Γ is the heuristic's score of the planned
+// contacts), ascending.
+std::vector<double> sortedGammaOfPlans(const ObjectModel& object, const Hfts& hfts, const PlannerOptions& o,
+                                       Rng& rng) {
+  std::vector<double> gamma;
+  for (int i = 0; i < 10; ++i)
+    if (const auto r = fx().planner.plan(object, hfts, o, rng); r.found()) gamma.push_back(r.reachability);
+  std::sort(gamma.begin(), gamma.end());
+  return gamma;
+}
+
 TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   // Oracle: the found grasps' own Γ (under R alone Γ is the heuristic's score of the planned contacts, which
   // the assignment test above checks against the heuristic). The floor is the median Γ of grasps planned
@@ -397,13 +408,9 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   const Hfts hfts = Hfts::build(object);
   PlannerOptions o = testOptions();
   o.objective = PlannerObjective::ReachabilityOnly;
-  std::vector<double> free_gamma;
   Rng rng(11);
-  for (int i = 0; i < 10; ++i)
-    if (const auto r = fx().planner.plan(object, hfts, o, rng); r.found())
-      free_gamma.push_back(r.reachability);
+  const auto free_gamma = sortedGammaOfPlans(object, hfts, o, rng);
   ASSERT_GE(free_gamma.size(), 8u);
-  std::sort(free_gamma.begin(), free_gamma.end());
   const double floor = free_gamma[free_gamma.size() / 2];
   ASSERT_LT(free_gamma.front(), floor);
   o.min_candidate_gamma = floor;
@@ -487,13 +494,9 @@ TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
   // levels, and R* uses 0).
   o.min_candidate_gamma = std::numeric_limits<double>::lowest();
   o.max_restarts_below_min_gamma = 0;
-  std::vector<double> free_gamma;
   Rng rng3(11);
-  for (int i = 0; i < 10; ++i)
-    if (const auto r = fx().planner.plan(object, hfts, o, rng3); r.found())
-      free_gamma.push_back(r.reachability);
+  const auto free_gamma = sortedGammaOfPlans(object, hfts, o, rng3);
   ASSERT_GE(free_gamma.size(), 8u);
-  std::sort(free_gamma.begin(), free_gamma.end());
   o.min_candidate_gamma = free_gamma[free_gamma.size() / 2];
   o.abandon_below_min_gamma_margin = 0.08;
   int found = 0, abandoned = 0;
