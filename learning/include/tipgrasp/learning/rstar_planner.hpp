@@ -92,10 +92,10 @@ struct RStarPlannerOptions {
   /// Searching on without a limit (32 = rstar_max_restarts) costs more on uncovered objects (jug 1.20); 6
   /// gives up on covered ones (the pen adapted fell back on 39 of 100 plans).
   /// 20 since searches are abandoned above the leaves (rstar_abandon_margin), which makes such searches
-  /// cheaper: 12 against 20 alternated five times in one run (bench/results/2026-12-17-validation-q1-bounds),
-  /// R* adapted / R mean: pen 0.332 → 0.308 (fallbacks 1.3 → 0 per 100 plans), key 0.212 → 0.219, the
-  /// others within ±0.01; R* before adaptation: jug 0.79 → 0.70 (fallbacks 66 → 51), key 0.36 → 0.33
-  /// (12 → 6).
+  /// cheaper: 12 against 20 in five alternated pairs, two batches
+  /// (bench/results/2026-12-17-validation-q1-bounds), R* adapted / R mean: pen 0.332 → 0.308 (fallbacks
+  /// 1.3 → 0 per 100 plans), key 0.212 → 0.219, the others within ±0.01; R* before adaptation: jug 0.79 →
+  /// 0.70 (fallbacks 66 → 51), key 0.36 → 0.33 (12 → 6).
   int rstar_max_uncovered_restarts = 20;
   /// With rstar_max_uncovered_restarts > 0, R*'s search abandons a restart whose incumbent above the
   /// leaves scores below its coverage threshold by more than this (log-density units; PlannerOptions::
