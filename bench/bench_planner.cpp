@@ -188,9 +188,14 @@ void BM_Q1(benchmark::State& state) {
   o.cone_edges = static_cast<int>(state.range(0));
   o.torque_scale = 1.0 / ball.maxRadius();
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], ball.centerOfMass(), o).q1);
+  const bool hull = state.range(1) == 0;
+  for (auto _ : state) {
+    const auto W = contactWrenches(grasps[i++ & 255], ball.centerOfMass(), o);
+    benchmark::DoNotOptimize(hull ? computeQ1(W).q1 : computeQ1(W, o.cone_edges).q1);
+  }
 }
-BENCHMARK(BM_Q1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+// Args: cone edges; 0 = qhull's general hull (computeQ1(W)), 1 = the three-polygon facet enumeration.
+BENCHMARK(BM_Q1)->Args({4, 0})->Args({4, 1})->Args({8, 0})->Args({8, 1})->Unit(benchmark::kMicrosecond);
 
 // Q1 as validation computes it for a found grasp: force-closure contact triples (rejection-sampled on the
 // object's surface samples), the validation's friction and cone (ValidationOptions::quality), λ = 1/r_max.
@@ -209,11 +214,16 @@ void BM_Q1ForceClosure(benchmark::State& state, const std::string& object_name) 
     if (computeQ1(cs, object.centerOfMass(), o).force_closure) grasps.push_back(cs);
   }
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(computeQ1(grasps[i++ & 255], object.centerOfMass(), o).q1);
+  const bool hull = state.range(0) == 0;
+  for (auto _ : state) {
+    const auto W = contactWrenches(grasps[i++ & 255], object.centerOfMass(), o);
+    benchmark::DoNotOptimize(hull ? computeQ1(W).q1 : computeQ1(W, o.cone_edges).q1);
+  }
 }
-BENCHMARK_CAPTURE(BM_Q1ForceClosure, box, "box")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Q1ForceClosure, key, "key")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Q1ForceClosure, rivella, "rivella")->Unit(benchmark::kMicrosecond);
+// Arg: 0 = qhull's general hull, 1 = the three-polygon facet enumeration.
+BENCHMARK_CAPTURE(BM_Q1ForceClosure, box, "box")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Q1ForceClosure, key, "key")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Q1ForceClosure, rivella, "rivella")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // The surface sample nearest a fingertip (the validation's achieved contact, 3 per validation): the object's
 // kd-tree (Arg 1) against scanning the 5000 samples (Arg 0, what the validation did before).

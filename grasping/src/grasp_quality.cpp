@@ -13,6 +13,7 @@ extern "C" {
 #include <numbers>
 #include <vector>
 
+#include "tipgrasp/grasping/detail/polygon_q1.hpp"
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::grasping {
@@ -176,7 +177,13 @@ FacetAlongRay q1UpperBoundAlong(const Eigen::Matrix<double, 6, Eigen::Dynamic>& 
 
 GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,
                        const GraspQualityOptions& options) {
-  return computeQ1(contactWrenches(contacts, centre, options));
+  return computeQ1(contactWrenches(contacts, centre, options), options.cone_edges);
+}
+
+GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W, int edges_per_contact) {
+  if (edges_per_contact >= 3 && W.cols() == 3 * edges_per_contact)
+    if (auto q = detail::threePolygonQ1(W, edges_per_contact)) return *std::move(q);
+  return computeQ1(W);
 }
 
 GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W_in) {

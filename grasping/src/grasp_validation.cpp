@@ -251,24 +251,15 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
       }
     if (r.max_scene_penetration > o.scene_penetration && fail(ValidationFailure::SceneCollision)) return r;
   }
-  // Q1 with 8 edges (~0.5 ms) last: most rejected hands fail the cheaper checks above. With a floor, first
-  // its upper bounds without a hull (the 12 axis directions, then the facets that rays along them cross,
-  // ~3 µs each): one below the floor decides LowQuality exactly.
+  // Q1 last (8 edges, ~30 µs by the polygon enumeration, bench_planner BM_Q1ForceClosure). With a floor,
+  // first its upper bound over the 12 axis directions (~0.1 µs): below the floor decides LowQuality exactly.
+  // (The facets that rays along the axes cross bound it tighter, but 12 rays cost as much as Q1 itself.)
   const auto W = contactWrenches(r.achieved_contacts, object.centerOfMass(), o.quality);
-  if (!all_checks && o.min_q1 > 0.0) {
-    double bound = q1UpperBound(W);
-    for (int k = 0; k < 12 && bound >= o.min_q1; ++k) {
-      Eigen::Matrix<double, 6, 1> u = Eigen::Matrix<double, 6, 1>::Zero();
-      u[k % 6] = k < 6 ? 1.0 : -1.0;
-      const auto ray = q1UpperBoundAlong(W, u);
-      bound = ray.outside ? 0.0 : std::min(bound, ray.bound);
-    }
-    if (bound < o.min_q1) {
-      fail(ValidationFailure::LowQuality);
-      return r;
-    }
+  if (!all_checks && o.min_q1 > 0.0 && q1UpperBound(W) < o.min_q1) {
+    fail(ValidationFailure::LowQuality);
+    return r;
   }
-  r.quality = computeQ1(W);
+  r.quality = computeQ1(W, o.quality.cone_edges);
   if (!r.quality.force_closure)
     fail(ValidationFailure::NotForceClosure);
   else if (r.quality.q1 < o.min_q1)

@@ -224,7 +224,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       e.pruned = true;
       ++st.q1_pruned;
     } else {
-      const auto q = computeQ1(W);
+      const auto q = computeQ1(W, o.search_quality.cone_edges);
       ++st.q1_evaluations;
       e.q1 = q.q1;
       e.weakest = q.weakest_directions;

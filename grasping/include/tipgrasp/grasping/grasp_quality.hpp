@@ -43,7 +43,8 @@ struct GraspQuality {
   std::vector<Eigen::Matrix<double, 6, 1>> weakest_directions;
 };
 
-/// Q1 of point contacts with friction. Thread-safe (reentrant qhull). Contacts and centre share one frame.
+/// Q1 of point contacts with friction (three contacts: the polygon enumeration below, else qhull).
+/// Thread-safe (reentrant qhull). Contacts and centre share one frame.
 /// Throws InvalidArgument for non-finite input, fewer than 1 contact, or invalid options.
 GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d& centre,
                        const GraspQualityOptions& options = {});
@@ -53,8 +54,16 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> contactWrenches(std::span<const Contact
                                                          const Eigen::Vector3d& centre,
                                                          const GraspQualityOptions& options = {});
 
-/// Q1 of given wrenches (the columns of W, e.g. from contactWrenches).
+/// Q1 of given wrenches (the columns of W, e.g. from contactWrenches), by qhull's general 6-D hull.
 GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W);
+
+/// Q1 of wrenches laid out as contactWrenches lays them out, `edges_per_contact` columns per contact in order
+/// around each pyramid. Three contacts take an exact enumeration of the facets of the hull of three planar
+/// polygons (each contact's wrenches are a polygon in a 3-D subspace of wrench space) instead of a general
+/// hull; any other count, or a W without that structure (μ = 0, collinear contacts), takes qhull. Both give
+/// the same Q1 and force closure up to rounding; the nearest facets' normals may come in another order
+/// when two facets are equally near.
+GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W, int edges_per_contact);
 
 /// A cheap upper bound of Q1 (no hull): Q1 = min over unit u of max_i u·w_i, so the 12 axis directions ±e_k
 /// bound it from above; 0 when some axis has every wrench on one side. Exact pruning for searches that only
