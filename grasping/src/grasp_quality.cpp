@@ -13,8 +13,8 @@ extern "C" {
 #include <numbers>
 #include <vector>
 
-#include "tipgrasp/grasping/detail/polygon_q1.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/detail/polygon_q1.hpp"
 
 namespace tipgrasp::grasping {
 namespace {

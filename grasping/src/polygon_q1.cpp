@@ -98,7 +98,8 @@ std::optional<GraspQuality> threePolygonQ1(const Eigen::Matrix<double, 6, Eigen:
     const Eigen::LLT<Eigen::Matrix3d> G(F * F.transpose());
     if (G.info() != Eigen::Success) return std::nullopt;
     p.a = G.solve(F * Eigen::VectorXd::Ones(k));
-    if (!p.a.allFinite() || ((F.transpose() * p.a).array() - 1.0).abs().maxCoeff() > 1e-9) return std::nullopt;
+    if (!p.a.allFinite() || ((F.transpose() * p.a).array() - 1.0).abs().maxCoeff() > 1e-9)
+      return std::nullopt;
     const Eigen::Matrix<double, 6, 3> A = (G.solve(F * Wi.transpose())).transpose();
     if (!A.allFinite() || (A * F - Wi).cwiseAbs().maxCoeff() > 1e-9 * scale) return std::nullopt;
     S.middleRows<3>(3 * i) = A.transpose();

@@ -146,13 +146,14 @@ TEST(Planner, ConcurrentPlansEqualSequentialOnes) {
 namespace {
 
 TEST(Planner, TighterQ1BoundsNeverChangeTheGrasp) {
-  // The pool and ray bounds only skip qhull calls whose Q1 could not win: with them off (axis bounds only)
-  // the same seed must give the same grasp, with more qhull calls.
+  // The pool and ray bounds only skip Q1 evaluations that could not win: with them off (axis bounds only)
+  // the same seed must give the same grasp, with more Q1 evaluations.
   for (const char* name : {"box", "rivella"}) {
     const auto object = fx().catalog.loadObject(name);
     const Hfts hfts = Hfts::build(object);
     PlannerOptions tight = testOptions();
-    tight.time_limit = 1e6;  // only the restart limit may end a search
+    tight.time_limit = 1e6;     // only the restart limit may end a search
+    tight.q1_bound_pool = 256;  // off by default; exact all the same
     PlannerOptions loose = tight;
     loose.q1_bound_pool = 0;
     loose.q1_bound_ray = false;

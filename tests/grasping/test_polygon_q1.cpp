@@ -74,7 +74,8 @@ TEST(PolygonQ1, AgreesWithQhullOnRandomThreeContactGrasps) {
       const Eigen::Vector3d d = randomUnit(rng);
       cs.push_back({0.05 * d, (d + 0.5 * rng.uniform01() * randomUnit(rng)).normalized()});
     }
-    const Eigen::Vector3d centre(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01));
+    const Eigen::Vector3d centre(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01),
+                                 rng.uniform(-0.01, 0.01));
     expectAgreesWithQhull(cs, centre, o, tally, "trial " + std::to_string(trial));
     if (HasFatalFailure()) return;
   }
@@ -86,7 +87,8 @@ TEST(PolygonQ1, AgreesWithQhullOnRandomThreeContactGrasps) {
 TEST(PolygonQ1, AgreesWithQhullOnDegenerateGrasps) {
   // Axis-aligned normals give identical or mirrored tangent bases: pyramids whose edges are parallel across
   // contacts, so many facets hold more than six wrenches (the hull's degenerate cases).
-  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(),
+                        Z = Eigen::Vector3d::UnitZ();
   std::vector<std::pair<std::string, std::vector<Contact>>> grasps = {
       // A box pinched across x, the third finger on +y: two parallel normals.
       {"box pinch", {{{0.03, 0, 0}, X}, {{-0.03, 0, 0}, -X}, {{0, 0.02, 0}, Y}}},
@@ -128,7 +130,8 @@ TEST(PolygonQ1, AgreesWithQhullOnThreeContactsAnywhereInSpace) {
       const Eigen::Vector3d d = randomUnit(rng);
       cs.push_back({offset + 0.04 * d, d});
     }
-    expectAgreesWithQhull(cs, offset, GraspQualityOptions{1.0, 8, 25.0}, tally, "trial " + std::to_string(trial));
+    expectAgreesWithQhull(cs, offset, GraspQualityOptions{1.0, 8, 25.0}, tally,
+                          "trial " + std::to_string(trial));
     if (HasFatalFailure()) return;
   }
   EXPECT_GT(tally.closed, 40);

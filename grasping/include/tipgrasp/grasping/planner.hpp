@@ -106,20 +106,22 @@ struct PlannerOptions {
   /// 4.27 → 2.49. Q1 stays or rises. The grasps repeat more: off in tipgrasp evolve, whose dreaming and ε
   /// assume varied grasps.
   double restart_memory_probability = 0.5;
-  /// Q1 is only computed (qhull) when its upper bound could lift Γ above the incumbent's; the bound is
-  /// min over directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the
-  /// incumbent's weakest facets, it uses a pool of this many facet normals from earlier Q1 evaluations of the
-  /// same plan (nearby contact tuples have nearby weakest facets). 0 disables the pool. Exact: neither the
+  /// Q1 is only computed when its upper bound could lift Γ above the incumbent's; the bound is min over
+  /// directions u of max_i u·w_i (exact for any unit u). Besides the 12 axis directions and the incumbent's
+  /// weakest facets, it can use a pool of this many facet normals from earlier Q1 evaluations of the same
+  /// plan (nearby contact tuples have nearby weakest facets). 0 disables the pool. Exact: neither the
   /// search's course nor the grasp changes (a pruned tuple that would rank among the leaf candidates is
-  /// evaluated exactly). Measured (bench_planner, kd-tree heuristic): 256 cuts the qhull calls by 19–43% on
-  /// the six objects.
-  int q1_bound_pool = 256;
-  /// When the pool's bound does not prune, tighten it with the facet that the ray along the best pool
-  /// direction crosses (q1UpperBoundAlong). Exact like the pool. Measured (jug, 5 seeds): halves the qhull
-  /// calls again; over 90% of the remaining ones then improve on the incumbent (before: 25%).
+  /// evaluated exactly). The pool paid when Q1 was a qhull call (~80 µs; 256 cut the calls by 19–43%); with
+  /// the three-contact enumeration (~6 µs for 4 edges) its 256 × 6 × 12 products cost more than the Q1s
+  /// they save: off, R plans 15% and the kd-tree baseline 11% faster than with 256 (bench_planner, six
+  /// objects, 5 alternated runs, bench/results/2026-12-17-polygon-q1).
+  int q1_bound_pool = 0;
+  /// When the bound does not prune, tighten it with the facet that the ray along the best direction so far
+  /// crosses (q1UpperBoundAlong, ~1 µs). Exact like the pool. Measured (jug, 5 seeds, with qhull): halved
+  /// the qhull calls; with the enumeration still ~10% faster than without (same bench).
   bool q1_bound_ray = true;
-  /// Q1 while searching: 4 pyramid edges (a qhull call is ~6x cheaper than with 8; the validation and every
-  /// reported Q1 use 8). Its torque scale is replaced by 1/r_max of the object when torque_scale_from_object.
+  /// Q1 while searching: 4 pyramid edges (Q1 ~3x cheaper than with 8; the validation and every reported Q1
+  /// use 8). Its torque scale is replaced by 1/r_max of the object when torque_scale_from_object.
   GraspQualityOptions search_quality{1.0, 4};
   bool torque_scale_from_object = true;
   LeastSquaresOptions least_squares;

@@ -1,5 +1,6 @@
 #pragma once
-// Exact Q1 of three contacts' friction pyramids without a general hull (behind computeQ1; here for its tests).
+// Exact Q1 of three contacts' friction pyramids without a general hull (behind computeQ1; here for its
+// tests).
 //
 // Each contact's k edge wrenches are w_ij = A_i f_ij with A_i = [I; λ[p_i − c]×] (6 × 3) and the forces f_ij
 // the vertices of a convex polygon O_i on a plane a_i·f = 1 that misses the origin. A hyperplane u·w = h of
