@@ -118,7 +118,9 @@ std::optional<GraspQuality> threePolygonQ1(const Eigen::Matrix<double, 6, Eigen:
   }
   // g = S u ranges over a 6-D subspace of R⁹: C g = 0 (C's rows: an orthonormal basis of its complement).
   const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 9, 6>> qr(S);
-  if (qr.rank() < 6) return std::nullopt;
+  // Rank below 6: some u ≠ 0 has Aᵢᵀu = 0 for every contact (identical or collinear contacts), so every
+  // wrench lies on the hyperplane u·w = 0 through the origin: not force closure.
+  if (qr.rank() < 6) return GraspQuality{};
   const Eigen::Matrix<double, 9, 9> Q = qr.householderQ();
   const Eigen::Matrix<double, 6, 9> Pinv = qr.solve(Eigen::Matrix<double, 9, 9>::Identity());
   if (!Pinv.allFinite()) return std::nullopt;
@@ -130,7 +132,9 @@ std::optional<GraspQuality> threePolygonQ1(const Eigen::Matrix<double, 6, Eigen:
     c0 += poly[i].C * poly[i].a;
     a_all.segment<3>(3 * i) = poly[i].a;
   }
-  if (!(c0.norm() > 1e-12)) return std::nullopt;  // all three planes in one hyperplane: qhull decides
+  // c0 = 0: a is in the range of S, so u = S⁺a puts every wrench on the hyperplane u·w = 1, which misses the
+  // origin: not force closure (three contacts sharing one normal, e.g. on one face of a box or a key).
+  if (!(c0.norm() > 1e-12)) return GraspQuality{};
   const Vec6 Ua = Pinv * a_all;
   for (auto& p : poly) {
     p.v.leftCols(k) = p.C * p.e.leftCols(k);

@@ -6,6 +6,7 @@
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/detail/polygon_q1.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
+#include "tipgrasp/grasping/object_catalog.hpp"
 
 // The exact enumeration of the facets of three friction polygons (detail::threePolygonQ1) against qhull's
 // general 6-D hull of the same wrenches (computeQ1(W)), the oracle: force closure, Q1 and the nearest facet's
@@ -137,7 +138,32 @@ TEST(PolygonQ1, AgreesWithQhullOnThreeContactsAnywhereInSpace) {
   EXPECT_GT(tally.closed, 40);
 }
 
-TEST(PolygonQ1, DeclinesWhatIsNotThreePolygonsAndComputeQ1FallsBackToQhull) {
+TEST(PolygonQ1, AgreesWithQhullOnSurfaceTriplesOfThePaperObjects) {
+  // Random triples of surface samples (with their normals) of the six scanned meshes, with the search's and
+  // the validation's friction: flat faces (box, key) give many triples with one normal, or on one line.
+  const auto catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
+  for (const char* name : {"rivella", "box", "pen", "jug", "ball", "key"}) {
+    const auto object = catalog.loadObject(name);
+    Rng rng(5);
+    Tally tally;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<Contact> cs;
+      for (int k = 0; k < 3; ++k) {
+        const auto j = static_cast<Eigen::Index>(rng.uniformIndex(object.surfacePoints().cols()));
+        cs.push_back({object.surfacePoints().col(j), object.surfaceNormals().col(j)});
+      }
+      for (const auto& o : {GraspQualityOptions{1.0, 4, 1.0 / object.maxRadius()},
+                            GraspQualityOptions{2.0, 8, 1.0 / object.maxRadius()}}) {
+        expectAgreesWithQhull(cs, object.centerOfMass(), o, tally,
+                              std::string(name) + " trial " + std::to_string(trial));
+        if (HasFatalFailure()) return;
+      }
+    }
+    EXPECT_GT(tally.closed, 20) << name;
+  }
+}
+
+TEST(PolygonQ1, DecidesFlatWrenchSetsAndDeclinesWhatIsNotThreePolygons) {
   const std::vector<Contact> cs = {{{0.03, 0, 0}, Eigen::Vector3d::UnitX()},
                                    {{-0.03, 0, 0}, -Eigen::Vector3d::UnitX()},
                                    {{0, 0.02, 0}, Eigen::Vector3d::UnitY()}};
@@ -146,13 +172,24 @@ TEST(PolygonQ1, DeclinesWhatIsNotThreePolygonsAndComputeQ1FallsBackToQhull) {
   const auto W0 = contactWrenches(cs, c, GraspQualityOptions{0.0, 8, 1.0});
   EXPECT_FALSE(detail::threePolygonQ1(W0, 8).has_value());
   EXPECT_FALSE(computeQ1(W0, 8).force_closure);
-  // Collinear contacts: no torque about their line, the wrenches span five dimensions.
-  const std::vector<Contact> line = {{{0.03, 0, 0}, Eigen::Vector3d::UnitX()},
-                                     {{-0.03, 0, 0}, -Eigen::Vector3d::UnitX()},
-                                     {{0.01, 0, 0}, Eigen::Vector3d::UnitY()}};
-  const auto Wl = contactWrenches(line, c, GraspQualityOptions{1.0, 8, 1.0});
-  EXPECT_FALSE(detail::threePolygonQ1(Wl, 8).has_value());
-  EXPECT_FALSE(computeQ1(Wl, 8).force_closure);
+  // Wrenches in one hyperplane are decided without qhull, as not force closure, as qhull decides them.
+  // Collinear contacts: no torque about their line, the wrenches span five dimensions. Three contacts with
+  // one normal (one face of a box): every wrench has unit normal force, u·w = 1 with u = −n.
+  const Eigen::Vector3d Z = Eigen::Vector3d::UnitZ();
+  const std::vector<std::vector<Contact>> flat = {
+      {{{0.03, 0, 0}, Eigen::Vector3d::UnitX()},
+       {{-0.03, 0, 0}, -Eigen::Vector3d::UnitX()},
+       {{0.01, 0, 0}, Eigen::Vector3d::UnitY()}},
+      {{{0.01, 0.02, 0.03}, Z}, {{-0.02, 0.01, 0.03}, Z}, {{0.0, -0.02, 0.03}, Z}}};
+  for (const auto& f : flat)
+    for (const auto& o : {GraspQualityOptions{1.0, 8, 1.0}, GraspQualityOptions{2.0, 4, 20.0, true}}) {
+      const auto Wf = contactWrenches(f, c, o);
+      const auto q = detail::threePolygonQ1(Wf, o.cone_edges);
+      ASSERT_TRUE(q.has_value());
+      EXPECT_FALSE(q->force_closure);
+      EXPECT_EQ(q->q1, 0.0);
+      EXPECT_FALSE(computeQ1(Wf).force_closure);  // qhull agrees
+    }
   // Edges out of order around the pyramid (not a convex polygon in order).
   auto W = contactWrenches(cs, c, GraspQualityOptions{1.0, 8, 1.0});
   const auto good = computeQ1(W);

@@ -23,8 +23,8 @@ namespace tipgrasp::grasping::detail {
 
 /// Q1 of the 6 × 3k wrenches W laid out as contactWrenches lays out three contacts (contact i's k edges in
 /// columns ik..ik+k−1, in order around its pyramid). nullopt when W does not have that structure (not three
-/// convex planar polygons, k > 16, μ = 0, or the contacts' subspaces do not span R⁶, e.g. collinear
-/// contacts): the caller then uses the general hull.
+/// convex planar polygons, k > 16, μ = 0): the caller then uses the general hull. Wrenches that lie in one
+/// hyperplane (identical or collinear contacts, or three contacts sharing one normal) are not force closure.
 std::optional<GraspQuality> threePolygonQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W, int k);
 
 }  // namespace tipgrasp::grasping::detail
