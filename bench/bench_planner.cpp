@@ -172,6 +172,16 @@ void registerPlans() {
     }
 }
 
+// Q1 of the 256 grasps in turn, from their wrenches: qhull's general hull (`hull`) or computeQ1(W, k).
+void runQ1(benchmark::State& state, const std::vector<std::vector<Contact>>& grasps,
+           const Eigen::Vector3d& centre, const GraspQualityOptions& o, bool hull) {
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto W = contactWrenches(grasps[i++ & 255], centre, o);
+    benchmark::DoNotOptimize(hull ? computeQ1(W).q1 : computeQ1(W, o.cone_edges).q1);
+  }
+}
+
 void BM_Q1(benchmark::State& state) {
   const auto ball = setup().catalog.loadObject("box");
   Rng rng(2);
@@ -187,12 +197,7 @@ void BM_Q1(benchmark::State& state) {
   GraspQualityOptions o;
   o.cone_edges = static_cast<int>(state.range(0));
   o.torque_scale = 1.0 / ball.maxRadius();
-  std::size_t i = 0;
-  const bool hull = state.range(1) == 0;
-  for (auto _ : state) {
-    const auto W = contactWrenches(grasps[i++ & 255], ball.centerOfMass(), o);
-    benchmark::DoNotOptimize(hull ? computeQ1(W).q1 : computeQ1(W, o.cone_edges).q1);
-  }
+  runQ1(state, grasps, ball.centerOfMass(), o, state.range(1) == 0);
 }
 // Args: cone edges; 0 = qhull's general hull (computeQ1(W)), 1 = the three-polygon facet enumeration.
 BENCHMARK(BM_Q1)->Args({4, 0})->Args({4, 1})->Args({8, 0})->Args({8, 1})->Unit(benchmark::kMicrosecond);
@@ -213,12 +218,7 @@ void BM_Q1ForceClosure(benchmark::State& state, const std::string& object_name) 
     }
     if (computeQ1(cs, object.centerOfMass(), o).force_closure) grasps.push_back(cs);
   }
-  std::size_t i = 0;
-  const bool hull = state.range(0) == 0;
-  for (auto _ : state) {
-    const auto W = contactWrenches(grasps[i++ & 255], object.centerOfMass(), o);
-    benchmark::DoNotOptimize(hull ? computeQ1(W).q1 : computeQ1(W, o.cone_edges).q1);
-  }
+  runQ1(state, grasps, object.centerOfMass(), o, state.range(0) == 0);
 }
 // Arg: 0 = qhull's general hull, 1 = the three-polygon facet enumeration.
 BENCHMARK_CAPTURE(BM_Q1ForceClosure, box, "box")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);

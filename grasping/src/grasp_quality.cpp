@@ -181,8 +181,7 @@ GraspQuality computeQ1(std::span<const Contact> contacts, const Eigen::Vector3d&
 }
 
 GraspQuality computeQ1(const Eigen::Matrix<double, 6, Eigen::Dynamic>& W, int edges_per_contact) {
-  if (edges_per_contact >= 3 && W.cols() == 3 * edges_per_contact)
-    if (auto q = detail::threePolygonQ1(W, edges_per_contact)) return *std::move(q);
+  if (auto q = detail::threePolygonQ1(W, edges_per_contact)) return *std::move(q);  // it checks the layout
   return computeQ1(W);
 }
 

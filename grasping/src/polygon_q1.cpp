@@ -56,8 +56,7 @@ class Facets {
     if (outside_ || size_ == 0) return q;
     q.force_closure = true;
     q.q1 = top_[0].first;
-    for (int i = 0; i < size_ && i < GraspQuality::kWeakDirections; ++i)
-      q.weakest_directions.push_back(top_[i].second);
+    for (int i = 0; i < size_; ++i) q.weakest_directions.push_back(top_[i].second);
     return q;
   }
   bool empty() const { return size_ == 0 && !outside_; }
