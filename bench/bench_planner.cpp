@@ -2,11 +2,12 @@
 // mean plan time, mean ε, mean Q1, Q1 evaluations per grasp and Q1's share of the time, for α = 0 (quality
 // only), the kd-tree heuristic (α = 3), and, with env MEMORY=<a memory trained by tipgrasp evolve
 // --train-rstar>, the learned R (α = 0.5), R* (with its fallback to R) and R* alone (rstar_only: the paper's
-// planner, no fallback), side by side in one run, with each stage's share of the plan time (for rstar the
-// stages are the fallback's when it fell back), the failed validations per plan by reason (fail_*) and the
-// object-penetration failures per plan by deepest link (pen_<link>); the time of one Q1 evaluation, and of
-// one at the validation's settings on force-closure contacts (BM_Q1ForceClosure: what every found grasp
-// pays). Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
+// planner, no fallback), side by side in one run, with each stage's share of the plan time (screen_share: the
+// pad-normal screen; for rstar the stages are the fallback's when it fell back), the failed validations per
+// plan by reason (fail_*) and the object-penetration failures per plan by deepest link (pen_<link>); the time
+// of one Q1 evaluation, and of one at the validation's settings on force-closure contacts (BM_Q1ForceClosure:
+// what every found grasp pays), and of validate() on found grasps (BM_ValidateFound).
+// Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
 // MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
 // LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
 // iterations_per_level and candidate_assignments, SCREEN_PAD_NORMALS=0|1 screen_pad_normals; RESTART_MEMORY=p
@@ -81,7 +82,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     RestartMemory memory;  // one per case: its plans learn from each other
     RestartMemory* const memory_used = restart_memory ? &memory : nullptr;
     std::vector<double> times;
-    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0;
+    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0,
+           screen = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0, screened = 0, screen_rejections = 0;
     long below_min_gamma = 0,
          abandoned = 0;  // restarts whose best leaves all scored below PlannerOptions::min_candidate_gamma
@@ -113,6 +115,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       post += r.stats.post_optimization_time_s;
       validation += r.stats.validation_time_s;
       screened += r.stats.screened;
+      screen += r.stats.screen_time_s;
       screen_rejections += r.stats.screen_rejections;
       for (std::size_t k = 0; k < by_reason.size(); ++k) by_reason[k] += r.stats.validation_failures.at(k);
       restarts += r.stats.restarts;
@@ -139,6 +142,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["post_opt_share"] = post / total;
     state.counters["validation_share"] = validation / total;
     state.counters["screened"] = double(screened) / n;
+    state.counters["screen_share"] = screen / total;
     state.counters["screen_rejections"] = double(screen_rejections) / n;
     state.counters["failed_validations"] =
         double(std::accumulate(by_reason.begin(), by_reason.end(), 0L)) / n;
@@ -224,6 +228,43 @@ void BM_Q1ForceClosure(benchmark::State& state, const std::string& object_name) 
 BENCHMARK_CAPTURE(BM_Q1ForceClosure, box, "box")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Q1ForceClosure, key, "key")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Q1ForceClosure, rivella, "rivella")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// validate() on grasps the kd-tree planner found (64 per object, seeded; what every found grasp pays once):
+// each link's penetration against the object's mesh and surface samples, self-collision, Q1. Arg 0:
+// validation's own early exits (the planner's call); the counter `valid` checks that the grasps stay valid.
+void BM_ValidateFound(benchmark::State& state, const std::string& object_name) {
+  auto& s = setup();
+  const auto object = s.catalog.loadObject(object_name);
+  const auto hfts = Hfts::loadOrBuild(object, {}, defaultCacheDirectory());
+  PlannerOptions o;
+  o.alpha = 3.0;
+  o.time_limit = 1.0;
+  struct Found {
+    Eigen::VectorXd q;
+    Pose X_OH;
+    std::vector<Contact> contacts;
+  };
+  std::vector<Found> found;
+  Rng rng(11);
+  for (int i = 0; i < 200 && found.size() < 64; ++i)
+    if (const auto r = s.planner.plan(object, hfts, o, rng); r.found())
+      found.push_back({r.q, r.X_OH, r.contacts});
+  ValidationOptions vo = o.validation;
+  vo.quality.torque_scale = 1.0 / object.maxRadius();
+  const GraspValidator validator(s.hand, s.checker);
+  std::size_t i = 0;
+  long valid = 0;
+  for (auto _ : state) {
+    const auto& g = found[i++ % found.size()];
+    valid += validator.validate(object, g.q, g.X_OH, g.contacts, vo).valid();
+  }
+  state.counters["valid"] = double(valid) / double(std::max<std::size_t>(i, 1));
+  state.counters["grasps"] = double(found.size());
+}
+BENCHMARK_CAPTURE(BM_ValidateFound, rivella, "rivella")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ValidateFound, box, "box")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ValidateFound, ball, "ball")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ValidateFound, key, "key")->Unit(benchmark::kMicrosecond);
 
 // The surface sample nearest a fingertip (the validation's achieved contact, 3 per validation): the object's
 // kd-tree (Arg 1) against scanning the 5000 samples (Arg 0, what the validation did before).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "tipgrasp/kinematics/fcl_geometry.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
@@ -27,6 +28,54 @@ double penetration(const fcl::CollisionGeometryd* shape, const Pose& X_OS, const
   for (std::size_t i = 0; i < result.numContacts(); ++i)
     depth = std::max(depth, result.getContact(i).penetration_depth);
   return std::max(depth, 1e-12);  // touching counts as (a hair of) penetration
+}
+
+// `shape` eroded so far that an object piece that misses the eroded shape could be pushed out of the whole
+// shape by a translation of at most `allowance`: then FCL's contact with that piece (a triangle of the mesh,
+// a voxel of a cloud's octree, each convex) is at most `allowance` deep. Why: a convex piece P that misses
+// the convex eroded shape E has a separating plane, of unit normal n, with P on its far side; moving P along
+// n by h_S(n) − h_E(n) (the difference of the support functions of the shape and E) then clears the shape.
+// That difference is Σ s|n_i| ≤ √3 s for a box shrunk by s on every face, s (|n_xy| + |n_z|) ≤ √2 s for a
+// cylinder shrunk by s in radius and half-length, and s for a sphere shrunk by s; s is chosen so that the
+// bound is `allowance`. Null for a mesh shape, or when the eroded shape would be empty (no such test).
+std::unique_ptr<fcl::CollisionGeometryd> erodedShape(const kinematics::CollisionShape& shape,
+                                                     double allowance) {
+  using Type = kinematics::CollisionShape::Type;
+  std::unique_ptr<fcl::CollisionGeometryd> g;
+  switch (shape.type) {
+    case Type::Box: {
+      const Eigen::Vector3d side = shape.size - Eigen::Vector3d::Constant(2.0 * allowance / std::sqrt(3.0));
+      if (side.minCoeff() > 0) g = std::make_unique<fcl::Boxd>(side.x(), side.y(), side.z());
+      break;
+    }
+    case Type::Cylinder: {
+      const double s = allowance / std::sqrt(2.0), radius = shape.size.x() - s,
+                   length = shape.size.y() - 2 * s;
+      if (radius > 0 && length > 0) g = std::make_unique<fcl::Cylinderd>(radius, length);
+      break;
+    }
+    case Type::Sphere:
+      if (shape.size.x() > allowance) g = std::make_unique<fcl::Sphered>(shape.size.x() - allowance);
+      break;
+    case Type::Mesh:
+      break;
+  }
+  if (g) g->computeLocalAABB();
+  return g;
+}
+
+// Whether `shape` at X_OS (object frame) may penetrate the object deeper than `allowance`: false when its
+// eroded shape (erodedShape) meets no piece of the object's collision geometry, which FCL decides without
+// contacts (a first intersecting piece ends the search). A link whose pad touches the surface, as every
+// candidate's do, otherwise needs FCL's contacts with every triangle it overlaps (64 at most), ~4x the cost.
+bool mayPenetrateDeeper(const kinematics::CollisionShape& shape, const Pose& X_OS, const ObjectModel& object,
+                        double allowance) {
+  const auto eroded = erodedShape(shape, allowance);
+  if (!eroded) return true;
+  fcl::CollisionRequestd request(1, false);
+  fcl::CollisionResultd result;
+  return fcl::collide(eroded.get(), X_OS, object.collisionGeometry().get(), Pose::Identity(), request,
+                      result) > 0;
 }
 
 // A lower bound on how deep `shape` at X_OS (object frame) is in the object: the deepest surface sample
@@ -170,6 +219,19 @@ std::vector<double> GraspValidator::linkSampleDepths(const ObjectModel& object, 
       });
 }
 
+std::vector<bool> GraspValidator::linkMayPenetrate(const ObjectModel& object, const Eigen::VectorXd& q,
+                                                   const Pose& X_OH, const ValidationOptions& o) const {
+  kinematics::HandData data(*hand_);
+  kinematics::forwardKinematics(*hand_, q, data);
+  std::vector<bool> may(hand_->links().size(), false);
+  for (std::size_t l = 0; l < hand_->links().size(); ++l) {
+    const double allowance = is_fingertip_link_[l] ? o.fingertip_link_penetration : o.other_link_penetration;
+    for (const auto& shape : hand_->links()[l].collision)
+      if (mayPenetrateDeeper(shape, X_OH * data.X_HL[l] * shape.X_LS, object, allowance)) may[l] = true;
+  }
+  return may;
+}
+
 std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& scene,
                                                           const Eigen::VectorXd& q, const Pose& X_OH) const {
   return perLinkDeepest(*hand_, link_shapes_, q, X_OH,
@@ -201,42 +263,56 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   if (r.epsilon > o.max_position_error && fail(ValidationFailure::PositionError)) return r;
   if (worst_angle > o.max_normal_angle && fail(ValidationFailure::NormalMisaligned)) return r;
   if (checker_->inCollision(data) && fail(ValidationFailure::SelfCollision)) return r;
-  // Link penetration (data holds the hand's forward kinematics at q). Up to the first link over its
-  // allowance unless all_checks: the pad links come last, as their pads touch the object in every
-  // candidate and so always need contacts computed, while a rejected hand mostly has a finger's middle link
-  // or the palm in the object.
-  bool penetrates = false;
-  // First the cheap bound from the surface samples (a kd-tree walk that stops at the first sample too deep;
-  // FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its allowance
-  // penetrates by at least that much, whatever FCL would add. Skipped for all_checks, which reports FCL's
-  // depths of every link.
+  // Link penetration (data holds the hand's forward kinematics at q), the pad links last: a rejected hand
+  // mostly has a finger's middle link or the palm in the object. Unless all_checks (FCL's contacts for every
+  // shape: the depths linkPenetrations reports), three passes over the links' shapes, each up to the first
+  // link over its allowance:
+  // 1. Which shapes may penetrate deeper than their allowance at all: those whose eroded shape meets the
+  //    object (mayPenetrateDeeper, FCL without contacts). A valid grasp's shapes, pads included, mostly clear
+  //    it, and then cost no contacts.
+  // 2. Of those, the cheap bound from the surface samples (a kd-tree walk that stops at the first sample too
+  //    deep; FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its
+  //    allowance penetrates by at least that much, whatever FCL would add. A cleared shape has no such
+  //    sample (one deeper than the allowance lies inside the eroded shape, so its triangle meets it).
+  // 3. FCL's contacts for the rest.
+  struct Shape {
+    int link;
+    std::size_t index;
+    Pose X_OS;
+    double allowance;
+  };
+  std::vector<Shape> suspects;
+  for (const int l : penetration_order_) {
+    const auto lu = static_cast<std::size_t>(l);
+    const double allowance = is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
+    const auto& shapes = hand_->links()[lu].collision;
+    for (std::size_t k = 0; k < shapes.size(); ++k) {
+      const Pose X_OS = X_OH * data.X_HL[lu] * shapes[k].X_LS;
+      if (all_checks || mayPenetrateDeeper(shapes[k], X_OS, object, allowance))
+        suspects.push_back({l, k, X_OS, allowance});
+    }
+  }
+  const auto& links = hand_->links();
   if (!all_checks)
-    for (const int l : penetration_order_) {
-      const auto lu = static_cast<std::size_t>(l);
-      const double allowance =
-          is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
-      const double bound =
-          linkDeepest(*hand_, link_shapes_, lu, data, X_OH,
-                      [&](const kinematics::CollisionShape& shape, const fcl::CollisionGeometryd&,
-                          const Pose& X_OS) { return sampleDepthBound(shape, X_OS, object, allowance); });
-      if (bound > allowance) {
+    for (const auto& sh : suspects) {
+      const double bound = sampleDepthBound(links[static_cast<std::size_t>(sh.link)].collision[sh.index],
+                                            sh.X_OS, object, sh.allowance);
+      if (bound > sh.allowance) {
         r.max_penetration = bound;
-        r.deepest_link = hand_->links()[lu].name;
+        r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
         fail(ValidationFailure::ObjectPenetration);
         return r;
       }
     }
-  for (const int l : penetration_order_) {
-    const double depth = linkDeepest(
-        *hand_, link_shapes_, static_cast<std::size_t>(l), data, X_OH,
-        [&](const kinematics::CollisionShape&, const fcl::CollisionGeometryd& geometry, const Pose& X_OS) {
-          return penetration(&geometry, X_OS, object, kValidationContacts);
-        });
+  bool penetrates = false;
+  for (const auto& sh : suspects) {
+    const double depth = penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(), sh.X_OS,
+                                     object, kValidationContacts);
     if (depth > r.max_penetration) {
       r.max_penetration = depth;
-      r.deepest_link = hand_->links()[l].name;
+      r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
     }
-    if (depth > (is_fingertip_link_[l] ? o.fingertip_link_penetration : o.other_link_penetration)) {
+    if (depth > sh.allowance) {
       penetrates = true;
       if (!all_checks) break;
     }

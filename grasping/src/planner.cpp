@@ -254,12 +254,14 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   const double min_pad_cos = std::cos(o.validation.max_normal_angle);
   auto passesScreen = [&](const std::vector<int>& tuple, bool leaf, Eval& e) {
     if (!o.screen_pad_normals || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
+    const auto a = Clock::now();
     for (int i = 0; i < f; ++i) contacts[i] = contactAt(tuple[i], leaf);
     const auto tips_H = kinematics::fingertipContacts(*hand_, e.q, screen_data);
     const Eigen::Matrix3d R_OH = fitHandPose(tips_H, contacts, o.least_squares.normal_weight).linear();
     bool passes = true;
     for (int i = 0; i < f && passes; ++i) passes = -(R_OH * tips_H[i].n).dot(contacts[i].n) >= min_pad_cos;
     ++st.screened;
+    st.screen_time_s += seconds(a, Clock::now());
     if (passes) {
       e.screened = true;
     } else {

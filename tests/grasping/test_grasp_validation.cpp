@@ -3,6 +3,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -72,8 +74,8 @@ TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
       stopped_early += fast.max_penetration < all.max_penetration;
       by_bound += fast.max_penetration < depth[fx().hand.linkIndex(fast.deepest_link)];
     } else {
-      ++clear;
-      EXPECT_EQ(fast.max_penetration, all.max_penetration) << n;
+      ++clear;  // links whose eroded shapes clear the box count 0 (linkMayPenetrate)
+      EXPECT_LE(fast.max_penetration, all.max_penetration) << n;
     }
   }
   std::printf("penetrating %d (stopped before the deepest link %d, by the samples' bound %d), clear %d\n",
@@ -121,6 +123,109 @@ TEST(Validator, SampleDepthBoundNeverExceedsFclDepth) {
   const auto cloud = ObjectModel::fromCloud("cloud", box.surfacePoints(), box.surfaceNormals());
   for (const double b : v.linkSampleDepths(cloud, fx().hand.openConfiguration(), Pose::Identity()))
     EXPECT_EQ(b, 0.0);
+}
+
+// The exact penetration depth of a triangle (object frame) into a box (half extents h, pose X_OS): the
+// shortest translation that separates them, by the separating-axis theorem the least overlap of their
+// projections over the 13 candidate axes (the box's 3 face normals, the triangle's normal, the 9 cross
+// products of their edges); 0 if some axis separates them.
+double trianglePenetrationIntoBox(const Eigen::Vector3d& h, const Pose& X_OS, const Eigen::Vector3d& a_O,
+                                  const Eigen::Vector3d& b_O, const Eigen::Vector3d& c_O) {
+  const Pose X_SO = X_OS.inverse();
+  const std::array<Eigen::Vector3d, 3> v{X_SO * a_O, X_SO * b_O, X_SO * c_O};
+  std::vector<Eigen::Vector3d> axes{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                    Eigen::Vector3d::UnitZ(), (v[1] - v[0]).cross(v[2] - v[0])};
+  for (int e = 0; e < 3; ++e)
+    for (int k = 0; k < 3; ++k) axes.push_back(Eigen::Vector3d::Unit(k).cross(v[(e + 1) % 3] - v[e]));
+  double depth = std::numeric_limits<double>::infinity();
+  for (const auto& axis : axes) {
+    if (axis.norm() < 1e-12) continue;
+    const Eigen::Vector3d n = axis.normalized();
+    const double r = h.dot(n.cwiseAbs());  // the box's projection: [-r, r]
+    const double lo = std::min({n.dot(v[0]), n.dot(v[1]), n.dot(v[2])});
+    const double hi = std::max({n.dot(v[0]), n.dot(v[1]), n.dot(v[2])});
+    depth = std::min(depth, std::min(r - lo, hi + r));  // push the triangle out along +n or -n
+    if (depth <= 0) return 0.0;
+  }
+  return depth;
+}
+
+// linkMayPenetrate (FCL's intersection test of the eroded shapes) against two independent depths: a link it
+// clears has no surface sample deeper than the erosion inside it (linkSampleDepths, the kd-tree walk: a
+// sample that deep lies inside the eroded shape, so its triangle meets it), and no triangle of the object's
+// mesh deeper than its allowance in any of its boxes (the exact depth above). FCL's own contacts
+// (linkPenetrations) may report more, as its depth along the centres' direction is not the shortest
+// separation (counted). Seeded hands around a box and rivella (a scanned mesh), many of them touching; and
+// the verdict of validate() is the one of FCL's depths of every link.
+TEST(Validator, LinksWhoseErodedShapesClearTheObjectAreWithinTheirAllowance) {
+  const auto& v = fx().planner.validator();
+  const ValidationOptions o;
+  const std::vector<ObjectModel> objects{
+      ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.06, 0.04))),
+      fx().catalog.loadObject("rivella")};
+  Rng rng(29);
+  for (const auto& object : objects) {
+    int cleared_touching = 0, suspects = 0, deep = 0, fcl_over = 0, exact_positive = 0;
+    for (int n = 0; n < 300; ++n) {
+      const auto [q, X_OH] = randomHand(rng, object.centerOfMass(), 0.1);
+      const auto may = v.linkMayPenetrate(object, q, X_OH, o);
+      const auto samples = v.linkSampleDepths(object, q, X_OH);
+      const auto depth = v.linkPenetrations(object, q, X_OH);
+      bool over = false;
+      for (std::size_t l = 0; l < depth.size(); ++l) {
+        const bool tip = std::find(v.fingertipLinks().begin(), v.fingertipLinks().end(),
+                                   static_cast<int>(l)) != v.fingertipLinks().end();
+        const double allowance = tip ? o.fingertip_link_penetration : o.other_link_penetration;
+        over = over || depth[l] > allowance;
+        if (fx().hand.links()[l].collision.empty()) {
+          EXPECT_FALSE(may[l]);
+          continue;
+        }
+        if (may[l]) {
+          ++suspects;
+          deep += depth[l] > allowance;
+          continue;
+        }
+        // The SDH's shapes are boxes (erosion allowance/√3) and the palm's cylinder (allowance/√2).
+        EXPECT_LE(samples[l], allowance / std::sqrt(2.0) + 1e-12) << object.name() << " " << n << " " << l;
+        if (depth[l] == 0.0) continue;
+        ++cleared_touching;
+        fcl_over += depth[l] > allowance;
+        kinematics::HandData fk(fx().hand);
+        kinematics::forwardKinematics(fx().hand, q, fk);
+        const auto& mesh = object.mesh();
+        for (const auto& shape : fx().hand.links()[l].collision) {
+          if (shape.type != kinematics::CollisionShape::Type::Box) continue;
+          const Pose X_OS = X_OH * fk.X_HL[l] * shape.X_LS;
+          double exact = 0.0;
+          for (std::size_t t = 0; t < mesh.numTriangles(); ++t) {
+            const auto i = mesh.triangles.col(static_cast<Eigen::Index>(t));
+            exact =
+                std::max(exact, trianglePenetrationIntoBox(0.5 * shape.size, X_OS, mesh.vertices.col(i[0]),
+                                                           mesh.vertices.col(i[1]), mesh.vertices.col(i[2])));
+          }
+          EXPECT_LE(exact, allowance + 1e-12) << object.name() << " hand " << n << " link " << l;
+          exact_positive += exact > 0.0;
+        }
+      }
+      kinematics::HandData data(fx().hand);
+      std::vector<Contact> contacts;
+      for (const auto& t : kinematics::fingertipContacts(fx().hand, q, data))
+        contacts.push_back(Contact{X_OH * t.p, -(X_OH.linear() * t.n)});
+      const auto r = v.validate(object, q, X_OH, contacts, o);
+      if (r.failure != ValidationFailure::SelfCollision) {
+        EXPECT_EQ(r.failure == ValidationFailure::ObjectPenetration, over) << object.name() << " " << n;
+      }
+    }
+    std::printf(
+        "%s: links cleared while touching %d (FCL's depth over the allowance %d, exact depth > 0 in %d "
+        "boxes); "
+        "not cleared %d, of them over the allowance %d\n",
+        object.name().c_str(), cleared_touching, fcl_over, exact_positive, suspects, deep);
+    EXPECT_GT(cleared_touching, 20) << object.name();
+    EXPECT_GT(exact_positive, 20) << object.name();
+    EXPECT_GT(deep, 50) << object.name();
+  }
 }
 
 TEST(Validator, FarContactsFailOnPositionError) {

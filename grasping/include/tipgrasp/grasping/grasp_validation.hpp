@@ -64,8 +64,10 @@ struct ValidationResult {
   /// Q1 at the achieved contacts; empty (q1 0) when validate() stopped before it, at an earlier failure or
   /// (not all_checks) at a LowQuality decided by an upper bound of Q1 below min_q1, with no hull built.
   GraspQuality quality;
-  /// Deepest penetration of any link into the object and which link, metres. When validate() stopped at a
-  /// penetration (not all_checks), the deepest of the links checked up to the first one over its allowance;
+  /// Deepest penetration of any link into the object and which link, metres. With all_checks, FCL's deepest
+  /// contact over every link (linkPenetrations). Otherwise only links whose eroded shapes meet the object
+  /// (GraspValidator::linkMayPenetrate) have their contacts computed, the others count 0; and when validate()
+  /// stopped at a penetration, the deepest of the links checked up to the first one over its allowance, or,
   /// when the surface samples' bound rejected a link (linkSampleDepths), that link and its bound (a lower
   /// bound on its depth: the true depth is at least this).
   double max_penetration = 0.0;
@@ -101,6 +103,17 @@ class GraspValidator {
   /// rejects a link on this bound before computing FCL's contacts.
   std::vector<double> linkSampleDepths(const ObjectModel& object, const Eigen::VectorXd& q,
                                        const Pose& X_OH) const;
+
+  /// Per link, whether it may penetrate the object deeper than its allowance (options'
+  /// fingertip_link_penetration or other_link_penetration): false when each of its primitive shapes, eroded
+  /// by an amount that keeps the translation separating any piece of the object (a triangle of the mesh, a
+  /// voxel of a cloud's octree) from the whole shape within the allowance (box: allowance/√3 per face,
+  /// cylinder: allowance/√2 in radius and half-length, sphere: allowance), meets no piece of the object. So a
+  /// link that is false has no surface sample deeper than its shapes' erosion, and (with an exact penetration
+  /// depth) no piece deeper than its allowance. True for a link with a mesh shape (no such test), false for
+  /// one without collision geometry. validate() computes FCL's contacts only for the shapes that may.
+  std::vector<bool> linkMayPenetrate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
+                                     const ValidationOptions& options) const;
 
   /// Deepest penetration of each link into the scene obstacles (0 if apart), metres.
   std::vector<double> sceneLinkPenetrations(const SceneObstacles& scene, const Eigen::VectorXd& q,

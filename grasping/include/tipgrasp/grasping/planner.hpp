@@ -153,6 +153,8 @@ struct PlanStatistics {
   double validation_time_s = 0.0;
   /// Leaf tuples screened (PlannerOptions::screen_pad_normals) and those it rejected.
   long screened = 0, screen_rejections = 0;
+  /// Time in that screen (forward kinematics and hand pose fit), s.
+  double screen_time_s = 0.0;
   /// Restarts whose every leaf candidate had Γ below PlannerOptions::min_candidate_gamma (none validated).
   int restarts_below_min_gamma = 0;
   /// Of those, the restarts abandoned above the leaves (PlannerOptions::abandon_below_min_gamma_margin).
