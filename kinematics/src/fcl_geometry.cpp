@@ -5,7 +5,7 @@
 namespace tipgrasp::kinematics {
 
 std::shared_ptr<fcl::CollisionGeometryd> makeFclMesh(const TriangleMesh& mesh) {
-  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
   std::vector<fcl::Vector3d> v;
   v.reserve(mesh.numVertices());
   for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) v.emplace_back(mesh.vertices.col(i));
