@@ -10,8 +10,9 @@
 // Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
 // MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
 // LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
-// iterations_per_level and candidate_assignments, SCREEN_PAD_NORMALS=0|1 screen_pad_normals; RESTART_MEMORY=p
-// gives each case's plans one RestartMemory, with restart_memory_probability p)
+// iterations_per_level and candidate_assignments, SCREEN_PAD_NORMALS=0|1 screen_pad_normals,
+// SKIP_CODE_MATCH_BELOW=m skip_code_match_below; RESTART_MEMORY=p gives each case's plans one RestartMemory,
+// with restart_memory_probability p)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -74,6 +75,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   if (const char* e = std::getenv("ITERATIONS_PER_LEVEL")) o.iterations_per_level = std::max(1, std::atoi(e));
   if (const char* e = std::getenv("CANDIDATE_ASSIGNMENTS")) o.candidate_assignments = std::atoi(e) != 0;
   if (const char* e = std::getenv("SCREEN_PAD_NORMALS")) o.screen_pad_normals = std::atoi(e) != 0;
+  if (const char* e = std::getenv("SKIP_CODE_MATCH_BELOW")) o.skip_code_match_below = std::atof(e);
   const char* restart_memory = std::getenv("RESTART_MEMORY");
   if (restart_memory) o.restart_memory_probability = std::atof(restart_memory);
   const int n = plansPerCase();

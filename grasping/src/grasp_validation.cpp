@@ -264,9 +264,8 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   if (worst_angle > o.max_normal_angle && fail(ValidationFailure::NormalMisaligned)) return r;
   if (checker_->inCollision(data) && fail(ValidationFailure::SelfCollision)) return r;
   // Link penetration (data holds the hand's forward kinematics at q), the pad links last: a rejected hand
-  // mostly has a finger's middle link or the palm in the object. Unless all_checks (FCL's contacts for every
-  // shape: the depths linkPenetrations reports), three passes over the links' shapes, each up to the first
-  // link over its allowance:
+  // mostly has a finger's middle link or the palm in the object. Three passes over the links' shapes, each up
+  // to the first link over its allowance unless all_checks (which skips the second):
   // 1. Which shapes may penetrate deeper than their allowance at all: those whose eroded shape meets the
   //    object (mayPenetrateDeeper, FCL without contacts). A valid grasp's shapes, pads included, mostly clear
   //    it, and then cost no contacts.
@@ -274,7 +273,10 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   //    deep; FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its
   //    allowance penetrates by at least that much, whatever FCL would add. A cleared shape has no such
   //    sample (one deeper than the allowance lies inside the eroded shape, so its triangle meets it).
-  // 3. FCL's contacts for the rest.
+  // 3. FCL's contacts for the rest. (FCL's depth of a mesh triangle is measured along the direction between
+  //    the triangle's and the shape's centres, not the shortest separation: with a large triangle it can
+  //    exceed the allowance for a shape whose eroded shape clears the object, e.g. 8.9 mm for a finger link
+  //    1.9 mm into the box, by the exact depth of the two boxes; such a shape passes.)
   struct Shape {
     int link;
     std::size_t index;
@@ -288,8 +290,7 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
     const auto& shapes = hand_->links()[lu].collision;
     for (std::size_t k = 0; k < shapes.size(); ++k) {
       const Pose X_OS = X_OH * data.X_HL[lu] * shapes[k].X_LS;
-      if (all_checks || mayPenetrateDeeper(shapes[k], X_OS, object, allowance))
-        suspects.push_back({l, k, X_OS, allowance});
+      if (mayPenetrateDeeper(shapes[k], X_OS, object, allowance)) suspects.push_back({l, k, X_OS, allowance});
     }
   }
   const auto& links = hand_->links();

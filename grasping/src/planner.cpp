@@ -81,6 +81,7 @@ Json toJson(const PlannerOptions& o) {
               {"q1_bound_ray", o.q1_bound_ray},
               {"search_quality", toJson(o.search_quality)},
               {"torque_scale_from_object", o.torque_scale_from_object},
+              {"skip_code_match_below_m", o.skip_code_match_below},
               {"least_squares",
                {{"max_iterations", o.least_squares.max_iterations},
                 {"normal_weight_m", o.least_squares.normal_weight}}},
@@ -114,13 +115,15 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0 ||
       std::isnan(o.min_candidate_gamma) || o.max_restarts_below_min_gamma < 0 ||
       !(o.abandon_below_min_gamma_margin >= 0.0) ||
-      !(o.restart_memory_probability >= 0.0 && o.restart_memory_probability <= 1.0))
+      !(o.restart_memory_probability >= 0.0 && o.restart_memory_probability <= 1.0) ||
+      !(o.skip_code_match_below >= 0.0))
     throw InvalidArgument(describeMismatch("PlannerOptions",
                                            "iterations_per_level >= 1, time_limit > 0, max_restarts >= 0, "
                                            "q1_bound_pool >= 0, min_candidate_gamma not NaN, "
                                            "max_restarts_below_min_gamma >= 0, "
                                            "abandon_below_min_gamma_margin >= 0, "
-                                           "restart_memory_probability in [0, 1]",
+                                           "restart_memory_probability in [0, 1], "
+                                           "skip_code_match_below >= 0",
                                            toJson(o).dump()));
   const int f = hand_->numFingertips();
   const auto top = hfts.level(0);
@@ -432,19 +435,26 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       if (!passesScreen(leaves, true, e)) continue;
       for (int i = 0; i < f; ++i) contacts[i] = contactAt(leaves[i], true);
       const auto a = Clock::now();
-      const auto match = matchGraspCode(*hand_, e.q, computeGraspCode(contacts, code_options), code_options,
-                                        o.least_squares);
+      // Θ_γ at its closed-form pose (its ε is the heuristic's error), then the code match unless that is
+      // already within skip_code_match_below, then the refinement.
       kinematics::HandData data(*hand_);
-      const auto tips_H = kinematics::fingertipContacts(*hand_, match.q, data);
-      const Pose X0 = fitHandPose(tips_H, contacts, o.least_squares.normal_weight);
-      const auto fit = refineGrasp(*hand_, match.q, X0, contacts, o.least_squares);
-      double e2_fit = 0, e2_heuristic = 0;
-      for (int i = 0; i < f; ++i) e2_fit += (X0 * tips_H[i].p - contacts[i].p).squaredNorm();
-      {
-        const auto raw_H = kinematics::fingertipContacts(*hand_, e.q, data);
-        const Pose Xr = fitHandPose(raw_H, contacts, o.least_squares.normal_weight);
-        for (int i = 0; i < f; ++i) e2_heuristic += (Xr * raw_H[i].p - contacts[i].p).squaredNorm();
+      const auto raw_H = kinematics::fingertipContacts(*hand_, e.q, data);
+      const Pose X_raw = fitHandPose(raw_H, contacts, o.least_squares.normal_weight);
+      double e2_heuristic = 0;
+      for (int i = 0; i < f; ++i) e2_heuristic += (X_raw * raw_H[i].p - contacts[i].p).squaredNorm();
+      double e2_fit = e2_heuristic;
+      Eigen::VectorXd q0 = e.q;
+      Pose X0 = X_raw;
+      if (!(std::sqrt(e2_heuristic) < o.skip_code_match_below)) {
+        q0 = matchGraspCode(*hand_, e.q, computeGraspCode(contacts, code_options), code_options,
+                            o.least_squares)
+                 .q;
+        const auto tips_H = kinematics::fingertipContacts(*hand_, q0, data);
+        X0 = fitHandPose(tips_H, contacts, o.least_squares.normal_weight);
+        e2_fit = 0;
+        for (int i = 0; i < f; ++i) e2_fit += (X0 * tips_H[i].p - contacts[i].p).squaredNorm();
       }
+      const auto fit = refineGrasp(*hand_, q0, X0, contacts, o.least_squares);
       const auto b = Clock::now();
       st.post_optimization_time_s += seconds(a, b);
       const auto v = validator_.validate(object, fit.q, fit.X_OH, contacts, o.validation);

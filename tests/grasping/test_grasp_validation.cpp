@@ -37,9 +37,10 @@ TEST(Validator, HandInsideTheObjectPenetrates) {
 }
 
 // validate() stops at the first link over its allowance (pad links last): the verdict must be the one of
-// every link's depth (linkPenetrations, and validate with all_checks), and what it reports a depth of a link
-// over the allowance. Seeded hands around a box, each with its own fingertips as the contacts (ε = 0, normals
-// aligned), so that the penetration check decides.
+// the depths of every link that may penetrate (linkPenetrations of the links linkMayPenetrate keeps, and
+// validate with all_checks), and what it reports a depth of a link over the allowance. Seeded hands around a
+// box, each with its own fingertips as the contacts (ε = 0, normals aligned), so that the penetration check
+// decides.
 TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
   const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.06, 0.04)));
   const auto& v = fx().planner.validator();
@@ -56,15 +57,19 @@ TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
     if (fast.failure == ValidationFailure::SelfCollision) continue;
     const auto all = v.validate(box, q, X_OH, contacts, o, true);
     const auto depth = v.linkPenetrations(box, q, X_OH);
+    const auto may = v.linkMayPenetrate(box, q, X_OH, o);
     bool over = false;
+    double deepest_may = 0.0;
     for (std::size_t l = 0; l < depth.size(); ++l) {
+      if (!may[l]) continue;  // cleared: within its allowance (the test below checks that independently)
       const bool tip = std::find(v.fingertipLinks().begin(), v.fingertipLinks().end(), static_cast<int>(l)) !=
                        v.fingertipLinks().end();
       over = over || depth[l] > (tip ? o.fingertip_link_penetration : o.other_link_penetration);
+      deepest_may = std::max(deepest_may, depth[l]);
     }
     EXPECT_EQ(fast.failure == ValidationFailure::ObjectPenetration, over) << n;
     EXPECT_EQ(all.failure, fast.failure) << n;
-    EXPECT_EQ(all.max_penetration, *std::max_element(depth.begin(), depth.end())) << n;
+    EXPECT_LE(all.max_penetration, deepest_may + 1e-12) << n;
     if (over) {
       ++penetrating;
       // FCL's depth of the link it stopped at, or the samples' lower bound on it.

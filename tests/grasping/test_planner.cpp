@@ -73,6 +73,65 @@ TEST_P(PlannerOnObject, FoundGraspsPassTheValidatorIndependentlyAndHaveSmallErro
 
 INSTANTIATE_TEST_SUITE_P(PaperObjects, PlannerOnObject, ::testing::Values("box", "ball", "rivella"));
 
+// The exact penetration depth of two boxes (half extents ha at X_OA, hb at the object frame's origin,
+// axis-aligned), both solid: the least overlap of their projections over the 15 separating-axis candidates
+// (each box's 3 face normals and the 9 cross products of their edges); ≤ 0 if they are apart.
+double boxBoxDepth(const Eigen::Vector3d& ha, const Pose& X_OA, const Eigen::Vector3d& hb) {
+  const Eigen::Matrix3d R = X_OA.linear();
+  std::vector<Eigen::Vector3d> axes;
+  for (int k = 0; k < 3; ++k) {
+    axes.push_back(Eigen::Vector3d::Unit(k));
+    axes.push_back(R.col(k));
+    for (int j = 0; j < 3; ++j) axes.push_back(Eigen::Vector3d::Unit(k).cross(R.col(j)));
+  }
+  double depth = std::numeric_limits<double>::infinity();
+  for (const auto& axis : axes) {
+    if (axis.norm() < 1e-9) continue;
+    const Eigen::Vector3d n = axis.normalized();
+    const double ra = ha.dot((R.transpose() * n).cwiseAbs()), rb = hb.dot(n.cwiseAbs());
+    depth = std::min(depth, ra + rb - std::abs(n.dot(X_OA.translation())));
+  }
+  return depth;
+}
+
+// The box is a solid 5 x 7 x 10 cm box: every link box of every grasp found on it must lie within its
+// allowance of it by the exact solid depth above, an oracle independent of FCL and of the validator's eroded
+// shapes. (FCL's triangle contacts overstate some of these: counted.)
+TEST(Planner, GraspsOnTheBoxPenetrateItByNoMoreThanTheAllowancesByTheExactBoxDepth) {
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  const PlannerOptions o = testOptions();
+  const auto& v = fx().planner.validator();
+  Rng rng(13);
+  int found = 0, touching = 0, fcl_over = 0;
+  for (int i = 0; i < 16; ++i) {
+    const auto r = fx().planner.plan(object, hfts, o, rng);
+    if (!r.found()) continue;
+    ++found;
+    kinematics::HandData fk(fx().hand);
+    kinematics::forwardKinematics(fx().hand, r.q, fk);
+    const auto fcl_depth = v.linkPenetrations(object, r.q, r.X_OH);
+    for (std::size_t l = 0; l < fx().hand.links().size(); ++l) {
+      const bool tip = std::find(v.fingertipLinks().begin(), v.fingertipLinks().end(), static_cast<int>(l)) !=
+                       v.fingertipLinks().end();
+      const double allowance =
+          tip ? o.validation.fingertip_link_penetration : o.validation.other_link_penetration;
+      double deepest = 0.0;
+      for (const auto& shape : fx().hand.links()[l].collision)
+        if (shape.type == kinematics::CollisionShape::Type::Box)
+          deepest = std::max(deepest, boxBoxDepth(0.5 * shape.size, r.X_OH * fk.X_HL[l] * shape.X_LS,
+                                                  Eigen::Vector3d(0.025, 0.035, 0.05)));
+      EXPECT_LE(deepest, allowance + 1e-9) << "plan " << i << " " << fx().hand.links()[l].name;
+      touching += deepest > 0.0;
+      fcl_over += fcl_depth[l] > allowance;
+    }
+  }
+  std::printf("%d grasps, %d touching link boxes, %d links FCL's contacts put over their allowance\n", found,
+              touching, fcl_over);
+  EXPECT_GE(found, 12);
+  EXPECT_GT(touching, 3 * found);  // the pads at least
+}
+
 TEST(Planner, SameSeedSameGrasp) {
   const auto object = fx().catalog.loadObject("box");
   const Hfts hfts = Hfts::build(object);

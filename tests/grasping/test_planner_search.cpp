@@ -354,4 +354,39 @@ TEST(Planner, RestartMemoryStartsRestartsWhereEarlierPlansSucceeded) {
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng, &memory), InvalidArgument);
 }
 
+// skip_code_match_below: a candidate whose heuristic hand already lies within the threshold of its contacts
+// goes to the refinement as it is (its fit error is then the heuristic's own, exactly); every other one is
+// code-matched first (its fit error differs). Seeded plans on the box with the kd-tree heuristic, whose
+// hands are off by millimetres to centimetres; the grasps stay valid under the independent re-validation.
+TEST(Planner, CodeMatchIsSkippedExactlyForHandsAlreadyNearTheirContacts) {
+  const auto object = fx().catalog.loadObject("box");
+  const Hfts hfts = Hfts::build(object);
+  ValidationOptions v = testOptions().validation;
+  v.quality.torque_scale = 1.0 / object.maxRadius();
+  int skipped = 0, matched = 0;
+  for (const double threshold : {0.0, 0.004, 1.0}) {
+    PlannerOptions o = testOptions();
+    o.skip_code_match_below = threshold;
+    Rng rng(5);
+    for (int i = 0; i < 6; ++i) {
+      const auto r = fx().planner.plan(object, hfts, o, rng);
+      ASSERT_TRUE(r.found());
+      EXPECT_TRUE(fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, true).valid());
+      if (r.epsilon_heuristic < threshold) {
+        EXPECT_EQ(r.epsilon_fit, r.epsilon_heuristic) << threshold << " " << i;
+        ++skipped;
+      } else {
+        EXPECT_NE(r.epsilon_fit, r.epsilon_heuristic) << threshold << " " << i;
+        ++matched;
+      }
+    }
+  }
+  EXPECT_GE(skipped, 6);  // all of the threshold-1 m plans
+  EXPECT_GE(matched, 6);  // all of the threshold-0 plans
+  PlannerOptions bad = testOptions();
+  bad.skip_code_match_below = -1e-3;
+  Rng rng(1);
+  EXPECT_THROW(fx().planner.plan(object, hfts, bad, rng), InvalidArgument);
+}
+
 }  // namespace

@@ -64,9 +64,9 @@ struct ValidationResult {
   /// Q1 at the achieved contacts; empty (q1 0) when validate() stopped before it, at an earlier failure or
   /// (not all_checks) at a LowQuality decided by an upper bound of Q1 below min_q1, with no hull built.
   GraspQuality quality;
-  /// Deepest penetration of any link into the object and which link, metres. With all_checks, FCL's deepest
-  /// contact over every link (linkPenetrations). Otherwise only links whose eroded shapes meet the object
-  /// (GraspValidator::linkMayPenetrate) have their contacts computed, the others count 0; and when validate()
+  /// Deepest penetration of any link into the object and which link, metres: FCL's deepest contact (64 at
+  /// most per shape) over the shapes whose eroded shapes meet the object (GraspValidator::linkMayPenetrate;
+  /// the others count 0). Without all_checks, when validate()
   /// stopped at a penetration, the deepest of the links checked up to the first one over its allowance, or,
   /// when the surface samples' bound rejected a link (linkSampleDepths), that link and its bound (a lower
   /// bound on its depth: the true depth is at least this).
@@ -85,15 +85,20 @@ class GraspValidator {
   /// Checks the hand at q (within limits) and X_OH against `object`; `contacts_O` are the planned contacts.
   /// Checks in order: ε, pad normals, self-collision, link penetration, scene collision, force
   /// closure, Q1 at least options.min_q1; stops at the first
-  /// failure unless `all_checks`.
+  /// failure unless `all_checks`. A link penetrates (ObjectPenetration) if one of its shapes may
+  /// (linkMayPenetrate) and FCL's deepest contact of that shape, or (not all_checks) the surface samples'
+  /// bound on it, exceeds the link's allowance; a shape whose eroded shape clears the object passes whatever
+  /// FCL's contacts would report (FCL measures a triangle's depth along the centres' direction, which can
+  /// exceed the shortest separation several times over on large triangles).
   ValidationResult validate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
                             const std::vector<Contact>& contacts_O, const ValidationOptions& options,
                             bool all_checks = false) const;
 
   /// Deepest penetration of each link with collision geometry into the object (0 if apart), metres: FCL's
-  /// deepest contact over all contacts. validate() asks FCL for at most 64 contacts per link (with all_checks
-  /// too), which can report a link deep in a finely meshed scan shallower than it is; its samples' bound
-  /// (linkSampleDepths) rejects those links first.
+  /// deepest contact over all contacts, for every shape. validate() asks FCL for at most 64 contacts per
+  /// shape (with all_checks too), and only for shapes that may penetrate (linkMayPenetrate); 64 can report a
+  /// link deep in a finely meshed scan shallower than it is, and its samples' bound (linkSampleDepths)
+  /// rejects those links first.
   std::vector<double> linkPenetrations(const ObjectModel& object, const Eigen::VectorXd& q,
                                        const Pose& X_OH) const;
 

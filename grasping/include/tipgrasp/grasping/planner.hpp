@@ -125,6 +125,17 @@ struct PlannerOptions {
   GraspQualityOptions search_quality{1.0, 4};
   bool torque_scale_from_object = true;
   LeastSquaresOptions least_squares;
+  /// A leaf candidate's hand is post-optimized in two steps: the code match (matchGraspCode: joints that
+  /// reproduce the contacts' grasp code), then the joint-and-pose refinement (refineGrasp) from the match at
+  /// its closed-form pose. When the heuristic's Θ_γ at its own closed-form pose already puts the fingertips
+  /// within this of the contacts (ε, metres), the match is skipped and the refinement starts from Θ_γ.
+  /// 0: always match. Measured (bench_planner, SKIP_CODE_MATCH_BELOW, 100-150 plans per case): from up to
+  /// 1 cm the refinement reaches the same grasps with or without the match (R* on rivella, box, key, pen,
+  /// jug, ball: identical ε, Q1 and failed validations; R and the kd-tree baseline: failed validations and
+  /// Q1 within 1%, the pen's kd-tree 9.5 → 8.7 failures), and the post-optimization's share of R*'s plan
+  /// time falls from 0.19 to 0.10 (rivella), 0.25 to 0.15 (box), 0.31 to 0.21 (key), of R's from 0.40 to
+  /// 0.30 (key), 0.14 to 0.07 (rivella).
+  double skip_code_match_below = 0.01;
   /// Validation; its quality's torque scale follows the same rule. Its scene (if any) is also used while
   /// searching: contacts nearer the scene's table than table_contact_clearance (metres; the node's mean
   /// position, or the sample at the leaves) are not searched, as a fingertip there puts its finger into the
