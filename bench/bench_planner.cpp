@@ -375,6 +375,35 @@ void BM_RefineGrasp(benchmark::State& state, bool use_ceres) {
 BENCHMARK_CAPTURE(BM_RefineGrasp, ours, false)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_RefineGrasp, ceres, true)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The pad-normal screen's and every candidate's closed-form hand pose (fitHandPose, weighted Kabsch with a
+// 3 x 3 SVD) on 64 seeded fingertip-contact sets, and the forward kinematics it follows (fingertipContacts).
+void BM_FitHandPose(benchmark::State& state) {
+  const auto& hand = setup().hand;
+  Rng rng(43);
+  kinematics::HandData data(hand);
+  std::vector<std::pair<std::vector<Contact>, std::vector<Contact>>> problems;
+  std::vector<Eigen::VectorXd> qs;
+  for (int i = 0; i < 64; ++i) {
+    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(hand, rng);
+    qs.push_back(q);
+    const auto tips = kinematics::fingertipContacts(hand, q, data);
+    std::vector<Contact> contacts;
+    for (const auto& t : tips)
+      contacts.push_back({t.p + 0.01 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()), -t.n});
+    problems.emplace_back(tips, contacts);
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto k = i++ % problems.size();
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(fitHandPose(problems[k].first, problems[k].second, 0.005).translation().x());
+    else
+      benchmark::DoNotOptimize(kinematics::fingertipContacts(hand, qs[k], data).front().p.x());
+  }
+}
+// Arg: 0 = fitHandPose, 1 = fingertipContacts (forward kinematics).
+BENCHMARK(BM_FitHandPose)->Arg(0)->Arg(1)->Unit(benchmark::kNanosecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {
