@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <unordered_map>
 
 #include "tipgrasp/core/error.hpp"
@@ -438,10 +439,15 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       // Θ_γ at its closed-form pose (its ε is the heuristic's error), then the code match unless that is
       // already within skip_code_match_below, then the refinement.
       kinematics::HandData data(*hand_);
-      const auto raw_H = kinematics::fingertipContacts(*hand_, e.q, data);
-      const Pose X_raw = fitHandPose(raw_H, contacts, o.least_squares.normal_weight);
-      double e2_heuristic = 0;
-      for (int i = 0; i < f; ++i) e2_heuristic += (X_raw * raw_H[i].p - contacts[i].p).squaredNorm();
+      // The closed-form pose of the hand at q on the contacts, and its ε².
+      const auto closedFormPose = [&](const Eigen::VectorXd& q) {
+        const auto tips_H = kinematics::fingertipContacts(*hand_, q, data);
+        const Pose X = fitHandPose(tips_H, contacts, o.least_squares.normal_weight);
+        double e2 = 0;
+        for (int i = 0; i < f; ++i) e2 += (X * tips_H[i].p - contacts[i].p).squaredNorm();
+        return std::make_pair(X, e2);
+      };
+      const auto [X_raw, e2_heuristic] = closedFormPose(e.q);
       double e2_fit = e2_heuristic;
       Eigen::VectorXd q0 = e.q;
       Pose X0 = X_raw;
@@ -449,10 +455,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
         q0 = matchGraspCode(*hand_, e.q, computeGraspCode(contacts, code_options), code_options,
                             o.least_squares)
                  .q;
-        const auto tips_H = kinematics::fingertipContacts(*hand_, q0, data);
-        X0 = fitHandPose(tips_H, contacts, o.least_squares.normal_weight);
-        e2_fit = 0;
-        for (int i = 0; i < f; ++i) e2_fit += (X0 * tips_H[i].p - contacts[i].p).squaredNorm();
+        std::tie(X0, e2_fit) = closedFormPose(q0);
       }
       const auto fit = refineGrasp(*hand_, q0, X0, contacts, o.least_squares);
       const auto b = Clock::now();

@@ -2,9 +2,12 @@
 // The planner tests' shared fixture: the SDH, a small kd-tree heuristic (for test speed), its planner and
 // the object catalog, built once per test executable.
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
@@ -26,6 +29,34 @@ struct Fixture {
 inline const Fixture& fx() {
   static const Fixture f;
   return f;
+}
+
+// The exact penetration depth of a convex polytope into a box of half extents h centred at the origin of
+// its frame S, both solid: the shortest separating translation, by the separating-axis theorem the least
+// overlap of their projections over the candidate axes, which are the box's 3 face normals, the polytope's
+// face normals and the cross products of the box's edges with the polytope's edge directions (vertices,
+// normals and edges in S). ≤ 0 if some axis separates them.
+inline double convexPenetrationIntoBox(const Eigen::Vector3d& h, const std::vector<Eigen::Vector3d>& vertices,
+                                       const std::vector<Eigen::Vector3d>& normals,
+                                       const std::vector<Eigen::Vector3d>& edges) {
+  std::vector<Eigen::Vector3d> axes = normals;
+  for (int k = 0; k < 3; ++k) {
+    axes.push_back(Eigen::Vector3d::Unit(k));
+    for (const auto& e : edges) axes.push_back(Eigen::Vector3d::Unit(k).cross(e));
+  }
+  double depth = std::numeric_limits<double>::infinity();
+  for (const auto& axis : axes) {
+    if (axis.norm() < 1e-9) continue;
+    const Eigen::Vector3d n = axis.normalized();
+    const double r = h.dot(n.cwiseAbs());  // the box's projection: [-r, r]
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& v : vertices) {
+      lo = std::min(lo, n.dot(v));
+      hi = std::max(hi, n.dot(v));
+    }
+    depth = std::min(depth, std::min(r - lo, hi + r));  // push the polytope out along +n or -n
+  }
+  return depth;
 }
 
 // A seeded random hand: q uniform within the joint limits, X_OH a uniform rotation and a position uniform in

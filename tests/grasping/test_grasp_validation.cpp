@@ -3,7 +3,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -130,29 +129,14 @@ TEST(Validator, SampleDepthBoundNeverExceedsFclDepth) {
     EXPECT_EQ(b, 0.0);
 }
 
-// The exact penetration depth of a triangle (object frame) into a box (half extents h, pose X_OS): the
-// shortest translation that separates them, by the separating-axis theorem the least overlap of their
-// projections over the 13 candidate axes (the box's 3 face normals, the triangle's normal, the 9 cross
-// products of their edges); 0 if some axis separates them.
+// The exact penetration depth of a triangle (object frame) into a box (half extents h, pose X_OS)
+// (convexPenetrationIntoBox: 13 axes); 0 if they are apart.
 double trianglePenetrationIntoBox(const Eigen::Vector3d& h, const Pose& X_OS, const Eigen::Vector3d& a_O,
                                   const Eigen::Vector3d& b_O, const Eigen::Vector3d& c_O) {
   const Pose X_SO = X_OS.inverse();
-  const std::array<Eigen::Vector3d, 3> v{X_SO * a_O, X_SO * b_O, X_SO * c_O};
-  std::vector<Eigen::Vector3d> axes{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
-                                    Eigen::Vector3d::UnitZ(), (v[1] - v[0]).cross(v[2] - v[0])};
-  for (int e = 0; e < 3; ++e)
-    for (int k = 0; k < 3; ++k) axes.push_back(Eigen::Vector3d::Unit(k).cross(v[(e + 1) % 3] - v[e]));
-  double depth = std::numeric_limits<double>::infinity();
-  for (const auto& axis : axes) {
-    if (axis.norm() < 1e-12) continue;
-    const Eigen::Vector3d n = axis.normalized();
-    const double r = h.dot(n.cwiseAbs());  // the box's projection: [-r, r]
-    const double lo = std::min({n.dot(v[0]), n.dot(v[1]), n.dot(v[2])});
-    const double hi = std::max({n.dot(v[0]), n.dot(v[1]), n.dot(v[2])});
-    depth = std::min(depth, std::min(r - lo, hi + r));  // push the triangle out along +n or -n
-    if (depth <= 0) return 0.0;
-  }
-  return depth;
+  const std::vector<Eigen::Vector3d> v{X_SO * a_O, X_SO * b_O, X_SO * c_O};
+  return std::max(0.0, convexPenetrationIntoBox(h, v, {(v[1] - v[0]).cross(v[2] - v[0])},
+                                                {v[1] - v[0], v[2] - v[1], v[0] - v[2]}));
 }
 
 // linkMayPenetrate (FCL's intersection test of the eroded shapes) against two independent depths: a link it

@@ -73,25 +73,16 @@ TEST_P(PlannerOnObject, FoundGraspsPassTheValidatorIndependentlyAndHaveSmallErro
 
 INSTANTIATE_TEST_SUITE_P(PaperObjects, PlannerOnObject, ::testing::Values("box", "ball", "rivella"));
 
-// The exact penetration depth of two boxes (half extents ha at X_OA, hb at the object frame's origin,
-// axis-aligned), both solid: the least overlap of their projections over the 15 separating-axis candidates
-// (each box's 3 face normals and the 9 cross products of their edges); ≤ 0 if they are apart.
+// The exact penetration depth of two solid boxes (half extents ha at X_OA, hb axis-aligned at the object
+// frame's origin) (convexPenetrationIntoBox: 15 axes); ≤ 0 if they are apart.
 double boxBoxDepth(const Eigen::Vector3d& ha, const Pose& X_OA, const Eigen::Vector3d& hb) {
   const Eigen::Matrix3d R = X_OA.linear();
-  std::vector<Eigen::Vector3d> axes;
-  for (int k = 0; k < 3; ++k) {
-    axes.push_back(Eigen::Vector3d::Unit(k));
-    axes.push_back(R.col(k));
-    for (int j = 0; j < 3; ++j) axes.push_back(Eigen::Vector3d::Unit(k).cross(R.col(j)));
-  }
-  double depth = std::numeric_limits<double>::infinity();
-  for (const auto& axis : axes) {
-    if (axis.norm() < 1e-9) continue;
-    const Eigen::Vector3d n = axis.normalized();
-    const double ra = ha.dot((R.transpose() * n).cwiseAbs()), rb = hb.dot(n.cwiseAbs());
-    depth = std::min(depth, ra + rb - std::abs(n.dot(X_OA.translation())));
-  }
-  return depth;
+  std::vector<Eigen::Vector3d> corners;
+  for (int c = 0; c < 8; ++c)
+    corners.push_back(
+        X_OA * Eigen::Vector3d(c & 1 ? ha.x() : -ha.x(), c & 2 ? ha.y() : -ha.y(), c & 4 ? ha.z() : -ha.z()));
+  const std::vector<Eigen::Vector3d> axes_A{R.col(0), R.col(1), R.col(2)};
+  return convexPenetrationIntoBox(hb, corners, axes_A, axes_A);
 }
 
 // The box is a solid 5 x 7 x 10 cm box: every link box of every grasp found on it must lie within its
