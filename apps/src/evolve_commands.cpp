@@ -1,6 +1,7 @@
 #include "tipgrasp/apps/evolve_commands.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -139,20 +140,55 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
     return nullptr;
   }
   const int g = *memory.latestGeneration();
-  auto train = [&](const std::vector<learning::Experience>& all, const char* tag) {
-    Rng rng(mixSeed(o.seed, tag, g));
-    const auto experiences = strongestExperiences(all, o.rstar_strongest_share);
-    auto rstar = learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng);
-    memory.putModel("rstar", g, rstar->serialize());
-    progress << "R*: trained on " << experiences.size() << " of |M*_E| = " << all.size() << " experiences"
-             << std::endl;
-    return rstar;
-  };
   const auto rf = learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second);
   const PlanningSession with_r(hand, cache, rf);
+  std::filesystem::create_directories(o.out_dir);
+  // R* trained o.rstar_candidates times (candidate 0 with the seed a single model has), the one whose
+  // practice plans took least time relative to R's kept (EvolveOptions::rstar_candidates). The practice
+  // plans draw from their own streams ("practice"), the same for every candidate and for R.
+  std::map<std::string, double> r_practice_s;  // R's mean practice plan time per object
+  const auto practice = [&](const PlanningSession& s, const std::string& n) {
+    return evaluate(s, objects, n, g, "practice", o.rstar_practice_plans, o.planner, o.seed).mean_time_s;
+  };
+  std::ofstream candidates_csv(o.out_dir / "rstar_candidates.csv");
+  candidates_csv << "model,candidate,coverage_threshold,practice_cost,kept\n";
+  auto train = [&](const std::vector<learning::Experience>& all, const std::string& tag) {
+    const auto experiences = strongestExperiences(all, o.rstar_strongest_share);
+    const double floor = experienceQualityFloor(all);
+    std::vector<std::shared_ptr<const learning::ForestHeuristic>> models;
+    std::vector<double> costs;
+    for (int k = 0; k < o.rstar_candidates; ++k) {
+      Rng rng(mixSeed(o.seed, k == 0 ? tag : tag + "/candidate" + std::to_string(k), g));
+      models.push_back(learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng));
+      if (o.rstar_candidates == 1) break;
+      const PlanningSession s(hand, cache, rf, models.back(), floor);
+      double cost = 0.0;
+      for (const auto& n : o.eval_objects) {
+        if (!r_practice_s.count(n)) r_practice_s[n] = practice(with_r, n);
+        cost += practice(s, n) / std::max(r_practice_s[n], 1e-9);
+      }
+      costs.push_back(cost);
+      progress << "R* (" << tag << ") candidate " << k << ": practice R*/R summed over "
+               << o.eval_objects.size() << " objects " << fmt(cost) << std::endl;
+    }
+    const auto kept =
+        costs.empty()
+            ? 0
+            : static_cast<std::size_t>(std::min_element(costs.begin(), costs.end()) - costs.begin());
+    for (std::size_t k = 0; k < models.size(); ++k)
+      candidates_csv << tag << "," << k << "," << fmt(models[k]->coverageThreshold()) << ","
+                     << (costs.empty() ? std::string("") : fmt(costs[k])) << "," << (k == kept) << "\n";
+    candidates_csv.flush();
+    memory.putModel("rstar", g, models[kept]->serialize());
+    progress << "R*: trained on " << experiences.size() << " of |M*_E| = " << all.size() << " experiences"
+             << (models.size() > 1
+                     ? ", kept candidate " + std::to_string(kept) + " of " + std::to_string(models.size())
+                     : std::string())
+             << std::endl;
+    return models[kept];
+  };
   auto with_rstar = std::make_unique<PlanningSession>(hand, cache, rf, train(stars, "rstar"),
                                                       experienceQualityFloor(stars));
-  std::filesystem::create_directories(o.out_dir);
   std::ofstream csv(o.out_dir / "rstar_table.csv");
   csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
          "time_s_mean,time_s_std,fell_back";
@@ -240,6 +276,10 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     throw InvalidArgument(describeMismatch(
         "evolve R* options", "--rstar-adapt >= 0 and --rstar-strongest in (0, 1]",
         std::to_string(o.rstar_adapt_experiences) + " and " + std::to_string(o.rstar_strongest_share)));
+  if (o.rstar_candidates < 1 || o.rstar_practice_plans < 1)
+    throw InvalidArgument(describeMismatch(
+        "evolve --rstar-candidates, --rstar-practice", "two counts >= 1",
+        std::to_string(o.rstar_candidates) + " and " + std::to_string(o.rstar_practice_plans)));
   if (!(o.table_restart_memory >= 0.0 && o.table_restart_memory <= 1.0))
     throw InvalidArgument(describeMismatch("evolve --table-restart-memory", "a probability in [0, 1]",
                                            std::to_string(o.table_restart_memory)));

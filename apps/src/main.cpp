@@ -161,6 +161,17 @@ int run(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   evolve
+      ->add_option("--rstar-candidates", evolve_options.rstar_candidates,
+                   "Train R* this many times (seeds) and keep the model whose practice plans are fastest "
+                   "relative to R's (1: one model, no practice)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  evolve
+      ->add_option("--rstar-practice", evolve_options.rstar_practice_plans,
+                   "Practice plans per evaluation object and R* candidate")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  evolve
       ->add_option("--rstar-strongest", evolve_options.rstar_strongest_share,
                    "R* learns from this share of each object's experiences, the most stable (by Q1)")
       ->check(CLI::Range(0.0, 1.0))

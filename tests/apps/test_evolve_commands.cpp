@@ -10,8 +10,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -55,7 +57,31 @@ apps::EvolveOptions smallEvolution(const fs::path& dir, int generations) {
   o.kdtree_baseline = false;
   o.planner.alpha = apps::defaultAlpha("forest");
   o.planner.time_limit = 2.0;
+  o.rstar_candidates = 1;  // one R* model, no practice (RStarKeepsTheCandidate… below tests the choice)
   return o;
+}
+
+// rstar_candidates.csv's rows: model, candidate, coverage threshold, practice cost, kept.
+struct CandidateRow {
+  std::string model;
+  int candidate = -1;
+  double threshold = 0, cost = 0;
+  bool kept = false;
+};
+std::vector<CandidateRow> readCandidates(const fs::path& csv_path) {
+  std::ifstream csv(csv_path);
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "model,candidate,coverage_threshold,practice_cost,kept");
+  std::vector<CandidateRow> rows;
+  while (std::getline(csv, line)) {
+    std::stringstream in(line);
+    std::string field[5];
+    for (auto& f : field) std::getline(in, f, ',');
+    rows.push_back({field[0], std::stoi(field[1]), std::stod(field[2]),
+                    field[3].empty() ? std::nan("") : std::stod(field[3]), field[4] == "1"});
+  }
+  return rows;
 }
 
 // Planning with a memory's R in these tests: its α and a generous budget (they assert outcomes, not speed).
@@ -287,14 +313,68 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
   fs::remove_all(dir);
 }
 
+// R* is trained with several seeds and the candidate whose practice plans were fastest relative to R's is
+// the one stored; candidate 0 is the model a single training gives.
+TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZeroIsTheSingleModel) {
+  const auto dir = tempDir("evolve_candidates");
+  auto o = smallEvolution(dir, 4);
+  o.train_rstar = true;
+  o.rstar_min_experiences = 60;
+  o.table_grasps = 1;
+  o.rstar_adapt_experiences = 0;
+  o.rstar_candidates = 3;
+  o.rstar_practice_plans = 3;
+  std::ostringstream log;
+  apps::runEvolution(o, log);
+  const auto hand = apps::loadHand("sdh");
+  const auto rows = readCandidates(o.out_dir / "rstar_candidates.csv");
+  ASSERT_EQ(rows.size(), 3u) << log.str();
+  int kept = -1;
+  double best = std::numeric_limits<double>::infinity();
+  int argmin = -1;
+  for (const auto& r : rows) {
+    EXPECT_EQ(r.model, "rstar");
+    ASSERT_TRUE(std::isfinite(r.cost) && r.cost > 0) << r.candidate;
+    if (r.kept) {
+      EXPECT_EQ(kept, -1) << "one candidate kept";
+      kept = r.candidate;
+    }
+    if (r.cost < best) {
+      best = r.cost;
+      argmin = r.candidate;
+    }
+  }
+  EXPECT_EQ(kept, argmin);
+  // Different seeds, different models (their coverage thresholds differ), and the stored one is the kept one.
+  EXPECT_NE(rows[0].threshold, rows[1].threshold);
+  EXPECT_NE(rows[1].threshold, rows[2].threshold);
+  const auto stored = learning::ForestHeuristic::deserialize(
+      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+  EXPECT_NEAR(stored->coverageThreshold(), rows[static_cast<std::size_t>(kept)].threshold,
+              1e-5 * std::abs(rows[static_cast<std::size_t>(kept)].threshold) + 1e-9);
+  // One candidate: no practice, and the model is candidate 0 of the run above (same seed, same experiences).
+  o.rstar_candidates = 1;
+  apps::runEvolution(o, log);
+  const auto single = readCandidates(o.out_dir / "rstar_candidates.csv");
+  ASSERT_EQ(single.size(), 1u);
+  EXPECT_TRUE(single[0].kept);
+  EXPECT_TRUE(std::isnan(single[0].cost));
+  const auto one = learning::ForestHeuristic::deserialize(
+      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+  EXPECT_NEAR(one->coverageThreshold(), rows[0].threshold, 1e-5 * std::abs(rows[0].threshold) + 1e-9);
+  fs::remove_all(dir);
+}
+
 // Options that would only fail after hours of generations are refused before the first, and touch nothing.
 TEST(Evolve, BadOptionsAreRefusedBeforeAnyWork) {
   const auto dir = tempDir("evolve_bad");
   std::ostringstream log;
-  for (int k = 0; k < 7; ++k) {
+  for (int k = 0; k < 9; ++k) {
     auto o = smallEvolution(dir, 1);
     if (k == 5) o.table_restart_memory = -0.1;
     if (k == 6) o.table_restart_memory = 1.5;
+    if (k == 7) o.rstar_candidates = 0;
+    if (k == 8) o.rstar_practice_plans = 0;
     if (k == 0) o.rstar_adapt_experiences = -1;
     if (k == 1) o.rstar_strongest_share = 0.0;
     if (k == 2) o.rstar_strongest_share = 1.5;
@@ -308,7 +388,8 @@ TEST(Evolve, BadOptionsAreRefusedBeforeAnyWork) {
       EXPECT_NE(what.find(k < 3    ? "rstar"
                           : k == 3 ? "per object"
                           : k == 4 ? "--memory"
-                                   : "--table-restart-memory"),
+                          : k < 7  ? "--table-restart-memory"
+                                   : "--rstar-candidates"),
                 std::string::npos)
           << what;
     }
