@@ -61,6 +61,24 @@ apps::EvolveOptions smallEvolution(const fs::path& dir, int generations) {
   return o;
 }
 
+// The same over 4 generations (64 experiences, enough for R*), then R* trained and a small table, no
+// adaptation.
+apps::EvolveOptions smallRStarEvolution(const fs::path& dir, int table_grasps) {
+  auto o = smallEvolution(dir, 4);
+  o.train_rstar = true;
+  o.rstar_min_experiences = 60;
+  o.table_grasps = table_grasps;
+  o.rstar_adapt_experiences = 0;
+  return o;
+}
+
+// The R* model stored in the memory of `o`.
+std::shared_ptr<const learning::ForestHeuristic> storedRStar(const apps::EvolveOptions& o,
+                                                             const kinematics::HandModel& hand) {
+  return learning::ForestHeuristic::deserialize(
+      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+}
+
 // rstar_candidates.csv's rows: model, candidate, coverage threshold, practice cost, kept.
 struct CandidateRow {
   std::string model;
@@ -243,16 +261,11 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
 // generation dreams on the new experiences.
 TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGenerationDreamsOnThem) {
   const auto dir = tempDir("evolve_adapt");
-  auto o = smallEvolution(dir, 4);
-  o.train_rstar = true;
-  o.rstar_min_experiences = 60;
-  o.table_grasps = 3;
-  o.rstar_adapt_experiences = 0;
+  auto o = smallRStarEvolution(dir, 3);
   std::ostringstream log;
   apps::runEvolution(o, log);
   const auto hand = apps::loadHand("sdh");
-  const auto before = learning::ForestHeuristic::deserialize(
-      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+  const auto before = storedRStar(o, hand);
   o.eval_objects = {"box", "ball", "pen"};
   o.eval_grasps = 2;
   o.rstar_adapt_experiences = 12;
@@ -317,11 +330,7 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
 // the one stored; candidate 0 is the model a single training gives.
 TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZeroIsTheSingleModel) {
   const auto dir = tempDir("evolve_candidates");
-  auto o = smallEvolution(dir, 4);
-  o.train_rstar = true;
-  o.rstar_min_experiences = 60;
-  o.table_grasps = 1;
-  o.rstar_adapt_experiences = 0;
+  auto o = smallRStarEvolution(dir, 1);
   o.rstar_candidates = 3;
   o.rstar_practice_plans = 3;
   std::ostringstream log;
@@ -348,8 +357,7 @@ TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZero
   // Different seeds, different models (their coverage thresholds differ), and the stored one is the kept one.
   EXPECT_NE(rows[0].threshold, rows[1].threshold);
   EXPECT_NE(rows[1].threshold, rows[2].threshold);
-  const auto stored = learning::ForestHeuristic::deserialize(
-      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+  const auto stored = storedRStar(o, hand);
   EXPECT_NEAR(stored->coverageThreshold(), rows[static_cast<std::size_t>(kept)].threshold,
               1e-5 * std::abs(rows[static_cast<std::size_t>(kept)].threshold) + 1e-9);
   // One candidate: no practice, and the model is candidate 0 of the run above (same seed, same experiences).
@@ -359,8 +367,7 @@ TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZero
   ASSERT_EQ(single.size(), 1u);
   EXPECT_TRUE(single[0].kept);
   EXPECT_TRUE(std::isnan(single[0].cost));
-  const auto one = learning::ForestHeuristic::deserialize(
-      hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
+  const auto one = storedRStar(o, hand);
   EXPECT_NEAR(one->coverageThreshold(), rows[0].threshold, 1e-5 * std::abs(rows[0].threshold) + 1e-9);
   fs::remove_all(dir);
 }
