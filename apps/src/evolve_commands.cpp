@@ -151,21 +151,26 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
     return evaluate(s, objects, n, g, "practice", o.rstar_practice_plans, o.planner, o.seed).mean_time_s;
   };
   std::ofstream candidates_csv(o.out_dir / "rstar_candidates.csv");
-  candidates_csv << "model,candidate,coverage_threshold,practice_cost,kept\n";
+  candidates_csv << "model,candidate,coverage_threshold,practice_cost,kept";
+  for (const auto& n : o.eval_objects) candidates_csv << ",practice_" << n;  // R*/R per object
+  candidates_csv << "\n";
   auto train = [&](const std::vector<learning::Experience>& all, const std::string& tag) {
     const auto experiences = strongestExperiences(all, o.rstar_strongest_share);
     const double floor = experienceQualityFloor(all);
     std::vector<std::shared_ptr<const learning::ForestHeuristic>> models;
     std::vector<double> costs;
+    std::vector<std::vector<double>> ratios;  // per candidate, per evaluation object
     for (int k = 0; k < o.rstar_candidates; ++k) {
       Rng rng(mixSeed(o.seed, k == 0 ? tag : tag + "/candidate" + std::to_string(k), g));
       models.push_back(learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng));
       if (o.rstar_candidates == 1) break;
       const PlanningSession s(hand, cache, rf, models.back(), floor);
       double cost = 0.0;
+      ratios.emplace_back();
       for (const auto& n : o.eval_objects) {
         if (!r_practice_s.count(n)) r_practice_s[n] = practice(with_r, n);
-        cost += practice(s, n) / std::max(r_practice_s[n], 1e-9);
+        ratios.back().push_back(practice(s, n) / std::max(r_practice_s[n], 1e-9));
+        cost += ratios.back().back();
       }
       costs.push_back(cost);
       progress << "R* (" << tag << ") candidate " << k << ": practice R*/R summed over "
@@ -175,9 +180,13 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
         costs.empty()
             ? 0
             : static_cast<std::size_t>(std::min_element(costs.begin(), costs.end()) - costs.begin());
-    for (std::size_t k = 0; k < models.size(); ++k)
+    for (std::size_t k = 0; k < models.size(); ++k) {
       candidates_csv << tag << "," << k << "," << fmt(models[k]->coverageThreshold()) << ","
-                     << (costs.empty() ? std::string("") : fmt(costs[k])) << "," << (k == kept) << "\n";
+                     << (costs.empty() ? std::string("") : fmt(costs[k])) << "," << (k == kept);
+      for (std::size_t i = 0; i < o.eval_objects.size(); ++i)
+        candidates_csv << "," << (ratios.empty() ? std::string("") : fmt(ratios[k][i]));
+      candidates_csv << "\n";
+    }
     candidates_csv.flush();
     memory.putModel("rstar", g, models[kept]->serialize());
     progress << "R*: trained on " << experiences.size() << " of |M*_E| = " << all.size() << " experiences"

@@ -79,25 +79,31 @@ std::shared_ptr<const learning::ForestHeuristic> storedRStar(const apps::EvolveO
       hand, learning::Memory::open(o.memory, hand)->model("rstar")->second);
 }
 
-// rstar_candidates.csv's rows: model, candidate, coverage threshold, practice cost, kept.
+// rstar_candidates.csv's rows: model, candidate, coverage threshold, practice cost, kept, then the practice
+// R*/R of each evaluation object (NaN for an empty field: one candidate, no practice).
 struct CandidateRow {
   std::string model;
   int candidate = -1;
   double threshold = 0, cost = 0;
   bool kept = false;
+  std::vector<double> per_object;
 };
-std::vector<CandidateRow> readCandidates(const fs::path& csv_path) {
+std::vector<CandidateRow> readCandidates(const fs::path& csv_path, const std::vector<std::string>& objects) {
   std::ifstream csv(csv_path);
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line, "model,candidate,coverage_threshold,practice_cost,kept");
+  std::string header = "model,candidate,coverage_threshold,practice_cost,kept";
+  for (const auto& n : objects) header += ",practice_" + n;
+  EXPECT_EQ(line, header);
+  const auto number = [](const std::string& f) { return f.empty() ? std::nan("") : std::stod(f); };
   std::vector<CandidateRow> rows;
   while (std::getline(csv, line)) {
     std::stringstream in(line);
-    std::string field[5];
+    std::vector<std::string> field(5 + objects.size());
     for (auto& f : field) std::getline(in, f, ',');
-    rows.push_back({field[0], std::stoi(field[1]), std::stod(field[2]),
-                    field[3].empty() ? std::nan("") : std::stod(field[3]), field[4] == "1"});
+    CandidateRow r{field[0], std::stoi(field[1]), std::stod(field[2]), number(field[3]), field[4] == "1", {}};
+    for (std::size_t i = 0; i < objects.size(); ++i) r.per_object.push_back(number(field[5 + i]));
+    rows.push_back(r);
   }
   return rows;
 }
@@ -336,7 +342,7 @@ TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZero
   std::ostringstream log;
   apps::runEvolution(o, log);
   const auto hand = apps::loadHand("sdh");
-  const auto rows = readCandidates(o.out_dir / "rstar_candidates.csv");
+  const auto rows = readCandidates(o.out_dir / "rstar_candidates.csv", o.eval_objects);
   ASSERT_EQ(rows.size(), 3u) << log.str();
   int kept = -1;
   double best = std::numeric_limits<double>::infinity();
@@ -344,6 +350,9 @@ TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZero
   for (const auto& r : rows) {
     EXPECT_EQ(r.model, "rstar");
     ASSERT_TRUE(std::isfinite(r.cost) && r.cost > 0) << r.candidate;
+    double sum = 0;  // the cost is the sum of the objects' ratios (each printed to 6 digits)
+    for (const double x : r.per_object) sum += x;
+    EXPECT_NEAR(r.cost, sum, 1e-5 * r.cost) << r.candidate;
     if (r.kept) {
       EXPECT_EQ(kept, -1) << "one candidate kept";
       kept = r.candidate;
@@ -363,10 +372,11 @@ TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZero
   // One candidate: no practice, and the model is candidate 0 of the run above (same seed, same experiences).
   o.rstar_candidates = 1;
   apps::runEvolution(o, log);
-  const auto single = readCandidates(o.out_dir / "rstar_candidates.csv");
+  const auto single = readCandidates(o.out_dir / "rstar_candidates.csv", o.eval_objects);
   ASSERT_EQ(single.size(), 1u);
   EXPECT_TRUE(single[0].kept);
   EXPECT_TRUE(std::isnan(single[0].cost));
+  for (const double x : single[0].per_object) EXPECT_TRUE(std::isnan(x));
   const auto one = storedRStar(o, hand);
   EXPECT_NEAR(one->coverageThreshold(), rows[0].threshold, 1e-5 * std::abs(rows[0].threshold) + 1e-9);
   fs::remove_all(dir);

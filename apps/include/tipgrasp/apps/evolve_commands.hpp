@@ -69,7 +69,8 @@ struct EvolveOptions {
   /// Each time R* is trained, it is trained this many times, with different seeds, and the model kept is the
   /// one whose practice plans took least time: `rstar_practice_plans` plans on every evaluation object, each
   /// object's mean plan time (R* with its fallback, in a fresh session) divided by R's on the same plans'
-  /// seeds, summed over the objects (`rstar_candidates.csv` in out_dir lists them). 1: one model, no
+  /// seeds, summed over the objects (`rstar_candidates.csv` in out_dir lists them, with each object's
+  /// ratio). 1: one model, no
   /// practice (the model candidate 0 would be).
   /// Why: R*'s speed on an object depends on its training seed, by more than the table's noise and the same
   /// way in repeated runs (bench/results/2026-12-17-rstar-candidates: after adaptation, across six seeds of
