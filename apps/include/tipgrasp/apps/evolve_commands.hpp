@@ -78,7 +78,7 @@ struct EvolveOptions {
   /// plans). There (two runs of each, alternated), 4 candidates with 60 practice plans took the pen from 0.64
   /// (0.30-1.54, up to 34 fallbacks) to 0.49 (0.33-0.67, none) and the six ratios' sum from 2.44 to 2.31;
   /// rivella went from 0.33 to 0.36, the box from 0.61 to 0.62, the others moved by 0.02 at most, and R*'s
-  /// Q1 relative to R's by 0.04 at most. With 20 practice plans the pen gained as much, the sum less (2.37).
+  /// Q1 relative to R's by 0.022 at most. With 20 practice plans the pen gained as much, the sum less (2.37).
   /// The candidates are seeded, but the choice rests on wall-clock times: two candidates within the
   /// machine's noise can swap places between runs (with 60 plans, two runs of six seeds kept the same ones).
   /// Each candidate costs a training (~2.5 s on 1200 experiences) and its practice plans (~1 s for six
