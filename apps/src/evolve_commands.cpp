@@ -1,15 +1,14 @@
 #include "tipgrasp/apps/evolve_commands.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <map>
 
+#include "detail/evolve_format.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
-#include "tipgrasp/apps/plots.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/grasping/restart_memory.hpp"
@@ -17,6 +16,9 @@
 
 namespace tipgrasp::apps {
 namespace {
+
+using detail::extraMean;
+using detail::fmt;
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) {
@@ -40,15 +42,6 @@ Stats stats(const std::vector<double>& v) {
   for (double x : v) s.std += (x - s.mean) * (x - s.mean);
   s.std = v.size() > 1 ? std::sqrt(s.std / static_cast<double>(v.size() - 1)) : 0.0;
   return s;
-}
-
-// The mean of a figure in an evaluation's extra JSON ("epsilon_fit_cm" …): NaN where there was none to
-// average (stored as null).
-double extraMean(const Json& extra, const char* key) {
-  const auto it = extra.find(key);
-  if (it == extra.end() || !it->is_object()) return std::nan("");
-  const auto m = it->find("mean");
-  return m != it->end() && m->is_number() ? m->get<double>() : std::nan("");
 }
 
 // Objects and their HFTS (from the on-disk HFTS cache), loaded once per run and shared by every session.
@@ -122,12 +115,6 @@ bool hasEvaluation(const std::vector<learning::EvaluationRecord>& all, int g, co
   return false;
 }
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.6g", v);
-  return b;
-}
-
 // After the last generation (Sec. III-D, Fig. 9): R* trained on M*_E (every experience), then R and R* on
 // every evaluation object; with EvolveOptions::rstar_adapt_experiences, R* then learns the objects it has
 // too few experiences of (planned with R, stored) and is measured again.
@@ -154,6 +141,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   candidates_csv << "model,candidate,coverage_threshold,practice_cost,kept";
   for (const auto& n : o.eval_objects) candidates_csv << ",practice_" << n;  // R*/R per object
   candidates_csv << "\n";
+  // A session planning with the kept R* (and R for its fallback, at the experiences' Q1 floor).
   auto train = [&](const std::vector<learning::Experience>& all, const std::string& tag) {
     const auto experiences = strongestExperiences(all, o.rstar_strongest_share);
     const double floor = experienceQualityFloor(all);
@@ -194,10 +182,9 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
                      ? ", kept candidate " + std::to_string(kept) + " of " + std::to_string(models.size())
                      : std::string())
              << std::endl;
-    return models[kept];
+    return std::make_unique<PlanningSession>(hand, cache, rf, models[kept], floor);
   };
-  auto with_rstar = std::make_unique<PlanningSession>(hand, cache, rf, train(stars, "rstar"),
-                                                      experienceQualityFloor(stars));
+  auto with_rstar = train(stars, "rstar");
   std::ofstream csv(o.out_dir / "rstar_table.csv");
   csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
          "time_s_mean,time_s_std,fell_back";
@@ -265,8 +252,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   }
   if (added > 0) {
     const auto adapted = memory.allExperiences();
-    with_rstar = std::make_unique<PlanningSession>(hand, cache, rf, train(adapted, "rstar/adapted"),
-                                                   experienceQualityFloor(adapted));
+    with_rstar = train(adapted, "rstar/adapted");
   }
   for (const auto& n : o.eval_objects) row(n, "R* adapted", "table_rstar_adapted", *with_rstar);
   return table;
@@ -438,170 +424,6 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
   memory.reset();
   summary["report"] = writeEvolutionReport(o.memory, o.hand, o.eval_objects, o.out_dir);
   return summary;
-}
-
-Json writeEvolutionReport(const std::filesystem::path& memory_file, const std::string& hand_name,
-                          const std::vector<std::string>& eval_objects, const std::filesystem::path& out) {
-  const auto hand = loadHand(hand_name);
-  const auto memory = learning::Memory::open(memory_file, hand);
-  std::filesystem::create_directories(out);
-  const auto gens = memory->generations();
-  const auto evals = memory->evaluations();
-  auto find = [&](int g, const std::string& obj, const std::string& h) -> const learning::EvaluationRecord* {
-    for (const auto& e : evals)
-      if (e.generation == g && e.object == obj && e.heuristic == h) return &e;
-    return nullptr;
-  };
-  // generations.csv
-  {
-    std::ofstream csv(out / "generations.csv");
-    csv << "generation,new_samples,m,bic,seconds";
-    for (const auto& n : eval_objects) csv << ",eps_" << n << "_cm";
-    for (const auto& n : eval_objects) csv << ",eps_fit_" << n << "_cm";
-    for (const auto& n : eval_objects) csv << ",success_" << n;
-    csv << ",experiences\n";
-    for (const auto& g : gens) {
-      csv << g.generation << "," << g.new_samples << "," << g.components << "," << fmt(g.bic) << ","
-          << fmt(g.durations.value("dreaming",
-                                   g.durations.value("forest", 0.0) + g.durations.value("sampling", 0.0)));
-      for (const auto& n : eval_objects) {
-        const auto* e = find(g.generation, n, "forest");
-        csv << "," << (e ? fmt(e->mean_epsilon_cm) : "");
-      }
-      for (const auto& n : eval_objects) {
-        const auto* e = find(g.generation, n, "forest");
-        csv << "," << (e ? fmt(extraMean(e->extra, "epsilon_fit_cm")) : "");
-      }
-      for (const auto& n : eval_objects) {
-        const auto* e = find(g.generation, n, "forest");
-        csv << "," << (e ? fmt(e->success_rate) : "");
-      }
-      csv << "," << g.experiences << "\n";
-    }
-  }
-  {
-    std::ofstream csv(out / "evaluations.csv");
-    csv << "generation,object,heuristic,grasps,success_rate,eps_cm_mean,eps_cm_std,eps_fit_cm_mean,eps_final_"
-           "cm_mean,"
-           "q1_mean,q1_std,time_s_mean,time_s_std\n";
-    for (const auto& e : evals)
-      csv << e.generation << "," << e.object << "," << e.heuristic << "," << e.grasps << ","
-          << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
-          << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "," << fmt(extraMean(e.extra, "epsilon_final_cm"))
-          << "," << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << ","
-          << fmt(e.std_time_s) << "\n";
-  }
-  // Plots: Fig. 6 (|S_n|) and Fig. 7/8 (ε per generation, the kd-tree baseline dashed).
-  std::vector<double> gx, sn;
-  for (const auto& g : gens)
-    if (g.generation > 0) {
-      gx.push_back(g.generation);
-      sn.push_back(static_cast<double>(g.new_samples));
-    }
-  writeLinePlot(out / "new_samples.png",
-                {"|S_n|: new samples per generation (P.1, paper Fig. 6)", "generation", "|S_n|"},
-                {{memory_file.stem().string(), gx, sn, false}});
-  std::vector<PlotSeries> eps;
-  for (const auto& n : eval_objects) {
-    PlotSeries s{n, {}, {}, false};
-    for (const auto& g : gens)
-      if (const auto* e = find(g.generation, n, "forest")) {
-        s.x.push_back(g.generation);
-        s.y.push_back(e->mean_epsilon_cm);
-      }
-    eps.push_back(s);
-  }
-  const double last = gens.empty() ? 1.0 : std::max(1, gens.back().generation);
-  for (std::size_t k = 0; k < eval_objects.size(); ++k)
-    if (const auto* e = find(0, eval_objects[k], "kdtree"))
-      eps.push_back({eval_objects[k] + " kd-tree",
-                     {0.0, last},
-                     {e->mean_epsilon_cm, e->mean_epsilon_cm},
-                     true,
-                     static_cast<int>(k)});
-  writeLinePlot(out / "epsilon.png",
-                {"epsilon of R's Theta_gamma per generation (P.2, Fig. 7)", "generation", "epsilon (cm)"},
-                eps);
-  // Fig. 4: M_M of several generations projected on the principal components of the last one.
-  Json pca_info;
-  if (!gens.empty()) {
-    const Eigen::MatrixXd L = memory->manifoldHistory(gens.back().generation);
-    const Eigen::VectorXd mu = L.rowwise().mean();
-    const Eigen::MatrixXd C =
-        (L.colwise() - mu) * (L.colwise() - mu).transpose() / std::max<Eigen::Index>(1, L.cols() - 1);
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
-    const Eigen::MatrixXd P = es.eigenvectors().rightCols(2).rowwise().reverse();  // d × 2, largest first
-    const double explained = es.eigenvalues().tail(2).sum() / es.eigenvalues().sum();
-    pca_info = Json{{"explained_variance", explained}, {"generation", gens.back().generation}};
-    std::ofstream csv(out / "manifold_pca.csv");
-    csv << "generation,kind,pc1,pc2\n";
-    std::vector<int> show;
-    const int G = gens.back().generation;
-    for (int k = 0; k < 4; ++k) {
-      const int g = G * k / 3;
-      if (show.empty() || show.back() != g) show.push_back(g);
-    }
-    const auto experiences = memory->allExperiences();
-    std::vector<ScatterPanel> panels;
-    for (const auto& g : gens) {
-      const Eigen::MatrixXd Y = P.transpose() * (memory->manifoldHistory(g.generation).colwise() - mu);
-      for (Eigen::Index i = 0; i < Y.cols(); ++i)
-        csv << g.generation << ",manifold," << fmt(Y(0, i)) << "," << fmt(Y(1, i)) << "\n";
-      std::vector<Eigen::Vector2d> ex;
-      for (const auto& e : experiences)
-        if (e.generation + 1 == g.generation) {
-          const Eigen::Vector2d y = P.transpose() * (e.q - mu);
-          ex.push_back(y);
-          csv << g.generation << ",experience," << fmt(y[0]) << "," << fmt(y[1]) << "\n";
-        }
-      if (std::find(show.begin(), show.end(), g.generation) != show.end()) {
-        ScatterPanel p;
-        p.title = "generation " + std::to_string(g.generation);
-        p.points = Y.transpose();
-        p.highlights.resize(static_cast<Eigen::Index>(ex.size()), 2);
-        for (std::size_t i = 0; i < ex.size(); ++i)
-          p.highlights.row(static_cast<Eigen::Index>(i)) = ex[i].transpose();
-        panels.push_back(std::move(p));
-      }
-    }
-    char title[160];
-    std::snprintf(
-        title, sizeof(title),
-        "M_M projected on the first two principal components of generation %d (%.0f%% of the variance); "
-        "blue: M_E",
-        G, 100 * explained);
-    writeScatterPanels(out / "manifold_pca.png", title, "pc1 (rad)", "pc2 (rad)", panels);
-  }
-  return Json{{"generations_csv", (out / "generations.csv").string()},
-              {"evaluations_csv", (out / "evaluations.csv").string()},
-              {"new_samples_png", (out / "new_samples.png").string()},
-              {"epsilon_png", (out / "epsilon.png").string()},
-              {"manifold_pca_png", (out / "manifold_pca.png").string()},
-              {"pca", pca_info}};
-}
-
-void writeNewSamplesComparison(const std::vector<std::filesystem::path>& dirs,
-                               const std::filesystem::path& png) {
-  std::vector<PlotSeries> series;
-  for (const auto& d : dirs) {
-    std::ifstream in(d / "generations.csv");
-    if (!in)
-      throw FileError(describeMismatch("run folder", "a generations.csv", (d / "generations.csv").string()));
-    std::string line;
-    std::getline(in, line);
-    PlotSeries s{d.filename().string(), {}, {}, false};
-    while (std::getline(in, line)) {
-      const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
-      const int g = std::stoi(line.substr(0, c1));
-      if (g == 0) continue;
-      s.x.push_back(g);
-      s.y.push_back(std::stod(line.substr(c1 + 1, c2 - c1 - 1)));
-    }
-    series.push_back(std::move(s));
-  }
-  writeLinePlot(
-      png, {"|S_n| per generation for several evolution speeds (P.1, paper Fig. 6)", "generation", "|S_n|"},
-      series);
 }
 
 }  // namespace tipgrasp::apps
