@@ -1,9 +1,11 @@
 #include "tipgrasp/apps/evolve_commands.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 
 #include "detail/evolve_format.hpp"
@@ -63,6 +65,12 @@ class ObjectCache {
   std::map<std::string, std::pair<grasping::ObjectModel, grasping::Hfts>> cache_;
 };
 
+// Per plan, in EvaluationRecord::extra["per_plan"] and the R vs R* table: searches (restarts), failed
+// validations, and ms in the search's Q1, the heuristic, the pad-normal screen, the post-optimization and the
+// validation (the rest of a plan's time is the search's own bookkeeping).
+constexpr const char* kPerPlan[] = {"searches",  "failed_validations",   "q1_ms",        "heuristic_ms",
+                                    "screen_ms", "post_optimization_ms", "validation_ms"};
+
 learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects,
                                     const std::string& name, int generation, const std::string& heuristic,
                                     int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed,
@@ -73,8 +81,21 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   int found = 0, fell_back = 0;
   std::map<std::string, int> fallback_reasons;
   for (const char* reason : learning::kRStarFallbackReasons) fallback_reasons[reason] = 0;
+  // Where the plans' time went, summed over R*'s attempt and its fallback (kPerPlan order).
+  std::array<double, std::size(kPerPlan)> per_plan{};
+  const auto add = [&](const grasping::PlanStatistics& s) {
+    long failed = 0;
+    for (const int n : s.validation_failures) failed += n;
+    const double v[] = {
+        static_cast<double>(s.restarts), static_cast<double>(failed), 1e3 * s.q1_time_s,
+        1e3 * s.heuristic_time_s,        1e3 * s.screen_time_s,       1e3 * s.post_optimization_time_s,
+        1e3 * s.validation_time_s};
+    for (std::size_t k = 0; k < per_plan.size(); ++k) per_plan[k] += v[k] / std::max(1, grasps);
+  };
   for (int i = 0; i < grasps; ++i) {
     const auto p = session.plan(object, hfts, planner, rng, restart_memory);
+    add(p.result.stats);
+    if (p.rstar_attempt_stats) add(*p.rstar_attempt_stats);
     time.push_back(p.result.time_s);
     fell_back += p.fell_back;
     if (p.fell_back) ++fallback_reasons[p.fallback_reason];
@@ -105,6 +126,7 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
                  {"alpha", planner.alpha},
                  {"restart_memory_probability", restart_memory ? planner.restart_memory_probability : 0.0},
                  {"time_limit_s", planner.time_limit}};
+  for (std::size_t k = 0; k < per_plan.size(); ++k) e.extra["per_plan"][kPerPlan[k]] = per_plan[k];
   return e;
 }
 
@@ -189,6 +211,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
          "time_s_mean,time_s_std,fell_back";
   for (const char* reason : learning::kRStarFallbackReasons) csv << ",fell_back_" << reason;
+  for (const char* k : kPerPlan) csv << "," << k << "_mean";
   csv << ",restart_memory\n";
   auto table_planner = o.planner;
   table_planner.restart_memory_probability = o.table_restart_memory;
@@ -205,6 +228,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
         << "," << e.extra["fell_back_to_r"].get<int>();
     for (const char* reason : learning::kRStarFallbackReasons)
       csv << "," << e.extra["fallback_reasons"][reason].get<int>();
+    for (const char* k : kPerPlan) csv << "," << fmt(e.extra["per_plan"][k].get<double>());
     csv << "," << fmt(o.table_restart_memory) << "\n";
     progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
              << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)

@@ -125,6 +125,7 @@ SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const gra
   out.result = std::move(r.result);
   out.fell_back = r.fell_back;
   out.fallback_reason = r.fallback_reason;
+  if (r.fell_back) out.rstar_attempt_stats = r.rstar_stats;
   if (r.fell_back)
     out.rstar_attempt = Json{{"time_s", r.rstar_time_s},
                              {"score", r.rstar_score},

@@ -108,6 +108,25 @@ std::vector<CandidateRow> readCandidates(const fs::path& csv_path, const std::ve
   return rows;
 }
 
+// A CSV file with a header line as one map per row (no quoted fields).
+std::vector<std::map<std::string, std::string>> readCsv(const fs::path& path) {
+  std::ifstream csv(path);
+  std::string line, field;
+  std::getline(csv, line);
+  std::vector<std::string> names;
+  for (std::stringstream in(line); std::getline(in, field, ',');) names.push_back(field);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(csv, line)) {
+    auto& row = rows.emplace_back();
+    std::stringstream in(line);
+    for (const auto& n : names) {
+      if (!std::getline(in, field, ',')) field.clear();
+      row[n] = field;
+    }
+  }
+  return rows;
+}
+
 // Planning with a memory's R in these tests: its α and a generous budget (they assert outcomes, not speed).
 grasping::PlannerOptions learnedPlannerOptions() {
   grasping::PlannerOptions po;
@@ -254,10 +273,27 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
       EXPECT_EQ(below, 0);
     }
   }
-  std::ifstream table(o.out_dir / "rstar_table.csv");
-  int table_rows = -1;
-  while (std::getline(table, line)) ++table_rows;
-  EXPECT_EQ(table_rows, 4);
+  // The table: a row per object and heuristic, with where each row's plan time went. Per plan, the timed
+  // parts fit in the plan's time, every plan searched at least once, R's search computes Q1 and R*'s does
+  // not (unless it fell back to R).
+  const auto table = readCsv(o.out_dir / "rstar_table.csv");
+  ASSERT_EQ(table.size(), 4u);
+  for (const auto& r : table) {
+    const auto num = [&](const char* k) { return std::stod(r.at(k)); };
+    const double parts = num("q1_ms_mean") + num("heuristic_ms_mean") + num("screen_ms_mean") +
+                         num("post_optimization_ms_mean") + num("validation_ms_mean");
+    EXPECT_GT(parts, 0.0) << r.at("object") << " " << r.at("heuristic");
+    EXPECT_LE(parts, 1e3 * num("time_s_mean") * (1 + 1e-6)) << r.at("object") << " " << r.at("heuristic");
+    EXPECT_GE(num("searches_mean"), 1.0);
+    EXPECT_GE(num("failed_validations_mean"), 0.0);
+    if (r.at("heuristic") == "R") {
+      EXPECT_GT(num("q1_ms_mean"), 0.0) << r.at("object");
+      EXPECT_EQ(num("screen_ms_mean"), 0.0) << r.at("object");  // R's search does not screen
+    } else if (r.at("fell_back") == "0") {
+      EXPECT_EQ(num("q1_ms_mean"), 0.0) << r.at("object");
+      EXPECT_GT(num("screen_ms_mean"), 0.0) << r.at("object");
+    }
+  }
   fs::remove_all(dir);
 }
 

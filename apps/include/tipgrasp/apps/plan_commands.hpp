@@ -58,6 +58,8 @@ struct SessionPlan {
   std::string fallback_reason;
   /// R*'s own attempt when it fell back (null otherwise).
   Json rstar_attempt = nullptr;
+  /// Its statistics (result.stats are then the fallback's); none without a fallback.
+  std::optional<grasping::PlanStatistics> rstar_attempt_stats = std::nullopt;
 };
 
 class PlanningSession {
