@@ -13,6 +13,7 @@
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
+#include "tipgrasp/grasping/plan_cost.hpp"
 #include "tipgrasp/grasping/restart_memory.hpp"
 #include "tipgrasp/learning/memory.hpp"
 
@@ -66,10 +67,36 @@ class ObjectCache {
 };
 
 // Per plan, in EvaluationRecord::extra["per_plan"] and the R vs R* table: searches (restarts), failed
-// validations, and ms in the search's Q1, the heuristic, the pad-normal screen, the post-optimization and the
-// validation (the rest of a plan's time is the search's own bookkeeping).
-constexpr const char* kPerPlan[] = {"searches",  "failed_validations",   "q1_ms",        "heuristic_ms",
-                                    "screen_ms", "post_optimization_ms", "validation_ms"};
+// validations, ms in the search's Q1, the heuristic, the pad-normal screen, the post-optimization and the
+// validation (the rest of a plan's time is the search's own bookkeeping), the counts of the steps that
+// grasping::modeledCost weighs, and that modeled cost in ms.
+constexpr const char* kPerPlan[] = {"searches",       "failed_validations",
+                                    "q1_ms",          "heuristic_ms",
+                                    "screen_ms",      "post_optimization_ms",
+                                    "validation_ms",  "heuristic_evaluations",
+                                    "q1_evaluations", "q1_pruned",
+                                    "screened",       "refinements",
+                                    "code_matches",   "modeled_ms"};
+
+std::array<double, std::size(kPerPlan)> perPlan(const grasping::PlanStatistics& s) {
+  long failed = 0;
+  for (const int n : s.validation_failures) failed += n;
+  const auto d = [](auto x) { return static_cast<double>(x); };
+  return {d(s.restarts),
+          d(failed),
+          1e3 * s.q1_time_s,
+          1e3 * s.heuristic_time_s,
+          1e3 * s.screen_time_s,
+          1e3 * s.post_optimization_time_s,
+          1e3 * s.validation_time_s,
+          d(s.heuristic_evaluations),
+          d(s.q1_evaluations),
+          d(s.q1_pruned),
+          d(s.screened),
+          d(s.refinements),
+          d(s.code_matches),
+          1e3 * grasping::modeledCost(s)};
+}
 
 learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects,
                                     const std::string& name, int generation, const std::string& heuristic,
@@ -84,12 +111,7 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   // Where the plans' time went, summed over R*'s attempt and its fallback (kPerPlan order).
   std::array<double, std::size(kPerPlan)> per_plan{};
   const auto add = [&](const grasping::PlanStatistics& s) {
-    long failed = 0;
-    for (const int n : s.validation_failures) failed += n;
-    const double v[] = {
-        static_cast<double>(s.restarts), static_cast<double>(failed), 1e3 * s.q1_time_s,
-        1e3 * s.heuristic_time_s,        1e3 * s.screen_time_s,       1e3 * s.post_optimization_time_s,
-        1e3 * s.validation_time_s};
+    const auto v = perPlan(s);
     for (std::size_t k = 0; k < per_plan.size(); ++k) per_plan[k] += v[k] / std::max(1, grasps);
   };
   for (int i = 0; i < grasps; ++i) {
@@ -153,11 +175,14 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   const PlanningSession with_r(hand, cache, rf);
   std::filesystem::create_directories(o.out_dir);
   // R* trained o.rstar_candidates times (candidate 0 with the seed a single model has), the one whose
-  // practice plans took least time relative to R's kept (EvolveOptions::rstar_candidates). The practice
-  // plans draw from their own streams ("practice"), the same for every candidate and for R.
-  std::map<std::string, double> r_practice_s;  // R's mean practice plan time per object
+  // practice plans took least time relative to R's kept (EvolveOptions::rstar_candidates), in modeled time
+  // (grasping::modeledCost) so that the choice does not depend on the machine's load. The practice plans
+  // draw from their own streams ("practice"), the same for every candidate and for R.
+  std::map<std::string, double> r_practice_s;  // R's mean modeled practice plan time per object
   const auto practice = [&](const PlanningSession& s, const std::string& n) {
-    return evaluate(s, objects, n, g, "practice", o.rstar_practice_plans, o.planner, o.seed).mean_time_s;
+    return evaluate(s, objects, n, g, "practice", o.rstar_practice_plans, o.planner, o.seed)
+        .extra["per_plan"]["modeled_ms"]
+        .get<double>();
   };
   std::ofstream candidates_csv(o.out_dir / "rstar_candidates.csv");
   candidates_csv << "model,candidate,coverage_threshold,practice_cost,kept";

@@ -451,7 +451,9 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
       double e2_fit = e2_heuristic;
       Eigen::VectorXd q0 = e.q;
       Pose X0 = X_raw;
+      ++st.refinements;
       if (!(std::sqrt(e2_heuristic) < o.skip_code_match_below)) {
+        ++st.code_matches;
         q0 = matchGraspCode(*hand_, e.q, computeGraspCode(contacts, code_options), code_options,
                             o.least_squares)
                  .q;

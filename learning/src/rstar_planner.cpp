@@ -5,6 +5,7 @@
 #include <string>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/plan_cost.hpp"
 
 namespace tipgrasp::learning {
 
@@ -80,7 +81,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
     fo.objective = grasping::PlannerObjective::QualityAndReachability;
     fo.time_limit = std::max(1e-3, o.fallback.time_limit - spent_s);
     out.result = r_planner_.plan(object, hfts, fo, rng, memory);
-    if (coverage) coverage->recordR(object.contentHash(), out.result.time_s);
+    if (coverage) coverage->recordR(object.contentHash(), grasping::modeledCost(out.result.stats));
     out.result.time_s += spent_s;
     return out;
   };
@@ -112,7 +113,7 @@ RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const gr
   out.rstar_score = first.reachability;
   out.rstar_stats = first.stats;
   const bool covered = first.found() && first.reachability >= rstar_->coverageThreshold();
-  if (coverage) coverage->recordAttempt(object.contentHash(), covered, first.time_s);
+  if (coverage) coverage->recordAttempt(object.contentHash(), covered, grasping::modeledCost(first.stats));
   if (covered) {
     out.result = std::move(first);
     return out;

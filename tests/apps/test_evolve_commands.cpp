@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -369,8 +370,9 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
 }
 
 // R* is trained with several seeds and the candidate whose practice plans were fastest relative to R's is
-// the one stored; candidate 0 is the model a single training gives.
-TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZeroIsTheSingleModel) {
+// the one stored, reproducibly; candidate 0 is the model a single training gives.
+TEST(Evolve,
+     RStarKeepsTheCandidateWhosePracticePlansWereFastestReproduciblyAndCandidateZeroIsTheSingleModel) {
   const auto dir = tempDir("evolve_candidates");
   auto o = smallRStarEvolution(dir, 1);
   o.rstar_candidates = 3;
@@ -405,6 +407,15 @@ TEST(Evolve, RStarKeepsTheCandidateWhosePracticePlansWereFastestAndCandidateZero
   const auto stored = storedRStar(o, hand);
   EXPECT_NEAR(stored->coverageThreshold(), rows[static_cast<std::size_t>(kept)].threshold,
               1e-5 * std::abs(rows[static_cast<std::size_t>(kept)].threshold) + 1e-9);
+  // The practice costs are modeled times (grasping::modeledCost), so a second training on the same
+  // experiences practises, costs and keeps exactly as the first, whatever the machine's load.
+  const auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const auto first = text(o.out_dir / "rstar_candidates.csv");
+  apps::runEvolution(o, log);
+  EXPECT_EQ(text(o.out_dir / "rstar_candidates.csv"), first);
   // One candidate: no practice, and the model is candidate 0 of the run above (same seed, same experiences).
   o.rstar_candidates = 1;
   apps::runEvolution(o, log);

@@ -372,6 +372,18 @@ TEST(Planner, CodeMatchIsSkippedExactlyForHandsAlreadyNearTheirContacts) {
       const auto r = fx().planner.plan(object, hfts, o, rng);
       ASSERT_TRUE(r.found());
       EXPECT_TRUE(fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, true).valid());
+      // Every validated hand was refined once: the failed ones and the grasp. All are code-matched at
+      // threshold 0, none at 1 m.
+      long failed = 0;
+      for (const int n : r.stats.validation_failures) failed += n;
+      EXPECT_EQ(r.stats.refinements, failed + 1) << threshold << " " << i;
+      if (threshold == 0.0) {
+        EXPECT_EQ(r.stats.code_matches, r.stats.refinements) << i;
+      }
+      if (threshold == 1.0) {
+        EXPECT_EQ(r.stats.code_matches, 0) << i;
+      }
+      EXPECT_LE(r.stats.code_matches, r.stats.refinements);
       if (r.epsilon_heuristic < threshold) {
         EXPECT_EQ(r.epsilon_fit, r.epsilon_heuristic) << threshold << " " << i;
         ++skipped;

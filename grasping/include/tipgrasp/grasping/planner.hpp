@@ -162,6 +162,9 @@ struct PlanStatistics {
   double heuristic_time_s = 0.0;
   double post_optimization_time_s = 0.0;
   double validation_time_s = 0.0;
+  /// Hands post-optimized (each then validated), and of those the ones whose Θ_γ went through the code
+  /// match first (PlannerOptions::skip_code_match_below).
+  long refinements = 0, code_matches = 0;
   /// Leaf tuples screened (PlannerOptions::screen_pad_normals) and those it rejected.
   long screened = 0, screen_rejections = 0;
   /// Time in that screen (forward kinematics and hand pose fit), s.

@@ -111,7 +111,8 @@ struct RStarPlannerOptions {
 /// whether trying R* first is expected to save time. Objects are told apart by content hash. Per object it
 /// keeps the R* attempts n, those that covered it k, and the mean times of a covering attempt t_s, of an
 /// uncovering one t_f (s; its fallback then costs t_R on top) and of a plan with R t_R (fallbacks' and
-/// skipped plans').
+/// skipped plans'). RStarPlanner records modeled times (grasping::modeledCost), not measured ones, so that
+/// its plans do not depend on the machine's load.
 ///
 /// R* first costs p t_s + (1 − p)(t_f + t_R) in expectation and R alone t_R, so R* is worth trying while
 /// p (t_R − t_s) > (1 − p) t_f, with p the probability that R* covers the object. Each plan draws p from its
