@@ -25,6 +25,7 @@
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/grasping/plan_cost.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
@@ -84,8 +85,8 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     RestartMemory memory;  // one per case: its plans learn from each other
     RestartMemory* const memory_used = restart_memory ? &memory : nullptr;
     std::vector<double> times;
-    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, total = 0, heuristic = 0, post = 0, validation = 0,
-           screen = 0;
+    double eps = 0, eps_h = 0, q1 = 0, q1_time = 0, modeled = 0, total = 0, heuristic = 0, post = 0,
+           validation = 0, screen = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0, screened = 0, screen_rejections = 0;
     long below_min_gamma = 0,
          abandoned = 0;  // restarts whose best leaves all scored below PlannerOptions::min_candidate_gamma
@@ -111,6 +112,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       times.push_back(r.time_s);
       total += r.time_s;
       q1_time += r.stats.q1_time_s;
+      modeled += modeledCost(r.stats);
       q1_evals += r.stats.q1_evaluations;
       heuristic_evals += r.stats.heuristic_evaluations;
       heuristic += r.stats.heuristic_time_s;
@@ -134,6 +136,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
     state.counters["success"] = double(found) / n;
     state.counters["median_ms"] = 1000 * times[times.size() / 2];
     state.counters["mean_ms"] = 1000 * total / n;
+    state.counters["modeled_ms"] = 1000 * modeled / n;  // grasping::modeledCost (for R*: of its result only)
     state.counters["eps_heuristic_cm"] = found ? 100 * eps_h / found : 0;
     state.counters["eps_cm"] = found ? 100 * eps / found : 0;
     state.counters["q1"] = found ? q1 / found : 0;
