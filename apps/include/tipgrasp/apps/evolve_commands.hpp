@@ -68,21 +68,20 @@ struct EvolveOptions {
   double rstar_strongest_share = 1.0;
   /// Each time R* is trained, it is trained this many times, with different seeds, and the model kept is the
   /// one whose practice plans took least time: `rstar_practice_plans` plans on every evaluation object, each
-  /// object's mean plan time (R* with its fallback, in a fresh session) divided by R's on the same plans'
-  /// seeds, summed over the objects (`rstar_candidates.csv` in out_dir lists them, with each object's
-  /// ratio). 1: one model, no
-  /// practice (the model candidate 0 would be).
-  /// Why: R*'s speed on an object depends on its training seed, by more than the table's noise and the same
-  /// way in repeated runs (bench/results/2026-12-17-rstar-candidates: after adaptation, across six seeds of
-  /// one memory, the box takes 0.46-0.88 of R's time and the pen 0.32-1.74, with 0-92 fallbacks per 100
-  /// plans). There (two runs of each, alternated), 4 candidates with 60 practice plans took the pen from 0.64
-  /// (0.30-1.54, up to 34 fallbacks) to 0.49 (0.33-0.67, none) and the six ratios' sum from 2.44 to 2.31;
-  /// rivella went from 0.33 to 0.36, the box from 0.61 to 0.62, the others moved by 0.02 at most, and R*'s
-  /// Q1 relative to R's by 0.022 at most. With 20 practice plans the pen gained as much, the sum less (2.37).
-  /// The candidates are seeded, but the choice rests on wall-clock times: two candidates within the
-  /// machine's noise can swap places between runs (with 60 plans, two runs of six seeds kept the same ones).
-  /// Each candidate costs a training (~2.5 s on 1200 experiences) and its practice plans (~1 s for six
-  /// objects).
+  /// object's mean modeled plan time (grasping::modeledCost; R* with its fallback, in a fresh session)
+  /// divided by R's on the same plans' seeds, summed over the objects. Modeled, so that the same experiences
+  /// and seed give the same model whatever the machine's load (`rstar_candidates.csv` in out_dir lists them,
+  /// with each object's ratio). 1: one model, no practice (the model candidate 0 would be). Why: R*'s speed
+  /// on an object depends on its training seed, by more than the table's noise and the same way in repeated
+  /// runs (bench/results/2026-12-17-rstar-candidates: after adaptation, across six seeds of one memory, the
+  /// box takes 0.46-0.88 of R's time and the pen 0.32-1.74, with 0-92 fallbacks per 100 plans). There (two
+  /// runs of each, alternated), 4 candidates with 60 practice plans took the pen from 0.64 (0.30-1.54, up to
+  /// 34 fallbacks) to 0.49 (0.33-0.67, none) and the six ratios' sum from 2.44 to 2.31; rivella went from
+  /// 0.33 to 0.36, the box from 0.61 to 0.62, the others moved by 0.02 at most, and R*'s Q1 relative to R's
+  /// by 0.022 at most. With 20 practice plans the pen gained as much, the sum less (2.37). The candidates are
+  /// seeded, but the choice rests on wall-clock times: two candidates within the machine's noise can swap
+  /// places between runs (with 60 plans, two runs of six seeds kept the same ones). Each candidate costs a
+  /// training (~2.5 s on 1200 experiences) and its practice plans (~1 s for six objects).
   int rstar_candidates = 4;
   int rstar_practice_plans = 60;
   /// CSVs and PNG plots go here.
