@@ -10,6 +10,7 @@
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/grasping/plan_cost.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
 #include "tipgrasp/learning/memory.hpp"
 
@@ -217,6 +218,12 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
              {"heuristic_time_s", r.stats.heuristic_time_s},
              {"post_optimization_time_s", r.stats.post_optimization_time_s},
              {"validation_time_s", r.stats.validation_time_s},
+             {"heuristic_evaluations", r.stats.heuristic_evaluations},
+             {"screened", r.stats.screened},
+             {"screen_time_s", r.stats.screen_time_s},
+             {"refinements", r.stats.refinements},
+             {"code_matches", r.stats.code_matches},
+             {"modeled_time_s", grasping::modeledCost(r.stats)},
              {"validation_failures", failures},
              {"penetrating_links", r.stats.penetrating_links},
              {"scene_colliding_links", r.stats.scene_colliding_links}}}};

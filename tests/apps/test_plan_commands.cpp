@@ -8,6 +8,7 @@
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/plan_cost.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 #include "tipgrasp/learning/memory.hpp"
 
@@ -73,6 +74,14 @@ TEST(PlanCommands, PlanReportHasTheDocumentedFields) {
   EXPECT_EQ(j["params"]["seed"], 3);
   EXPECT_EQ(j["params"]["planner"]["search_quality"]["cone_edges"], 4);
   EXPECT_TRUE(j["params"].contains("torque_scale_used"));
+  // Its statistics: every validated hand was refined once (the failed ones and the grasp), and the modeled
+  // time is grasping::modeledCost of those counts.
+  long failed = 0;
+  for (const int n : r.stats.validation_failures) failed += n;
+  EXPECT_EQ(j["stats"]["refinements"].get<long>(), failed + 1);
+  EXPECT_EQ(j["stats"]["heuristic_evaluations"].get<long>(), r.stats.heuristic_evaluations);
+  EXPECT_GT(j["stats"]["modeled_time_s"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["stats"]["modeled_time_s"].get<double>(), grasping::modeledCost(r.stats));
   // X_OH row-major: its translation column is the hand origin in the object frame.
   EXPECT_DOUBLE_EQ(j["X_OH"][0][3].get<double>(), r.X_OH.translation().x());
 }
