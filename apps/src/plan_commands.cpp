@@ -126,8 +126,8 @@ SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const gra
   out.result = std::move(r.result);
   out.fell_back = r.fell_back;
   out.fallback_reason = r.fallback_reason;
-  if (r.fell_back) out.rstar_attempt_stats = r.rstar_stats;
-  if (r.fell_back)
+  if (r.fell_back) {
+    out.rstar_attempt_stats = r.rstar_stats;
     out.rstar_attempt = Json{{"time_s", r.rstar_time_s},
                              {"score", r.rstar_score},
                              {"coverage_threshold", rstar_->coverageThreshold()},
@@ -138,6 +138,7 @@ SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const gra
                              {"post_optimization_time_s", r.rstar_stats.post_optimization_time_s},
                              {"validation_time_s", r.rstar_stats.validation_time_s},
                              {"validation_failures", r.rstar_stats.validation_failures}};
+  }
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -25,20 +26,23 @@ PlanCostModel::PlanCostModel()
       per_code_match_s(400e-6) {}
 
 double modeledCost(const PlanStatistics& s, const PlanCostModel& m) {
-  const double costs[] = {
-      m.per_search_s, m.per_heuristic_evaluation_s, m.per_q1_evaluation_s, m.per_q1_pruned_s,
-      m.per_screen_s, m.per_refinement_s,           m.per_code_match_s};
-  for (const double c : costs)
+  const auto d = [](auto n) { return static_cast<double>(n); };
+  const std::pair<double, double> terms[] = {// (cost per step, count)
+                                             {m.per_search_s, d(s.restarts)},
+                                             {m.per_heuristic_evaluation_s, d(s.heuristic_evaluations)},
+                                             {m.per_q1_evaluation_s, d(s.q1_evaluations)},
+                                             {m.per_q1_pruned_s, d(s.q1_pruned)},
+                                             {m.per_screen_s, d(s.screened)},
+                                             {m.per_refinement_s, d(s.refinements)},
+                                             {m.per_code_match_s, d(s.code_matches)}};
+  double cost = 0.0;
+  for (const auto& [c, n] : terms) {
     if (!(c >= 0.0) || !std::isfinite(c))
       throw InvalidArgument(describeMismatch("PlanCostModel", "finite costs >= 0 s per step",
                                              "a cost of " + std::to_string(c)));
-  return m.per_search_s * s.restarts +
-         m.per_heuristic_evaluation_s * static_cast<double>(s.heuristic_evaluations) +
-         m.per_q1_evaluation_s * static_cast<double>(s.q1_evaluations) +
-         m.per_q1_pruned_s * static_cast<double>(s.q1_pruned) +
-         m.per_screen_s * static_cast<double>(s.screened) +
-         m.per_refinement_s * static_cast<double>(s.refinements) +
-         m.per_code_match_s * static_cast<double>(s.code_matches);
+    cost += c * n;
+  }
+  return cost;
 }
 
 }  // namespace tipgrasp::grasping
