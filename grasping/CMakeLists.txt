@@ -13,6 +13,7 @@ add_library(tipgrasp_grasping
   src/hand_pose_fit.cpp
   src/grasp_validation.cpp
   src/planner.cpp
+  src/hfts_search.cpp
   src/plan_cost.cpp
   src/restart_memory.cpp
   src/scene_export.cpp

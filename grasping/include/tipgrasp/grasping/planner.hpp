@@ -144,6 +144,7 @@ struct PlannerOptions {
   double table_contact_clearance = 0.02;
 };
 
+void checkPlannerOptions(const PlannerOptions& options);
 Json toJson(const PlannerOptions& options);
 
 enum class PlanStatus { Found, TimeLimitReached, RestartLimitReached };
