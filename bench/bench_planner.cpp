@@ -21,6 +21,7 @@
 #include <numeric>
 
 #include "ceres_grasp_refinement.hpp"
+#include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
@@ -51,11 +52,13 @@ Setup& setup() {
 }
 
 // Sessions over a trained memory (env MEMORY), or null.
-const apps::PlanningSession* learnedSession(const std::string& kind) {
+const learning::PlanningSession* learnedSession(const std::string& kind) {
   static const char* memory = std::getenv("MEMORY");
   if (!memory) return nullptr;
-  static const apps::PlanningSession forest("sdh", defaultCacheDirectory(), {"forest", memory, {}});
-  static const apps::PlanningSession rstar("sdh", defaultCacheDirectory(), {"rstar", memory, {}});
+  static const learning::PlanningSession forest(apps::loadHand("sdh"), defaultCacheDirectory(),
+                                                {"forest", memory, {}});
+  static const learning::PlanningSession rstar(apps::loadHand("sdh"), defaultCacheDirectory(),
+                                               {"rstar", memory, {}});
   return kind == "forest" ? &forest : &rstar;
 }
 
@@ -68,17 +71,20 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
   const auto object = setup().catalog.loadObject(object_name);
   const Hfts hfts = Hfts::loadOrBuild(object, {}, defaultCacheDirectory());
   PlannerOptions o;
-  o.alpha = alpha;
-  o.time_limit = 1.0;
-  if (const char* e = std::getenv("Q1_BOUND_POOL")) o.q1_bound_pool = std::max(0, std::atoi(e));
-  if (const char* e = std::getenv("Q1_BOUND_RAY")) o.q1_bound_ray = std::atoi(e) != 0;
-  if (const char* e = std::getenv("LEAF_CANDIDATES")) o.leaf_candidates = std::max(1, std::atoi(e));
-  if (const char* e = std::getenv("ITERATIONS_PER_LEVEL")) o.iterations_per_level = std::max(1, std::atoi(e));
-  if (const char* e = std::getenv("CANDIDATE_ASSIGNMENTS")) o.candidate_assignments = std::atoi(e) != 0;
-  if (const char* e = std::getenv("SCREEN_PAD_NORMALS")) o.screen_pad_normals = std::atoi(e) != 0;
-  if (const char* e = std::getenv("SKIP_CODE_MATCH_BELOW")) o.skip_code_match_below = std::atof(e);
+  o.search.alpha = alpha;
+  o.termination.time_limit = 1.0;
+  if (const char* e = std::getenv("Q1_BOUND_POOL")) o.q1_bounds.pool = std::max(0, std::atoi(e));
+  if (const char* e = std::getenv("Q1_BOUND_RAY")) o.q1_bounds.ray = std::atoi(e) != 0;
+  if (const char* e = std::getenv("LEAF_CANDIDATES")) o.search.leaf_candidates = std::max(1, std::atoi(e));
+  if (const char* e = std::getenv("ITERATIONS_PER_LEVEL"))
+    o.search.iterations_per_level = std::max(1, std::atoi(e));
+  if (const char* e = std::getenv("CANDIDATE_ASSIGNMENTS"))
+    o.search.candidate_assignments = std::atoi(e) != 0;
+  if (const char* e = std::getenv("SCREEN_PAD_NORMALS")) o.search.screen_pad_normals = std::atoi(e) != 0;
+  if (const char* e = std::getenv("SKIP_CODE_MATCH_BELOW"))
+    o.post_optimization.skip_code_match_below = std::atof(e);
   const char* restart_memory = std::getenv("RESTART_MEMORY");
-  if (restart_memory) o.restart_memory_probability = std::atof(restart_memory);
+  if (restart_memory) o.search.restart_memory_probability = std::atof(restart_memory);
   const int n = plansPerCase();
   for (auto _ : state) {
     Rng rng(1);
@@ -100,11 +106,11 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
       PlanResult r;
       if (mode == "rstar_only") {  // R* alone (the paper's planner: no fallback to R)
         auto ro = o;
-        ro.objective = PlannerObjective::ReachabilityOnly;
+        ro.search.objective = PlannerObjective::ReachabilityOnly;
         r = learned->planner().plan(object, hfts, ro, rng, memory_used);
       } else if (learned) {
         auto p = learned->plan(object, hfts, o, rng, memory_used);
-        fell_back += p.fell_back;
+        fell_back += p.fellBack();
         r = std::move(p.result);
       } else {
         r = setup().planner.plan(object, hfts, o, rng, memory_used);
@@ -242,8 +248,8 @@ void BM_ValidateFound(benchmark::State& state, const std::string& object_name) {
   const auto object = s.catalog.loadObject(object_name);
   const auto hfts = Hfts::loadOrBuild(object, {}, defaultCacheDirectory());
   PlannerOptions o;
-  o.alpha = 3.0;
-  o.time_limit = 1.0;
+  o.search.alpha = 3.0;
+  o.termination.time_limit = 1.0;
   struct Found {
     Eigen::VectorXd q;
     Pose X_OH;

@@ -90,8 +90,8 @@ int main(int argc, char** argv) {
     for (int m = 0; m < 2; ++m) {
       const grasping::GraspPlanner planner(hand, checker, *R[m]);
       grasping::PlannerOptions po;
-      po.alpha = 0.5;
-      po.time_limit = 1.0;
+      po.search.alpha = 0.5;
+      po.termination.time_limit = 1.0;
       Rng rng(23);
       double e[2] = {0, 0}, e_pad[2] = {0, 0}, q1 = 0, time = 0, angle = 0;
       int n = 0;

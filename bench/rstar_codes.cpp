@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/learning/memory.hpp"
@@ -42,14 +43,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int experiences_per_object = envInt("EXPERIENCES", 600), plans = envInt("PLANS", 30);
-  const apps::PlanningSession with_r("sdh", defaultCacheDirectory(), {"forest", argv[1], {}});
+  const learning::PlanningSession with_r(apps::loadHand("sdh"), defaultCacheDirectory(),
+                                         {"forest", argv[1], {}});
   const auto& hand = with_r.hand();
   const auto R = learning::ForestHeuristic::deserialize(
       hand, learning::Memory::open(argv[1], hand)->model("forest")->second);
   const auto catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
   PlannerOptions o;
-  o.alpha = 0.5;
-  o.time_limit = 1.0;
+  o.search.alpha = 0.5;
+  o.termination.time_limit = 1.0;
   std::vector<learning::Experience> experiences;
   for (const auto& entry : envList("TRAIN_OBJECTS", "rivella,box")) {
     // "name" or "name:count" (count experiences of that object instead of EXPERIENCES).
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
     Rng rng(11);
     rstar[k] = learning::ForestHeuristic::trainRStar(hand, k == 0 ? without_contacts : experiences, {}, rng);
   }
-  const double min_q1 = apps::experienceQualityFloor(experiences);
+  const double min_q1 = learning::experienceQualityFloor(experiences);
   std::printf("%zu experiences; R* coverage thresholds: C(F(theta)) %.2f, C(gamma) %.2f; Q1 floor %.3f\n",
               experiences.size(), rstar[0]->coverageThreshold(), rstar[1]->coverageThreshold(), min_q1);
   std::printf("%-8s %-22s %7s %8s %8s %16s %9s\n", "object", "planner", "Q1", "ms", "eps_h", "score F/gamma",
@@ -82,7 +84,7 @@ int main(int argc, char** argv) {
     for (int planner = 0; planner < 5; ++planner) {  // R, then R* alone and with fallback for each R*
       const int k = (planner - 1) / 2;
       const auto session = planner == 0 ? nullptr
-                                        : std::make_unique<apps::PlanningSession>(
+                                        : std::make_unique<learning::PlanningSession>(
                                               hand, defaultCacheDirectory(), R, rstar[k], min_q1);
       const bool alone = planner % 2 == 1;
       Rng rng(1);
@@ -95,12 +97,12 @@ int main(int argc, char** argv) {
           r = with_r.planner().plan(object, hfts, o, rng);
         } else if (alone) {
           auto ro = o;
-          ro.objective = PlannerObjective::ReachabilityOnly;
+          ro.search.objective = PlannerObjective::ReachabilityOnly;
           r = session->planner().plan(object, hfts, ro, rng);
         } else {
           auto p = session->plan(object, hfts, o, rng);
-          fell_back += p.fell_back;
-          if (p.fell_back) ++reasons[p.fallback_reason];
+          fell_back += p.fellBack();
+          if (p.fellBack()) ++reasons[learning::toString(p.fallback)];
           r = std::move(p.result);
         }
         time += r.time_s;

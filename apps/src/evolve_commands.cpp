@@ -98,7 +98,7 @@ std::array<double, std::size(kPerPlan)> perPlan(const grasping::PlanStatistics& 
           1e3 * grasping::modeledCost(s)};
 }
 
-learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache& objects,
+learning::EvaluationRecord evaluate(const learning::PlanningSession& session, ObjectCache& objects,
                                     const std::string& name, int generation, const std::string& heuristic,
                                     int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed,
                                     grasping::RestartMemory* restart_memory = nullptr) {
@@ -107,7 +107,7 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   std::vector<double> eps, eps_fit, eps_final, q1, time;
   int found = 0, fell_back = 0;
   std::map<std::string, int> fallback_reasons;
-  for (const char* reason : learning::kRStarFallbackReasons) fallback_reasons[reason] = 0;
+  for (const auto reason : learning::kFallbackReasons) fallback_reasons[learning::toString(reason)] = 0;
   // Where the plans' time went, summed over R*'s attempt and its fallback (kPerPlan order).
   std::array<double, std::size(kPerPlan)> per_plan{};
   const auto add = [&](const grasping::PlanStatistics& s) {
@@ -117,10 +117,10 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   for (int i = 0; i < grasps; ++i) {
     const auto p = session.plan(object, hfts, planner, rng, restart_memory);
     add(p.result.stats);
-    if (p.rstar_attempt_stats) add(*p.rstar_attempt_stats);
+    if (p.fellBack() && p.rstar_attempt) add(p.rstar_attempt->stats);  // R*'s attempt before its fallback
     time.push_back(p.result.time_s);
-    fell_back += p.fell_back;
-    if (p.fell_back) ++fallback_reasons[p.fallback_reason];
+    fell_back += p.fellBack();
+    if (p.fellBack()) ++fallback_reasons[learning::toString(p.fallback)];
     if (!p.result.found()) continue;
     ++found;
     eps.push_back(100 * p.result.epsilon_heuristic);
@@ -141,13 +141,14 @@ learning::EvaluationRecord evaluate(const PlanningSession& session, ObjectCache&
   e.std_q1 = sq.std;
   e.mean_time_s = st.mean;
   e.std_time_s = st.std;
-  e.extra = Json{{"epsilon_fit_cm", {{"mean", sf.mean}, {"std", sf.std}}},
-                 {"epsilon_final_cm", {{"mean", sl.mean}, {"std", sl.std}}},
-                 {"fell_back_to_r", fell_back},
-                 {"fallback_reasons", fallback_reasons},
-                 {"alpha", planner.alpha},
-                 {"restart_memory_probability", restart_memory ? planner.restart_memory_probability : 0.0},
-                 {"time_limit_s", planner.time_limit}};
+  e.extra =
+      Json{{"epsilon_fit_cm", {{"mean", sf.mean}, {"std", sf.std}}},
+           {"epsilon_final_cm", {{"mean", sl.mean}, {"std", sl.std}}},
+           {"fell_back_to_r", fell_back},
+           {"fallback_reasons", fallback_reasons},
+           {"alpha", planner.search.alpha},
+           {"restart_memory_probability", restart_memory ? planner.search.restart_memory_probability : 0.0},
+           {"time_limit_s", planner.termination.time_limit}};
   for (std::size_t k = 0; k < per_plan.size(); ++k) e.extra["per_plan"][kPerPlan[k]] = per_plan[k];
   return e;
 }
@@ -172,14 +173,14 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   }
   const int g = *memory.latestGeneration();
   const auto rf = learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second);
-  const PlanningSession with_r(hand, cache, rf);
+  const learning::PlanningSession with_r(hand, cache, rf);
   std::filesystem::create_directories(o.out_dir);
   // R* trained o.rstar_candidates times (candidate 0 with the seed a single model has), the one whose
   // practice plans took least time relative to R's kept (EvolveOptions::rstar_candidates), in modeled time
   // (grasping::modeledCost) so that the choice does not depend on the machine's load. The practice plans
   // draw from their own streams ("practice"), the same for every candidate and for R.
   std::map<std::string, double> r_practice_s;  // R's mean modeled practice plan time per object
-  const auto practice = [&](const PlanningSession& s, const std::string& n) {
+  const auto practice = [&](const learning::PlanningSession& s, const std::string& n) {
     return evaluate(s, objects, n, g, "practice", o.rstar_practice_plans, o.planner, o.seed)
         .extra["per_plan"]["modeled_ms"]
         .get<double>();
@@ -190,8 +191,8 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
   candidates_csv << "\n";
   // A session planning with the kept R* (and R for its fallback, at the experiences' Q1 floor).
   auto train = [&](const std::vector<learning::Experience>& all, const std::string& tag) {
-    const auto experiences = strongestExperiences(all, o.rstar_strongest_share);
-    const double floor = experienceQualityFloor(all);
+    const auto experiences = learning::strongestExperiences(all, o.rstar_strongest_share);
+    const double floor = learning::experienceQualityFloor(all);
     std::vector<std::shared_ptr<const learning::ForestHeuristic>> models;
     std::vector<double> costs;
     std::vector<std::vector<double>> ratios;  // per candidate, per evaluation object
@@ -199,7 +200,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
       Rng rng(mixSeed(o.seed, k == 0 ? tag : tag + "/candidate" + std::to_string(k), g));
       models.push_back(learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng));
       if (o.rstar_candidates == 1) break;
-      const PlanningSession s(hand, cache, rf, models.back(), floor);
+      const learning::PlanningSession s(hand, cache, rf, models.back(), floor);
       double cost = 0.0;
       ratios.emplace_back();
       for (const auto& n : o.eval_objects) {
@@ -229,20 +230,20 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
                      ? ", kept candidate " + std::to_string(kept) + " of " + std::to_string(models.size())
                      : std::string())
              << std::endl;
-    return std::make_unique<PlanningSession>(hand, cache, rf, models[kept], floor);
+    return std::make_unique<learning::PlanningSession>(hand, cache, rf, models[kept], floor);
   };
   auto with_rstar = train(stars, "rstar");
   std::ofstream csv(o.out_dir / "rstar_table.csv");
   csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
          "time_s_mean,time_s_std,fell_back";
-  for (const char* reason : learning::kRStarFallbackReasons) csv << ",fell_back_" << reason;
+  for (const auto reason : learning::kFallbackReasons) csv << ",fell_back_" << learning::toString(reason);
   for (const char* k : kPerPlan) csv << "," << k << "_mean";
   csv << ",restart_memory\n";
   auto table_planner = o.planner;
-  table_planner.restart_memory_probability = o.table_restart_memory;
+  table_planner.search.restart_memory_probability = o.table_restart_memory;
   Json table = Json::array();
   auto row = [&](const std::string& n, const std::string& label, const std::string& heuristic,
-                 const PlanningSession& s) {
+                 const learning::PlanningSession& s) {
     grasping::RestartMemory restarts;  // this row's plans only
     const auto e = evaluate(s, objects, n, g, heuristic, o.table_grasps, table_planner, o.seed,
                             o.table_restart_memory > 0 ? &restarts : nullptr);
@@ -251,8 +252,8 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
         << "," << fmt(e.std_epsilon_cm) << "," << fmt(extraMean(e.extra, "epsilon_fit_cm")) << ","
         << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s)
         << "," << e.extra["fell_back_to_r"].get<int>();
-    for (const char* reason : learning::kRStarFallbackReasons)
-      csv << "," << e.extra["fallback_reasons"][reason].get<int>();
+    for (const auto reason : learning::kFallbackReasons)
+      csv << "," << e.extra["fallback_reasons"][learning::toString(reason)].get<int>();
     for (const char* k : kPerPlan) csv << "," << fmt(e.extra["per_plan"][k].get<double>());
     csv << "," << fmt(o.table_restart_memory) << "\n";
     progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
@@ -369,9 +370,9 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
   ObjectCache objects(cache);
   if (o.kdtree_baseline) {
     const auto all = memory->evaluations();
-    const PlanningSession kd(o.hand, cache, HeuristicChoice{});
+    const learning::PlanningSession kd(loadHand(o.hand), cache, learning::HeuristicChoice{});
     auto po = o.planner;
-    po.alpha = defaultAlpha("kdtree");
+    po.search.alpha = learning::defaultAlpha("kdtree");
     for (const auto& n : o.eval_objects)
       if (!hasEvaluation(all, 0, n, "kdtree") && o.eval_grasps > 0) {
         const auto e = evaluate(kd, objects, n, 0, "kdtree", o.eval_grasps, po, o.seed);
@@ -386,7 +387,7 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
     const auto model = memory->model("forest");
     if (!model) throw FileError(describeMismatch("memory " + o.memory.string(), "a trained forest", "none"));
     const auto r = learning::ForestHeuristic::deserialize(hand, model->second);
-    const PlanningSession session(hand, cache, r);
+    const learning::PlanningSession session(hand, cache, r);
     // Evaluate R_g.
     const auto t_eval = Clock::now();
     const auto all = memory->evaluations();

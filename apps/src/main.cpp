@@ -46,17 +46,17 @@ int run(int argc, char** argv) {
   plan->add_option("--unit", unit,
                    "Unit of a mesh file: m, cm or mm (default m; catalog objects know theirs)");
   plan->add_option("--seed", seed, "Seed of the planner's random choices")->capture_default_str();
-  plan->add_option("--time-limit", planner_options.time_limit, "Budget per plan, seconds")
+  plan->add_option("--time-limit", planner_options.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
   bool alpha_given = false;
   plan->add_option_function<double>(
       "--alpha",
       [&](double a) {
-        planner_options.alpha = a;
+        planner_options.search.alpha = a;
         alpha_given = true;
       },
       "Weight of reachability R in Q + alpha R (default 3 for kdtree, 0.5 for forest and rstar)");
-  apps::HeuristicChoice heuristic_choice;
+  learning::HeuristicChoice heuristic_choice;
   plan->add_option("--heuristic", heuristic_choice.kind,
                    "kdtree (baseline), forest (learned R) or rstar (R*, falls back to R); the last two need "
                    "--memory")
@@ -83,16 +83,17 @@ int run(int argc, char** argv) {
       ->delimiter(',')
       ->capture_default_str();
   demo->add_option("--seed", demo_options.seed, "Seed")->capture_default_str();
-  demo->add_option("--time-limit", demo_options.planner.time_limit, "Budget per plan, seconds")
+  demo->add_option("--time-limit", demo_options.planner.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
-  demo->add_option("--alpha", demo_options.planner.alpha, "Weight of reachability R")->capture_default_str();
+  demo->add_option("--alpha", demo_options.planner.search.alpha, "Weight of reachability R")
+      ->capture_default_str();
   demo->add_option("--out", demo_options.out_dir, "Folder for scene PLYs and demo.json")
       ->capture_default_str();
   demo->add_option("--cache", cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
 
   apps::EvolveOptions evolve_options;
-  evolve_options.planner.alpha = apps::defaultAlpha("forest");
+  evolve_options.planner.search.alpha = learning::defaultAlpha("forest");
   evolve_options.cache_dir = cache_dir;
   auto* evolve =
       app.add_subcommand("evolve",
@@ -176,9 +177,10 @@ int run(int argc, char** argv) {
                    "R* learns from this share of each object's experiences, the most stable (by Q1)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  evolve->add_option("--alpha", evolve_options.planner.alpha, "Weight of R in Q + alpha R")
+  evolve->add_option("--alpha", evolve_options.planner.search.alpha, "Weight of R in Q + alpha R")
       ->capture_default_str();
-  evolve->add_option("--time-limit", evolve_options.planner.time_limit, "Budget per plan, seconds")
+  evolve
+      ->add_option("--time-limit", evolve_options.planner.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
   evolve->add_option("--seed", evolve_options.seed, "Seed")->capture_default_str();
   evolve->add_option("--out", evolve_options.out_dir, "Folder for the CSVs and plots")->capture_default_str();
@@ -264,14 +266,31 @@ int run(int argc, char** argv) {
   run_cmd->add_option("--topic", run_options.perceive.topic, "ROS bag topic");
   run_cmd->add_option("--unit", cloud_unit, "Unit of a .pcd/.ply cloud: m, cm or mm (default m)");
   run_cmd->add_option("--seed", run_options.seed, "Seed of the planner")->capture_default_str();
-  run_cmd->add_option("--time-limit", run_options.planner.time_limit, "Budget per plan, seconds")
+  run_cmd->add_option("--time-limit", run_options.planner.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
   run_cmd->add_flag("!--no-scene-collisions", run_options.scene_collisions,
                     "Ignore the table and the other objects when validating grasps");
   run_cmd->add_option("--cache", cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
 
-  CLI11_PARSE(app, argc, argv);
+  if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say that a subcommand is required
+    std::string known;
+    bool found = false;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      found |= sub->get_name() == argv[1];
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found)
+      throw InvalidArgument(
+          describeMismatch("tipgrasp", "a command (" + known + ")", "'" + std::string(argv[1]) + "'"));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and exits 0; every bad flag or value prints CLI11's message and exits 2, as bad input
+    // does.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   auto write_json = [&](const std::string& text) {
     std::cout << text << "\n";
@@ -296,8 +315,8 @@ int run(int argc, char** argv) {
         apps::loadObjectArgument(object, unit.empty() ? std::nullopt : std::optional<std::string>(unit));
     if (record && heuristic_choice.memory.empty())
       throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory DB)", "none"));
-    const apps::PlanningSession session(hand, cache_dir, heuristic_choice);
-    if (!alpha_given) planner_options.alpha = apps::defaultAlpha(heuristic_choice.kind);
+    const learning::PlanningSession session(apps::loadHand(hand), cache_dir, heuristic_choice);
+    if (!alpha_given) planner_options.search.alpha = learning::defaultAlpha(heuristic_choice.kind);
     Rng rng(seed);
     const auto plan_result = session.plan(obj, session.hfts(obj), planner_options, rng);
     const auto& result = plan_result.result;
@@ -330,10 +349,10 @@ int run(int argc, char** argv) {
     if (*run_frame_opt) run_options.perceive.frame = frame_index;
     if (!cloud_unit.empty()) run_options.perceive.cloud_unit_scale = grasping::unitScale(cloud_unit);
     const auto library = apps::loadObjectLibrary(library_objects);
-    const apps::PlanningSession session(hand, cache_dir);
+    const learning::PlanningSession session(apps::loadHand(hand), cache_dir);
     write_json(formatJson(apps::runSource(source, session, library, run_options)));
   } else if (*demo) {
-    const apps::PlanningSession session(hand, cache_dir);
+    const learning::PlanningSession session(apps::loadHand(hand), cache_dir);
     apps::runDemo(session, demo_options, std::cout);
   }
   return 0;

@@ -147,7 +147,7 @@ Json perceiveSource(const std::string& source, const perception::ObjectLibrary& 
   return Json{{"source", src->describe()}, {"frames", frames}};
 }
 
-Json runSource(const std::string& source, const PlanningSession& session,
+Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& o) {
   auto src = open(source, o.perceive);
   std::optional<perception::Frame> frame;
@@ -191,9 +191,9 @@ Json runSource(const std::string& source, const PlanningSession& session,
       }
       grasping::PlannerOptions popts = o.planner;
       if (o.scene_collisions && result.scene_map)
-        popts.validation.scene =
+        popts.scene.obstacles =
             std::make_shared<grasping::SceneObstacles>(result.scene_map->obstaclesFor(k, X_CO));
-      const SessionPlan plan = session.plan(*object, *hfts, popts, rng);
+      const learning::SessionPlan plan = session.plan(*object, *hfts, popts, rng);
       Json r = planReport(session, *object, plan, popts, o.seed);
       g["status"] = r["status"];
       g["X_CO"] = toJson(X_CO);

@@ -16,136 +16,6 @@
 
 namespace tipgrasp::apps {
 
-double experienceQualityFloor(const std::vector<learning::Experience>& experiences) {
-  std::map<std::string, std::vector<double>> by_object;
-  for (const auto& e : experiences) by_object[e.object].push_back(e.q1);
-  double floor = std::numeric_limits<double>::infinity();
-  for (auto& [name, v] : by_object) {
-    std::sort(v.begin(), v.end());
-    floor = std::min(floor, v[static_cast<std::size_t>(0.05 * static_cast<double>(v.size() - 1))]);
-  }
-  return std::isfinite(floor) ? floor : 0.0;
-}
-
-std::vector<learning::Experience> strongestExperiences(const std::vector<learning::Experience>& experiences,
-                                                       double share) {
-  if (!(share > 0.0 && share <= 1.0))
-    throw InvalidArgument(
-        describeMismatch("strongestExperiences share", "a share in (0, 1]", std::to_string(share)));
-  std::map<std::string, std::vector<std::size_t>> by_object;
-  for (std::size_t i = 0; i < experiences.size(); ++i) by_object[experiences[i].object].push_back(i);
-  std::vector<bool> keep(experiences.size(), false);
-  for (auto& [name, idx] : by_object) {
-    std::stable_sort(idx.begin(), idx.end(),
-                     [&](std::size_t a, std::size_t b) { return experiences[a].q1 > experiences[b].q1; });
-    const auto k = std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::ceil(share * static_cast<double>(idx.size()))));
-    for (std::size_t j = 0; j < k; ++j) keep[idx[j]] = true;  // k <= idx.size() as share <= 1
-  }
-  std::vector<learning::Experience> out;
-  for (std::size_t i = 0; i < experiences.size(); ++i)
-    if (keep[i]) out.push_back(experiences[i]);
-  return out;
-}
-
-double defaultAlpha(const std::string& kind) {
-  return kind == "kdtree" ? 3.0 : 0.5;
-}
-
-PlanningSession::PlanningSession(const std::string& hand, const std::filesystem::path& cache_dir,
-                                 const HeuristicChoice& choice)
-    : hand_(loadHand(hand)), checker_(hand_), cache_dir_(cache_dir) {
-  heuristic_params_ = Json{{"kind", choice.kind}};
-  if (choice.kind == "kdtree") {
-    heuristic_ = learning::KdTreeHeuristic::loadOrBuild(hand_, checker_, choice.kdtree, cache_dir_);
-    heuristic_params_["params"] = learning::toJson(choice.kdtree);
-  } else if (choice.kind == "forest" || choice.kind == "rstar") {
-    if (choice.memory.empty())
-      throw InvalidArgument(
-          describeMismatch("--heuristic " + choice.kind, "a --memory DB to load it from", "none"));
-    if (!std::filesystem::exists(choice.memory))
-      throw FileError(describeMismatch("--memory", "an existing memory (made by tipgrasp evolve)",
-                                       "'" + choice.memory.string() + "', which does not exist"));
-    const auto memory = learning::Memory::open(choice.memory, hand_);
-    auto load = [&](const std::string& kind) {
-      const auto m = memory->model(kind);
-      if (!m)
-        throw FileError(
-            describeMismatch("memory " + choice.memory.string(), "a trained '" + kind + "' model",
-                             "none; " + std::string(kind == "rstar" ? "run tipgrasp evolve with --train-rstar"
-                                                                    : "run tipgrasp evolve first")));
-      heuristic_params_[kind + "_generation"] = m->first;
-      return learning::ForestHeuristic::deserialize(hand_, m->second);
-    };
-    heuristic_params_["memory"] = choice.memory.string();
-    r_ = load("forest");
-    if (choice.kind == "rstar") {
-      rstar_ = load("rstar");
-      rstar_min_q1_ = experienceQualityFloor(memory->allExperiences());
-      heuristic_params_["rstar_min_q1"] = rstar_min_q1_;
-    }
-  } else {
-    throw InvalidArgument(
-        describeMismatch("--heuristic", "kdtree, forest or rstar", "'" + choice.kind + "'"));
-  }
-  makePlanners();
-}
-
-PlanningSession::PlanningSession(const kinematics::HandModel& hand, const std::filesystem::path& cache_dir,
-                                 std::shared_ptr<const learning::ForestHeuristic> r,
-                                 std::shared_ptr<const learning::ForestHeuristic> rstar, double rstar_min_q1)
-    : hand_(hand),
-      checker_(hand_),
-      cache_dir_(cache_dir),
-      r_(std::move(r)),
-      rstar_(std::move(rstar)),
-      rstar_min_q1_(rstar_min_q1) {
-  heuristic_params_ = Json{{"kind", rstar_ ? "rstar" : "forest"}};
-  makePlanners();
-}
-
-void PlanningSession::makePlanners() {
-  if (r_) heuristic_ = rstar_ ? std::static_pointer_cast<const grasping::ReachabilityHeuristic>(rstar_) : r_;
-  planner_ = std::make_unique<grasping::GraspPlanner>(hand_, checker_, *heuristic_);
-  if (rstar_) rstar_planner_ = std::make_unique<learning::RStarPlanner>(hand_, checker_, rstar_, r_);
-}
-
-SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                                  const grasping::PlannerOptions& options, Rng& rng,
-                                  grasping::RestartMemory* memory) const {
-  SessionPlan out;
-  if (!rstar_planner_) {
-    out.result = planner_->plan(object, hfts, options, rng, memory);
-    return out;
-  }
-  learning::RStarPlannerOptions o;
-  o.min_q1 = rstar_min_q1_;
-  o.rstar = options;
-  o.fallback = options;
-  auto r = rstar_planner_->plan(object, hfts, o, rng, &rstar_coverage_, memory);
-  out.result = std::move(r.result);
-  out.fell_back = r.fell_back;
-  out.fallback_reason = r.fallback_reason;
-  if (r.fell_back) {
-    out.rstar_attempt_stats = r.rstar_stats;
-    out.rstar_attempt = Json{{"time_s", r.rstar_time_s},
-                             {"score", r.rstar_score},
-                             {"coverage_threshold", rstar_->coverageThreshold()},
-                             {"restarts", r.rstar_stats.restarts},
-                             {"restarts_below_coverage", r.rstar_stats.restarts_below_min_gamma},
-                             {"heuristic_evaluations", r.rstar_stats.heuristic_evaluations},
-                             {"heuristic_time_s", r.rstar_stats.heuristic_time_s},
-                             {"post_optimization_time_s", r.rstar_stats.post_optimization_time_s},
-                             {"validation_time_s", r.rstar_stats.validation_time_s},
-                             {"validation_failures", r.rstar_stats.validation_failures}};
-  }
-  return out;
-}
-
-grasping::Hfts PlanningSession::hfts(const grasping::ObjectModel& object) const {
-  return grasping::Hfts::loadOrBuild(object, {}, cache_dir_);
-}
-
 std::filesystem::path catalogPath() {
   return dataDirectory() / "objects" / "catalog.json";
 }
@@ -171,8 +41,30 @@ grasping::ObjectModel loadObjectArgument(const std::string& object, const std::o
   return grasping::ObjectModel::fromFile(std::filesystem::path(object).stem().string(), object, o);
 }
 
-Json planReport(const PlanningSession& session, const grasping::ObjectModel& object, const SessionPlan& plan,
-                const grasping::PlannerOptions& options, std::uint64_t seed) {
+namespace {
+
+// R*'s own attempt when the plan fell back after it (null otherwise).
+Json rstarAttemptJson(const learning::PlanningSession& session, const learning::SessionPlan& plan) {
+  if (!plan.fellBack() || !plan.rstar_attempt) return nullptr;
+  const auto& a = *plan.rstar_attempt;
+  const auto* rstar = dynamic_cast<const learning::ForestHeuristic*>(&session.heuristic());
+  return Json{{"time_s", a.time_s},
+              {"score", a.score},
+              {"coverage_threshold", rstar ? Json(rstar->coverageThreshold()) : Json(nullptr)},
+              {"restarts", a.stats.restarts},
+              {"restarts_below_coverage", a.stats.restarts_below_min_gamma},
+              {"heuristic_evaluations", a.stats.heuristic_evaluations},
+              {"heuristic_time_s", a.stats.heuristic_time_s},
+              {"post_optimization_time_s", a.stats.post_optimization_time_s},
+              {"validation_time_s", a.stats.validation_time_s},
+              {"validation_failures", a.stats.validation_failures}};
+}
+
+}  // namespace
+
+Json planReport(const learning::PlanningSession& session, const grasping::ObjectModel& object,
+                const learning::SessionPlan& plan, const grasping::PlannerOptions& options,
+                std::uint64_t seed) {
   const auto& r = plan.result;
   auto contacts = [](const std::vector<Contact>& cs) {
     Json a = Json::array();
@@ -202,13 +94,13 @@ Json planReport(const PlanningSession& session, const grasping::ObjectModel& obj
             {{"seed", seed},
              {"heuristic", session.heuristic().name()},
              {"heuristic_params", session.heuristicParams()},
-             {"fell_back_to_r", plan.fell_back},
-             {"fallback_reason", plan.fallback_reason},
-             {"rstar_attempt", plan.rstar_attempt},
+             {"fell_back_to_r", plan.fellBack()},
+             {"fallback_reason", learning::toString(plan.fallback)},
+             {"rstar_attempt", rstarAttemptJson(session, plan)},
              {"hfts", grasping::toJson(grasping::HftsOptions{})},
              {"planner", grasping::toJson(options)},
              {"torque_scale_used", options.torque_scale_from_object ? 1.0 / object.maxRadius()
-                                                                    : options.search_quality.torque_scale}}},
+                                                                    : options.search.quality.torque_scale}}},
            {"stats",
             {{"restarts", r.stats.restarts},
              {"q1_evaluations", r.stats.q1_evaluations},
@@ -283,14 +175,15 @@ std::string pm(const MeanStd& m, int digits) {
 
 }  // namespace
 
-Json runDemo(const PlanningSession& session, const DemoOptions& o, std::ostream& table) {
+Json runDemo(const learning::PlanningSession& session, const DemoOptions& o, std::ostream& table) {
   if (o.grasps_per_object < 1)
     throw InvalidArgument(
         describeMismatch("demo --grasps", "at least 1", std::to_string(o.grasps_per_object)));
   Json rows = Json::array();
   table << "Fig. 9-style table: " << o.grasps_per_object << " grasps per object, hand "
         << session.hand().name() << ", heuristic " << session.heuristic().name() << ", alpha "
-        << o.planner.alpha << ", time limit " << o.planner.time_limit << " s, seed " << o.seed << "\n"
+        << o.planner.search.alpha << ", time limit " << o.planner.termination.time_limit << " s, seed "
+        << o.seed << "\n"
         << "Q = Q1 at the achieved contacts: mu " << o.planner.validation.quality.friction_coefficient << ", "
         << o.planner.validation.quality.cone_edges << " pyramid edges ("
         << (o.planner.validation.quality.normalize_edges ? "unit length" : "unit normal component")

@@ -125,7 +125,6 @@ Json toJson(const ValidationOptions& o) {
               {"fingertip_link_penetration_m", o.fingertip_link_penetration},
               {"other_link_penetration_m", o.other_link_penetration},
               {"quality", toJson(o.quality)},
-              {"scene", o.scene ? o.scene->describe() : Json(nullptr)},
               {"scene_penetration_m", o.scene_penetration},
               {"min_q1", o.min_q1}};
 }
@@ -241,7 +240,8 @@ std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& 
 
 ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen::VectorXd& q,
                                           const Pose& X_OH, const std::vector<Contact>& contacts,
-                                          const ValidationOptions& o, bool all_checks) const {
+                                          const ValidationOptions& o, const SceneObstacles* scene,
+                                          bool all_checks) const {
   ValidationResult r;
   auto fail = [&](ValidationFailure f) {
     if (r.failure == ValidationFailure::None) r.failure = f;
@@ -319,8 +319,8 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
     }
   }
   if (penetrates && fail(ValidationFailure::ObjectPenetration)) return r;
-  if (o.scene && !o.scene->empty()) {
-    const auto scene_depth = sceneLinkPenetrations(*o.scene, q, X_OH);
+  if (scene && !scene->empty()) {
+    const auto scene_depth = sceneLinkPenetrations(*scene, q, X_OH);
     for (std::size_t l = 0; l < scene_depth.size(); ++l)
       if (scene_depth[l] > r.max_scene_penetration) {
         r.max_scene_penetration = scene_depth[l];

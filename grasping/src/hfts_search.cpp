@@ -58,17 +58,17 @@ HftsSearch::HftsSearch(const kinematics::HandModel& hand, const ReachabilityHeur
       rng_(rng),
       memory_(memory),
       f_(hand.numFingertips()),
-      quality_(options.objective == PlannerObjective::QualityAndReachability),
+      quality_(options.search.objective == PlannerObjective::QualityAndReachability),
       code_options_(heuristic.codeOptions()),
-      table_(options.validation.scene ? options.validation.scene->tableInObjectFrame() : std::nullopt),
+      table_(options.scene.obstacles ? options.scene.obstacles->tableInObjectFrame() : std::nullopt),
       min_pad_cos_(std::cos(options.validation.max_normal_angle)),
       t0_(Clock::now()),
       contacts_(static_cast<std::size_t>(f_)),
-      pool_(options.q1_bound_pool),
+      pool_(options.q1_bounds.pool),
       screen_data_(hand) {}
 
 bool HftsSearch::timeLeft() const {
-  return seconds(t0_, Clock::now()) < o_.time_limit;
+  return seconds(t0_, Clock::now()) < o_.termination.time_limit;
 }
 
 void HftsSearch::run(PlanResult& result) {
@@ -82,7 +82,7 @@ HftsSearch::Outcome HftsSearch::checkLimits(PlanResult& result) const {
     result.status = PlanStatus::TimeLimitReached;
     return Outcome::Stop;
   }
-  if (o_.max_restarts > 0 && st_->restarts >= o_.max_restarts) {
+  if (o_.termination.max_restarts > 0 && st_->restarts >= o_.termination.max_restarts) {
     result.status = PlanStatus::RestartLimitReached;
     return Outcome::Stop;
   }
@@ -101,12 +101,12 @@ HftsSearch::Outcome HftsSearch::searchOnce(PlanResult& result) {
   bool any_above = false;
   for (const auto key : rankLeafCandidates(r.leaves)) {
     auto [leaves, e] = r.leaves.at(key);
-    if (o_.candidate_assignments) assignFingertips(leaves, e, true);
-    if (e.gamma < o_.min_candidate_gamma) continue;
+    if (o_.search.candidate_assignments) assignFingertips(leaves, e, true);
+    if (e.gamma < o_.search.min_candidate_gamma) continue;
     any_above = true;
     if (!passesPadNormalScreen(leaves, true, e)) continue;
     if (realizeHand(leaves, e, result)) {
-      if (memory_) memory_->recordSuccess(object_.contentHash(), o_.objective, r.top_tuple);
+      if (memory_) memory_->recordSuccess(object_.contentHash(), o_.search.objective, r.top_tuple);
       return Outcome::Found;
     }
   }
@@ -114,8 +114,8 @@ HftsSearch::Outcome HftsSearch::searchOnce(PlanResult& result) {
 }
 
 HftsSearch::Outcome HftsSearch::countRestartBelowMinGamma(PlanResult& result) {
-  if (++st_->restarts_below_min_gamma >= o_.max_restarts_below_min_gamma &&
-      o_.max_restarts_below_min_gamma > 0) {
+  if (++st_->restarts_below_min_gamma >= o_.termination.max_restarts_below_min_gamma &&
+      o_.termination.max_restarts_below_min_gamma > 0) {
     result.status = PlanStatus::RestartLimitReached;
     return Outcome::Stop;
   }
@@ -133,9 +133,10 @@ std::vector<int> HftsSearch::startTuple() {
     tuple[i] = pool[k];
     pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(k));
   }
-  if (memory_ && o_.restart_memory_probability > 0.0)
-    if (auto start = memory_->draw(object_.contentHash(), o_.objective, rng_);
-        start && static_cast<int>(start->size()) == f_ && rng_.uniform01() < o_.restart_memory_probability &&
+  if (memory_ && o_.search.restart_memory_probability > 0.0)
+    if (auto start = memory_->draw(object_.contentHash(), o_.search.objective, rng_);
+        start && static_cast<int>(start->size()) == f_ &&
+        rng_.uniform01() < o_.search.restart_memory_probability &&
         std::all_of(start->begin(), start->end(),
                     [&](int n) { return std::find(top.begin(), top.end(), n) != top.end(); }))
       tuple = *start;
@@ -160,7 +161,7 @@ HftsSearch::Restart HftsSearch::climbAllLevels(std::vector<int> tuple) {
     if (level == 0) r.top_tuple = tuple;
     // Abandoned only if no assignment of its contacts lifts it (the leaves' candidates get theirs).
     if (!leaf && level > 0 && hopeless(r.best)) {
-      if (o_.candidate_assignments) assignFingertips(tuple, r.best, false);
+      if (o_.search.candidate_assignments) assignFingertips(tuple, r.best, false);
       if (hopeless(r.best)) {
         r.abandoned = true;
         return r;
@@ -178,7 +179,7 @@ void HftsSearch::climbLevel(int level, std::vector<int>& tuple, TupleEvaluation&
   best = evaluateRemembered(tuple, leaf, kNoThreshold, {});
   passesPadNormalScreen(tuple, leaf, best);
   seen.emplace(tupleKey(tuple), std::make_pair(tuple, best));
-  for (int it = 0; it < o_.iterations_per_level; ++it) {
+  for (int it = 0; it < o_.search.iterations_per_level; ++it) {
     bool moved = false;
     std::vector<int> proposal = propose(tuple, moved);
     if (!moved) continue;
@@ -203,7 +204,7 @@ std::vector<int> HftsSearch::propose(const std::vector<int>& tuple, bool& moved)
   std::vector<int> proposal = tuple;
   const int forced = static_cast<int>(rng_.uniformIndex(static_cast<std::uint64_t>(f_)));
   for (int i = 0; i < f_; ++i) {
-    if (i != forced && rng_.uniform01() >= o_.move_probability) continue;
+    if (i != forced && rng_.uniform01() >= o_.search.move_probability) continue;
     const auto& parent = nodes[nodes[tuple[i]].parent];
     const int count = parent.child_end - parent.child_begin;
     if (count < 2) continue;
@@ -217,7 +218,8 @@ std::vector<int> HftsSearch::propose(const std::vector<int>& tuple, bool& moved)
 }
 
 bool HftsSearch::hopeless(const TupleEvaluation& e) const {
-  return std::isfinite(e.gamma) && e.gamma < o_.min_candidate_gamma - o_.abandon_below_min_gamma_margin;
+  return std::isfinite(e.gamma) &&
+         e.gamma < o_.search.min_candidate_gamma - o_.search.abandon_below_min_gamma_margin;
 }
 
 // A fingertip's contact on HFTS node `node`: its medoid sample at the leaves, its mean above them.
@@ -247,9 +249,9 @@ TupleEvaluation HftsSearch::evaluateContactTuple(const std::vector<int>& tuple, 
     for (int j = 0; j < i; ++j)
       if (tuple[i] == tuple[j]) return e;
     contacts_[i] = contactAt(tuple[i], leaf);
-    if (table_ && table_->normal.dot(contacts_[i].p) + table_->d < o_.table_contact_clearance) return e;
+    if (table_ && table_->normal.dot(contacts_[i].p) + table_->d < o_.scene.table_contact_clearance) return e;
   }
-  if (o_.alpha != 0.0 || leaf || !quality_) {
+  if (o_.search.alpha != 0.0 || leaf || !quality_) {
     auto est = reachabilityOfContacts();
     e.reach = est.score;
     e.q = std::move(est.q);
@@ -269,7 +271,7 @@ TupleEvaluation HftsSearch::evaluateContactTuple(const std::vector<int>& tuple, 
 void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
                                  const std::vector<Wrench>& incumbent_weakest) {
   const auto a = Clock::now();
-  const auto W = contactWrenches(contacts_, object_.centerOfMass(), o_.search_quality);
+  const auto W = contactWrenches(contacts_, object_.centerOfMass(), o_.search.quality);
   double q1_bound = q1UpperBound(W), best_direction_bound = std::numeric_limits<double>::infinity();
   Wrench best_direction = Wrench::Zero();
   for (const auto& u : incumbent_weakest)
@@ -285,12 +287,12 @@ void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
     }
   }
   q1_bound = std::min(q1_bound, std::max(0.0, best_direction_bound));
-  if (o_.q1_bound_ray && threshold > kNoThreshold && q1_bound + o_.alpha * e.reach > threshold &&
+  if (o_.q1_bounds.ray && threshold > kNoThreshold && q1_bound + o_.search.alpha * e.reach > threshold &&
       best_direction.squaredNorm() > 0) {
     const auto ray = q1UpperBoundAlong(W, best_direction);
     ++st_->q1_bound_rays;
     if (ray.outside) {  // not force closure: Q1 = 0 exactly
-      e.gamma = o_.alpha * e.reach;
+      e.gamma = o_.search.alpha * e.reach;
       st_->q1_time_s += seconds(a, Clock::now());
       return;
     }
@@ -299,18 +301,18 @@ void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
       pool_.add(ray.direction);
     }
   }
-  const double bound = q1_bound + o_.alpha * e.reach;
+  const double bound = q1_bound + o_.search.alpha * e.reach;
   if (bound <= threshold) {
     e.gamma = bound;
     e.pruned = true;
     ++st_->q1_pruned;
   } else {
-    const auto q = computeQ1(W, o_.search_quality.cone_edges);
+    const auto q = computeQ1(W, o_.search.quality.cone_edges);
     ++st_->q1_evaluations;
     e.q1 = q.q1;
     e.weakest = q.weakest_directions;
     for (const auto& u : q.weakest_directions) pool_.add(u);
-    e.gamma = q.q1 + o_.alpha * e.reach;
+    e.gamma = q.q1 + o_.search.alpha * e.reach;
   }
   st_->q1_time_s += seconds(a, Clock::now());
 }
@@ -327,11 +329,12 @@ TupleEvaluation HftsSearch::evaluateRemembered(const std::vector<int>& tuple, bo
 // screen_pad_normals of `tuple` with Θ_γ = e.q: true if it passes or is not screened. A failing tuple's Γ
 // becomes −∞ in `e` and in the memo, so it is never taken again in this plan.
 bool HftsSearch::passesPadNormalScreen(const std::vector<int>& tuple, bool leaf, TupleEvaluation& e) {
-  if (!o_.screen_pad_normals || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
+  if (!o_.search.screen_pad_normals || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
   const auto a = Clock::now();
   for (int i = 0; i < f_; ++i) contacts_[i] = contactAt(tuple[i], leaf);
   const auto tips_H = kinematics::fingertipContacts(hand_, e.q, screen_data_);
-  const Eigen::Matrix3d R_OH = fitHandPose(tips_H, contacts_, o_.least_squares.normal_weight).linear();
+  const Eigen::Matrix3d R_OH =
+      fitHandPose(tips_H, contacts_, o_.post_optimization.least_squares.normal_weight).linear();
   bool passes = true;
   for (int i = 0; i < f_ && passes; ++i) passes = -(R_OH * tips_H[i].n).dot(contacts_[i].n) >= min_pad_cos_;
   ++st_->screened;
@@ -351,7 +354,7 @@ bool HftsSearch::passesPadNormalScreen(const std::vector<int>& tuple, bool leaf,
 // Above the leaves `tuple` is a climb's incumbent: a permutation must pass the screen like any incumbent,
 // and is remembered. A leaf candidate is screened afterwards, in its best assignment.
 void HftsSearch::assignFingertips(std::vector<int>& tuple, TupleEvaluation& e, bool leaf) {
-  if (f_ > 5 || (quality_ && o_.alpha == 0.0) || !std::isfinite(e.gamma)) return;
+  if (f_ > 5 || (quality_ && o_.search.alpha == 0.0) || !std::isfinite(e.gamma)) return;
   std::vector<int> perm = tuple;
   std::sort(perm.begin(), perm.end());
   const std::vector<int> searched = tuple;
@@ -359,7 +362,7 @@ void HftsSearch::assignFingertips(std::vector<int>& tuple, TupleEvaluation& e, b
     if (perm == searched) continue;
     for (int i = 0; i < f_; ++i) contacts_[i] = contactAt(perm[i], leaf);
     auto est = reachabilityOfContacts();
-    const double g = quality_ ? e.q1 + o_.alpha * est.score : est.score;
+    const double g = quality_ ? e.q1 + o_.search.alpha * est.score : est.score;
     if (!(g > e.gamma)) continue;
     TupleEvaluation better = e;
     better.gamma = g;
@@ -386,7 +389,8 @@ std::vector<std::uint64_t> HftsSearch::rankLeafCandidates(TupleTable& leaves) {
   const auto by_gamma = [](const auto& x, const auto& y) {
     return x.first > y.first || (x.first == y.first && x.second < y.second);
   };
-  const auto wanted = std::min(candidates.size(), static_cast<std::size_t>(std::max(1, o_.leaf_candidates)));
+  const auto wanted =
+      std::min(candidates.size(), static_cast<std::size_t>(std::max(1, o_.search.leaf_candidates)));
   for (bool exact = false; !exact;) {
     std::partial_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(wanted),
                       candidates.end(), by_gamma);
@@ -408,7 +412,7 @@ std::vector<std::uint64_t> HftsSearch::rankLeafCandidates(TupleTable& leaves) {
 std::pair<Pose, double> HftsSearch::closedFormPose(const Eigen::VectorXd& q,
                                                    kinematics::HandData& data) const {
   const auto tips_H = kinematics::fingertipContacts(hand_, q, data);
-  const Pose X = fitHandPose(tips_H, contacts_, o_.least_squares.normal_weight);
+  const Pose X = fitHandPose(tips_H, contacts_, o_.post_optimization.least_squares.normal_weight);
   double e2 = 0;
   for (int i = 0; i < f_; ++i) e2 += (X * tips_H[i].p - contacts_[i].p).squaredNorm();
   return {X, e2};
@@ -426,17 +430,18 @@ bool HftsSearch::realizeHand(const std::vector<int>& leaves, const TupleEvaluati
   Eigen::VectorXd q0 = e.q;
   Pose X0 = X_raw;
   ++st_->refinements;
-  if (!(std::sqrt(e2_heuristic) < o_.skip_code_match_below)) {
+  if (!(std::sqrt(e2_heuristic) < o_.post_optimization.skip_code_match_below)) {
     ++st_->code_matches;
     q0 = matchGraspCode(hand_, e.q, computeGraspCode(contacts_, code_options_), code_options_,
-                        o_.least_squares)
+                        o_.post_optimization.least_squares)
              .q;
     std::tie(X0, e2_fit) = closedFormPose(q0, data);
   }
-  const auto fit = refineGrasp(hand_, q0, X0, contacts_, o_.least_squares);
+  const auto fit = refineGrasp(hand_, q0, X0, contacts_, o_.post_optimization.least_squares);
   const auto b = Clock::now();
   st_->post_optimization_time_s += seconds(a, b);
-  const auto v = validator_.validate(object_, fit.q, fit.X_OH, contacts_, o_.validation);
+  const auto v =
+      validator_.validate(object_, fit.q, fit.X_OH, contacts_, o_.validation, o_.scene.obstacles.get());
   st_->validation_time_s += seconds(b, Clock::now());
   if (!v.valid()) {
     ++st_->validation_failures[static_cast<int>(v.failure)];

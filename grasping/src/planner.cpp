@@ -16,33 +16,77 @@ const char* toString(PlannerObjective o) {
   return o == PlannerObjective::ReachabilityOnly ? "reachability_only" : "quality_and_reachability";
 }
 
+namespace {
+
+Json finiteOrNull(double x) {
+  return std::isfinite(x) ? Json(x) : Json();
+}
+
+}  // namespace
+
 Json toJson(const PlannerOptions& o) {
-  const Json min_gamma = std::isfinite(o.min_candidate_gamma) ? Json(o.min_candidate_gamma) : Json();
-  const Json abandon =
-      std::isfinite(o.abandon_below_min_gamma_margin) ? Json(o.abandon_below_min_gamma_margin) : Json();
-  return Json{{"objective", toString(o.objective)},
-              {"table_contact_clearance_m", o.table_contact_clearance},
-              {"alpha", o.alpha},
-              {"iterations_per_level", o.iterations_per_level},
-              {"move_probability", o.move_probability},
-              {"time_limit_s", o.time_limit},
-              {"max_restarts", o.max_restarts},
-              {"leaf_candidates", o.leaf_candidates},
-              {"candidate_assignments", o.candidate_assignments},
-              {"screen_pad_normals", o.screen_pad_normals},
-              {"min_candidate_gamma", min_gamma},
-              {"max_restarts_below_min_gamma", o.max_restarts_below_min_gamma},
-              {"abandon_below_min_gamma_margin", abandon},
-              {"restart_memory_probability", o.restart_memory_probability},
-              {"q1_bound_pool", o.q1_bound_pool},
-              {"q1_bound_ray", o.q1_bound_ray},
-              {"search_quality", toJson(o.search_quality)},
-              {"torque_scale_from_object", o.torque_scale_from_object},
-              {"skip_code_match_below_m", o.skip_code_match_below},
-              {"least_squares",
-               {{"max_iterations", o.least_squares.max_iterations},
-                {"normal_weight_m", o.least_squares.normal_weight}}},
-              {"validation", toJson(o.validation)}};
+  const auto& s = o.search;
+  return Json{{"search",
+               {{"objective", toString(s.objective)},
+                {"alpha", s.alpha},
+                {"iterations_per_level", s.iterations_per_level},
+                {"move_probability", s.move_probability},
+                {"leaf_candidates", s.leaf_candidates},
+                {"candidate_assignments", s.candidate_assignments},
+                {"screen_pad_normals", s.screen_pad_normals},
+                {"min_candidate_gamma", finiteOrNull(s.min_candidate_gamma)},
+                {"abandon_below_min_gamma_margin", finiteOrNull(s.abandon_below_min_gamma_margin)},
+                {"restart_memory_probability", s.restart_memory_probability},
+                {"quality", toJson(s.quality)}}},
+              {"termination",
+               {{"time_limit_s", o.termination.time_limit},
+                {"max_restarts", o.termination.max_restarts},
+                {"max_restarts_below_min_gamma", o.termination.max_restarts_below_min_gamma}}},
+              {"q1_bounds", {{"pool", o.q1_bounds.pool}, {"ray", o.q1_bounds.ray}}},
+              {"post_optimization",
+               {{"max_iterations", o.post_optimization.least_squares.max_iterations},
+                {"normal_weight_m", o.post_optimization.least_squares.normal_weight},
+                {"skip_code_match_below_m", o.post_optimization.skip_code_match_below}}},
+              {"validation", toJson(o.validation)},
+              {"scene",
+               {{"obstacles", o.scene.obstacles ? o.scene.obstacles->describe() : Json(nullptr)},
+                {"table_contact_clearance_m", o.scene.table_contact_clearance}}},
+              {"torque_scale_from_object", o.torque_scale_from_object}};
+}
+
+void checkPlannerOptions(const PlannerOptions& o) {
+  const auto& s = o.search;
+  const auto& t = o.termination;
+  requireOption(s.alpha >= 0.0 && std::isfinite(s.alpha), "PlannerOptions.search.alpha",
+                "a finite value >= 0", s.alpha);
+  requireOption(s.iterations_per_level >= 1, "PlannerOptions.search.iterations_per_level", ">= 1",
+                s.iterations_per_level);
+  requireOption(s.move_probability >= 0.0 && s.move_probability <= 1.0,
+                "PlannerOptions.search.move_probability", "a probability in [0, 1]", s.move_probability);
+  requireOption(s.leaf_candidates >= 1, "PlannerOptions.search.leaf_candidates", ">= 1", s.leaf_candidates);
+  requireOption(!std::isnan(s.min_candidate_gamma), "PlannerOptions.search.min_candidate_gamma",
+                "a number or -infinity", s.min_candidate_gamma);
+  requireOption(s.abandon_below_min_gamma_margin >= 0.0,
+                "PlannerOptions.search.abandon_below_min_gamma_margin", ">= 0 (infinity: never)",
+                s.abandon_below_min_gamma_margin);
+  requireOption(s.restart_memory_probability >= 0.0 && s.restart_memory_probability <= 1.0,
+                "PlannerOptions.search.restart_memory_probability", "a probability in [0, 1]",
+                s.restart_memory_probability);
+  requireOption(t.time_limit > 0.0, "PlannerOptions.termination.time_limit", "seconds > 0", t.time_limit);
+  requireOption(t.max_restarts >= 0, "PlannerOptions.termination.max_restarts", ">= 0 (0: time only)",
+                t.max_restarts);
+  requireOption(t.max_restarts_below_min_gamma >= 0,
+                "PlannerOptions.termination.max_restarts_below_min_gamma", ">= 0 (0: no limit)",
+                t.max_restarts_below_min_gamma);
+  requireOption(o.q1_bounds.pool >= 0, "PlannerOptions.q1_bounds.pool", ">= 0", o.q1_bounds.pool);
+  requireOption(o.post_optimization.skip_code_match_below >= 0.0,
+                "PlannerOptions.post_optimization.skip_code_match_below", "metres >= 0",
+                o.post_optimization.skip_code_match_below);
+  requireOption(o.post_optimization.least_squares.max_iterations >= 0,
+                "PlannerOptions.post_optimization.least_squares.max_iterations", ">= 0",
+                o.post_optimization.least_squares.max_iterations);
+  requireOption(o.scene.table_contact_clearance >= 0.0, "PlannerOptions.scene.table_contact_clearance",
+                "metres >= 0", o.scene.table_contact_clearance);
 }
 
 const char* toString(PlanStatus s) {
@@ -57,15 +101,6 @@ const char* toString(PlanStatus s) {
   return "unknown";
 }
 
-void checkPlannerOptions(const PlannerOptions& o) {
-  if (o.iterations_per_level < 1 || !(o.time_limit > 0) || o.max_restarts < 0 || o.q1_bound_pool < 0 ||
-      std::isnan(o.min_candidate_gamma) || o.max_restarts_below_min_gamma < 0 ||
-      !(o.abandon_below_min_gamma_margin >= 0.0) ||
-      !(o.restart_memory_probability >= 0.0 && o.restart_memory_probability <= 1.0) ||
-      !(o.skip_code_match_below >= 0.0))
-    throw InvalidArgument(describeMismatch("PlannerOptions", "valid options", toJson(o).dump()));
-}
-
 GraspPlanner::GraspPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
                            const ReachabilityHeuristic& heuristic)
     : hand_(&hand), heuristic_(&heuristic), validator_(hand, checker) {}
@@ -76,7 +111,7 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   checkPlannerOptions(options_in);
   PlannerOptions o = options_in;
   if (o.torque_scale_from_object) {
-    o.search_quality.torque_scale = 1.0 / object.maxRadius();
+    o.search.quality.torque_scale = 1.0 / object.maxRadius();
     o.validation.quality.torque_scale = 1.0 / object.maxRadius();
   }
   const int f = hand_->numFingertips();

@@ -69,59 +69,75 @@ double RStarCoverage::coverageProbability(std::uint64_t object) const {
   return (e.covered + prior_covered_) / (e.attempts + prior_covered_ + prior_uncovered_);
 }
 
-RStarPlanResult RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                                   const RStarPlannerOptions& o, Rng& rng, RStarCoverage* coverage,
-                                   grasping::RestartMemory* memory) const {
-  RStarPlanResult out;
+const char* toString(FallbackReason reason) {
+  switch (reason) {
+    case FallbackReason::None:
+      return "none";
+    case FallbackReason::NotFound:
+      return "not_found";
+    case FallbackReason::BelowCoverage:
+      return "below_coverage";
+    case FallbackReason::KnownUncovered:
+      return "known_uncovered";
+  }
+  return "unknown";
+}
+
+RStarPlannerOptions rstarPlannerOptions(const grasping::PlannerOptions& base, double coverage_threshold,
+                                        double min_q1) {
+  RStarPlannerOptions o{base, base};
+  o.fallback.search.objective = grasping::PlannerObjective::QualityAndReachability;
+  auto& r = o.rstar;
+  r.search.objective = grasping::PlannerObjective::ReachabilityOnly;
+  r.termination.time_limit = 0.5 * base.termination.time_limit;
+  r.termination.max_restarts = 32;
+  r.search.leaf_candidates = 2;
+  r.search.screen_pad_normals = true;
+  r.search.min_candidate_gamma = coverage_threshold;
+  r.termination.max_restarts_below_min_gamma = 20;
+  r.search.abandon_below_min_gamma_margin = 0.0;
+  r.validation.min_q1 = std::max(base.validation.min_q1, min_q1);
+  return o;
+}
+
+SessionPlan RStarPlanner::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                               const RStarPlannerOptions& o, Rng& rng, RStarCoverage* coverage,
+                               grasping::RestartMemory* memory) const {
+  using grasping::PlannerObjective;
+  if (o.rstar.search.objective != PlannerObjective::ReachabilityOnly)
+    throw InvalidArgument(describeMismatch("RStarPlannerOptions.rstar.search.objective", "reachability_only",
+                                           grasping::toString(o.rstar.search.objective)));
+  if (o.fallback.search.objective != PlannerObjective::QualityAndReachability)
+    throw InvalidArgument(describeMismatch("RStarPlannerOptions.fallback.search.objective",
+                                           "quality_and_reachability",
+                                           grasping::toString(o.fallback.search.objective)));
+  grasping::checkPlannerOptions(o.rstar);
+  grasping::checkPlannerOptions(o.fallback);
+  SessionPlan out;
   // Γ = Q + αR with what is left of the budget.
-  auto fallBack = [&](const char* reason, double spent_s) {
-    out.fell_back = true;
-    out.fallback_reason = reason;
+  auto fallBack = [&](FallbackReason reason, double spent_s) {
+    out.fallback = reason;
     auto fo = o.fallback;
-    fo.objective = grasping::PlannerObjective::QualityAndReachability;
-    fo.time_limit = std::max(1e-3, o.fallback.time_limit - spent_s);
+    fo.termination.time_limit = std::max(1e-3, o.fallback.termination.time_limit - spent_s);
     out.result = r_planner_.plan(object, hfts, fo, rng, memory);
     if (coverage) coverage->recordR(object.contentHash(), grasping::modeledCost(out.result.stats));
     out.result.time_s += spent_s;
     return out;
   };
-  if (o.rstar_leaf_candidates < 1 || o.rstar_max_restarts < 1 ||
-      !(o.rstar_time_share > 0.0 && o.rstar_time_share <= 1.0) || o.rstar_max_uncovered_restarts < 0 ||
-      !(o.rstar_abandon_margin >= 0.0))
-    throw InvalidArgument(describeMismatch(
-        "RStarPlannerOptions",
-        "rstar_leaf_candidates >= 1, rstar_max_restarts >= 1, rstar_time_share in (0, 1], "
-        "rstar_max_uncovered_restarts >= 0, rstar_abandon_margin >= 0",
-        std::to_string(o.rstar_leaf_candidates) + ", " + std::to_string(o.rstar_max_restarts) + ", " +
-            std::to_string(o.rstar_time_share) + ", " + std::to_string(o.rstar_max_uncovered_restarts) +
-            ", " + std::to_string(o.rstar_abandon_margin)));
-  if (coverage && coverage->skip(object.contentHash(), rng)) return fallBack("known_uncovered", 0.0);
-  auto ro = o.rstar;
-  ro.objective = grasping::PlannerObjective::ReachabilityOnly;
-  ro.time_limit = o.rstar.time_limit * o.rstar_time_share;
-  ro.max_restarts = o.rstar_max_restarts;
-  ro.leaf_candidates = o.rstar_leaf_candidates;
-  ro.screen_pad_normals = o.rstar_screen_pad_normals;
-  ro.validation.min_q1 = std::max(ro.validation.min_q1, o.min_q1);  // too weak a grasp: search on
-  if (o.rstar_max_uncovered_restarts > 0) {  // a grasp below coverage would be refused: search on
-    ro.min_candidate_gamma = rstar_->coverageThreshold();
-    ro.max_restarts_below_min_gamma = o.rstar_max_uncovered_restarts;
-    ro.abandon_below_min_gamma_margin = o.rstar_abandon_margin;
-  }
-  auto first = rstar_planner_.plan(object, hfts, ro, rng, memory);
-  out.rstar_time_s = first.time_s;
-  out.rstar_score = first.reachability;
-  out.rstar_stats = first.stats;
+  if (coverage && coverage->skip(object.contentHash(), rng))
+    return fallBack(FallbackReason::KnownUncovered, 0.0);
+  auto first = rstar_planner_.plan(object, hfts, o.rstar, rng, memory);
+  out.rstar_attempt = RStarAttempt{first.time_s, first.reachability, first.stats};
   const bool covered = first.found() && first.reachability >= rstar_->coverageThreshold();
   if (coverage) coverage->recordAttempt(object.contentHash(), covered, grasping::modeledCost(first.stats));
   if (covered) {
     out.result = std::move(first);
     return out;
   }
+  const int uncovered_limit = o.rstar.termination.max_restarts_below_min_gamma;
   const bool below =
-      first.found() || (ro.max_restarts_below_min_gamma > 0 &&
-                        first.stats.restarts_below_min_gamma >= ro.max_restarts_below_min_gamma);
-  return fallBack(below ? "below_coverage" : "not_found", first.time_s);
+      first.found() || (uncovered_limit > 0 && first.stats.restarts_below_min_gamma >= uncovered_limit);
+  return fallBack(below ? FallbackReason::BelowCoverage : FallbackReason::NotFound, first.time_s);
 }
 
 }  // namespace tipgrasp::learning

@@ -56,8 +56,8 @@ apps::EvolveOptions smallEvolution(const fs::path& dir, int generations) {
   o.eval_objects = {"box", "ball"};
   o.eval_grasps = 8;
   o.kdtree_baseline = false;
-  o.planner.alpha = apps::defaultAlpha("forest");
-  o.planner.time_limit = 2.0;
+  o.planner.search.alpha = learning::defaultAlpha("forest");
+  o.planner.termination.time_limit = 2.0;
   o.rstar_candidates = 1;  // one R* model, no practice (RStarKeepsTheCandidate… below tests the choice)
   return o;
 }
@@ -131,8 +131,8 @@ std::vector<std::map<std::string, std::string>> readCsv(const fs::path& path) {
 // Planning with a memory's R in these tests: its α and a generous budget (they assert outcomes, not speed).
 grasping::PlannerOptions learnedPlannerOptions() {
   grasping::PlannerOptions po;
-  po.alpha = apps::defaultAlpha("forest");
-  po.time_limit = 5.0;
+  po.search.alpha = learning::defaultAlpha("forest");
+  po.termination.time_limit = 5.0;
   return po;
 }
 
@@ -184,13 +184,15 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   for (const char* png : {"new_samples.png", "epsilon.png", "manifold_pca.png"})
     EXPECT_GT(fs::file_size(o.out_dir / png), 1000u) << png;
   // The memory plans on an object it never saw, with R and (after training R*) with R*.
-  const apps::PlanningSession forest("sdh", o.cache_dir, apps::HeuristicChoice{"forest", o.memory, {}});
+  const learning::PlanningSession forest(apps::loadHand("sdh"), o.cache_dir,
+                                         learning::HeuristicChoice{"forest", o.memory, {}});
   const auto pen = apps::loadObjectArgument("pen", std::nullopt);
   const auto po = learnedPlannerOptions();
   Rng rng(1);
   EXPECT_TRUE(forest.plan(pen, forest.hfts(pen), po, rng).result.found());
   // R* from the same memory plans on a training object; the R vs R* table has a row per object and heuristic.
-  const apps::PlanningSession rstar("sdh", o.cache_dir, apps::HeuristicChoice{"rstar", o.memory, {}});
+  const learning::PlanningSession rstar(apps::loadHand("sdh"), o.cache_dir,
+                                        learning::HeuristicChoice{"rstar", o.memory, {}});
   EXPECT_EQ(rstar.heuristic().name(), "rstar");
   const auto box = apps::loadObjectArgument("box", std::nullopt);
   EXPECT_TRUE(rstar.plan(box, rstar.hfts(box), po, rng).result.found());
@@ -205,52 +207,52 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   const auto rstar_model = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
   const learning::RStarPlanner fallback_planner(rstar.hand(), rstar.checker(), rstar_model, r_model);
   const auto box_hfts = rstar.hfts(box);
-  learning::RStarPlannerOptions ro;
-  ro.rstar = ro.fallback = po;
-  ro.min_q1 = 1e9;
+  auto ro = learning::rstarPlannerOptions(po, rstar_model->coverageThreshold(), 1e9);
+  const int uncovered_limit = ro.rstar.termination.max_restarts_below_min_gamma;
   learning::RStarCoverage coverage;
   int low_quality = 0, attempts = 0;
   double max_failed_per_search = 0;
   for (int i = 0; i < 6; ++i) {
     const auto p = fallback_planner.plan(box, box_hfts, ro, rng, &coverage);
-    ASSERT_TRUE(p.fell_back);
+    ASSERT_TRUE(p.fellBack());
     EXPECT_TRUE(p.result.found()) << i;
-    const bool tried = p.fallback_reason != "known_uncovered";
+    const bool tried = p.fallback != learning::FallbackReason::KnownUncovered;
+    EXPECT_EQ(p.rstar_attempt.has_value(), tried) << i;
+    const auto rstar_stats = tried ? p.rstar_attempt->stats : grasping::PlanStatistics{};
     if (i == 0) {
       EXPECT_TRUE(tried);  // an unseen object: R* is tried
     }
     if (tried) {  // R* found nothing; "below_coverage" exactly when enough of its searches ended below
-      EXPECT_FALSE(p.rstar_stats.restarts == 0) << i;
+      EXPECT_FALSE(rstar_stats.restarts == 0) << i;
       // R*'s search screens its pad normals (rstar_screen_pad_normals); the fallback keeps po's (off).
-      EXPECT_GT(p.rstar_stats.screened, 0) << i;
+      EXPECT_GT(rstar_stats.screened, 0) << i;
       EXPECT_EQ(p.result.stats.screened, 0) << i;
-      EXPECT_EQ(p.fallback_reason, p.rstar_stats.restarts_below_min_gamma >= ro.rstar_max_uncovered_restarts
-                                       ? "below_coverage"
-                                       : "not_found")
+      EXPECT_EQ(p.fallback, rstar_stats.restarts_below_min_gamma >= uncovered_limit
+                                ? learning::FallbackReason::BelowCoverage
+                                : learning::FallbackReason::NotFound)
           << i;
     }
     attempts += tried;
     // R* validates at most rstar_leaf_candidates hands per search (its search's own leaf_candidates, 4 in
     // po, are replaced).
     long failed = 0;
-    for (const int n : p.rstar_stats.validation_failures) failed += n;
-    EXPECT_LE(failed, static_cast<long>(p.rstar_stats.restarts) * ro.rstar_leaf_candidates) << i;
-    if (p.fallback_reason == "not_found")
+    for (const int n : rstar_stats.validation_failures) failed += n;
+    EXPECT_LE(failed, static_cast<long>(rstar_stats.restarts) * ro.rstar.search.leaf_candidates) << i;
+    if (p.fallback == learning::FallbackReason::NotFound)
       max_failed_per_search =
-          std::max(max_failed_per_search, static_cast<double>(failed) / std::max(1, p.rstar_stats.restarts));
-    low_quality +=
-        p.rstar_stats.validation_failures[static_cast<int>(grasping::ValidationFailure::LowQuality)];
+          std::max(max_failed_per_search, static_cast<double>(failed) / std::max(1, rstar_stats.restarts));
+    low_quality += rstar_stats.validation_failures[static_cast<int>(grasping::ValidationFailure::LowQuality)];
   }
   EXPECT_NEAR(coverage.coverageProbability(box.contentHash()), 3.0 / (4.0 + attempts), 1e-12);
   EXPECT_GT(low_quality, 0);
   EXPECT_GT(max_failed_per_search, 1.0);  // more than one hand per search: the option, not a limit of 1
-  ro.min_q1 = apps::experienceQualityFloor(memory->allExperiences());
+  ro.rstar.validation.min_q1 = learning::experienceQualityFloor(memory->allExperiences());
   int own = 0;
   for (int i = 0; i < 6; ++i) {
     const auto p = fallback_planner.plan(box, box_hfts, ro, rng);
-    if (p.fell_back) continue;
+    if (p.fellBack()) continue;
     ++own;
-    EXPECT_GE(p.result.q1, ro.min_q1);
+    EXPECT_GE(p.result.q1, ro.rstar.validation.min_q1);
   }
   EXPECT_GT(own, 0);
   // On an object it has no experiences of, R*'s searches end below its coverage threshold: it validates
@@ -258,14 +260,19 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   // with the option at 0 it validates every search's leaves, as before.
   const auto key = apps::loadObjectArgument("key", std::nullopt);
   const auto key_hfts = rstar.hfts(key);
-  for (const int uncovered : {ro.rstar_max_uncovered_restarts, 0}) {
-    ro.rstar_max_uncovered_restarts = uncovered;
+  for (const int uncovered : {uncovered_limit, 0}) {
+    ro.rstar.termination.max_restarts_below_min_gamma = uncovered;
+    if (uncovered == 0) {  // leaves below coverage validated like the others
+      ro.rstar.search.min_candidate_gamma = -std::numeric_limits<double>::infinity();
+      ro.rstar.search.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
+    }
     int below = 0;
     for (int i = 0; i < 3; ++i) {
       const auto p = fallback_planner.plan(key, key_hfts, ro, rng);
-      below += p.rstar_stats.restarts_below_min_gamma;
-      if (uncovered > 0 && p.fallback_reason == "below_coverage") {
-        EXPECT_EQ(p.rstar_stats.restarts_below_min_gamma, uncovered) << i;
+      ASSERT_TRUE(p.rstar_attempt.has_value());
+      below += p.rstar_attempt->stats.restarts_below_min_gamma;
+      if (uncovered > 0 && p.fallback == learning::FallbackReason::BelowCoverage) {
+        EXPECT_EQ(p.rstar_attempt->stats.restarts_below_min_gamma, uncovered) << i;
       }
     }
     if (uncovered > 0) {
@@ -327,7 +334,8 @@ TEST(Evolve, RStarLearnsANewObjectFromGraspsPlannedThereWithRAndTheNextGeneratio
     EXPECT_EQ(memory->allExperiences().size(), 4u * 16u + 12u);  // box and ball had 32 each: not adapted
     const auto after = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
     // Fresh pen grasps planned by R (another seed than the adaptation's plans).
-    const apps::PlanningSession forest("sdh", o.cache_dir, apps::HeuristicChoice{"forest", o.memory, {}});
+    const learning::PlanningSession forest(apps::loadHand("sdh"), o.cache_dir,
+                                           learning::HeuristicChoice{"forest", o.memory, {}});
     const auto pen = apps::loadObjectArgument("pen", std::nullopt);
     const auto po = learnedPlannerOptions();
     Rng rng(99);
@@ -467,11 +475,11 @@ TEST(Evolve, RecordedExperiencesOfAnyObjectAreDreamtOn) {
   const auto dir = tempDir("evolve_recorded");
   auto o = smallEvolution(dir, 1);
   o.eval_grasps = 0;
-  const apps::PlanningSession kd("sdh", o.cache_dir);
+  const learning::PlanningSession kd(apps::loadHand("sdh"), o.cache_dir);
   const auto pen = apps::loadObjectArgument("pen", std::nullopt);
   grasping::PlannerOptions po;
-  po.time_limit = 30;
-  po.max_restarts = 100;
+  po.termination.time_limit = 30;
+  po.termination.max_restarts = 100;
   Rng rng(2);
   const auto p = kd.plan(pen, kd.hfts(pen), po, rng).result;
   ASSERT_TRUE(p.found());

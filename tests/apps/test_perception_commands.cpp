@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_runner.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -17,29 +18,8 @@
 namespace {
 
 using namespace tipgrasp;
+using tipgrasp::test::cli;
 namespace fs = std::filesystem;
-
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-};
-
-CliResult cli(const std::string& args) {
-  const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string cmd = std::string(TIPGRASP_CLI) + " " + args + " > " + (dir / "out").string() + " 2> " +
-                          (dir / "err").string();
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::stringstream o, e;
-  o << std::ifstream(dir / "out").rdbuf();
-  e << std::ifstream(dir / "err").rdbuf();
-  r.out = o.str();
-  r.err = e.str();
-  fs::remove_all(dir);
-  return r;
-}
 
 std::string scene(const std::string& name) {
   return (apps::dataDirectory() / "scenes" / name).string();
@@ -150,7 +130,7 @@ TEST(PerceptionCommands, RunPlansOnPerceivedObjectsInBothFrames) {
       EXPECT_LT((X_CO.linear() * c_O.n - c_C.n).norm(), 1e-9);
     }
     // The table map was in the validation: its report says so.
-    EXPECT_FALSE(g["plan"]["params"]["planner"]["validation"]["scene"].is_null());
+    EXPECT_FALSE(g["plan"]["params"]["planner"]["scene"]["obstacles"].is_null());
   }
   EXPECT_GE(found, 2);  // of rivella, box, ball
 }

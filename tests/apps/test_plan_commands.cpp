@@ -29,18 +29,18 @@ struct CacheDir {
   ~CacheDir() { std::filesystem::remove_all(path); }
 };
 
-const apps::PlanningSession& session() {
+const learning::PlanningSession& session() {
   static const CacheDir cache;
-  static const apps::PlanningSession s("sdh", cache.path,
-                                       apps::HeuristicChoice{"kdtree", {}, {20000, 1, 10.0}});
+  static const learning::PlanningSession s(apps::loadHand("sdh"), cache.path,
+                                           learning::HeuristicChoice{"kdtree", {}, {20000, 1, 10.0}});
   return s;
 }
 
 // A plan that is given time to succeed (the tests check what is done with a found grasp).
 grasping::PlannerOptions patientOptions() {
   grasping::PlannerOptions o;
-  o.time_limit = 30;
-  o.max_restarts = 100;
+  o.termination.time_limit = 30;
+  o.termination.max_restarts = 100;
   return o;
 }
 grasping::PlanResult planGrasp(const grasping::ObjectModel& object, std::uint64_t seed) {
@@ -62,7 +62,9 @@ TEST(PlanCommands, PlanReportHasTheDocumentedFields) {
   const auto ball = apps::loadObjectArgument("ball", std::nullopt);
   const auto r = planGrasp(ball, 3);
   ASSERT_TRUE(r.found());
-  const Json j = apps::planReport(session(), ball, apps::SessionPlan{r, false, ""}, patientOptions(), 3);
+  const Json j = apps::planReport(session(), ball,
+                                  learning::SessionPlan{r, learning::FallbackReason::None, std::nullopt},
+                                  patientOptions(), 3);
   EXPECT_EQ(j["status"], "found");
   EXPECT_EQ(j["contacts"].size(), 3u);
   EXPECT_EQ(j["q"].size(), 7u);
@@ -72,7 +74,7 @@ TEST(PlanCommands, PlanReportHasTheDocumentedFields) {
   EXPECT_NEAR(j["epsilon_cm"].get<double>(), 100 * r.epsilon, 1e-12);
   EXPECT_GT(j["q1"].get<double>(), 0);
   EXPECT_EQ(j["params"]["seed"], 3);
-  EXPECT_EQ(j["params"]["planner"]["search_quality"]["cone_edges"], 4);
+  EXPECT_EQ(j["params"]["planner"]["search"]["quality"]["cone_edges"], 4);
   EXPECT_TRUE(j["params"].contains("torque_scale_used"));
   // Its statistics: every validated hand was refined once (the failed ones and the grasp), and the modeled
   // time is grasping::modeledCost of those counts.
@@ -91,7 +93,7 @@ TEST(PlanCommands, DemoPrintsTheTableAndWritesScenes) {
   o.objects = {"ball", "key"};
   o.grasps_per_object = 2;
   o.out_dir = tempDir("demo");
-  o.planner.time_limit = 30;
+  o.planner.termination.time_limit = 30;
   std::ostringstream table;
   const Json j = apps::runDemo(session(), o, table);
   EXPECT_NE(table.str().find("Err(cm)"), std::string::npos) << table.str();
@@ -122,10 +124,10 @@ TEST(PlanCommands, RStarQualityFloorIsTheSmallestPerObjectFivePercentQuantile) {
     b.q1 = 0.5 + 0.001 * i;  // 0.505
     ex.push_back(b);
   }
-  EXPECT_DOUBLE_EQ(apps::experienceQualityFloor(ex), 0.05);
+  EXPECT_DOUBLE_EQ(learning::experienceQualityFloor(ex), 0.05);
   ex.erase(std::remove_if(ex.begin(), ex.end(), [](const auto& e) { return e.object == "a"; }), ex.end());
-  EXPECT_DOUBLE_EQ(apps::experienceQualityFloor(ex), 0.505);
-  EXPECT_EQ(apps::experienceQualityFloor({}), 0.0);
+  EXPECT_DOUBLE_EQ(learning::experienceQualityFloor(ex), 0.505);
+  EXPECT_EQ(learning::experienceQualityFloor({}), 0.0);
 }
 
 TEST(PlanCommands, StrongestExperiencesKeepEachObjectsTopShareByQ1InOrder) {
@@ -145,35 +147,41 @@ TEST(PlanCommands, StrongestExperiencesKeepEachObjectsTopShareByQ1InOrder) {
       ex.push_back(b);
     }
   }
-  const auto half = apps::strongestExperiences(ex, 0.5);
+  const auto half = learning::strongestExperiences(ex, 0.5);
   std::vector<std::int64_t> ids;
   for (const auto& e : half) ids.push_back(e.id);
   // a: the five of rank 5..9 (ids 1, 3, 5, 7, 8); b: ceil(1.5) = 2, the two strongest (100, 101); in input
   // order.
   EXPECT_EQ(ids, (std::vector<std::int64_t>{100, 1, 101, 3, 5, 7, 8}));
-  EXPECT_EQ(apps::strongestExperiences(ex, 1.0).size(), ex.size());
-  EXPECT_EQ(apps::strongestExperiences(ex, 1e-6).size(), 2u);  // at least one per object
+  EXPECT_EQ(learning::strongestExperiences(ex, 1.0).size(), ex.size());
+  EXPECT_EQ(learning::strongestExperiences(ex, 1e-6).size(), 2u);  // at least one per object
   for (const double bad : {0.0, -0.5, 1.5, std::nan("")})
-    EXPECT_THROW(apps::strongestExperiences(ex, bad), InvalidArgument) << bad;
+    EXPECT_THROW(learning::strongestExperiences(ex, bad), InvalidArgument) << bad;
 }
 
 TEST(PlanCommands, LearnedHeuristicsNeedATrainedMemory) {
   const auto dir = tempDir("empty_memory");
   std::filesystem::create_directories(dir);
   // No such file: refused without creating one.
-  EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"forest", dir / "none.db", {}}),
+  EXPECT_THROW(learning::PlanningSession(apps::loadHand("sdh"), dir,
+                                         learning::HeuristicChoice{"forest", dir / "none.db", {}}),
                FileError);
   EXPECT_FALSE(std::filesystem::exists(dir / "none.db"));
   // An empty memory (no generation yet): the message says what to run.
   learning::Memory::open(dir / "empty.db", apps::loadHand("sdh"));
   try {
-    apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"forest", dir / "empty.db", {}});
+    learning::PlanningSession(apps::loadHand("sdh"), dir,
+                              learning::HeuristicChoice{"forest", dir / "empty.db", {}});
     FAIL();
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("tipgrasp evolve"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"forest", {}, {}}), InvalidArgument);
-  EXPECT_THROW(apps::PlanningSession("sdh", dir, apps::HeuristicChoice{"oracle", {}, {}}), InvalidArgument);
+  EXPECT_THROW(
+      learning::PlanningSession(apps::loadHand("sdh"), dir, learning::HeuristicChoice{"forest", {}, {}}),
+      InvalidArgument);
+  EXPECT_THROW(
+      learning::PlanningSession(apps::loadHand("sdh"), dir, learning::HeuristicChoice{"oracle", {}, {}}),
+      InvalidArgument);
   std::filesystem::remove_all(dir);
 }
 

@@ -75,8 +75,9 @@ inline std::pair<Eigen::VectorXd, Pose> randomHand(Rng& rng, const Eigen::Vector
 
 inline PlannerOptions testOptions() {
   PlannerOptions o;
-  o.time_limit = 30.0;  // generous: sanitizer builds are slow; the restart limit ends hopeless searches
-  o.max_restarts = 200;
+  o.termination.time_limit =
+      30.0;  // generous: sanitizer builds are slow; the restart limit ends hopeless searches
+  o.termination.max_restarts = 200;
   return o;
 }
 

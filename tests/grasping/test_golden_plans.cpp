@@ -52,8 +52,8 @@ const LearnedHeuristics& learned() {
 
 PlannerOptions goldenOptions() {
   PlannerOptions o;
-  o.time_limit = 1e6;
-  o.max_restarts = 60;
+  o.termination.time_limit = 1e6;
+  o.termination.max_restarts = 60;
   return o;
 }
 
@@ -112,12 +112,12 @@ Json kdtreeCases() {
     const auto object = fx().catalog.loadObject("box");
     const Hfts hfts = Hfts::build(object);
     PlannerOptions o = goldenOptions();
-    o.objective = PlannerObjective::ReachabilityOnly;
-    o.screen_pad_normals = true;
-    o.min_candidate_gamma = -0.25;
-    o.abandon_below_min_gamma_margin = 0.05;
-    o.max_restarts_below_min_gamma = 20;
-    o.leaf_candidates = 2;
+    o.search.objective = PlannerObjective::ReachabilityOnly;
+    o.search.screen_pad_normals = true;
+    o.search.min_candidate_gamma = -0.25;
+    o.search.abandon_below_min_gamma_margin = 0.05;
+    o.termination.max_restarts_below_min_gamma = 20;
+    o.search.leaf_candidates = 2;
     Rng rng(5);
     out["kdtree_reachability_only/box/5"] = planJson(fx().planner.plan(object, hfts, o, rng));
   }
@@ -126,8 +126,8 @@ Json kdtreeCases() {
     const auto object = fx().catalog.loadObject("key");
     const Hfts hfts = Hfts::build(object);
     PlannerOptions o = goldenOptions();
-    o.q1_bound_pool = 64;
-    o.skip_code_match_below = 0.0;
+    o.q1_bounds.pool = 64;
+    o.post_optimization.skip_code_match_below = 0.0;
     RestartMemory memory;
     Rng rng(6);
     Json plans = Json::array();
@@ -140,7 +140,7 @@ Json kdtreeCases() {
     const Hfts hfts = Hfts::build(object);
     const double lowest = object.surfacePoints().row(2).minCoeff();
     PlannerOptions o = goldenOptions();
-    o.validation.scene = std::make_shared<SceneObstacles>(
+    o.scene.obstacles = std::make_shared<SceneObstacles>(
         Eigen::Matrix3Xd(3, 0), 0.01, SolidHalfSpace{Eigen::Vector3d::UnitZ(), -(lowest - 0.01)});
     Rng rng(7);
     out["kdtree_table/box/7"] = planJson(fx().planner.plan(object, hfts, o, rng));
@@ -149,7 +149,7 @@ Json kdtreeCases() {
   {
     const auto object = fx().catalog.loadObject("jug");
     PlannerOptions o = goldenOptions();
-    o.max_restarts = 1;
+    o.termination.max_restarts = 1;
     Rng rng(8);
     out["kdtree_restart_limit/jug/8"] = planJson(fx().planner.plan(object, Hfts::build(object), o, rng));
   }
@@ -163,7 +163,7 @@ Json learnedCases() {
        std::vector<std::pair<std::string, int>>{{"rivella", 9}, {"box", 10}}) {
     const auto object = fx().catalog.loadObject(object_name);
     PlannerOptions o = goldenOptions();
-    o.alpha = 0.5;
+    o.search.alpha = 0.5;
     Rng rng(static_cast<std::uint64_t>(seed));
     out["forest_r/" + object_name + "/" + std::to_string(seed)] =
         planJson(r_planner.plan(object, Hfts::build(object), o, rng));
@@ -172,17 +172,17 @@ Json learnedCases() {
   for (const auto& [object_name, seed] :
        std::vector<std::pair<std::string, int>>{{"box", 11}, {"rivella", 12}, {"ball", 13}}) {
     const auto object = fx().catalog.loadObject(object_name);
-    learning::RStarPlannerOptions o;
-    o.rstar = goldenOptions();
-    o.fallback = goldenOptions();
-    o.fallback.alpha = 0.5;
+    auto o = learning::rstarPlannerOptions(goldenOptions(), learned().rstar->coverageThreshold());
+    o.fallback.search.alpha = 0.5;
     Rng rng(static_cast<std::uint64_t>(seed));
     const auto p = rstar.plan(object, Hfts::build(object), o, rng);
     Json j = planJson(p.result);
-    j["fell_back"] = p.fell_back;
-    j["fallback_reason"] = p.fallback_reason;
-    j["rstar_score"] = p.rstar_score;
-    j["rstar_stats"] = statsJson(p.rstar_stats);
+    EXPECT_TRUE(p.rstar_attempt.has_value());  // no coverage record: R* always searches first
+    if (!p.rstar_attempt) continue;
+    j["fell_back"] = p.fellBack();
+    j["fallback_reason"] = p.fellBack() ? learning::toString(p.fallback) : "";  // as recorded: "" for none
+    j["rstar_score"] = p.rstar_attempt->score;
+    j["rstar_stats"] = statsJson(p.rstar_attempt->stats);
     out["rstar/" + object_name + "/" + std::to_string(seed)] = j;
   }
   return out;

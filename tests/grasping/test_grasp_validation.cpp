@@ -54,7 +54,7 @@ TEST(Validator, StoppingAtTheFirstPenetratingLinkKeepsTheVerdict) {
       contacts.push_back(Contact{X_OH * t.p, -(X_OH.linear() * t.n)});
     const auto fast = v.validate(box, q, X_OH, contacts, o);
     if (fast.failure == ValidationFailure::SelfCollision) continue;
-    const auto all = v.validate(box, q, X_OH, contacts, o, true);
+    const auto all = v.validate(box, q, X_OH, contacts, o, nullptr, true);
     const auto depth = v.linkPenetrations(box, q, X_OH);
     const auto may = v.linkMayPenetrate(box, q, X_OH, o);
     bool over = false;
@@ -224,7 +224,7 @@ TEST(Validator, FarContactsFailOnPositionError) {
   const std::vector<Contact> contacts = {
       {{0.025, 0, 0}, {1, 0, 0}}, {{-0.025, 0, 0}, {-1, 0, 0}}, {{0, 0.025, 0}, {0, 1, 0}}};
   const auto v =
-      fx().planner.validator().validate(box, fx().hand.openConfiguration(), far, contacts, {}, true);
+      fx().planner.validator().validate(box, fx().hand.openConfiguration(), far, contacts, {}, nullptr, true);
   EXPECT_EQ(v.failure, ValidationFailure::PositionError);
   EXPECT_GT(v.epsilon, 0.4);
 }

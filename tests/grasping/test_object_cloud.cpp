@@ -90,8 +90,8 @@ TEST(ObjectCloud, PlannerFindsValidatedGraspsOnACloud) {
   const GraspPlanner planner(hand, checker, *kd);
   const auto cloud = ballCloud();
   PlannerOptions o;
-  o.time_limit = 30;
-  o.max_restarts = 200;
+  o.termination.time_limit = 30;
+  o.termination.max_restarts = 200;
   Rng rng(4);
   const auto r = planner.plan(cloud, Hfts::build(cloud), o, rng);
   ASSERT_TRUE(r.found());

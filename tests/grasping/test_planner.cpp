@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <thread>
 
@@ -39,7 +40,7 @@ TEST_P(PlannerOnObject, FoundGraspsPassTheValidatorIndependentlyAndHaveSmallErro
     // Re-validate from scratch, every check, with the options the planner used.
     ValidationOptions v = o.validation;
     v.quality.torque_scale = 1.0 / object.maxRadius();
-    const auto check = fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, true);
+    const auto check = fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, nullptr, true);
     EXPECT_TRUE(check.valid()) << toString(check.failure);
     EXPECT_NEAR(check.epsilon, r.epsilon, 1e-12);
     // A Q1 floor just above the grasp's Q1 rejects it as too weak, just below it keeps it.
@@ -127,7 +128,7 @@ TEST(Planner, SameSeedSameGrasp) {
   const auto object = fx().catalog.loadObject("box");
   const Hfts hfts = Hfts::build(object);
   PlannerOptions o = testOptions();
-  o.time_limit =
+  o.termination.time_limit =
       1e6;  // only the restart limit may end a search, so wall-clock time cannot change the outcome
   Rng a(11), b(11);
   const auto ra = fx().planner.plan(object, hfts, o, a), rb = fx().planner.plan(object, hfts, o, b);
@@ -142,7 +143,7 @@ TEST(Planner, ObjectFarTooLargeForTheHandGivesNoValidGrasp) {
   // A 1.2 m cube: no fingertip grasp of the SDH spans it. An expected outcome: a status, not an exception.
   const auto big = ObjectModel::fromMesh("crate", makeBox(Eigen::Vector3d(1.2, 1.2, 1.2)));
   PlannerOptions o = testOptions();
-  o.max_restarts = 10;
+  o.termination.max_restarts = 10;
   Rng rng(1);
   const auto r = fx().planner.plan(big, Hfts::build(big), o, rng);
   EXPECT_FALSE(r.found());
@@ -153,19 +154,66 @@ TEST(Planner, ObjectFarTooLargeForTheHandGivesNoValidGrasp) {
 TEST(Planner, TimeLimitIsAStatus) {
   const auto big = ObjectModel::fromMesh("crate", makeBox(Eigen::Vector3d(1.2, 1.2, 1.2)));
   PlannerOptions o;
-  o.time_limit = 0.05;
+  o.termination.time_limit = 0.05;
   Rng rng(1);
   const auto r = fx().planner.plan(big, Hfts::build(big), o, rng);
   EXPECT_EQ(r.status, PlanStatus::TimeLimitReached);
 }
 
-TEST(Planner, BadOptionsAreRefused) {
+// Each bad option is refused alone, with one message naming its field, the expected range and the value.
+TEST(Planner, EachBadOptionIsRefusedWithItsFieldRangeAndValue) {
   const auto object = fx().catalog.loadObject("ball");
   const Hfts hfts = Hfts::build(object);
-  PlannerOptions o;
-  o.iterations_per_level = 0;
-  Rng rng(1);
-  EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    std::function<void(PlannerOptions&)> set;
+    std::string field, value;
+  };
+  const std::vector<Case> cases = {
+      {[](auto& o) { o.search.alpha = -1; }, "search.alpha", "-1"},
+      {[&](auto& o) { o.search.alpha = nan; }, "search.alpha", "nan"},
+      {[](auto& o) { o.search.iterations_per_level = 0; }, "search.iterations_per_level", "0"},
+      {[](auto& o) { o.search.move_probability = 1.5; }, "search.move_probability", "1.5"},
+      {[](auto& o) { o.search.leaf_candidates = 0; }, "search.leaf_candidates", "0"},
+      {[&](auto& o) { o.search.min_candidate_gamma = nan; }, "search.min_candidate_gamma", "nan"},
+      {[](auto& o) { o.search.abandon_below_min_gamma_margin = -0.5; },
+       "search.abandon_below_min_gamma_margin", "-0.5"},
+      {[](auto& o) { o.search.restart_memory_probability = -0.25; }, "search.restart_memory_probability",
+       "-0.25"},
+      {[](auto& o) { o.termination.time_limit = -1; }, "termination.time_limit", "-1"},
+      {[](auto& o) { o.termination.time_limit = 0; }, "termination.time_limit", "0"},
+      {[](auto& o) { o.termination.max_restarts = -3; }, "termination.max_restarts", "-3"},
+      {[](auto& o) { o.termination.max_restarts_below_min_gamma = -1; },
+       "termination.max_restarts_below_min_gamma", "-1"},
+      {[](auto& o) { o.q1_bounds.pool = -2; }, "q1_bounds.pool", "-2"},
+      {[](auto& o) { o.post_optimization.skip_code_match_below = -0.01; },
+       "post_optimization.skip_code_match_below", "-0.01"},
+      {[](auto& o) { o.scene.table_contact_clearance = -0.02; }, "scene.table_contact_clearance", "-0.02"},
+  };
+  for (const auto& c : cases) {
+    PlannerOptions o = testOptions();
+    c.set(o);
+    Rng rng(1);
+    try {
+      fx().planner.plan(object, hfts, o, rng);
+      ADD_FAILURE() << c.field << " = " << c.value << " was accepted";
+    } catch (const InvalidArgument& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("PlannerOptions." + c.field + ": expected ", 0), 0u) << m;
+      EXPECT_EQ(m.substr(m.size() - c.value.size() - 4), "got " + c.value) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  // The boundaries of each range are accepted.
+  PlannerOptions edge = testOptions();
+  edge.search.alpha = 0;
+  edge.search.move_probability = 1;
+  edge.search.restart_memory_probability = 0;
+  edge.search.abandon_below_min_gamma_margin = 0;
+  edge.post_optimization.skip_code_match_below = 0;
+  edge.scene.table_contact_clearance = 0;
+  edge.termination.max_restarts = 1;
+  EXPECT_NO_THROW(checkPlannerOptions(edge));
 }
 
 TEST(Planner, ConcurrentPlansEqualSequentialOnes) {
@@ -174,7 +222,7 @@ TEST(Planner, ConcurrentPlansEqualSequentialOnes) {
   const auto object = fx().catalog.loadObject("ball");
   const Hfts hfts = Hfts::build(object);
   PlannerOptions o = testOptions();
-  o.time_limit = 1e6;
+  o.termination.time_limit = 1e6;
   auto run = [&](std::uint64_t seed) {
     Rng rng(seed);
     return fx().planner.plan(object, hfts, o, rng);
@@ -202,11 +250,11 @@ TEST(Planner, TighterQ1BoundsNeverChangeTheGrasp) {
     const auto object = fx().catalog.loadObject(name);
     const Hfts hfts = Hfts::build(object);
     PlannerOptions tight = testOptions();
-    tight.time_limit = 1e6;     // only the restart limit may end a search
-    tight.q1_bound_pool = 256;  // off by default; exact all the same
+    tight.termination.time_limit = 1e6;  // only the restart limit may end a search
+    tight.q1_bounds.pool = 256;          // off by default; exact all the same
     PlannerOptions loose = tight;
-    loose.q1_bound_pool = 0;
-    loose.q1_bound_ray = false;
+    loose.q1_bounds.pool = 0;
+    loose.q1_bounds.ray = false;
     for (std::uint64_t seed : {3, 4}) {
       Rng a(seed), b(seed);
       const auto rt = fx().planner.plan(object, hfts, tight, a),

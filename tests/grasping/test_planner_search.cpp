@@ -45,8 +45,8 @@ TEST(Planner, FoundGraspsGiveTheirContactsToTheFingertipsInTheBestScoredAssignme
         const auto object = fx().catalog.loadObject(name);
         const Hfts hfts = Hfts::build(object);
         PlannerOptions o = testOptions();
-        o.objective = objective;
-        o.candidate_assignments = assign;
+        o.search.objective = objective;
+        o.search.candidate_assignments = assign;
         Rng rng(5);
         for (int i = 0; i < 10; ++i) {
           const auto r = fx().planner.plan(object, hfts, o, rng);
@@ -102,13 +102,13 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   const auto object = fx().catalog.loadObject("box");
   const Hfts hfts = Hfts::build(object);
   PlannerOptions o = testOptions();
-  o.objective = PlannerObjective::ReachabilityOnly;
+  o.search.objective = PlannerObjective::ReachabilityOnly;
   Rng rng(11);
   const auto free_gamma = sortedGammaOfPlans(object, hfts, o, rng);
   ASSERT_GE(free_gamma.size(), 8u);
   const double floor = free_gamma[free_gamma.size() / 2];
   ASSERT_LT(free_gamma.front(), floor);
-  o.min_candidate_gamma = floor;
+  o.search.min_candidate_gamma = floor;
   int found = 0;
   for (int i = 0; i < 10; ++i) {
     const auto r = fx().planner.plan(object, hfts, o, rng);
@@ -120,8 +120,8 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
 
   // Nothing reaches an infinite floor: the plan ends after max_restarts_below_min_gamma restarts, having
   // turned no candidate into a hand.
-  o.min_candidate_gamma = std::numeric_limits<double>::infinity();
-  o.max_restarts_below_min_gamma = 3;
+  o.search.min_candidate_gamma = std::numeric_limits<double>::infinity();
+  o.termination.max_restarts_below_min_gamma = 3;
   const auto none = fx().planner.plan(object, hfts, o, rng);
   EXPECT_EQ(none.status, PlanStatus::RestartLimitReached);
   EXPECT_EQ(none.stats.restarts, 3);
@@ -129,10 +129,10 @@ TEST(Planner, LeafCandidatesBelowTheGammaFloorAreNeverTurnedIntoHands) {
   EXPECT_EQ(none.stats.post_optimization_time_s, 0.0);
   for (const int n : none.stats.validation_failures) EXPECT_EQ(n, 0);
 
-  o.min_candidate_gamma = std::numeric_limits<double>::quiet_NaN();
+  o.search.min_candidate_gamma = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
-  o.min_candidate_gamma = 0.0;
-  o.max_restarts_below_min_gamma = -1;
+  o.search.min_candidate_gamma = 0.0;
+  o.termination.max_restarts_below_min_gamma = -1;
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
 }
 
@@ -141,18 +141,18 @@ TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
   const Hfts hfts = Hfts::build(object);
   ASSERT_GE(hfts.numLevels(), 3);
   PlannerOptions o = testOptions();
-  o.objective = PlannerObjective::ReachabilityOnly;
+  o.search.objective = PlannerObjective::ReachabilityOnly;
 
   // A floor no tuple is below: abandonment never triggers, so every plan is the one planned without it
   // (same seed, same draws).
-  o.min_candidate_gamma = std::numeric_limits<double>::lowest();
+  o.search.min_candidate_gamma = std::numeric_limits<double>::lowest();
   for (int i = 0; i < 3; ++i) {
     Rng a(40 + i), b(40 + i);
     auto without = o;
     const auto r0 = fx().planner.plan(object, hfts, without, a);
-    o.abandon_below_min_gamma_margin = 0.0;
+    o.search.abandon_below_min_gamma_margin = 0.0;
     const auto r1 = fx().planner.plan(object, hfts, o, b);
-    o.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
+    o.search.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
     ASSERT_TRUE(r0.found() && r1.found()) << i;
     EXPECT_EQ(r1.stats.restarts_abandoned, 0) << i;
     EXPECT_EQ(r1.stats.restarts, r0.stats.restarts) << i;
@@ -164,18 +164,19 @@ TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
   // the count of heuristic queries a restart can make on levels 0 and 1 (the starting tuple and at most
   // iterations_per_level proposals per level, then the f! − 1 other assignments of level 1's incumbent);
   // descending to the leaves (no margin) takes more.
-  o.min_candidate_gamma = std::numeric_limits<double>::infinity();
-  o.max_restarts_below_min_gamma = 3;
-  o.abandon_below_min_gamma_margin = 0.0;
+  o.search.min_candidate_gamma = std::numeric_limits<double>::infinity();
+  o.termination.max_restarts_below_min_gamma = 3;
+  o.search.abandon_below_min_gamma_margin = 0.0;
   Rng rng(7);
   const auto cut = fx().planner.plan(object, hfts, o, rng);
   EXPECT_EQ(cut.status, PlanStatus::RestartLimitReached);
   EXPECT_EQ(cut.stats.restarts, 3);
   EXPECT_EQ(cut.stats.restarts_below_min_gamma, 3);
   EXPECT_EQ(cut.stats.restarts_abandoned, 3);
-  const long per_restart = 2 * (o.iterations_per_level + 1) + 5;  // 3 fingertips: 3! − 1 other assignments
+  const long per_restart =
+      2 * (o.search.iterations_per_level + 1) + 5;  // 3 fingertips: 3! − 1 other assignments
   EXPECT_LE(cut.stats.heuristic_evaluations, 3 * per_restart);
-  o.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
+  o.search.abandon_below_min_gamma_margin = std::numeric_limits<double>::infinity();
   Rng rng2(7);
   const auto full = fx().planner.plan(object, hfts, o, rng2);
   EXPECT_EQ(full.stats.restarts, 3);
@@ -187,13 +188,13 @@ TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
   // leaves far below the leaves (its Γ = −code distance is ~−0.04 at the leaves here): with margins of
   // 0.04 or less every restart is abandoned (measured), hence 0.08 (R*'s log-density is on one scale at all
   // levels, and R* uses 0).
-  o.min_candidate_gamma = std::numeric_limits<double>::lowest();
-  o.max_restarts_below_min_gamma = 0;
+  o.search.min_candidate_gamma = std::numeric_limits<double>::lowest();
+  o.termination.max_restarts_below_min_gamma = 0;
   Rng rng3(11);
   const auto free_gamma = sortedGammaOfPlans(object, hfts, o, rng3);
   ASSERT_GE(free_gamma.size(), 8u);
-  o.min_candidate_gamma = free_gamma[free_gamma.size() / 2];
-  o.abandon_below_min_gamma_margin = 0.08;
+  o.search.min_candidate_gamma = free_gamma[free_gamma.size() / 2];
+  o.search.abandon_below_min_gamma_margin = 0.08;
   int found = 0, abandoned = 0;
   for (int i = 0; i < 10; ++i) {
     const auto r = fx().planner.plan(object, hfts, o, rng3);
@@ -201,14 +202,14 @@ TEST(Planner, RestartsHopelessAboveTheLeavesAreAbandonedAndNoOthers) {
     EXPECT_LE(r.stats.restarts_abandoned, r.stats.restarts_below_min_gamma) << i;
     if (!r.found()) continue;
     ++found;
-    EXPECT_GE(r.reachability, o.min_candidate_gamma) << i;
+    EXPECT_GE(r.reachability, o.search.min_candidate_gamma) << i;
   }
   EXPECT_GE(found, 8);
   EXPECT_GT(abandoned, 0);
 
-  o.abandon_below_min_gamma_margin = -1.0;
+  o.search.abandon_below_min_gamma_margin = -1.0;
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
-  o.abandon_below_min_gamma_margin = std::numeric_limits<double>::quiet_NaN();
+  o.search.abandon_below_min_gamma_margin = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng), InvalidArgument);
 }
 
@@ -240,11 +241,11 @@ TEST(Planner, PadNormalScreenTurnsOnlyHandsFacingTheirContactsIntoGrasps) {
       const auto object = fx().catalog.loadObject(name);
       const Hfts hfts = Hfts::build(object);
       PlannerOptions o = testOptions();
-      o.objective = objective;
+      o.search.objective = objective;
       const double tolerance = o.validation.max_normal_angle;
       int found = 0, rejected = 0, wide_without = 0;
       for (const bool screen : {true, false}) {
-        o.screen_pad_normals = screen;
+        o.search.screen_pad_normals = screen;
         Rng rng(3);
         for (int i = 0; i < 10; ++i) {
           const auto r = fx().planner.plan(object, hfts, o, rng);
@@ -274,9 +275,9 @@ TEST(Planner, PadNormalScreenTurnsOnlyHandsFacingTheirContactsIntoGrasps) {
   const auto object = fx().catalog.loadObject("box");
   const Hfts hfts = Hfts::build(object);
   PlannerOptions o = testOptions();
-  o.screen_pad_normals = true;
+  o.search.screen_pad_normals = true;
   o.validation.max_normal_angle = 0.0;
-  o.max_restarts = 5;
+  o.termination.max_restarts = 5;
   Rng rng(4);
   const auto none = fx().planner.plan(object, hfts, o, rng);
   EXPECT_FALSE(none.found());
@@ -318,7 +319,7 @@ TEST(Planner, RestartMemoryStartsRestartsWhereEarlierPlansSucceeded) {
   const int n = 12;
   const auto top = hfts.level(0);
   auto run = [&](RestartMemory* memory, double p, std::vector<PlanResult>& out) {
-    o.restart_memory_probability = p;
+    o.search.restart_memory_probability = p;
     Rng rng(21);
     int restarts = 0;
     for (int i = 0; i < n; ++i) {
@@ -339,9 +340,9 @@ TEST(Planner, RestartMemoryStartsRestartsWhereEarlierPlansSucceeded) {
     found += without[i].found();
   }
   ASSERT_GE(found, n - 1);
-  EXPECT_EQ(recorder.size(object.contentHash(), o.objective), static_cast<std::size_t>(found));
+  EXPECT_EQ(recorder.size(object.contentHash(), o.search.objective), static_cast<std::size_t>(found));
   Rng draw_rng(3);
-  const auto recorded = recorder.draw(object.contentHash(), o.objective, draw_rng);
+  const auto recorded = recorder.draw(object.contentHash(), o.search.objective, draw_rng);
   ASSERT_TRUE(recorded.has_value());
   for (const int node : *recorded) EXPECT_NE(std::find(top.begin(), top.end(), node), top.end());
   RestartMemory memory;
@@ -349,7 +350,7 @@ TEST(Planner, RestartMemoryStartsRestartsWhereEarlierPlansSucceeded) {
   std::printf("restarts over %d plans of the box: %d without a memory, %d with one\n", n, restarts_without,
               restarts_with);
   EXPECT_LT(restarts_with, restarts_without);
-  o.restart_memory_probability = 1.5;
+  o.search.restart_memory_probability = 1.5;
   Rng rng(1);
   EXPECT_THROW(fx().planner.plan(object, hfts, o, rng, &memory), InvalidArgument);
 }
@@ -366,12 +367,13 @@ TEST(Planner, CodeMatchIsSkippedExactlyForHandsAlreadyNearTheirContacts) {
   int skipped = 0, matched = 0;
   for (const double threshold : {0.0, 0.004, 1.0}) {
     PlannerOptions o = testOptions();
-    o.skip_code_match_below = threshold;
+    o.post_optimization.skip_code_match_below = threshold;
     Rng rng(5);
     for (int i = 0; i < 6; ++i) {
       const auto r = fx().planner.plan(object, hfts, o, rng);
       ASSERT_TRUE(r.found());
-      EXPECT_TRUE(fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, true).valid());
+      EXPECT_TRUE(
+          fx().planner.validator().validate(object, r.q, r.X_OH, r.contacts, v, nullptr, true).valid());
       // Every validated hand was refined once: the failed ones and the grasp. All are code-matched at
       // threshold 0, none at 1 m.
       long failed = 0;
@@ -396,7 +398,7 @@ TEST(Planner, CodeMatchIsSkippedExactlyForHandsAlreadyNearTheirContacts) {
   EXPECT_GE(skipped, 6);  // all of the threshold-1 m plans
   EXPECT_GE(matched, 6);  // all of the threshold-0 plans
   PlannerOptions bad = testOptions();
-  bad.skip_code_match_below = -1e-3;
+  bad.post_optimization.skip_code_match_below = -1e-3;
   Rng rng(1);
   EXPECT_THROW(fx().planner.plan(object, hfts, bad, rng), InvalidArgument);
 }

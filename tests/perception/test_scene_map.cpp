@@ -143,9 +143,9 @@ TEST(SceneMap, GraspsPlannedOnPerceivedObjectsStayClearOfTheTable) {
     const auto& object = lib.model(o.recognition.id);
     const auto hfts = grasping::Hfts::build(object);
     grasping::PlannerOptions opt;
-    opt.time_limit = 30.0;
-    opt.max_restarts = 150;
-    opt.validation.scene =
+    opt.termination.time_limit = 30.0;
+    opt.termination.max_restarts = 150;
+    opt.scene.obstacles =
         std::make_shared<SceneObstacles>(r.scene_map->obstaclesFor(o.cluster, o.recognition.X_CO));
     Rng rng(3);
     for (int g = 0; g < 3; ++g) {
@@ -154,9 +154,9 @@ TEST(SceneMap, GraspsPlannedOnPerceivedObjectsStayClearOfTheTable) {
       ++found;
       const Pose X_CH = o.recognition.X_CO * plan.X_OH;
       // No contact within the clearance of the table: a fingertip there would put its finger into it.
-      const auto table_O = opt.validation.scene->tableInObjectFrame();
+      const auto table_O = opt.scene.obstacles->tableInObjectFrame();
       for (const auto& c : plan.contacts)
-        EXPECT_GE(table_O->normal.dot(c.p) + table_O->d, opt.table_contact_clearance - 1e-12);
+        EXPECT_GE(table_O->normal.dot(c.p) + table_O->d, opt.scene.table_contact_clearance - 1e-12);
       EXPECT_GT(lowestHandPoint(p.hand, plan.q, X_CH, *r.segmentation.table),
                 -opt.validation.scene_penetration - 1e-4)
           << o.recognition.id << " grasp " << g;
@@ -171,8 +171,8 @@ TEST(SceneMap, GraspsPlannedOnPerceivedObjectsStayClearOfTheTable) {
     const auto& object = lib.model("box");
     const auto hfts = grasping::Hfts::build(object);
     grasping::PlannerOptions opt;
-    opt.time_limit = 30.0;
-    opt.max_restarts = 150;
+    opt.termination.time_limit = 30.0;
+    opt.termination.max_restarts = 150;
     Rng rng(3);
     for (int g = 0; g < 10; ++g) {
       const auto plan = p.planner.plan(object, hfts, opt, rng);

@@ -58,9 +58,10 @@ struct EvolveOptions {
   /// 0: no adaptation. 60: see bench/results/2026-12-16-rstar-adapt (20 left the jug below coverage).
   int rstar_adapt_experiences = 60;
   /// R* learns from the strongest share of each object's experiences (by validated Q1; see
-  /// strongestExperiences), in (0, 1]. A trade of speed for stability, measured with bench/rstar_seeds.sh
-  /// (bench/results/2026-12-16-rstar-adapt, 3 seeds × 100 plans, runs alternated), after adaptation: R*/R
-  /// over the six objects' summed plan times, and R*'s Q1 over R's (rivella, box, pen, jug, ball, key):
+  /// learning::strongestExperiences), in (0, 1]. A trade of speed for stability, measured with
+  /// bench/rstar_seeds.sh (bench/results/2026-12-16-rstar-adapt, 3 seeds × 100 plans, runs alternated), after
+  /// adaptation: R*/R over the six objects' summed plan times, and R*'s Q1 over R's (rivella, box, pen, jug,
+  /// ball, key):
   /// - 1 (all): 0.30-0.33; Q1 0.79, 0.84, 1.00, 0.76, 0.94, 0.86.
   /// - 0.75: 0.336-0.338; Q1 0.84, 0.90, 1.02, 0.99, 1.00, 0.79 (the choice for grasps as stable as R's).
   /// - 0.5: 0.37-0.44; Q1 0.89, 0.93, 1.02, 1.03, 0.99, 0.80, with the pen falling back on half its plans
@@ -87,7 +88,7 @@ struct EvolveOptions {
   /// CSVs and PNG plots go here.
   std::filesystem::path out_dir = "tipgrasp-evolve";
   std::uint64_t seed = 1;
-  /// Planner for gathering and evaluation (alpha: see defaultAlpha).
+  /// Planner for gathering and evaluation (alpha: see learning::defaultAlpha).
   grasping::PlannerOptions planner;
 };
 

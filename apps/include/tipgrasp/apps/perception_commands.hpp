@@ -72,7 +72,7 @@ struct RunOptions {
 /// (table and the other objects) is in the validation. Returns the perception report with a "grasps" array:
 /// per object {"object", "id", "status", object frame (contacts, q, X_OH, ...), camera frame ("X_CH",
 /// "contacts_C")}.
-Json runSource(const std::string& source, const PlanningSession& session,
+Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& options);
 
 }  // namespace tipgrasp::apps

@@ -34,4 +34,10 @@ class ModelError : public Error {
 /// Builds the standard message "<where>: expected <expected>, got <got>".
 std::string describeMismatch(const std::string& where, const std::string& expected, const std::string& got);
 
+/// A number as a message shows it: shortest round-trip form, "nan", "inf", "-inf".
+std::string formatValue(double value);
+
+/// Throws InvalidArgument "<field>: expected <expected>, got <value>" unless `ok`: one option, one message.
+void requireOption(bool ok, const std::string& field, const std::string& expected, double value);
+
 }  // namespace tipgrasp

@@ -31,10 +31,8 @@ struct ValidationOptions {
   /// Quality at the contacts the hand achieves (the surface samples nearest the fingertips); must be force
   /// closure.
   GraspQualityOptions quality;
-  /// The rest of the scene (table, other objects) in the object frame; no link may penetrate it deeper than
-  /// scene_penetration. Null: the object alone.
-  std::shared_ptr<const SceneObstacles> scene;
-  /// Penetration allowed into the scene, metres (the map's voxels are coarse: half a 1 cm voxel is noise).
+  /// Penetration allowed into validate()'s scene, metres (the map's voxels are coarse: half a 1 cm voxel is
+  /// noise).
   double scene_penetration = 0.002;
   /// Least Q1 (at the achieved contacts, with `quality`) of a valid grasp; a force-closure grasp below it
   /// fails with LowQuality. 0: any force closure. R* sets it to what its experiences reached.
@@ -82,7 +80,8 @@ class GraspValidator {
  public:
   GraspValidator(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker);
 
-  /// Checks the hand at q (within limits) and X_OH against `object`; `contacts_O` are the planned contacts.
+  /// Checks the hand at q (within limits) and X_OH against `object` and, if not null, `scene` (the table and
+  /// other objects in the object frame); `contacts_O` are the planned contacts.
   /// Checks in order: ε, pad normals, self-collision, link penetration, scene collision, force
   /// closure, Q1 at least options.min_q1; stops at the first
   /// failure unless `all_checks`. A link penetrates (ObjectPenetration) if one of its shapes may
@@ -92,7 +91,7 @@ class GraspValidator {
   /// exceed the shortest separation several times over on large triangles).
   ValidationResult validate(const ObjectModel& object, const Eigen::VectorXd& q, const Pose& X_OH,
                             const std::vector<Contact>& contacts_O, const ValidationOptions& options,
-                            bool all_checks = false) const;
+                            const SceneObstacles* scene = nullptr, bool all_checks = false) const;
 
   /// Deepest penetration of each link with collision geometry into the object (0 if apart), metres: FCL's
   /// deepest contact over all contacts, for every shape. validate() asks FCL for at most 64 contacts per

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <unordered_map>
 
 #include "tipgrasp/core/rng.hpp"
@@ -20,92 +21,65 @@
 
 namespace tipgrasp::learning {
 
-/// Every RStarPlanResult::fallback_reason but "" (for tables that count them).
-inline constexpr std::array<const char*, 3> kRStarFallbackReasons{"not_found", "below_coverage",
-                                                                  "known_uncovered"};
+/// Why a plan with R* ended with R's grasp (or R's failure). JSON names (toString) are stable.
+enum class FallbackReason {
+  /// R* planned the grasp, or the session has no R* ("none").
+  None,
+  /// No valid grasp of Q1 ≥ R*'s validation.min_q1 within R*'s restarts or time ("not_found").
+  NotFound,
+  /// R*'s grasp, or the best leaves of termination.max_restarts_below_min_gamma of its searches, scored
+  /// below its coverage threshold ("below_coverage").
+  BelowCoverage,
+  /// The session's RStarCoverage expected R* not to save time on this object, so R planned alone
+  /// ("known_uncovered").
+  KnownUncovered,
+};
+const char* toString(FallbackReason reason);
+/// Every reason but None, in declaration order (for tables that count them).
+inline constexpr std::array<FallbackReason, 3> kFallbackReasons{
+    FallbackReason::NotFound, FallbackReason::BelowCoverage, FallbackReason::KnownUncovered};
 
-struct RStarPlanResult {
+/// R*'s own attempt within a plan.
+struct RStarAttempt {
+  /// Wall-clock time, s (it counts in the plan's result.time_s).
+  double time_s = 0.0;
+  /// R*'s score of its grasp (0 if none).
+  double score = 0.0;
+  grasping::PlanStatistics stats;
+};
+
+/// One plan with R* and its fallback to R, or with a single heuristic (PlanningSession::plan).
+struct SessionPlan {
+  /// The grasp (R*'s, or the fallback's) and the statistics of the planner that produced it.
   grasping::PlanResult result;
-  /// true if the grasp (or the failure) came from the fallback with R.
-  bool fell_back = false;
-  /// Why: "" (no fallback), "not_found" (no valid grasp of Q1 >= min_q1 within R*'s restarts or time),
-  /// "below_coverage" (R*'s grasp, or the best leaves of rstar_max_uncovered_restarts of its searches,
-  /// scored below its coverage threshold), "known_uncovered".
-  std::string fallback_reason;
-  /// R*'s own attempt (its time counts in result.time_s).
-  double rstar_time_s = 0.0;
-  double rstar_score = 0.0;
-  /// The R* attempt's statistics (result.stats are the fallback's when it fell back).
-  grasping::PlanStatistics rstar_stats;
+  FallbackReason fallback = FallbackReason::None;
+  bool fellBack() const { return fallback != FallbackReason::None; }
+  /// R*'s attempt, whenever R* searched (none without R*, or for KnownUncovered).
+  std::optional<RStarAttempt> rstar_attempt;
 };
 
+/// Options of one plan with R* and its fallback. plan() uses them as they are: start from
+/// rstarPlannerOptions().
 struct RStarPlannerOptions {
-  /// Options of the R* search (objective forced to ReachabilityOnly).
+  /// R*'s search; search.objective must be ReachabilityOnly.
   grasping::PlannerOptions rstar;
-  /// Options of the fallback with R (objective forced to QualityAndReachability).
+  /// The fallback with R; search.objective must be QualityAndReachability. Its termination.time_limit is the
+  /// whole plan's budget: the fallback gets what R* left of it (at least 1 ms).
   grasping::PlannerOptions fallback;
-  /// Share of rstar.time_limit given to R* before falling back; the fallback gets the rest of
-  /// fallback.time_limit.
-  double rstar_time_share = 0.5;
-  /// R* searches (restarts) before falling back, and the leaf tuples it turns into hands and validates per
-  /// search (PlannerOptions::leaf_candidates of R*'s search; the fallback keeps its own). R*'s best leaves
-  /// are near-duplicates of one grasp kind, so when the first fails the next ones mostly fail the same way,
-  /// and a new search is the better use of the time; with an uncovered object the session's coverage record
-  /// makes the attempts rare (RStarCoverage).
-  /// Measured with bench/rstar_seeds.sh (R* retrained with seeds 1-3 on the balanced run's 1200
-  /// experiences, 100 plans per object and heuristic, bench/results/2026-12-16-rstar-seeds), R*/R plan time
-  /// mean (range) and fallbacks per 100 plans:
-  /// - 16 restarts × 4 hands (before): rivella 0.39 (0.37-0.42), 2.7; box 0.60 (0.36-0.73), 18; key 0.77.
-  /// - 32 × 4: rivella 0.36, 0.3; box 0.50 (0.36-0.64), 1.0; key 0.76.
-  /// - 16 × 2: rivella 0.42, 5.0; box 0.48, 15; key 0.70.
-  /// - 32 × 2 (these defaults): rivella 0.33 (0.30-0.35), 0.3; box 0.40 (0.26-0.51), 1.3; key 0.62.
-  /// Q1 relative to R's within ±2% across the four. Pen, jug (100 fallbacks in all) and the ball (56-57) are
-  /// not helped. For R, 2 hands per search is mixed (bench_planner: rivella +8%, box −7%, key −13%), so R
-  /// keeps PlannerOptions' 4.
-  int rstar_max_restarts = 32;
-  int rstar_leaf_candidates = 2;
-  /// R*'s search screens its tuples' pad normals (PlannerOptions::screen_pad_normals; the fallback to R
-  /// keeps its own options). Measured with bench/rstar_seeds.sh (3 seeds × 100 plans per object, 5 runs on
-  /// against 2 off, alternated; bench/results/2026-12-17-rstar-pad-normal-screen), R* adapted / R off → on:
-  /// rivella 0.36 → 0.30, box 0.46 → 0.34, key 0.43 → 0.26, jug 0.17 → 0.16, but pen 0.32 → 0.42 and
-  /// ball 0.24 → 0.27; Q1 relative to R's 0.83 → 0.79 (rivella), 0.87 → 0.82 (box), others within 0.02.
-  bool rstar_screen_pad_normals = true;
-  /// R*'s grasps must reach this validated Q1 (R* is meant to plan grasps as stable as its experiences): a
-  /// weaker one fails validation (LowQuality) and R* searches on, within its restarts. Sessions set it to the
-  /// 5% quantile of M*_E's Q1. 0: any force closure. Measured against falling back to R for such a grasp
-  /// (bench/rstar_codes with experiences of all six objects, bench/results/2026-12-14-rstar-low-quality.txt,
-  /// both ways twice in one run): rivella falls back on 4 instead of 10 of 30 plans, its Q1 0.127 instead
-  /// of 0.120 (R: 0.146), the pen on 1 instead of 11; plan times unchanged (within ±10%).
-  double min_q1 = 0.0;
-  /// R* turns no leaf tuple scoring below its coverage threshold into a hand (it would refuse the grasp
-  /// anyway) and searches on; after this many searches whose leaves all scored below it, it falls back
-  /// ("below_coverage"). 0: such leaves are validated like the others, and the first valid grasp among
-  /// them falls back (before this option: R* ended at the first valid grasp, covered or not).
-  /// Measured with bench/rstar_seeds.sh on the balanced run's 1200 experiences (seeds 1-3, 100 plans per
-  /// object; 0 four times, 12 three times, alternated; bench/results/2026-12-16-rstar-uncovered-leaves),
-  /// R*/R plan time 0 → 12, mean over the runs and seeds:
-  /// - R*: ball 0.35 → 0.29 (fallbacks per 100 plans 7 → 0), key 0.69 → 0.60 (20 → 8), rivella 0.43 →
-  ///   0.42 (1 → 0); box, pen, jug within ±3% (pen and jug uncovered either way: 1.13-1.16, 1.04-1.08).
-  /// - R* adapted: pen 0.89 → 0.70, box 0.56 → 0.53, rivella 0.40 → 0.38, jug 0.168 → 0.154, key 0.60 →
-  ///   0.60, ball 0.27 → 0.27 (fallbacks within ±3 per 100 plans). Summed over the six objects, by seed:
-  ///   0.43, 0.48, 0.33 → 0.36, 0.47, 0.31. Q1 within ±2%.
-  /// Searching on without a limit (32 = rstar_max_restarts) costs more on uncovered objects (jug 1.20); 6
-  /// gives up on covered ones (the pen adapted fell back on 39 of 100 plans).
-  /// 20 since searches are abandoned above the leaves (rstar_abandon_margin), which makes such searches
-  /// cheaper: 12 against 20 in five alternated pairs, two batches
-  /// (bench/results/2026-12-17-validation-q1-bounds), R* adapted / R mean: pen 0.332 → 0.308 (fallbacks
-  /// 1.3 → 0 per 100 plans), key 0.212 → 0.219, the others within ±0.01; R* before adaptation: jug 0.79 →
-  /// 0.70 (fallbacks 66 → 51), key 0.36 → 0.33 (12 → 6).
-  int rstar_max_uncovered_restarts = 20;
-  /// With rstar_max_uncovered_restarts > 0, R*'s search abandons a restart whose incumbent above the
-  /// leaves scores below its coverage threshold by more than this (log-density units; PlannerOptions::
-  /// abandon_below_min_gamma_margin): such a restart counts as one below coverage. ∞: never. Measured with
-  /// bench/rstar_seeds.sh (3 seeds × 100 plans per object, 0 and ∞ alternated twice in one run;
-  /// bench/results/2026-12-17-rstar-abandon), R* adapted / R, ∞ → 0: pen 0.52, 0.49 → 0.41, 0.39;
-  /// jug 0.128, 0.114 → 0.098, 0.100; rivella 0.31, 0.30 → 0.29, 0.29; box 0.29, 0.27 → 0.26, 0.27; ball
-  /// and key within ±0.03. Q1 relative to R's within ±0.03.
-  double rstar_abandon_margin = 0.0;
 };
+
+/// R*'s defaults, derived from the caller's options `base` (base.termination.time_limit is the whole plan's
+/// budget). The fallback is `base` with objective QualityAndReachability. R*'s search is `base` with:
+/// - search.objective ReachabilityOnly; termination.time_limit half of base's;
+/// - termination.max_restarts 32 and search.leaf_candidates 2 (R*'s best leaves are near-duplicates of one
+///   grasp kind: a new search is the better use of time than a third candidate);
+/// - search.screen_pad_normals on;
+/// - search.min_candidate_gamma = `coverage_threshold` (a grasp below it would be refused), with
+///   termination.max_restarts_below_min_gamma 20 and search.abandon_below_min_gamma_margin 0;
+/// - validation.min_q1 = max(base's, `min_q1`): R*'s grasps must be as stable as its experiences.
+/// Evidence for each value: bench/results/INDEX.md.
+RStarPlannerOptions rstarPlannerOptions(const grasping::PlannerOptions& base, double coverage_threshold,
+                                        double min_q1 = 0.0);
 
 /// What R* has shown about objects across plans (a mutable workspace, thread-safe), to decide per plan
 /// whether trying R* first is expected to save time. Objects are told apart by content hash. Per object it
@@ -162,12 +136,13 @@ class RStarPlanner {
   RStarPlanner(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
                std::shared_ptr<const ForestHeuristic> rstar, std::shared_ptr<const ForestHeuristic> r);
   /// With `coverage`, a plan of an object R* is not expected to save time on goes straight to R
-  /// (fallback_reason "known_uncovered"); see RStarCoverage.
+  /// (FallbackReason::KnownUncovered); see RStarCoverage. Throws InvalidArgument for an objective other
+  /// than the one each part requires, or options the planner refuses.
   /// With `memory`, both R*'s search and the fallback start restarts where earlier successful ones did
   /// (grasping::RestartMemory; they keep separate records by objective).
-  RStarPlanResult plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
-                       const RStarPlannerOptions& options, Rng& rng, RStarCoverage* coverage = nullptr,
-                       grasping::RestartMemory* memory = nullptr) const;
+  SessionPlan plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                   const RStarPlannerOptions& options, Rng& rng, RStarCoverage* coverage = nullptr,
+                   grasping::RestartMemory* memory = nullptr) const;
 
  private:
   std::shared_ptr<const ForestHeuristic> rstar_, r_;

@@ -1,0 +1,53 @@
+// The command line's contract for bad input: every bad flag value, unknown flag or refused option exits 2
+// with one message that names the flag or option and the value that came; --help exits 0.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+namespace {
+
+using tipgrasp::test::cli;
+
+struct BadCall {
+  std::string args;
+  std::vector<std::string> message_parts;  // each must appear in what the CLI printed to stderr
+};
+
+TEST(Cli, EveryBadFlagValueExitsTwoWithAMessageNamingItAndTheValue) {
+  const std::vector<BadCall> calls = {
+      {"plan --object ball --seed abc", {"--seed", "abc"}},
+      {"plan --object ball --time-limit abc", {"--time-limit", "abc"}},
+      {"plan --object ball --time-limit -1", {"termination.time_limit", "got -1"}},
+      {"plan --object ball --alpha -2", {"search.alpha", "got -2"}},
+      {"plan --object ball --heuristic oracle", {"--heuristic", "oracle"}},
+      {"plan --object ball --bogus 3", {"--bogus"}},
+      {"plan --object unicorn", {"unicorn"}},
+      {"plan", {"--object"}},
+      {"demo --grasps many", {"--grasps", "many"}},
+      {"evolve --memory /tmp/x.db --generations ten", {"--generations", "ten"}},
+      {"fk --q 0.1,abc", {"--q", "abc"}},
+      {"quality --contacts /nonexistent/contacts.json", {"/nonexistent/contacts.json"}},
+      {"nosuchcommand", {"nosuchcommand"}},
+  };
+  for (const auto& c : calls) {
+    const auto r = cli(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    for (const auto& part : c.message_parts)
+      EXPECT_NE(r.err.find(part), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty() || r.out.find("{") == std::string::npos) << c.args << " printed a result:\n"
+                                                                       << r.out;
+  }
+}
+
+TEST(Cli, HelpExitsZero) {
+  for (const std::string args : {"--help", "plan --help", "evolve --help"}) {
+    const auto r = cli(args);
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.err;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << args;
+  }
+}
+
+}  // namespace
