@@ -8,5 +8,9 @@ target_include_directories(tipgrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(tipgrasp_cli PUBLIC tipgrasp::perception tipgrasp::learning tipgrasp::grasping tipgrasp::kinematics tipgrasp::core PRIVATE opencv_core opencv_imgproc opencv_imgcodecs tipgrasp_warnings)
 target_compile_definitions(tipgrasp_cli PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
 
-add_executable(tipgrasp src/main.cpp)
+# The command line: main.cpp registers one command per file of src/commands/.
+add_executable(tipgrasp src/main.cpp
+  src/commands/fk.cpp src/commands/hand.cpp src/commands/quality.cpp src/commands/plan.cpp src/commands/demo.cpp
+  src/commands/evolve.cpp src/commands/compare_evolutions.cpp src/commands/simulate_scene.cpp
+  src/commands/perceive.cpp src/commands/run.cpp src/commands/write_json.cpp)
 target_link_libraries(tipgrasp PRIVATE tipgrasp_cli CLI11::CLI11 tipgrasp_warnings)

@@ -15,7 +15,7 @@ cmake --build --preset release -j"$(nproc)" --target tipgrasp
 echo
 echo "== Learning from experience: tipgrasp evolve (memory tipgrasp-demo/memory.db; delete it to start afresh)"
 ./build/release/apps/tipgrasp evolve --memory tipgrasp-demo/memory.db --generations 5 --ni 20000 \
-  --eval-grasps 10 --train-rstar --table-grasps 10 --out tipgrasp-demo/evolve
+  --eval-grasps 10 --train-rstar --config scripts/demo-evolve.json --out tipgrasp-demo/evolve
 echo
 echo "== A grasp planned by R* from that memory on the pen (R* learned it in the adaptation above, from 60 grasps planned there with R)"
 ./build/release/apps/tipgrasp plan --object pen --heuristic rstar --memory tipgrasp-demo/memory.db \

@@ -310,6 +310,64 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
 
 }  // namespace
 
+Json rstarTrainingJson(const EvolveOptions& o) {
+  return Json{{"rstar",
+               {{"train", o.train_rstar},
+                {"min_experiences", o.rstar_min_experiences},
+                {"table_grasps", o.table_grasps},
+                {"table_restart_memory", o.table_restart_memory},
+                {"adapt_experiences", o.rstar_adapt_experiences},
+                {"strongest_share", o.rstar_strongest_share},
+                {"candidates", o.rstar_candidates},
+                {"practice_plans", o.rstar_practice_plans},
+                {"centroid_distance_weight", o.forest.centroid_distance_weight},
+                {"coverage_holdout", o.forest.coverage_holdout}}}};
+}
+
+void applyEvolveConfig(const Json& config, EvolveOptions& o) {
+  const Json keys = rstarTrainingJson(o);
+  if (!config.is_object())
+    throw InvalidArgument(
+        describeMismatch("evolve --config", "a JSON object {\"rstar\": {...}}", config.dump()));
+  for (const auto& [group, values] : config.items()) {
+    if (!keys.contains(group))
+      throw InvalidArgument(describeMismatch("evolve --config", "the group \"rstar\"", "'" + group + "'"));
+    if (!values.is_object())
+      throw InvalidArgument(describeMismatch("evolve --config " + group, "an object", values.dump()));
+    for (const auto& [key, value] : values.items()) {
+      const std::string where = "evolve --config " + group + "." + key;
+      if (!keys[group].contains(key))
+        throw InvalidArgument(describeMismatch(where, "one of " + keys[group].dump(), "an unknown key"));
+      const Json& like = keys[group][key];
+      const bool fits = like.is_boolean()           ? value.is_boolean()
+                        : like.is_number_float()    ? value.is_number()
+                        : like.is_number_unsigned() ? value.is_number_unsigned()
+                                                    : value.is_number_integer();
+      if (!fits)
+        throw InvalidArgument(describeMismatch(where,
+                                               like.is_boolean()           ? "true or false"
+                                               : like.is_number_float()    ? "a number"
+                                               : like.is_number_unsigned() ? "a whole number >= 0"
+                                                                           : "a whole number",
+                                               value.dump()));
+    }
+  }
+  const Json r = config.value("rstar", Json::object());
+  auto set = [&](const char* key, auto& field) {
+    if (r.contains(key)) field = r[key].get<std::decay_t<decltype(field)>>();
+  };
+  set("train", o.train_rstar);
+  set("min_experiences", o.rstar_min_experiences);
+  set("table_grasps", o.table_grasps);
+  set("table_restart_memory", o.table_restart_memory);
+  set("adapt_experiences", o.rstar_adapt_experiences);
+  set("strongest_share", o.rstar_strongest_share);
+  set("candidates", o.rstar_candidates);
+  set("practice_plans", o.rstar_practice_plans);
+  set("centroid_distance_weight", o.forest.centroid_distance_weight);
+  set("coverage_holdout", o.forest.coverage_holdout);
+}
+
 Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
   if (o.memory.empty()) throw InvalidArgument(describeMismatch("evolve --memory", "a database path", "none"));
   if (o.generations < 0 || o.experiences_per_object < 1 || o.eval_grasps < 0 || o.objects.empty())
@@ -319,14 +377,14 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
             " per object, " + std::to_string(o.objects.size()) + " objects"));
   if (o.rstar_adapt_experiences < 0 || !(o.rstar_strongest_share > 0.0 && o.rstar_strongest_share <= 1.0))
     throw InvalidArgument(describeMismatch(
-        "evolve R* options", "--rstar-adapt >= 0 and --rstar-strongest in (0, 1]",
+        "evolve rstar.adapt_experiences, rstar.strongest_share", ">= 0 and a share in (0, 1]",
         std::to_string(o.rstar_adapt_experiences) + " and " + std::to_string(o.rstar_strongest_share)));
   if (o.rstar_candidates < 1 || o.rstar_practice_plans < 1)
     throw InvalidArgument(describeMismatch(
-        "evolve --rstar-candidates, --rstar-practice", "two counts >= 1",
+        "evolve rstar.candidates, rstar.practice_plans", "two counts >= 1",
         std::to_string(o.rstar_candidates) + " and " + std::to_string(o.rstar_practice_plans)));
   if (!(o.table_restart_memory >= 0.0 && o.table_restart_memory <= 1.0))
-    throw InvalidArgument(describeMismatch("evolve --table-restart-memory", "a probability in [0, 1]",
+    throw InvalidArgument(describeMismatch("evolve rstar.table_restart_memory", "a probability in [0, 1]",
                                            std::to_string(o.table_restart_memory)));
   const auto hand = loadHand(o.hand);
   const kinematics::SelfCollisionChecker checker(hand);
@@ -343,7 +401,8 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
                     {"objects", o.objects},
                     {"experiences_per_object", o.experiences_per_object},
                     {"seed", o.seed},
-                    {"planner", grasping::toJson(o.planner)}};
+                    {"planner", grasping::toJson(o.planner)},
+                    {"rstar", rstarTrainingJson(o)["rstar"]}};
 
   auto trainR = [&](const Eigen::MatrixXd& manifold, int g) {
     Rng rng(mixSeed(o.seed, "forest", g));

@@ -8,14 +8,7 @@
 namespace tipgrasp::apps {
 
 Json readContactsFile(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in)
-    throw FileError(describeMismatch(file.string(), "a readable contacts file (JSON)", "no such file"));
-  try {
-    return Json::parse(in);
-  } catch (const std::exception& e) {
-    throw FileError(describeMismatch(file.string(), "valid JSON", std::string("a parse error: ") + e.what()));
-  }
+  return readJsonFile(file, "contacts file");
 }
 
 Json qualityReport(const Json& input, const grasping::GraspQualityOptions& options) {

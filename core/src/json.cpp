@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -129,6 +130,18 @@ Pose poseFromJson(const Json& j, const std::string& where) {
   X.linear() = R;
   X.translation() = M.topRightCorner<3, 1>();
   return X;
+}
+
+Json readJsonFile(const std::filesystem::path& file, const std::string& what) {
+  std::ifstream in(file);
+  if (!in)
+    throw FileError(describeMismatch(what + " " + file.string(), "a readable JSON file", "no such file"));
+  try {
+    return Json::parse(in);
+  } catch (const std::exception& e) {
+    throw FileError(describeMismatch(what + " " + file.string(), "valid JSON",
+                                     std::string("a parse error: ") + e.what()));
+  }
 }
 
 }  // namespace tipgrasp

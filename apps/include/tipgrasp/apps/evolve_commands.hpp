@@ -92,6 +92,16 @@ struct EvolveOptions {
   grasping::PlannerOptions planner;
 };
 
+/// R*'s training and the table's settings, as `tipgrasp evolve --config FILE` reads them and the output's
+/// params print them: {"rstar": {"train", "min_experiences", "table_grasps", "table_restart_memory",
+/// "adapt_experiences", "strongest_share", "candidates", "practice_plans", "centroid_distance_weight",
+/// "coverage_holdout"}} (docs/cli.md lists each with its default).
+Json rstarTrainingJson(const EvolveOptions& options);
+
+/// Sets the settings `config` names (a subset of rstarTrainingJson's keys). Throws InvalidArgument naming
+/// an unknown key or a value of the wrong type; ranges are checked by runEvolution.
+void applyEvolveConfig(const Json& config, EvolveOptions& options);
+
 /// Runs (or resumes) the evolution; progress lines go to `progress`. Returns a summary (paths of the CSVs and
 /// plots, the last generation's figures).
 Json runEvolution(const EvolveOptions& options, std::ostream& progress);

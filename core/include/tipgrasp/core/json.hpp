@@ -2,6 +2,7 @@
 /// JSON output of results (nlohmann-json). Vectors as arrays, poses as 4x4 row-major nested arrays, metres.
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -26,8 +27,12 @@ Json toJson(const Pose& X);
 Eigen::Vector3d vector3FromJson(const Json& j, const std::string& where);
 /// Reads {"p": [...], "n": [...]}; n is normalized (throws if it has zero length).
 Contact contactFromJson(const Json& j, const std::string& where);
-/// Reads a 4x4 row-major rigid transform (as toJson writes it); throws InvalidArgument naming `where` if it is
-/// not 4 rows of 4 finite numbers, its last row is not [0,0,0,1], or its rotation is not orthonormal (1e-6).
+/// Reads a 4x4 row-major rigid transform (as toJson writes it); throws InvalidArgument naming `where` if it
+/// is not 4 rows of 4 finite numbers, its last row is not [0,0,0,1], or its rotation is not orthonormal
+/// (1e-6).
 Pose poseFromJson(const Json& j, const std::string& where);
+
+/// Parses a JSON file; throws FileError naming `what` and the file if it cannot be read or is not JSON.
+Json readJsonFile(const std::filesystem::path& file, const std::string& what);
 
 }  // namespace tipgrasp

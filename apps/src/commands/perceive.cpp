@@ -1,0 +1,41 @@
+// `tipgrasp perceive`: segment a tabletop frame, recognize library objects, build the scene map.
+#include <memory>
+
+#include "command.hpp"
+#include "tipgrasp/apps/perception_commands.hpp"
+#include "tipgrasp/grasping/object_model.hpp"
+
+namespace tipgrasp::apps::commands {
+
+Command addPerceive(CLI::App& app) {
+  struct Args {
+    std::string source, json_file, map_file, cloud_unit;
+    std::vector<std::string> library;
+    std::size_t frame = 0;
+    PerceiveOptions perceive;
+  };
+  auto a = std::make_shared<Args>();
+  auto* perceive =
+      app.add_subcommand("perceive",
+                         "Segment a tabletop frame, recognize library objects and their pose, build the "
+                         "scene OctoMap (JSON; camera frame, metres)");
+  perceive->add_option("source", a->source, "A .pcd/.ply cloud, a recording folder, or a .bag file")
+      ->required();
+  perceive->add_option("--json", a->json_file, "Also write the result to this file");
+  perceive->add_option("--objects", a->library, "Library objects to recognize (catalog names)")
+      ->delimiter(',');
+  auto* frame = perceive->add_option("--frame", a->frame, "Only this frame of a multi-frame source");
+  perceive->add_option("--topic", a->perceive.topic, "ROS bag topic (default: the first PointCloud2 topic)");
+  perceive->add_option("--map", a->map_file, "Write the scene OctoMap (.bt) of the first perceived frame");
+  perceive->add_option("--unit", a->cloud_unit, "Unit of a .pcd/.ply cloud: m, cm or mm (default m)");
+  return {perceive, [a, frame] {
+            if (*frame) a->perceive.frame = a->frame;
+            if (!a->cloud_unit.empty()) a->perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
+            a->perceive.map_file = a->map_file;
+            const auto library = loadObjectLibrary(a->library);
+            printAndWrite(formatJson(perceiveSource(a->source, library, a->perceive)), a->json_file);
+            return 0;
+          }};
+}
+
+}  // namespace tipgrasp::apps::commands
