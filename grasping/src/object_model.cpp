@@ -135,9 +135,15 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   return m;
 }
 
-ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
-                                  const ObjectModelOptions& options) {
-  const std::string where = "object '" + name + "'";
+namespace {
+
+// A mesh as fromMesh repairs it: vertices (m) and triangles indexing them.
+struct MeshSoup {
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<Eigen::Vector3i> tris;
+};
+
+void checkMeshInput(const std::string& where, const TriangleMesh& mesh, const ObjectModelOptions& options) {
   if (!(options.unit_scale > 0) || !(options.extra_scale > 0))
     throw InvalidArgument(
         describeMismatch(where, "positive unit and extra scales",
@@ -146,35 +152,37 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
     throw ModelError(describeMismatch(where, "a mesh with triangles", "an empty mesh"));
   if (!mesh.vertices.allFinite())
     throw ModelError(describeMismatch(where, "finite vertex coordinates", "NaN or inf"));
-  const int nv_in = static_cast<int>(mesh.numVertices());
-  if (mesh.triangles.minCoeff() < 0 || mesh.triangles.maxCoeff() >= nv_in)
+  const int nv = static_cast<int>(mesh.numVertices());
+  if (mesh.triangles.minCoeff() < 0 || mesh.triangles.maxCoeff() >= nv)
     throw ModelError(describeMismatch(where, "triangle indices within the vertex list",
-                                      "an index outside [0, " + std::to_string(nv_in) + ")"));
+                                      "an index outside [0, " + std::to_string(nv) + ")"));
+}
 
-  ObjectModel m;
-  m.name_ = name;
-  MeshRepairReport& rep = m.repair_;
-  const double scale = options.unit_scale * options.extra_scale;
-
-  // Merge vertices at identical positions (STL stores every triangle's corners separately).
-  std::map<std::array<double, 3>, int> unique;
-  std::vector<int> remap(static_cast<std::size_t>(nv_in));
-  std::vector<Eigen::Vector3d> verts;
-  for (int i = 0; i < nv_in; ++i) {
-    const Eigen::Vector3d v = mesh.vertices.col(i) * scale;
-    const auto [it, inserted] =
-        unique.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<int>(verts.size()));
-    if (inserted) verts.push_back(v);
-    remap[i] = it->second;
-  }
-  // Drop degenerate triangles.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> bounds(const std::vector<Eigen::Vector3d>& verts) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
   for (const auto& v : verts) {
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
+  return {lo, hi};
+}
+
+// Scales the vertices, merges those at identical positions (STL stores every triangle's corners
+// separately), drops degenerate triangles and then unreferenced vertices.
+MeshSoup repairMesh(const std::string& where, const TriangleMesh& mesh, double scale, MeshRepairReport& rep) {
+  MeshSoup soup;
+  std::map<std::array<double, 3>, int> unique;
+  std::vector<int> remap(static_cast<std::size_t>(mesh.numVertices()));
+  for (int i = 0; i < static_cast<int>(mesh.numVertices()); ++i) {
+    const Eigen::Vector3d v = mesh.vertices.col(i) * scale;
+    const auto [it, inserted] =
+        unique.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<int>(soup.verts.size()));
+    if (inserted) soup.verts.push_back(v);
+    remap[i] = it->second;
+  }
+  const auto [lo, hi] = bounds(soup.verts);
   const double diag = (hi - lo).norm();
-  std::vector<Eigen::Vector3i> tris;
+  const auto& verts = soup.verts;
   for (Eigen::Index t = 0; t < mesh.triangles.cols(); ++t) {
     const Eigen::Vector3i tri(remap[mesh.triangles(0, t)], remap[mesh.triangles(1, t)],
                               remap[mesh.triangles(2, t)]);
@@ -183,32 +191,29 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
       ++rep.degenerate_triangles_removed;
       continue;
     }
-    tris.push_back(tri);
+    soup.tris.push_back(tri);
   }
-  if (tris.empty())
+  if (soup.tris.empty())
     throw ModelError(describeMismatch(where, "a mesh with non-degenerate triangles",
                                       std::to_string(mesh.numTriangles()) + " triangles, all of zero area"));
-  // Drop unreferenced vertices.
-  std::vector<int> used(verts.size(), -1);
+  std::vector<int> used(soup.verts.size(), -1);
   std::vector<Eigen::Vector3d> kept;
-  for (auto& tri : tris)
+  for (auto& tri : soup.tris)
     for (int c = 0; c < 3; ++c) {
       if (used[tri[c]] < 0) {
         used[tri[c]] = static_cast<int>(kept.size());
-        kept.push_back(verts[tri[c]]);
+        kept.push_back(soup.verts[tri[c]]);
       }
       tri[c] = used[tri[c]];
     }
-  rep.unreferenced_vertices_removed = verts.size() - kept.size();
-  verts.swap(kept);
+  rep.unreferenced_vertices_removed = soup.verts.size() - kept.size();
+  soup.verts.swap(kept);
+  return soup;
+}
 
-  lo = Eigen::Vector3d::Constant(1e300);
-  hi = -lo;
-  for (const auto& v : verts) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  const Eigen::Vector3d size = hi - lo;
+// Refuses a size outside the plausible range, naming the unit that would fix it.
+void checkPlausibleSize(const std::string& where, const Eigen::Vector3d& size,
+                        const ObjectModelOptions& options) {
   const double largest = size.maxCoeff();
   if (largest > options.max_plausible_size) {
     const double per_mm = 1.0 / (0.001 / options.unit_scale);
@@ -222,12 +227,15 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
     throw ModelError(describeMismatch(
         where, "an object at least " + std::to_string(options.min_plausible_size) + " m across",
         formatSize(size, 1.0, "m") + ". If the file is in metres, do not load it with unit mm"));
+}
 
-  // Connected components and watertightness.
-  const int nv = static_cast<int>(verts.size());
-  UnionFind uf(nv);
+// Connected components and watertightness into `rep`; each component oriented outward (its signed volume
+// about the surface centroid positive). Returns the area-weighted surface centroid.
+Eigen::Vector3d orientComponents(MeshSoup& soup, MeshRepairReport& rep) {
+  const auto& verts = soup.verts;
+  UnionFind uf(static_cast<int>(verts.size()));
   std::unordered_map<std::uint64_t, int> edge_count;
-  for (const auto& tri : tris)
+  for (const auto& tri : soup.tris)
     for (int c = 0; c < 3; ++c) {
       const int a = tri[c], b = tri[(c + 1) % 3];
       uf.unite(a, b);
@@ -236,48 +244,44 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
     }
   rep.watertight =
       std::all_of(edge_count.begin(), edge_count.end(), [](const auto& e) { return e.second == 2; });
-
-  // Orient each component outward: its signed volume about the surface centroid must be positive.
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   double area_total = 0;
-  for (const auto& tri : tris) {
+  for (const auto& tri : soup.tris) {
     const double a = 0.5 * (verts[tri[1]] - verts[tri[0]]).cross(verts[tri[2]] - verts[tri[0]]).norm();
     centroid += a * (verts[tri[0]] + verts[tri[1]] + verts[tri[2]]) / 3.0;
     area_total += a;
   }
   centroid /= area_total;
   std::map<int, double> component_volume;
-  for (const auto& tri : tris)
+  for (const auto& tri : soup.tris)
     component_volume[uf.find(tri[0])] +=
         (verts[tri[0]] - centroid).dot((verts[tri[1]] - centroid).cross(verts[tri[2]] - centroid));
   rep.components = component_volume.size();
-  for (auto& tri : tris)
+  for (auto& tri : soup.tris)
     if (component_volume[uf.find(tri[0])] < 0) std::swap(tri[1], tri[2]);
   for (const auto& [c, v] : component_volume) rep.components_flipped += v < 0;
+  return centroid;
+}
 
-  auto out = std::make_shared<TriangleMesh>();
-  out->vertices.resize(3, nv);
-  for (int i = 0; i < nv; ++i) out->vertices.col(i) = verts[i];
-  out->triangles.resize(3, static_cast<Eigen::Index>(tris.size()));
-  for (std::size_t t = 0; t < tris.size(); ++t) out->triangles.col(static_cast<Eigen::Index>(t)) = tris[t];
-
-  // Centre of mass.
-  if (options.com) {
-    m.com_ = *options.com;
-  } else if (rep.watertight) {
-    double vol = 0;
-    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-    for (const auto& tri : tris) {
-      const double v6 = verts[tri[0]].dot(verts[tri[1]].cross(verts[tri[2]]));
-      vol += v6;
-      acc += v6 * (verts[tri[0]] + verts[tri[1]] + verts[tri[2]]) / 4.0;
-    }
-    m.com_ = std::abs(vol) > 0 ? Eigen::Vector3d(acc / vol) : centroid;
-  } else {
-    m.com_ = centroid;
+// The solid's centre of mass (uniform density) if watertight, else the surface centroid.
+Eigen::Vector3d centreOfMass(const MeshSoup& soup, bool watertight, const Eigen::Vector3d& surface_centroid) {
+  if (!watertight) return surface_centroid;
+  const auto& verts = soup.verts;
+  double vol = 0;
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+  for (const auto& tri : soup.tris) {
+    const double v6 = verts[tri[0]].dot(verts[tri[1]].cross(verts[tri[2]]));
+    vol += v6;
+    acc += v6 * (verts[tri[0]] + verts[tri[1]] + verts[tri[2]]) / 4.0;
   }
+  return std::abs(vol) > 0 ? Eigen::Vector3d(acc / vol) : surface_centroid;
+}
 
-  // Area-weighted surface samples.
+// `n` area-weighted surface samples with their faces' outward normals, seeded.
+void sampleSurface(const MeshSoup& soup, Eigen::Index n, std::uint64_t seed, Eigen::Matrix3Xd& points,
+                   Eigen::Matrix3Xd& normals) {
+  const auto& verts = soup.verts;
+  const auto& tris = soup.tris;
   std::vector<double> cdf(tris.size());
   std::vector<Eigen::Vector3d> face_normal(tris.size());
   double acc = 0;
@@ -288,10 +292,9 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
     cdf[t] = acc;
     face_normal[t] = c.normalized();
   }
-  Rng rng(options.sampling_seed);
-  const auto n = static_cast<Eigen::Index>(std::max<std::size_t>(options.num_surface_samples, 1));
-  auto points = std::make_shared<Eigen::Matrix3Xd>(3, n);
-  auto normals = std::make_shared<Eigen::Matrix3Xd>(3, n);
+  Rng rng(seed);
+  points.resize(3, n);
+  normals.resize(3, n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const double r = rng.uniform01() * acc;
     const auto t = static_cast<std::size_t>(
@@ -303,20 +306,43 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
       v = 1 - v;
     }
     const auto& tri = tris[t];
-    points->col(i) =
-        verts[tri[0]] + u * (verts[tri[1]] - verts[tri[0]]) + v * (verts[tri[2]] - verts[tri[0]]);
-    normals->col(i) = face_normal[t];
+    points.col(i) = verts[tri[0]] + u * (verts[tri[1]] - verts[tri[0]]) + v * (verts[tri[2]] - verts[tri[0]]);
+    normals.col(i) = face_normal[t];
   }
+}
+
+}  // namespace
+
+ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
+                                  const ObjectModelOptions& options) {
+  const std::string where = "object '" + name + "'";
+  checkMeshInput(where, mesh, options);
+  ObjectModel m;
+  m.name_ = name;
+  MeshSoup soup = repairMesh(where, mesh, options.unit_scale * options.extra_scale, m.repair_);
+  const auto [lo, hi] = bounds(soup.verts);
+  checkPlausibleSize(where, hi - lo, options);
+  const Eigen::Vector3d centroid = orientComponents(soup, m.repair_);
+  auto out = std::make_shared<TriangleMesh>();
+  out->vertices.resize(3, static_cast<Eigen::Index>(soup.verts.size()));
+  for (std::size_t i = 0; i < soup.verts.size(); ++i)
+    out->vertices.col(static_cast<Eigen::Index>(i)) = soup.verts[i];
+  out->triangles.resize(3, static_cast<Eigen::Index>(soup.tris.size()));
+  for (std::size_t t = 0; t < soup.tris.size(); ++t)
+    out->triangles.col(static_cast<Eigen::Index>(t)) = soup.tris[t];
+  m.com_ = options.com ? *options.com : centreOfMass(soup, m.repair_.watertight, centroid);
+  auto points = std::make_shared<Eigen::Matrix3Xd>();
+  auto normals = std::make_shared<Eigen::Matrix3Xd>();
+  sampleSurface(soup, static_cast<Eigen::Index>(std::max<std::size_t>(options.num_surface_samples, 1)),
+                options.sampling_seed, *points, *normals);
   m.points_ = points;
   m.normals_ = normals;
   m.surface_index_ = std::make_shared<const detail::SurfaceIndex>(m.points_);
   m.bbox_min_ = lo;
   m.bbox_max_ = hi;
   m.max_radius_ = 0;
-  for (const auto& v : verts) m.max_radius_ = std::max(m.max_radius_, (v - m.com_).norm());
-
+  for (const auto& v : soup.verts) m.max_radius_ = std::max(m.max_radius_, (v - m.com_).norm());
   m.bvh_ = kinematics::makeFclMesh(*out);
-
   std::uint64_t h = kFnvOffsetBasis;
   h = fnv1a(out->vertices.data(), sizeof(double) * static_cast<std::size_t>(out->vertices.size()), h);
   h = fnv1a(out->triangles.data(), sizeof(int) * static_cast<std::size_t>(out->triangles.size()), h);

@@ -168,15 +168,29 @@ HandModel HandModel::fromUrdfFile(const std::filesystem::path& urdf,
   return fromUrdfString(xml, side, urdf.parent_path(), urdf.string());
 }
 
-HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::string& sidecar_json,
-                                    const std::filesystem::path& base_dir, const std::string& source) {
-  HandModel m;
-  m.source_ = source;
-  m.content_hash_ = fnv1a(std::string(1, '\0') + sidecar_json, fnv1a(urdf_xml));
+// fromUrdfString's steps, each filling part of the model from the URDF or the sidecar.
+struct UrdfHandLoader {
+  HandModel& m;
+  const std::string& source;
+  urdf::ModelInterfaceSharedPtr model;
+  json side;
+  std::vector<urdf::JointSharedPtr> urdf_joints;  ///< in the order their links were placed
+  std::map<std::string, int> link_index, joint_index;
+  std::vector<int> mimic_root;  ///< per joint: the actuated joint a mimic joint follows (-1 otherwise)
 
+  void parse(const std::string& urdf_xml, const std::string& sidecar_json);
+  void readLinks(const std::filesystem::path& base_dir);
+  void readJoints();
+  void resolveMimicChains();
+  void orderActuatedJoints();
+  void readFingertips();
+  void readExcludedPairs();
+  void readOpenConfiguration();
+};
+
+void UrdfHandLoader::parse(const std::string& urdf_xml, const std::string& sidecar_json) {
   if (urdf_xml.find_first_not_of(" \t\r\n") == std::string::npos)
     throw FileError(describeMismatch(source, "a URDF document", "an empty file"));
-  urdf::ModelInterfaceSharedPtr model;
   try {
     model = urdf::parseURDF(urdf_xml);
   } catch (const std::exception& e) {
@@ -189,8 +203,6 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
                          "a document urdfdom rejected (its reason is printed above)"));
   if (!model->getRoot()) throw ModelError(describeMismatch(source, "a URDF with a root link", "none"));
   m.name_ = model->getName();
-
-  json side;
   try {
     side = json::parse(sidecar_json);
   } catch (const json::parse_error& e) {
@@ -198,11 +210,11 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
         describeMismatch(source + " sidecar", "valid JSON", std::string("a parse error: ") + e.what()));
   }
   if (!side.is_object()) throw FileError(describeMismatch(source + " sidecar", "a JSON object", side.dump()));
+}
 
-  // Depth-first traversal from the root: links and joints get indices in that order.
-  std::map<std::string, int> link_index;
+// Depth-first traversal from the root: links and joints get indices in that order.
+void UrdfHandLoader::readLinks(const std::filesystem::path& base_dir) {
   std::vector<urdf::LinkConstSharedPtr> stack{model->getRoot()};
-  std::vector<urdf::JointSharedPtr> urdf_joints;
   while (!stack.empty()) {
     auto link = stack.back();
     stack.pop_back();
@@ -221,8 +233,26 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
       stack.push_back(model->getLink((*it)->child_link_name));
     }
   }
-  // Joints in an order where each joint's parent link has been placed (the order they were discovered).
-  std::map<std::string, int> joint_index;
+}
+
+static JointType jointType(const urdf::Joint& uj, const std::string& where) {
+  switch (uj.type) {
+    case urdf::Joint::FIXED:
+      return JointType::Fixed;
+    case urdf::Joint::REVOLUTE:
+      return JointType::Revolute;
+    case urdf::Joint::CONTINUOUS:
+      return JointType::Continuous;
+    case urdf::Joint::PRISMATIC:
+      return JointType::Prismatic;
+    default:
+      throw ModelError(describeMismatch(where, "a fixed, revolute, continuous or prismatic joint",
+                                        "a floating or planar joint"));
+  }
+}
+
+// Joints in an order where each joint's parent link has been placed (the order they were discovered).
+void UrdfHandLoader::readJoints() {
   for (const auto& uj : urdf_joints) {
     Joint j;
     j.name = uj->name;
@@ -231,23 +261,7 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
     j.X_PJ = toPose(uj->parent_to_joint_origin_transform);
     j.axis = Eigen::Vector3d(uj->axis.x, uj->axis.y, uj->axis.z);
     const std::string where = source + " joint '" + j.name + "'";
-    switch (uj->type) {
-      case urdf::Joint::FIXED:
-        j.type = JointType::Fixed;
-        break;
-      case urdf::Joint::REVOLUTE:
-        j.type = JointType::Revolute;
-        break;
-      case urdf::Joint::CONTINUOUS:
-        j.type = JointType::Continuous;
-        break;
-      case urdf::Joint::PRISMATIC:
-        j.type = JointType::Prismatic;
-        break;
-      default:
-        throw ModelError(describeMismatch(where, "a fixed, revolute, continuous or prismatic joint",
-                                          "a floating or planar joint"));
-    }
+    j.type = jointType(*uj, where);
     if (j.type != JointType::Fixed) {
       const double len = j.axis.norm();
       if (!(len > 1e-12)) throw ModelError(describeMismatch(where, "a non-zero axis", "a zero axis"));
@@ -264,17 +278,18 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
                                             std::to_string(j.lower) + " > " + std::to_string(j.upper)));
       }
     }
+    j.is_mimic = static_cast<bool>(uj->mimic);
     joint_index[j.name] = static_cast<int>(m.joints_.size());
     m.links_[j.child_link].parent_joint = static_cast<int>(m.joints_.size());
     m.links_[j.parent_link].child_joints.push_back(static_cast<int>(m.joints_.size()));
     m.joint_order_.push_back(static_cast<int>(m.joints_.size()));
     m.joints_.push_back(std::move(j));
   }
+}
 
-  // Mimic chains: resolve each mimic joint to an actuated source, composing multipliers and offsets.
-  for (std::size_t i = 0; i < urdf_joints.size(); ++i)
-    if (urdf_joints[i]->mimic) m.joints_[i].is_mimic = true;
-  std::vector<int> root_of(m.joints_.size(), -1);
+// Mimic chains: each mimic joint resolved to an actuated source, multipliers and offsets composed.
+void UrdfHandLoader::resolveMimicChains() {
+  mimic_root.assign(m.joints_.size(), -1);
   for (std::size_t i = 0; i < m.joints_.size(); ++i) {
     auto& j = m.joints_[i];
     if (!j.is_mimic) continue;
@@ -307,19 +322,20 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
     }
     j.multiplier = mult;
     j.offset = off;
-    root_of[i] = cur;
+    mimic_root[i] = cur;
   }
+}
 
-  // Actuated joints: movable, not mimic. Order: the sidecar's list, else traversal order.
+// Actuated joints: movable, not mimic. Order: the sidecar's list, else traversal order.
+void UrdfHandLoader::orderActuatedJoints() {
   std::vector<int> actuated;
   for (std::size_t i = 0; i < m.joints_.size(); ++i)
     if (m.joints_[i].type != JointType::Fixed && !m.joints_[i].is_mimic)
       actuated.push_back(static_cast<int>(i));
   if (side.contains("actuated_joints")) {
     const auto& list = side["actuated_joints"];
-    if (!list.is_array())
-      throw ModelError(
-          describeMismatch(source + " sidecar actuated_joints", "an array of joint names", list.dump()));
+    const std::string where = source + " sidecar actuated_joints";
+    if (!list.is_array()) throw ModelError(describeMismatch(where, "an array of joint names", list.dump()));
     std::vector<std::string> actuated_names;
     for (int a : actuated) actuated_names.push_back(m.joints_[a].name);
     std::vector<int> order;
@@ -330,14 +346,13 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
       const bool ok = it != joint_index.end() && m.joints_[it->second].type != JointType::Fixed &&
                       !m.joints_[it->second].is_mimic;
       if (!ok || !seen.insert(it->second).second)
-        throw ModelError(describeMismatch(source + " sidecar actuated_joints",
-                                          "each actuated joint once (" + joinNames(actuated_names) + ")",
-                                          "'" + name + "'"));
+        throw ModelError(describeMismatch(
+            where, "each actuated joint once (" + joinNames(actuated_names) + ")", "'" + name + "'"));
       order.push_back(it->second);
     }
     if (order.size() != actuated.size())
       throw ModelError(describeMismatch(
-          source + " sidecar actuated_joints",
+          where,
           "all " + std::to_string(actuated.size()) + " actuated joints (" + joinNames(actuated_names) + ")",
           std::to_string(order.size()) + " names"));
     actuated = order;
@@ -355,9 +370,10 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
     m.upper_[k] = j.upper;
   }
   for (std::size_t i = 0; i < m.joints_.size(); ++i)
-    if (m.joints_[i].is_mimic) m.joints_[i].source = m.joints_[root_of[i]].source;
+    if (m.joints_[i].is_mimic) m.joints_[i].source = m.joints_[mimic_root[i]].source;
+}
 
-  // Fingertips.
+void UrdfHandLoader::readFingertips() {
   if (!side.contains("fingertips") || !side["fingertips"].is_array() || side["fingertips"].empty())
     throw ModelError(
         describeMismatch(source + " sidecar", "a non-empty \"fingertips\" array",
@@ -385,8 +401,10 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
     f.n_L.normalize();
     m.fingertips_.push_back(std::move(f));
   }
+}
 
-  // Excluded self-collision pairs: adjacent links plus the sidecar's list.
+// Excluded self-collision pairs: adjacent links plus the sidecar's list.
+void UrdfHandLoader::readExcludedPairs() {
   std::set<std::pair<int, int>> excluded;
   auto add_pair = [&](int a, int b) { excluded.insert({std::min(a, b), std::max(a, b)}); };
   for (const auto& j : m.joints_) add_pair(j.parent_link, j.child_link);
@@ -401,22 +419,39 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
     }
   }
   m.excluded_pairs_.assign(excluded.begin(), excluded.end());
+}
 
-  // Open configuration.
+// The open configuration: the sidecar's, else 0 clamped to the limits.
+void UrdfHandLoader::readOpenConfiguration() {
+  const int d = m.numActuated();
   m.open_ = Eigen::VectorXd::Zero(d);
   for (int k = 0; k < d; ++k) m.open_[k] = std::clamp(0.0, m.lower_[k], m.upper_[k]);
-  if (side.contains("open_configuration")) {
-    const auto& oc = side["open_configuration"];
-    if (!oc.is_array() || static_cast<int>(oc.size()) != d)
-      throw ModelError(describeMismatch(source + " sidecar open_configuration",
-                                        std::to_string(d) + " numbers", oc.dump()));
-    for (int k = 0; k < d; ++k) {
-      if (!oc[k].is_number())
-        throw ModelError(describeMismatch(source + " sidecar open_configuration", "numbers", oc.dump()));
-      m.open_[k] = oc[k].get<double>();
-    }
-    m.checkConfiguration(m.open_);
+  if (!side.contains("open_configuration")) return;
+  const auto& oc = side["open_configuration"];
+  const std::string where = source + " sidecar open_configuration";
+  if (!oc.is_array() || static_cast<int>(oc.size()) != d)
+    throw ModelError(describeMismatch(where, std::to_string(d) + " numbers", oc.dump()));
+  for (int k = 0; k < d; ++k) {
+    if (!oc[k].is_number()) throw ModelError(describeMismatch(where, "numbers", oc.dump()));
+    m.open_[k] = oc[k].get<double>();
   }
+  m.checkConfiguration(m.open_);
+}
+
+HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::string& sidecar_json,
+                                    const std::filesystem::path& base_dir, const std::string& source) {
+  HandModel m;
+  m.source_ = source;
+  m.content_hash_ = fnv1a(std::string(1, '\0') + sidecar_json, fnv1a(urdf_xml));
+  UrdfHandLoader loader{m, source, {}, {}, {}, {}, {}, {}};
+  loader.parse(urdf_xml, sidecar_json);
+  loader.readLinks(base_dir);
+  loader.readJoints();
+  loader.resolveMimicChains();
+  loader.orderActuatedJoints();
+  loader.readFingertips();
+  loader.readExcludedPairs();
+  loader.readOpenConfiguration();
   return m;
 }
 

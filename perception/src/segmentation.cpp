@@ -57,15 +57,14 @@ const char* toString(SegmentationStatus s) {
   return "unknown";
 }
 
-SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions& o) {
-  checkOptions(o);
-  SegmentationResult r;
-  r.input_points = frame.numPoints();
+namespace {
 
-  // 1. Crop and NaN removal, remembering each point's pixel.
-  auto t0 = Clock::now();
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cropped(new pcl::PointCloud<pcl::PointXYZ>);
-  std::vector<int> cropped_pixel;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// 1. The finite points inside the crop box, with their pixel indices; counts valid points into r.
+Cloud::Ptr cropValidPoints(const Frame& frame, const SegmentationOptions& o, SegmentationResult& r,
+                           std::vector<int>& pixel) {
+  Cloud::Ptr cropped(new Cloud);
   cropped->reserve(frame.numPoints());
   const Eigen::Vector3f lo = o.crop_min.cast<float>(), hi = o.crop_max.cast<float>();
   for (Eigen::Index i = 0; i < frame.points_C.cols(); ++i) {
@@ -74,53 +73,45 @@ SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions
     ++r.valid_points;
     if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
     cropped->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-    cropped_pixel.push_back(static_cast<int>(i));
+    pixel.push_back(static_cast<int>(i));
   }
-  r.stage_seconds.emplace_back("crop", since(t0));
-  if (cropped->empty()) {
-    r.status = SegmentationStatus::NoValidPoints;
-    r.reason = r.valid_points == 0 ? "the frame has no valid points (" + std::to_string(r.input_points) +
-                                         " points, all NaN: no sensor return)"
-                                   : "no valid point inside the crop box (" + std::to_string(r.valid_points) +
-                                         " valid points outside it)";
-    return r;
-  }
+  return cropped;
+}
 
-  // 2. Voxel grid.
-  t0 = Clock::now();
-  pcl::PointCloud<pcl::PointXYZ>::Ptr down(new pcl::PointCloud<pcl::PointXYZ>);
-  {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(cropped);
-    const auto leaf = static_cast<float>(o.voxel_size);
-    grid.setLeafSize(leaf, leaf, leaf);
-    grid.filter(*down);
-  }
-  r.downsampled_points = down->size();
-  r.stage_seconds.emplace_back("downsample", since(t0));
+// 2. A voxel grid of `voxel_size` (m).
+Cloud::Ptr downsample(const Cloud::Ptr& cloud, double voxel_size) {
+  Cloud::Ptr down(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  const auto leaf = static_cast<float>(voxel_size);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*down);
+  return down;
+}
 
-  // 3. RANSAC table plane.
-  t0 = Clock::now();
+// 3. The RANSAC table plane, its normal toward the camera, and its inliers into r; false (with r's status
+//    and reason set) when no plane holds min_table_share of the points or the plane is seen edge-on.
+bool fitTablePlane(const Cloud& down, const Cloud::Ptr& down_ptr, const SegmentationOptions& o,
+                   SegmentationResult& r) {
   pcl::ModelCoefficients coefficients;
   pcl::PointIndices inliers;
-  if (down->size() >= 3) {
+  if (down.size() >= 3) {
     pcl::SACSegmentation<pcl::PointXYZ> sac;
     sac.setOptimizeCoefficients(true);
     sac.setModelType(pcl::SACMODEL_PLANE);
     sac.setMethodType(pcl::SAC_RANSAC);
     sac.setDistanceThreshold(o.plane_distance);
     sac.setMaxIterations(o.plane_iterations);
-    sac.setInputCloud(down);
+    sac.setInputCloud(down_ptr);
     sac.segment(inliers, coefficients);
   }
-  r.stage_seconds.emplace_back("plane", since(t0));
-  const double share = down->empty() ? 0.0 : static_cast<double>(inliers.indices.size()) / down->size();
+  const double share = down.empty() ? 0.0 : static_cast<double>(inliers.indices.size()) / down.size();
   if (coefficients.values.size() != 4 || share < o.min_table_share) {
     r.status = SegmentationStatus::NoTable;
     r.reason = "no plane holds " + std::to_string(static_cast<int>(100 * o.min_table_share)) +
                "% of the points (the largest holds " + std::to_string(static_cast<int>(100 * share)) +
                "%): is there a table in view?";
-    return r;
+    return false;
   }
   TablePlane table;
   table.normal = Eigen::Vector3d(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
@@ -135,7 +126,7 @@ SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   r.table_points_C.resize(3, static_cast<Eigen::Index>(inliers.indices.size()));
   for (std::size_t i = 0; i < inliers.indices.size(); ++i) {
-    const Eigen::Vector3d p = (*down)[inliers.indices[i]].getVector3fMap().cast<double>();
+    const Eigen::Vector3d p = down[inliers.indices[i]].getVector3fMap().cast<double>();
     r.table_points_C.col(static_cast<Eigen::Index>(i)) = p;
     centroid += p;
   }
@@ -146,45 +137,57 @@ SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions
     r.reason = "the dominant plane is seen edge-on (" + std::to_string(tilt * 180 / M_PI) +
                " degrees from the viewing direction): not a table";
     r.table_points_C.resize(3, 0);
-    return r;
+    return false;
   }
   r.table = table;
+  return true;
+}
 
-  // 4. Points above the table, then Euclidean clusters (breadth-first over a grid of cluster_tolerance).
-  t0 = Clock::now();
+// 4a. The downsampled points between min_height and max_height above the table.
+Eigen::Matrix3Xd pointsAboveTable(const Cloud& down, const TablePlane& table, const SegmentationOptions& o) {
   std::vector<Eigen::Vector3d> above_list;
-  for (const auto& p : *down) {
+  for (const auto& p : down) {
     const Eigen::Vector3d q = p.getVector3fMap().cast<double>();
     const double h = table.distance(q);
     if (h > o.min_height && h < o.max_height) above_list.push_back(q);
   }
   Eigen::Matrix3Xd above(3, static_cast<Eigen::Index>(above_list.size()));
   for (std::size_t i = 0; i < above_list.size(); ++i) above.col(static_cast<Eigen::Index>(i)) = above_list[i];
-  const detail::PointGrid grid(above, o.cluster_tolerance);
-  std::vector<std::vector<int>> cluster_indices;
-  {
-    std::vector<char> seen(above_list.size(), 0);
-    std::vector<int> queue;
-    for (std::size_t seed = 0; seed < above_list.size(); ++seed) {
-      if (seen[seed]) continue;
-      queue.assign(1, static_cast<int>(seed));
-      seen[seed] = 1;
-      for (std::size_t head = 0; head < queue.size(); ++head)
-        grid.forEachWithin(above.col(queue[head]), o.cluster_tolerance, [&](int j, double) {
-          if (!seen[static_cast<std::size_t>(j)]) {
-            seen[static_cast<std::size_t>(j)] = 1;
-            queue.push_back(j);
-          }
-        });
-      if (static_cast<int>(queue.size()) >= o.min_cluster_points &&
-          static_cast<int>(queue.size()) <= o.max_cluster_points)
-        cluster_indices.push_back(queue);
-    }
+  return above;
+}
+
+// 4b. Euclidean clusters of `points` (breadth-first over a grid of cluster_tolerance) with between
+//     min_cluster_points and max_cluster_points points, as index lists.
+std::vector<std::vector<int>> euclideanClusters(const Eigen::Matrix3Xd& points,
+                                                const SegmentationOptions& o) {
+  const detail::PointGrid grid(points, o.cluster_tolerance);
+  std::vector<std::vector<int>> clusters;
+  std::vector<char> seen(static_cast<std::size_t>(points.cols()), 0);
+  std::vector<int> queue;
+  for (std::size_t seed = 0; seed < seen.size(); ++seed) {
+    if (seen[seed]) continue;
+    queue.assign(1, static_cast<int>(seed));
+    seen[seed] = 1;
+    for (std::size_t head = 0; head < queue.size(); ++head)
+      grid.forEachWithin(points.col(queue[head]), o.cluster_tolerance, [&](int j, double) {
+        if (!seen[static_cast<std::size_t>(j)]) {
+          seen[static_cast<std::size_t>(j)] = 1;
+          queue.push_back(j);
+        }
+      });
+    if (static_cast<int>(queue.size()) >= o.min_cluster_points &&
+        static_cast<int>(queue.size()) <= o.max_cluster_points)
+      clusters.push_back(queue);
   }
-  r.stage_seconds.emplace_back("cluster", since(t0));
-  // Keep clusters standing on the table: their centroid projects inside the table's hull (with a margin).
-  t0 = Clock::now();
-  const Eigen::Vector3d e1 = table.normal.unitOrthogonal(), e2 = table.normal.cross(e1);
+  return clusters;
+}
+
+// 4c. The clusters standing on the table (their centroid projects inside the table's hull, with a margin)
+//     into r, largest first so that ids are stable across frames of the same scene.
+void keepClustersOnTable(const Eigen::Matrix3Xd& above, const std::vector<std::vector<int>>& cluster_indices,
+                         const SegmentationOptions& o, SegmentationResult& r) {
+  const Eigen::Vector3d n = r.table->normal;
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   std::vector<Eigen::Vector2d> table_2d;
   const Eigen::Index hull_step = std::max<Eigen::Index>(1, r.table_points_C.cols() / 5000);
   for (Eigen::Index i = 0; i < r.table_points_C.cols(); i += hull_step)
@@ -202,70 +205,107 @@ SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions
       cl.points_C.col(static_cast<Eigen::Index>(i)) = above.col(ci[i]);
     r.clusters.push_back(std::move(cl));
   }
-  // Largest first, so ids are stable across frames of the same scene.
   std::sort(r.clusters.begin(), r.clusters.end(),
             [](const Cluster& a, const Cluster& b) { return a.points_C.cols() > b.points_C.cols(); });
+}
 
-  // 5. Normals: the least-variance direction of the neighbours within normal_radius, toward the camera (the
-  //    outside of a surface seen from it).
-  for (auto& cl : r.clusters) {
-    const detail::PointGrid cgrid(cl.points_C, o.normal_radius);
-    cl.normals_C.resize(3, cl.points_C.cols());
-    for (Eigen::Index i = 0; i < cl.points_C.cols(); ++i) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d sum2 = Eigen::Matrix3d::Zero();
-      int n = 0;
-      const Eigen::Vector3d pi = cl.points_C.col(i);
-      cgrid.forEachWithin(pi, o.normal_radius, [&](int j, double) {
-        const Eigen::Vector3d d = cl.points_C.col(j) - pi;  // centred on the query for precision
-        sum += d;
-        sum2 += d * d.transpose();
-        ++n;
-      });
-      Eigen::Vector3d nrm = -pi.normalized();  // too few neighbours: toward the camera
-      if (n >= 3) {
-        const Eigen::Matrix3d cov = sum2 / n - (sum / n) * (sum / n).transpose();
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-        es.computeDirect(cov);
-        nrm = es.eigenvectors().col(0);
-        if (!nrm.allFinite() || nrm.norm() < 0.5) nrm = -pi.normalized();
+// 5. Normals: the least-variance direction of the neighbours within `radius` (m), toward the camera (the
+//    outside of a surface seen from it).
+void estimateNormals(Cluster& cl, double radius) {
+  const detail::PointGrid cgrid(cl.points_C, radius);
+  cl.normals_C.resize(3, cl.points_C.cols());
+  for (Eigen::Index i = 0; i < cl.points_C.cols(); ++i) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sum2 = Eigen::Matrix3d::Zero();
+    int n = 0;
+    const Eigen::Vector3d pi = cl.points_C.col(i);
+    cgrid.forEachWithin(pi, radius, [&](int j, double) {
+      const Eigen::Vector3d d = cl.points_C.col(j) - pi;  // centred on the query for precision
+      sum += d;
+      sum2 += d * d.transpose();
+      ++n;
+    });
+    Eigen::Vector3d nrm = -pi.normalized();  // too few neighbours: toward the camera
+    if (n >= 3) {
+      const Eigen::Matrix3d cov = sum2 / n - (sum / n) * (sum / n).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(cov);
+      nrm = es.eigenvectors().col(0);
+      if (!nrm.allFinite() || nrm.norm() < 0.5) nrm = -pi.normalized();
+    }
+    if (nrm.dot(-pi) < 0) nrm = -nrm;
+    cl.normals_C.col(i) = nrm.normalized();
+  }
+}
+
+// 6. Full-resolution pixels of each cluster (organized frames): the cluster of the nearest downsampled point
+//    within the cluster tolerance.
+void assignPixels(const Cloud& cropped, const std::vector<int>& cropped_pixel, const SegmentationOptions& o,
+                  SegmentationResult& r) {
+  Eigen::Index total = 0;
+  for (const auto& c : r.clusters) total += c.points_C.cols();
+  Eigen::Matrix3Xd all(3, total);
+  std::vector<int> owner;
+  owner.reserve(static_cast<std::size_t>(total));
+  for (std::size_t k = 0; k < r.clusters.size(); ++k) {
+    all.middleCols(static_cast<Eigen::Index>(owner.size()), r.clusters[k].points_C.cols()) =
+        r.clusters[k].points_C;
+    owner.insert(owner.end(), static_cast<std::size_t>(r.clusters[k].points_C.cols()), static_cast<int>(k));
+  }
+  const double reach = std::min(o.cluster_tolerance, 2 * o.voxel_size);
+  const detail::PointGrid agrid(all, reach);
+  for (std::size_t i = 0; i < cropped.size(); ++i) {
+    const Eigen::Vector3d p = cropped[i].getVector3fMap().cast<double>();
+    const double h = r.table->distance(p);
+    if (!(h > o.min_height && h < o.max_height)) continue;
+    int best = -1;
+    double best_d2 = 1e300;
+    agrid.forEachWithin(p, reach, [&](int j, double d2) {
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = j;
       }
-      if (nrm.dot(-pi) < 0) nrm = -nrm;
-      cl.normals_C.col(i) = nrm.normalized();
-    }
+    });
+    if (best >= 0)
+      r.clusters[static_cast<std::size_t>(owner[static_cast<std::size_t>(best)])].pixels.push_back(
+          cropped_pixel[i]);
   }
-  // Full-resolution pixels of each cluster (organized frames): the cluster of the nearest downsampled point
-  // within the cluster tolerance.
-  if (frame.organized() && !r.clusters.empty()) {
-    Eigen::Index total = 0;
-    for (const auto& c : r.clusters) total += c.points_C.cols();
-    Eigen::Matrix3Xd all(3, total);
-    std::vector<int> owner;
-    owner.reserve(static_cast<std::size_t>(total));
-    for (std::size_t k = 0; k < r.clusters.size(); ++k) {
-      all.middleCols(static_cast<Eigen::Index>(owner.size()), r.clusters[k].points_C.cols()) =
-          r.clusters[k].points_C;
-      owner.insert(owner.end(), static_cast<std::size_t>(r.clusters[k].points_C.cols()), static_cast<int>(k));
-    }
-    const double reach = std::min(o.cluster_tolerance, 2 * o.voxel_size);
-    const detail::PointGrid agrid(all, reach);
-    for (std::size_t i = 0; i < cropped->size(); ++i) {
-      const Eigen::Vector3d p = (*cropped)[i].getVector3fMap().cast<double>();
-      const double h = table.distance(p);
-      if (!(h > o.min_height && h < o.max_height)) continue;
-      int best = -1;
-      double best_d2 = 1e300;
-      agrid.forEachWithin(p, reach, [&](int j, double d2) {
-        if (d2 < best_d2) {
-          best_d2 = d2;
-          best = j;
-        }
-      });
-      if (best >= 0)
-        r.clusters[static_cast<std::size_t>(owner[static_cast<std::size_t>(best)])].pixels.push_back(
-            cropped_pixel[i]);
-    }
+}
+
+}  // namespace
+
+SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions& o) {
+  checkOptions(o);
+  SegmentationResult r;
+  r.input_points = frame.numPoints();
+  auto t0 = Clock::now();
+  std::vector<int> cropped_pixel;
+  const auto cropped = cropValidPoints(frame, o, r, cropped_pixel);
+  r.stage_seconds.emplace_back("crop", since(t0));
+  if (cropped->empty()) {
+    r.status = SegmentationStatus::NoValidPoints;
+    r.reason = r.valid_points == 0 ? "the frame has no valid points (" + std::to_string(r.input_points) +
+                                         " points, all NaN: no sensor return)"
+                                   : "no valid point inside the crop box (" + std::to_string(r.valid_points) +
+                                         " valid points outside it)";
+    return r;
   }
+  t0 = Clock::now();
+  const auto down = downsample(cropped, o.voxel_size);
+  r.downsampled_points = down->size();
+  r.stage_seconds.emplace_back("downsample", since(t0));
+  t0 = Clock::now();
+  const bool table = fitTablePlane(*down, down, o, r);
+  r.stage_seconds.emplace_back("plane", since(t0));
+  if (!table) return r;
+  t0 = Clock::now();
+  const Eigen::Matrix3Xd above = pointsAboveTable(*down, *r.table, o);
+  const auto cluster_indices = euclideanClusters(above, o);
+  r.stage_seconds.emplace_back("cluster", since(t0));
+  t0 = Clock::now();
+  keepClustersOnTable(above, cluster_indices, o, r);
+  for (auto& cl : r.clusters) estimateNormals(cl, o.normal_radius);
+  if (frame.organized() && !r.clusters.empty()) assignPixels(*cropped, cropped_pixel, o, r);
   r.stage_seconds.emplace_back("normals", since(t0));
   return r;
 }

@@ -114,6 +114,7 @@ class HandModel {
   void checkConfiguration(const Eigen::VectorXd& q, double tolerance = 1e-9) const;
 
  private:
+  friend struct UrdfHandLoader;  // fromUrdfString's steps (hand_model.cpp)
   HandModel() = default;
 
   std::string name_;
