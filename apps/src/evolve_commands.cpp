@@ -163,6 +163,175 @@ bool hasEvaluation(const std::vector<learning::EvaluationRecord>& all, int g, co
 // After the last generation (Sec. III-D, Fig. 9): R* trained on M*_E (every experience), then R and R* on
 // every evaluation object; with EvolveOptions::rstar_adapt_experiences, R* then learns the objects it has
 // too few experiences of (planned with R, stored) and is measured again.
+class RStarTable {
+ public:
+  RStarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const std::string& cache,
+             ObjectCache& objects, learning::Memory& memory, std::ostream& progress)
+      : o_(o),
+        hand_(hand),
+        cache_(cache),
+        objects_(objects),
+        memory_(memory),
+        progress_(progress),
+        g_(*memory.latestGeneration()),
+        rf_(learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second)),
+        with_r_(hand, cache, rf_) {}
+
+  Json run(const std::vector<learning::Experience>& stars) {
+    std::filesystem::create_directories(o_.out_dir);
+    openCsvs();
+    auto with_rstar = train(stars, "rstar");
+    for (const auto& n : o_.eval_objects) {
+      row(n, "R", "table_r", with_r_);
+      row(n, "R*", "table_rstar", *with_rstar);
+    }
+    if (o_.rstar_adapt_experiences <= 0) return table_;
+    if (adapt(stars) > 0) with_rstar = train(memory_.allExperiences(), "rstar/adapted");
+    for (const auto& n : o_.eval_objects) row(n, "R* adapted", "table_rstar_adapted", *with_rstar);
+    return table_;
+  }
+
+ private:
+  void openCsvs() {
+    candidates_csv_.open(o_.out_dir / "rstar_candidates.csv");
+    candidates_csv_ << "model,candidate,coverage_threshold,practice_cost,kept";
+    for (const auto& n : o_.eval_objects) candidates_csv_ << ",practice_" << n;  // R*/R per object
+    candidates_csv_ << "\n";
+    csv_.open(o_.out_dir / "rstar_table.csv");
+    csv_ << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
+            "time_s_mean,time_s_std,fell_back";
+    for (const auto reason : learning::kFallbackReasons) csv_ << ",fell_back_" << learning::toString(reason);
+    for (const char* k : kPerPlan) csv_ << "," << k << "_mean";
+    csv_ << ",restart_memory\n";
+  }
+
+  // The mean modeled time of `s`'s practice plans on object `n` (their own RNG streams, the same for every
+  // candidate and for R), ms.
+  double practice(const learning::PlanningSession& s, const std::string& n) {
+    return evaluate(s, objects_, n, g_, "practice", o_.rstar_practice_plans, o_.planner, o_.seed)
+        .extra["per_plan"]["modeled_ms"]
+        .get<double>();
+  }
+
+  // R* trained rstar_candidates times (candidate 0 with the seed a single model has); the one whose
+  // practice plans took least modeled time relative to R's is stored and planned with (R for its fallback,
+  // at the experiences' Q1 floor).
+  std::unique_ptr<learning::PlanningSession> train(const std::vector<learning::Experience>& all,
+                                                   const std::string& tag) {
+    const auto experiences = learning::strongestExperiences(all, o_.rstar_strongest_share);
+    const double floor = learning::experienceQualityFloor(all);
+    std::vector<std::shared_ptr<const learning::ForestHeuristic>> models;
+    std::vector<double> costs;
+    std::vector<std::vector<double>> ratios;  // per candidate, per evaluation object
+    for (int k = 0; k < o_.rstar_candidates; ++k) {
+      Rng rng(mixSeed(o_.seed, k == 0 ? tag : tag + "/candidate" + std::to_string(k), g_));
+      models.push_back(learning::ForestHeuristic::trainRStar(hand_, experiences, o_.forest, rng));
+      if (o_.rstar_candidates == 1) break;
+      const learning::PlanningSession s(hand_, cache_, rf_, models.back(), floor);
+      double cost = 0.0;
+      ratios.emplace_back();
+      for (const auto& n : o_.eval_objects) {
+        if (!r_practice_ms_.count(n)) r_practice_ms_[n] = practice(with_r_, n);
+        ratios.back().push_back(practice(s, n) / std::max(r_practice_ms_[n], 1e-9));
+        cost += ratios.back().back();
+      }
+      costs.push_back(cost);
+      progress_ << "R* (" << tag << ") candidate " << k << ": practice R*/R summed over "
+                << o_.eval_objects.size() << " objects " << fmt(cost) << std::endl;
+    }
+    const auto kept =
+        costs.empty()
+            ? 0
+            : static_cast<std::size_t>(std::min_element(costs.begin(), costs.end()) - costs.begin());
+    for (std::size_t k = 0; k < models.size(); ++k) {
+      candidates_csv_ << tag << "," << k << "," << fmt(models[k]->coverageThreshold()) << ","
+                      << (costs.empty() ? std::string("") : fmt(costs[k])) << "," << (k == kept);
+      for (std::size_t i = 0; i < o_.eval_objects.size(); ++i)
+        candidates_csv_ << "," << (ratios.empty() ? std::string("") : fmt(ratios[k][i]));
+      candidates_csv_ << "\n";
+    }
+    candidates_csv_.flush();
+    memory_.putModel("rstar", g_, models[kept]->serialize());
+    progress_ << "R*: trained on " << experiences.size() << " of |M*_E| = " << all.size() << " experiences"
+              << (models.size() > 1
+                      ? ", kept candidate " + std::to_string(kept) + " of " + std::to_string(models.size())
+                      : std::string())
+              << std::endl;
+    return std::make_unique<learning::PlanningSession>(hand_, cache_, rf_, models[kept], floor);
+  }
+
+  // One row of the table: `s` on object `n`, evaluated and stored as `heuristic`, printed as `label`.
+  void row(const std::string& n, const std::string& label, const std::string& heuristic,
+           const learning::PlanningSession& s) {
+    auto table_planner = o_.planner;
+    table_planner.search.restart_memory_probability = o_.table_restart_memory;
+    grasping::RestartMemory restarts;  // this row's plans only
+    const auto e = evaluate(s, objects_, n, g_, heuristic, o_.table_grasps, table_planner, o_.seed,
+                            o_.table_restart_memory > 0 ? &restarts : nullptr);
+    memory_.addEvaluation(e);
+    csv_ << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << ","
+         << fmt(e.mean_epsilon_cm) << "," << fmt(e.std_epsilon_cm) << ","
+         << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "," << fmt(e.mean_q1) << "," << fmt(e.std_q1) << ","
+         << fmt(e.mean_time_s) << "," << fmt(e.std_time_s) << "," << e.extra["fell_back_to_r"].get<int>();
+    for (const auto reason : learning::kFallbackReasons)
+      csv_ << "," << e.extra["fallback_reasons"][learning::toString(reason)].get<int>();
+    for (const char* k : kPerPlan) csv_ << "," << fmt(e.extra["per_plan"][k].get<double>());
+    csv_ << "," << fmt(o_.table_restart_memory) << "\n";
+    progress_ << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
+              << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)
+              << ", fell back to R " << e.extra["fell_back_to_r"].get<int>() << std::endl;
+    table_.push_back({{"object", n},
+                      {"heuristic", label},
+                      {"err_cm", e.mean_epsilon_cm},
+                      {"q1", e.mean_q1},
+                      {"time_s", e.mean_time_s},
+                      {"success_rate", e.success_rate}});
+  }
+
+  // "R* is not generative for new types of objects, the system falls back to R and re-enables its
+  // evolution": each evaluation object with fewer than rstar_adapt_experiences experiences is planned with
+  // R, and the grasps become pending experiences (the next generation dreams on them too). Returns how many
+  // were added.
+  int adapt(const std::vector<learning::Experience>& stars) {
+    int added = 0;
+    for (const auto& n : o_.eval_objects) {
+      const int have = static_cast<int>(
+          std::count_if(stars.begin(), stars.end(), [&](const auto& e) { return e.object == n; }));
+      if (have >= o_.rstar_adapt_experiences) continue;
+      const auto& [object, hfts] = objects_.get(n);
+      Rng rng(mixSeed(o_.seed, "adapt/" + n, g_));
+      int plans = 0, got = 0;
+      const int wanted = o_.rstar_adapt_experiences - have;
+      while (got < wanted && plans < wanted * o_.max_plans_per_experience) {
+        ++plans;
+        const auto p = with_r_.plan(object, hfts, o_.planner, rng);
+        if (!p.result.found()) continue;
+        auto e = experienceOf(object, p.result, g_);
+        e.object = n;
+        memory_.addExperience(e);
+        ++got;
+        ++added;
+      }
+      progress_ << "[adapt] " << n << ": " << have + got << " experiences after " << plans << " plans with R"
+                << std::endl;
+    }
+    return added;
+  }
+
+  const EvolveOptions& o_;
+  const kinematics::HandModel& hand_;
+  const std::string& cache_;
+  ObjectCache& objects_;
+  learning::Memory& memory_;
+  std::ostream& progress_;
+  const int g_;
+  const std::shared_ptr<const learning::ForestHeuristic> rf_;
+  const learning::PlanningSession with_r_;
+  std::map<std::string, double> r_practice_ms_;  ///< R's mean modeled practice plan time per object
+  std::ofstream candidates_csv_, csv_;
+  Json table_ = Json::array();
+};
+
 Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const std::string& cache,
                 ObjectCache& objects, learning::Memory& memory, std::ostream& progress) {
   const auto stars = memory.allExperiences();
@@ -171,141 +340,7 @@ Json rstarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const
              << "); not trained" << std::endl;
     return nullptr;
   }
-  const int g = *memory.latestGeneration();
-  const auto rf = learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second);
-  const learning::PlanningSession with_r(hand, cache, rf);
-  std::filesystem::create_directories(o.out_dir);
-  // R* trained o.rstar_candidates times (candidate 0 with the seed a single model has), the one whose
-  // practice plans took least time relative to R's kept (EvolveOptions::rstar_candidates), in modeled time
-  // (grasping::modeledCost) so that the choice does not depend on the machine's load. The practice plans
-  // draw from their own streams ("practice"), the same for every candidate and for R.
-  std::map<std::string, double> r_practice_s;  // R's mean modeled practice plan time per object
-  const auto practice = [&](const learning::PlanningSession& s, const std::string& n) {
-    return evaluate(s, objects, n, g, "practice", o.rstar_practice_plans, o.planner, o.seed)
-        .extra["per_plan"]["modeled_ms"]
-        .get<double>();
-  };
-  std::ofstream candidates_csv(o.out_dir / "rstar_candidates.csv");
-  candidates_csv << "model,candidate,coverage_threshold,practice_cost,kept";
-  for (const auto& n : o.eval_objects) candidates_csv << ",practice_" << n;  // R*/R per object
-  candidates_csv << "\n";
-  // A session planning with the kept R* (and R for its fallback, at the experiences' Q1 floor).
-  auto train = [&](const std::vector<learning::Experience>& all, const std::string& tag) {
-    const auto experiences = learning::strongestExperiences(all, o.rstar_strongest_share);
-    const double floor = learning::experienceQualityFloor(all);
-    std::vector<std::shared_ptr<const learning::ForestHeuristic>> models;
-    std::vector<double> costs;
-    std::vector<std::vector<double>> ratios;  // per candidate, per evaluation object
-    for (int k = 0; k < o.rstar_candidates; ++k) {
-      Rng rng(mixSeed(o.seed, k == 0 ? tag : tag + "/candidate" + std::to_string(k), g));
-      models.push_back(learning::ForestHeuristic::trainRStar(hand, experiences, o.forest, rng));
-      if (o.rstar_candidates == 1) break;
-      const learning::PlanningSession s(hand, cache, rf, models.back(), floor);
-      double cost = 0.0;
-      ratios.emplace_back();
-      for (const auto& n : o.eval_objects) {
-        if (!r_practice_s.count(n)) r_practice_s[n] = practice(with_r, n);
-        ratios.back().push_back(practice(s, n) / std::max(r_practice_s[n], 1e-9));
-        cost += ratios.back().back();
-      }
-      costs.push_back(cost);
-      progress << "R* (" << tag << ") candidate " << k << ": practice R*/R summed over "
-               << o.eval_objects.size() << " objects " << fmt(cost) << std::endl;
-    }
-    const auto kept =
-        costs.empty()
-            ? 0
-            : static_cast<std::size_t>(std::min_element(costs.begin(), costs.end()) - costs.begin());
-    for (std::size_t k = 0; k < models.size(); ++k) {
-      candidates_csv << tag << "," << k << "," << fmt(models[k]->coverageThreshold()) << ","
-                     << (costs.empty() ? std::string("") : fmt(costs[k])) << "," << (k == kept);
-      for (std::size_t i = 0; i < o.eval_objects.size(); ++i)
-        candidates_csv << "," << (ratios.empty() ? std::string("") : fmt(ratios[k][i]));
-      candidates_csv << "\n";
-    }
-    candidates_csv.flush();
-    memory.putModel("rstar", g, models[kept]->serialize());
-    progress << "R*: trained on " << experiences.size() << " of |M*_E| = " << all.size() << " experiences"
-             << (models.size() > 1
-                     ? ", kept candidate " + std::to_string(kept) + " of " + std::to_string(models.size())
-                     : std::string())
-             << std::endl;
-    return std::make_unique<learning::PlanningSession>(hand, cache, rf, models[kept], floor);
-  };
-  auto with_rstar = train(stars, "rstar");
-  std::ofstream csv(o.out_dir / "rstar_table.csv");
-  csv << "object,heuristic,grasps,success_rate,err_cm_mean,err_cm_std,err_fit_cm_mean,q1_mean,q1_std,"
-         "time_s_mean,time_s_std,fell_back";
-  for (const auto reason : learning::kFallbackReasons) csv << ",fell_back_" << learning::toString(reason);
-  for (const char* k : kPerPlan) csv << "," << k << "_mean";
-  csv << ",restart_memory\n";
-  auto table_planner = o.planner;
-  table_planner.search.restart_memory_probability = o.table_restart_memory;
-  Json table = Json::array();
-  auto row = [&](const std::string& n, const std::string& label, const std::string& heuristic,
-                 const learning::PlanningSession& s) {
-    grasping::RestartMemory restarts;  // this row's plans only
-    const auto e = evaluate(s, objects, n, g, heuristic, o.table_grasps, table_planner, o.seed,
-                            o.table_restart_memory > 0 ? &restarts : nullptr);
-    memory.addEvaluation(e);
-    csv << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << "," << fmt(e.mean_epsilon_cm)
-        << "," << fmt(e.std_epsilon_cm) << "," << fmt(extraMean(e.extra, "epsilon_fit_cm")) << ","
-        << fmt(e.mean_q1) << "," << fmt(e.std_q1) << "," << fmt(e.mean_time_s) << "," << fmt(e.std_time_s)
-        << "," << e.extra["fell_back_to_r"].get<int>();
-    for (const auto reason : learning::kFallbackReasons)
-      csv << "," << e.extra["fallback_reasons"][learning::toString(reason)].get<int>();
-    for (const char* k : kPerPlan) csv << "," << fmt(e.extra["per_plan"][k].get<double>());
-    csv << "," << fmt(o.table_restart_memory) << "\n";
-    progress << "[table] " << n << " " << label << ": err " << fmt(e.mean_epsilon_cm) << " cm, Q "
-             << fmt(e.mean_q1) << ", time " << fmt(e.mean_time_s) << " s, success " << fmt(e.success_rate)
-             << ", fell back to R " << e.extra["fell_back_to_r"].get<int>() << std::endl;
-    table.push_back({{"object", n},
-                     {"heuristic", label},
-                     {"err_cm", e.mean_epsilon_cm},
-                     {"q1", e.mean_q1},
-                     {"time_s", e.mean_time_s},
-                     {"success_rate", e.success_rate}});
-  };
-  for (const auto& n : o.eval_objects) {
-    row(n, "R", "table_r", with_r);
-    row(n, "R*", "table_rstar", *with_rstar);
-  }
-  if (o.rstar_adapt_experiences <= 0) return table;
-  // "R* is not generative for new types of objects, the system falls back to R and re-enables its
-  // evolution": such an object is planned with R, and the grasps become experiences, stored as pending, so
-  // the next generation dreams on them too. Why R and not R* with its fallback (R*'s own grasps where it
-  // covers the object): bench/results/2026-12-16-rstar-adapt, two runs of each, alternated: on the key
-  // R*'s Q1 rises from 0.74 to 0.86 of R's and its fallbacks fall from 17 to 6 per 100 plans, on the ball
-  // its Q1 from 0.77 to 0.94 of R's; and R's plans do not depend on the coverage record's timings, so the
-  // adaptation is the same in every run.
-  int added = 0;
-  for (const auto& n : o.eval_objects) {
-    const int have = static_cast<int>(
-        std::count_if(stars.begin(), stars.end(), [&](const auto& e) { return e.object == n; }));
-    if (have >= o.rstar_adapt_experiences) continue;
-    const auto& [object, hfts] = objects.get(n);
-    Rng rng(mixSeed(o.seed, "adapt/" + n, g));
-    int plans = 0, got = 0;
-    const int wanted = o.rstar_adapt_experiences - have;
-    while (got < wanted && plans < wanted * o.max_plans_per_experience) {
-      ++plans;
-      const auto p = with_r.plan(object, hfts, o.planner, rng);
-      if (!p.result.found()) continue;
-      auto e = experienceOf(object, p.result, g);
-      e.object = n;
-      memory.addExperience(e);
-      ++got;
-      ++added;
-    }
-    progress << "[adapt] " << n << ": " << have + got << " experiences after " << plans << " plans with R"
-             << std::endl;
-  }
-  if (added > 0) {
-    const auto adapted = memory.allExperiences();
-    with_rstar = train(adapted, "rstar/adapted");
-  }
-  for (const auto& n : o.eval_objects) row(n, "R* adapted", "table_rstar_adapted", *with_rstar);
-  return table;
+  return RStarTable(o, hand, cache, objects, memory, progress).run(stars);
 }
 
 }  // namespace
@@ -368,7 +403,9 @@ void applyEvolveConfig(const Json& config, EvolveOptions& o) {
   set("coverage_holdout", o.forest.coverage_holdout);
 }
 
-Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
+namespace {
+
+void checkEvolveOptions(const EvolveOptions& o) {
   if (o.memory.empty()) throw InvalidArgument(describeMismatch("evolve --memory", "a database path", "none"));
   if (o.generations < 0 || o.experiences_per_object < 1 || o.eval_grasps < 0 || o.objects.empty())
     throw InvalidArgument(describeMismatch(
@@ -386,115 +423,132 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
   if (!(o.table_restart_memory >= 0.0 && o.table_restart_memory <= 1.0))
     throw InvalidArgument(describeMismatch("evolve rstar.table_restart_memory", "a probability in [0, 1]",
                                            std::to_string(o.table_restart_memory)));
-  const auto hand = loadHand(o.hand);
-  const kinematics::SelfCollisionChecker checker(hand);
-  auto memory = learning::Memory::open(o.memory, hand);
-  progress << "evolve: memory " << o.memory.string() << ", hand " << hand.name() << ", N_i "
-           << o.dreaming.manifold_samples << ", beta " << o.dreaming.beta << ", rho " << o.dreaming.rho
-           << ", sigma (variance) " << o.dreaming.variance << " rad^2, m_hat " << o.dreaming.max_components
-           << std::endl;
-  // Every object is checked before hours of work.
-  for (const auto& n : o.objects) loadObjectArgument(n, std::nullopt);
-  for (const auto& n : o.eval_objects) loadObjectArgument(n, std::nullopt);
-  const Json params{{"dreaming", learning::toJson(o.dreaming)},
-                    {"forest", learning::toJson(o.forest)},
-                    {"objects", o.objects},
-                    {"experiences_per_object", o.experiences_per_object},
-                    {"seed", o.seed},
-                    {"planner", grasping::toJson(o.planner)},
-                    {"rstar", rstarTrainingJson(o)["rstar"]}};
+}
 
-  auto trainR = [&](const Eigen::MatrixXd& manifold, int g) {
-    Rng rng(mixSeed(o.seed, "forest", g));
-    return learning::ForestHeuristic::trainR(hand, manifold, o.forest, rng);
-  };
-  if (!memory->latestGeneration()) {  // Bootstrap: generation 0.
-    progress << "[gen 0] bootstrap: " << o.dreaming.manifold_samples << " uniform C_free samples"
-             << std::flush;
-    Rng rng(mixSeed(o.seed, "dream", 0));
-    const auto boot = learning::dream(hand, checker, Eigen::MatrixXd(), Eigen::MatrixXd(), o.dreaming, rng);
+// runEvolution's steps over one memory: bootstrap, the kd-tree baseline, then per generation evaluate R_g,
+// gather experiences, dream and train R_{g+1}, committed as one generation.
+class EvolutionRun {
+ public:
+  EvolutionRun(const EvolveOptions& o, std::ostream& progress)
+      : o_(o),
+        progress_(progress),
+        hand_(loadHand(o.hand)),
+        checker_(hand_),
+        cache_(o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string()),
+        objects_(cache_) {
+    params_ = Json{{"dreaming", learning::toJson(o.dreaming)},
+                   {"forest", learning::toJson(o.forest)},
+                   {"objects", o.objects},
+                   {"experiences_per_object", o.experiences_per_object},
+                   {"seed", o.seed},
+                   {"planner", grasping::toJson(o.planner)},
+                   {"rstar", rstarTrainingJson(o)["rstar"]}};
+  }
+
+  // Every object is checked, and the memory opened, before hours of work.
+  void open() {
+    memory_ = learning::Memory::open(o_.memory, hand_);
+    progress_ << "evolve: memory " << o_.memory.string() << ", hand " << hand_.name() << ", N_i "
+              << o_.dreaming.manifold_samples << ", beta " << o_.dreaming.beta << ", rho " << o_.dreaming.rho
+              << ", sigma (variance) " << o_.dreaming.variance << " rad^2, m_hat "
+              << o_.dreaming.max_components << std::endl;
+    for (const auto& n : o_.objects) loadObjectArgument(n, std::nullopt);
+    for (const auto& n : o_.eval_objects) loadObjectArgument(n, std::nullopt);
+  }
+
+  std::shared_ptr<const learning::ForestHeuristic> trainR(const Eigen::MatrixXd& manifold, int g) const {
+    Rng rng(mixSeed(o_.seed, "forest", g));
+    return learning::ForestHeuristic::trainR(hand_, manifold, o_.forest, rng);
+  }
+
+  // Generation 0: N_i uniform C_free samples and R_0.
+  void bootstrap() {
+    if (memory_->latestGeneration()) return;
+    progress_ << "[gen 0] bootstrap: " << o_.dreaming.manifold_samples << " uniform C_free samples"
+              << std::flush;
+    Rng rng(mixSeed(o_.seed, "dream", 0));
+    const auto boot =
+        learning::dream(hand_, checker_, Eigen::MatrixXd(), Eigen::MatrixXd(), o_.dreaming, rng);
     const auto t = Clock::now();
     const auto r0 = trainR(boot.manifold, 0);
     learning::GenerationRecord rec;
     rec.generation = 0;
     rec.durations = Json{{"sampling", boot.sampling_s}, {"forest", since(t)}};
-    rec.parameters = params;
+    rec.parameters = params_;
     rec.figures = Json{{"rejection_rate", boot.rejection_rate}};
-    memory->commitGeneration(rec, boot.manifold, {{"forest", r0->serialize()}}, {});
-    progress << ", R_0 trained (" << fmt(since(t)) << " s)" << std::endl;
+    memory_->commitGeneration(rec, boot.manifold, {{"forest", r0->serialize()}}, {});
+    progress_ << ", R_0 trained (" << fmt(since(t)) << " s)" << std::endl;
   }
 
-  const std::string cache =
-      o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string();
-  ObjectCache objects(cache);
-  if (o.kdtree_baseline) {
-    const auto all = memory->evaluations();
-    const learning::PlanningSession kd(loadHand(o.hand), cache, learning::HeuristicChoice{});
-    auto po = o.planner;
+  // The kd-tree baseline of [14], once per evaluation object.
+  void baseline() {
+    if (!o_.kdtree_baseline) return;
+    const auto all = memory_->evaluations();
+    const learning::PlanningSession kd(hand_, cache_, learning::HeuristicChoice{});
+    auto po = o_.planner;
     po.search.alpha = learning::defaultAlpha("kdtree");
-    for (const auto& n : o.eval_objects)
-      if (!hasEvaluation(all, 0, n, "kdtree") && o.eval_grasps > 0) {
-        const auto e = evaluate(kd, objects, n, 0, "kdtree", o.eval_grasps, po, o.seed);
-        memory->addEvaluation(e);
-        progress << "[baseline] kdtree " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm, success "
-                 << fmt(e.success_rate) << std::endl;
+    for (const auto& n : o_.eval_objects)
+      if (!hasEvaluation(all, 0, n, "kdtree") && o_.eval_grasps > 0) {
+        const auto e = evaluate(kd, objects_, n, 0, "kdtree", o_.eval_grasps, po, o_.seed);
+        memory_->addEvaluation(e);
+        progress_ << "[baseline] kdtree " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm, success "
+                  << fmt(e.success_rate) << std::endl;
       }
   }
 
-  while (true) {
-    const int g = *memory->latestGeneration();
-    const auto model = memory->model("forest");
-    if (!model) throw FileError(describeMismatch("memory " + o.memory.string(), "a trained forest", "none"));
-    const auto r = learning::ForestHeuristic::deserialize(hand, model->second);
-    const learning::PlanningSession session(hand, cache, r);
-    // Evaluate R_g.
-    const auto t_eval = Clock::now();
-    const auto all = memory->evaluations();
-    for (const auto& n : o.eval_objects)
-      if (!hasEvaluation(all, g, n, "forest") && o.eval_grasps > 0) {
-        const auto e = evaluate(session, objects, n, g, "forest", o.eval_grasps, o.planner, o.seed);
-        memory->addEvaluation(e);
-        progress << "[gen " << g << "] eval " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm (fit "
-                 << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "), success " << fmt(e.success_rate) << ", "
-                 << fmt(e.mean_time_s) << " s/grasp" << std::endl;
+  // Evaluates R_g on every evaluation object the memory has no evaluation of yet; returns the time, s.
+  double evaluateGeneration(int g, const learning::PlanningSession& session) {
+    const auto t = Clock::now();
+    const auto all = memory_->evaluations();
+    for (const auto& n : o_.eval_objects)
+      if (!hasEvaluation(all, g, n, "forest") && o_.eval_grasps > 0) {
+        const auto e = evaluate(session, objects_, n, g, "forest", o_.eval_grasps, o_.planner, o_.seed);
+        memory_->addEvaluation(e);
+        progress_ << "[gen " << g << "] eval " << n << ": eps " << fmt(e.mean_epsilon_cm) << " cm (fit "
+                  << fmt(extraMean(e.extra, "epsilon_fit_cm")) << "), success " << fmt(e.success_rate) << ", "
+                  << fmt(e.mean_time_s) << " s/grasp" << std::endl;
       }
-    const double eval_s = since(t_eval);
-    if (g >= o.generations) break;
-    // Gather experiences until every training object has its share in M_E.
-    const auto t_gather = Clock::now();
-    auto pending = memory->pendingExperiences();
-    for (const auto& n : o.objects) {
+    return since(t);
+  }
+
+  // Plans on the training objects until each has its share of experiences in M_E, each stored the moment
+  // it is made.
+  void gather(int g, const learning::PlanningSession& session) {
+    const auto pending = memory_->pendingExperiences();
+    for (const auto& n : o_.objects) {
       int have = 0;
       for (const auto& e : pending) have += e.object == n;
-      const auto& [object, hfts] = objects.get(n);
-      Rng rng(mixSeed(o.seed, "gather/" + n, g, have));
+      const auto& [object, hfts] = objects_.get(n);
+      Rng rng(mixSeed(o_.seed, "gather/" + n, g, have));
       int plans = 0;
-      const int max_plans = o.max_plans_per_experience * o.experiences_per_object;
-      while (have < o.experiences_per_object && plans < max_plans) {
+      const int max_plans = o_.max_plans_per_experience * o_.experiences_per_object;
+      while (have < o_.experiences_per_object && plans < max_plans) {
         ++plans;
-        const auto p = session.plan(object, hfts, o.planner, rng);
+        const auto p = session.plan(object, hfts, o_.planner, rng);
         if (!p.result.found()) continue;
         auto e = experienceOf(object, p.result, g);
         e.object = n;  // the name as given (a mesh path's model is named by its stem): the quota counts by it
-        memory->addExperience(e);
+        memory_->addExperience(e);
         ++have;
       }
-      if (have < o.experiences_per_object)
-        progress << "[gen " << g << "] warning: " << n << " gave " << have << " of "
-                 << o.experiences_per_object << " experiences in " << plans << " plans" << std::endl;
+      if (have < o_.experiences_per_object)
+        progress_ << "[gen " << g << "] warning: " << n << " gave " << have << " of "
+                  << o_.experiences_per_object << " experiences in " << plans << " plans" << std::endl;
     }
-    pending = memory->pendingExperiences();
-    const double gather_s = since(t_gather);
-    // Dream.
+  }
+
+  // Dreams on M_E (Algorithm 1), trains R_{g+1} and commits generation g + 1 with its figures.
+  void dreamAndCommit(int g, double eval_s, double gather_s) {
+    const auto pending = memory_->pendingExperiences();
     const auto t_dream = Clock::now();
-    Eigen::MatrixXd E(hand.numActuated(), static_cast<Eigen::Index>(pending.size()));
+    Eigen::MatrixXd E(hand_.numActuated(), static_cast<Eigen::Index>(pending.size()));
     std::vector<std::int64_t> ids;
     for (std::size_t i = 0; i < pending.size(); ++i) {
       E.col(static_cast<Eigen::Index>(i)) = pending[i].q;
       ids.push_back(pending[i].id);
     }
-    Rng rng(mixSeed(o.seed, "dream", g + 1));
-    const auto d = learning::dream(hand, checker, memory->manifold(), E, o.dreaming, rng);
+    Rng rng(mixSeed(o_.seed, "dream", g + 1));
+    const auto d = learning::dream(hand_, checker_, memory_->manifold(), E, o_.dreaming, rng);
     const double dream_s = since(t_dream);
     const auto t_forest = Clock::now();
     const auto next = trainR(d.manifold, g + 1);
@@ -509,30 +563,67 @@ Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
         Json{{"gmm", d.gmm_s},      {"sampling", d.sampling_s},       {"resampling", d.resampling_s},
              {"forest", forest_s},  {"dreaming", dream_s + forest_s}, {"gather", gather_s},
              {"evaluation", eval_s}};
-    rec.parameters = params;
+    rec.parameters = params_;
     rec.figures = Json{{"bic_per_m", d.bic},
                        {"rejection_rate", d.rejection_rate},
                        {"requested", d.requested},
                        {"kept", d.kept}};
-    memory->commitGeneration(rec, d.manifold,
-                             {{"forest", next->serialize()},
-                              {"gmm",
-                               [&] {
-                                 const auto s = d.gmm.toJson().dump();
-                                 return std::vector<char>(s.begin(), s.end());
-                               }()}},
-                             ids);
-    progress << "[gen " << g + 1 << "/" << o.generations << "] |S_n| " << d.new_samples << ", m "
-             << d.gmm.numComponents() << ", dreaming " << fmt(dream_s + forest_s) << " s (gmm "
-             << fmt(d.gmm_s) << ", forest " << fmt(forest_s) << "), gathering " << fmt(gather_s) << " s"
-             << std::endl;
+    const auto gmm = d.gmm.toJson().dump();
+    memory_->commitGeneration(
+        rec, d.manifold, {{"forest", next->serialize()}, {"gmm", std::vector<char>(gmm.begin(), gmm.end())}},
+        ids);
+    progress_ << "[gen " << g + 1 << "/" << o_.generations << "] |S_n| " << d.new_samples << ", m "
+              << d.gmm.numComponents() << ", dreaming " << fmt(dream_s + forest_s) << " s (gmm "
+              << fmt(d.gmm_s) << ", forest " << fmt(forest_s) << "), gathering " << fmt(gather_s) << " s"
+              << std::endl;
   }
 
-  Json summary{{"memory", o.memory.string()}, {"generation", *memory->latestGeneration()}};
-  if (o.train_rstar) summary["rstar_table"] = rstarTable(o, hand, cache, objects, *memory, progress);
-  memory.reset();
-  summary["report"] = writeEvolutionReport(o.memory, o.hand, o.eval_objects, o.out_dir);
-  return summary;
+  // Evaluates and evolves until the memory holds o.generations generations, each evaluated.
+  void evolve() {
+    while (true) {
+      const int g = *memory_->latestGeneration();
+      const auto model = memory_->model("forest");
+      if (!model)
+        throw FileError(describeMismatch("memory " + o_.memory.string(), "a trained forest", "none"));
+      const learning::PlanningSession session(hand_, cache_,
+                                              learning::ForestHeuristic::deserialize(hand_, model->second));
+      const double eval_s = evaluateGeneration(g, session);
+      if (g >= o_.generations) break;
+      const auto t_gather = Clock::now();
+      gather(g, session);
+      dreamAndCommit(g, eval_s, since(t_gather));
+    }
+  }
+
+  Json finish() {
+    Json summary{{"memory", o_.memory.string()}, {"generation", *memory_->latestGeneration()}};
+    if (o_.train_rstar) summary["rstar_table"] = rstarTable(o_, hand_, cache_, objects_, *memory_, progress_);
+    memory_.reset();
+    summary["report"] = writeEvolutionReport(o_.memory, o_.hand, o_.eval_objects, o_.out_dir);
+    return summary;
+  }
+
+ private:
+  const EvolveOptions& o_;
+  std::ostream& progress_;
+  const kinematics::HandModel hand_;
+  const kinematics::SelfCollisionChecker checker_;
+  const std::string cache_;
+  ObjectCache objects_;
+  std::unique_ptr<learning::Memory> memory_;
+  Json params_;
+};
+
+}  // namespace
+
+Json runEvolution(const EvolveOptions& o, std::ostream& progress) {
+  checkEvolveOptions(o);
+  EvolutionRun run(o, progress);
+  run.open();
+  run.bootstrap();
+  run.baseline();
+  run.evolve();
+  return run.finish();
 }
 
 }  // namespace tipgrasp::apps

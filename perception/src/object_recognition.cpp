@@ -242,112 +242,112 @@ Score score(const Eigen::Matrix3Xf& cluster_C, const detail::PointKdTree& cluste
   return s;
 }
 
-}  // namespace
-
-Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
-                      const std::optional<TablePlane>& table) {
-  const auto t0 = Clock::now();
-  const auto& o = library.options();
-  const bool debug = std::getenv("TIPGRASP_DEBUG_RECOGNITION") != nullptr;
-  Recognition best;
-  if (cluster.points_C.cols() < 10 || cluster.normals_C.cols() != cluster.points_C.cols()) return best;
-  CloudT::Ptr cl = downsample(toCloud(cluster.points_C, cluster.normals_C), o.voxel_size);
-  if (cl->size() < 10) return best;
-  const EigenCloud full(*cl), coarse(*downsample(cl, o.coarse_voxel_size));
-  const detail::PointKdTree cl_kd(full.points);
-  const Eigen::Matrix3Xd P = full.points.cast<double>();
-  const double cluster_diameter = diameter(P);
-  const Eigen::Vector3d centroid = P.rowwise().mean();
-
-  // The table frame under the cluster: origin below its centroid, z up along the table normal.
+// The cluster under the table frame T: origin below its centroid, z up along the table normal.
+struct TableView {
   Pose X_CT = Pose::Identity();
-  double cluster_height = 0, phi_cluster = 0;
+  /// The cluster's height above the table (98% quantile, m), its footprint's principal angle in T (rad), and
+  /// the viewing direction in T's plane.
+  double height = 0, principal_angle = 0;
   Eigen::Vector2d view_dir_T = Eigen::Vector2d::UnitX();
-  if (table) {
-    const Eigen::Vector3d n = table->normal, e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-    X_CT.linear().col(0) = e1;
-    X_CT.linear().col(1) = e2;
-    X_CT.linear().col(2) = n;
-    X_CT.translation() = centroid - table->distance(centroid) * n;
-    const Eigen::Matrix3Xd P_T = X_CT.inverse() * P;
-    std::vector<double> h(P_T.cols());
-    for (Eigen::Index i = 0; i < P_T.cols(); ++i) h[static_cast<std::size_t>(i)] = P_T(2, i);
-    std::sort(h.begin(), h.end());
-    cluster_height = h[static_cast<std::size_t>(0.98 * static_cast<double>(h.size() - 1))];
-    phi_cluster = principalAngle(P_T.topRows<2>());
-    const Eigen::Vector3d view_T = X_CT.linear().transpose() * centroid.normalized();
-    if (view_T.head<2>().norm() > 1e-6) view_dir_T = view_T.head<2>().normalized();
-  }
+};
 
+TableView tableView(const Eigen::Matrix3Xd& P, const TablePlane& table) {
+  TableView v;
+  const Eigen::Vector3d centroid = P.rowwise().mean();
+  const Eigen::Vector3d n = table.normal, e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  v.X_CT.linear().col(0) = e1;
+  v.X_CT.linear().col(1) = e2;
+  v.X_CT.linear().col(2) = n;
+  v.X_CT.translation() = centroid - table.distance(centroid) * n;
+  const Eigen::Matrix3Xd P_T = v.X_CT.inverse() * P;
+  std::vector<double> h(P_T.cols());
+  for (Eigen::Index i = 0; i < P_T.cols(); ++i) h[static_cast<std::size_t>(i)] = P_T(2, i);
+  std::sort(h.begin(), h.end());
+  v.height = h[static_cast<std::size_t>(0.98 * static_cast<double>(h.size() - 1))];
+  v.principal_angle = principalAngle(P_T.topRows<2>());
+  const Eigen::Vector3d view_T = v.X_CT.linear().transpose() * centroid.normalized();
+  if (view_T.head<2>().norm() > 1e-6) v.view_dir_T = view_T.head<2>().normalized();
+  return v;
+}
+
+// recognize()'s steps over one cluster: pose hypotheses per library entry, ranked on coarse clouds (against
+// the full-resolution other side, so distances stay exact), the best few refined at full resolution.
+class RecognitionSearch {
+ public:
   using Entry = ObjectLibrary::Data::Entry;
   struct Hypothesis {
     const Entry* e;
     Eigen::Matrix4d T_OC;
     Score s;
   };
-  // Hypotheses are ranked on coarse clouds (against the full-resolution other side, so distances stay exact);
-  // the best few are refined at full resolution.
-  std::vector<Hypothesis> hyps;
-  auto consider = [&](const Entry& e, const Eigen::Matrix4d& T_OC, const char* how) {
-    if (!T_OC.allFinite()) return;
-    const Score s = score(coarse.points, cl_kd, *e.coarse, *e.kd, toPose(T_OC).inverse(), o.fitness_distance);
-    if (debug) std::fprintf(stderr, "%s %s fit %.3f cov %.3f\n", e.name.c_str(), how, s.fitness, s.coverage);
-    hyps.push_back({&e, T_OC, s});
-  };
-  auto good = [&](const Hypothesis& h) {
-    return h.s.fitness >= o.good_fitness && h.s.coverage >= o.good_coverage;
-  };
-  std::vector<const Entry*> candidates;
-  for (const auto& e : library.data().entries)
-    // Size gate: a view never spans more than the object, and shows a fair part of it.
-    if (cluster_diameter <= e->diameter + o.size_slack &&
-        cluster_diameter >= o.min_extent_share * e->largest_side)
-      candidates.push_back(e.get());
-  best.candidates_tried = static_cast<int>(candidates.size());
 
-  // 1. Resting on the table: each face-down orientation whose height matches the cluster's, 8 yaws around the
-  //    principal direction of the footprint, the centre behind the visible side; a coarse ICP each.
-  auto phase = Clock::now();
-  if (table)
+  RecognitionSearch(CloudT::Ptr cl, const ObjectLibrary& library)
+      : o_(library.options()),
+        cl_(std::move(cl)),
+        full_(*cl_),
+        coarse_(*downsample(cl_, o_.coarse_voxel_size)),
+        cl_kd_(full_.points),
+        debug_(std::getenv("TIPGRASP_DEBUG_RECOGNITION") != nullptr) {}
+
+  // Size gate: a view never spans more than the object, and shows a fair part of it.
+  std::vector<const Entry*> candidates(const ObjectLibrary& library) const {
+    const double cluster_diameter = diameter(full_.points.cast<double>());
+    std::vector<const Entry*> out;
+    for (const auto& e : library.data().entries)
+      if (cluster_diameter <= e->diameter + o_.size_slack &&
+          cluster_diameter >= o_.min_extent_share * e->largest_side)
+        out.push_back(e.get());
+    return out;
+  }
+
+  // 1. Resting on the table: each face-down orientation whose height matches the cluster's, 8 yaws around
+  //    the principal direction of the footprint, the centre behind the visible side; a coarse ICP each.
+  void restingHypotheses(const std::vector<const Entry*>& candidates, const TableView& v) {
+    const auto phase = Clock::now();
     for (const Entry* e : candidates)
       for (const auto& rest : e->rests) {
-        if (cluster_height > rest.height + o.size_slack || cluster_height < 0.6 * rest.height) continue;
+        if (v.height > rest.height + o_.size_slack || v.height < 0.6 * rest.height) continue;
         for (int k = 0; k < 8; ++k) {
-          const double yaw = phi_cluster - rest.principal_angle + k * M_PI / 4;
+          const double yaw = v.principal_angle - rest.principal_angle + k * M_PI / 4;
           const Eigen::Matrix3d R_yaw = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
           Pose X_TO = Pose::Identity();
           X_TO.linear() = R_yaw * rest.R;
           const Eigen::Vector2d c =
-              0.5 * rest.radius * view_dir_T - R_yaw.topLeftCorner<2, 2>() * rest.centre;
+              0.5 * rest.radius * v.view_dir_T - R_yaw.topLeftCorner<2, 2>() * rest.centre;
           X_TO.translation() = Eigen::Vector3d(c.x(), c.y(), -rest.min_z);
-          const Eigen::Matrix4d T_OC = (X_CT * X_TO).inverse().matrix();
+          const Eigen::Matrix4d T_OC = (v.X_CT * X_TO).inverse().matrix();
           consider(*e,
-                   detail::icpPointToPoint(coarse.points, *e->kd, T_OC, 3 * o.icp_distance,
-                                           o.coarse_icp_iterations),
+                   detail::icpPointToPoint(coarse_.points, *e->kd, T_OC, 3 * o_.icp_distance,
+                                           o_.coarse_icp_iterations),
                    "rest");
         }
       }
-  if (debug) std::fprintf(stderr, "resting hypotheses: %zu in %.1f ms\n", hyps.size(), msSince(phase));
+    if (debug_) std::fprintf(stderr, "resting hypotheses: %zu in %.1f ms\n", hyps_.size(), msSince(phase));
+  }
 
-  // 2. Global registration on FPFH features (PCL), unless a resting pose already explains the view.
-  phase = Clock::now();
-  if (std::none_of(hyps.begin(), hyps.end(), good)) {
-    FeatureCloud::Ptr cf = fpfh(cl, o.feature_radius);
-    Rng rng(o.seed);
+  bool anyGood() const {
+    return std::any_of(hyps_.begin(), hyps_.end(), [&](const auto& h) { return good(h); });
+  }
+
+  // 2. Global registration on FPFH features (PCL), seeded.
+  void featureHypotheses(const std::vector<const Entry*>& candidates) {
+    const auto phase = Clock::now();
+    FeatureCloud::Ptr cf = fpfh(cl_, o_.feature_radius);
+    Rng rng(o_.seed);
     CloudT aligned;
     for (const Entry* e : candidates)
-      for (int attempt = 0; attempt < o.attempts; ++attempt) {
+      for (int attempt = 0; attempt < o_.attempts; ++attempt) {
         pcl::SampleConsensusPrerejective<PointT, PointT, pcl::FPFHSignature33> align;
-        align.setInputSource(cl);
+        align.setInputSource(cl_);
         align.setSourceFeatures(cf);
         align.setInputTarget(e->cloud);
-        align.setTargetFeatures(e->featuresOf(o.feature_radius));
-        align.setMaximumIterations(o.ransac_iterations);
-        align.setNumberOfSamples(o.samples);
-        align.setCorrespondenceRandomness(o.correspondence_randomness);
-        align.setSimilarityThreshold(static_cast<float>(o.similarity));
-        align.setMaxCorrespondenceDistance(o.inlier_distance);
-        align.setInlierFraction(static_cast<float>(o.inlier_fraction));
+        align.setTargetFeatures(e->featuresOf(o_.feature_radius));
+        align.setMaximumIterations(o_.ransac_iterations);
+        align.setNumberOfSamples(o_.samples);
+        align.setCorrespondenceRandomness(o_.correspondence_randomness);
+        align.setSimilarityThreshold(static_cast<float>(o_.similarity));
+        align.setMaxCorrespondenceDistance(o_.inlier_distance);
+        align.setInlierFraction(static_cast<float>(o_.inlier_fraction));
         // PCL draws samples with std::rand: seed it from ours so the same seed gives the same poses.
         std::srand(static_cast<unsigned>(rng.nextSeed() & 0x7fffffff));
         align.align(aligned);
@@ -355,41 +355,82 @@ Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
         const Eigen::Matrix4d T = align.getFinalTransformation().cast<double>();
         consider(
             *e,
-            detail::icpPointToPoint(coarse.points, *e->kd, T, 2 * o.icp_distance, o.coarse_icp_iterations),
+            detail::icpPointToPoint(coarse_.points, *e->kd, T, 2 * o_.icp_distance, o_.coarse_icp_iterations),
             "fpfh");
-        if (good(hyps.back())) break;
+        if (good(hyps_.back())) break;
       }
-    if (debug) std::fprintf(stderr, "FPFH hypotheses done in %.1f ms\n", msSince(phase));
+    if (debug_) std::fprintf(stderr, "FPFH hypotheses done in %.1f ms\n", msSince(phase));
   }
 
-  // 3. Refine the best few by two-stage ICP at full resolution; keep the best by fitness × coverage.
-  std::sort(hyps.begin(), hyps.end(),
-            [](const Hypothesis& a, const Hypothesis& b) { return a.s.value() > b.s.value(); });
-  if (hyps.size() > static_cast<std::size_t>(o.refined_hypotheses))
-    hyps.resize(static_cast<std::size_t>(o.refined_hypotheses));
-  double best_value = -1;
-  for (const auto& h : hyps) {
-    Eigen::Matrix4d T_OC = h.T_OC;
-    for (double dist : {2 * o.icp_distance, o.icp_distance})
-      T_OC = detail::icpPointToPoint(full.points, *h.e->kd, T_OC, dist, o.icp_iterations);
-    const Pose X_CO = toPose(T_OC).inverse();
-    const Score s = score(full.points, cl_kd, *h.e->full, *h.e->kd, X_CO, o.fitness_distance);
-    if (debug)
-      std::fprintf(stderr, "%s refined fit %.3f cov %.3f rmse %.4f\n", h.e->name.c_str(), s.fitness,
-                   s.coverage, s.rmse);
-    // Hypotheses that pass the acceptance thresholds rank above those that do not, then by fitness × coverage
-    // (a partly hidden ball must not lose to a look-alike that fits its points but covers too little).
-    const bool acceptable = s.fitness >= o.min_fitness && s.coverage >= o.min_coverage;
-    const double value = s.value() + (acceptable ? 1.0 : 0.0);
-    if (value > best_value) {
-      best_value = value;
-      best.best_candidate = h.e->name;
-      best.X_CO = X_CO;
-      best.fitness = s.fitness;
-      best.rmse = s.rmse;
-      best.coverage = s.coverage;
+  // 3. Refine the best few by two-stage ICP at full resolution; keep the best into `best`. Hypotheses that
+  //    pass the acceptance thresholds rank above those that do not, then by fitness × coverage (a partly
+  //    hidden ball must not lose to a look-alike that fits its points but covers too little).
+  void refineBest(Recognition& best) {
+    std::sort(hyps_.begin(), hyps_.end(),
+              [](const Hypothesis& a, const Hypothesis& b) { return a.s.value() > b.s.value(); });
+    if (hyps_.size() > static_cast<std::size_t>(o_.refined_hypotheses))
+      hyps_.resize(static_cast<std::size_t>(o_.refined_hypotheses));
+    double best_value = -1;
+    for (const auto& h : hyps_) {
+      Eigen::Matrix4d T_OC = h.T_OC;
+      for (double dist : {2 * o_.icp_distance, o_.icp_distance})
+        T_OC = detail::icpPointToPoint(full_.points, *h.e->kd, T_OC, dist, o_.icp_iterations);
+      const Pose X_CO = toPose(T_OC).inverse();
+      const Score s = score(full_.points, cl_kd_, *h.e->full, *h.e->kd, X_CO, o_.fitness_distance);
+      if (debug_)
+        std::fprintf(stderr, "%s refined fit %.3f cov %.3f rmse %.4f\n", h.e->name.c_str(), s.fitness,
+                     s.coverage, s.rmse);
+      const bool acceptable = s.fitness >= o_.min_fitness && s.coverage >= o_.min_coverage;
+      const double value = s.value() + (acceptable ? 1.0 : 0.0);
+      if (value > best_value) {
+        best_value = value;
+        best.best_candidate = h.e->name;
+        best.X_CO = X_CO;
+        best.fitness = s.fitness;
+        best.rmse = s.rmse;
+        best.coverage = s.coverage;
+      }
     }
   }
+
+  Eigen::Matrix3Xd points() const { return full_.points.cast<double>(); }
+
+ private:
+  void consider(const Entry& e, const Eigen::Matrix4d& T_OC, const char* how) {
+    if (!T_OC.allFinite()) return;
+    const Score s =
+        score(coarse_.points, cl_kd_, *e.coarse, *e.kd, toPose(T_OC).inverse(), o_.fitness_distance);
+    if (debug_) std::fprintf(stderr, "%s %s fit %.3f cov %.3f\n", e.name.c_str(), how, s.fitness, s.coverage);
+    hyps_.push_back({&e, T_OC, s});
+  }
+  bool good(const Hypothesis& h) const {
+    return h.s.fitness >= o_.good_fitness && h.s.coverage >= o_.good_coverage;
+  }
+
+  const RecognitionOptions& o_;
+  CloudT::Ptr cl_;
+  const EigenCloud full_, coarse_;
+  const detail::PointKdTree cl_kd_;
+  const bool debug_;
+  std::vector<Hypothesis> hyps_;
+};
+
+}  // namespace
+
+Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
+                      const std::optional<TablePlane>& table) {
+  const auto t0 = Clock::now();
+  const auto& o = library.options();
+  Recognition best;
+  if (cluster.points_C.cols() < 10 || cluster.normals_C.cols() != cluster.points_C.cols()) return best;
+  CloudT::Ptr cl = downsample(toCloud(cluster.points_C, cluster.normals_C), o.voxel_size);
+  if (cl->size() < 10) return best;
+  RecognitionSearch search(cl, library);
+  const auto candidates = search.candidates(library);
+  best.candidates_tried = static_cast<int>(candidates.size());
+  if (table) search.restingHypotheses(candidates, tableView(search.points(), *table));
+  if (!search.anyGood()) search.featureHypotheses(candidates);  // unless a resting pose explains the view
+  search.refineBest(best);
   if (best.best_candidate.empty() || best.fitness < o.min_fitness || best.coverage < o.min_coverage) {
     best.id = "unknown";
     best.X_CO = Pose::Identity();
