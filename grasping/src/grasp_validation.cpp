@@ -238,6 +238,67 @@ std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& 
                             const Pose& X_OS) { return scene.penetration(geometry, X_OS); });
 }
 
+// Link penetration (data holds the hand's forward kinematics at q), the pad links last: a rejected hand
+// mostly has a finger's middle link or the palm in the object. True if a link penetrates deeper than its
+// allowance (r's deepest link and depth set). Three passes over the links' shapes, each up to the first
+// link over its allowance unless all_checks (which skips the second):
+// 1. Which shapes may penetrate deeper than their allowance at all: those whose eroded shape meets the
+//    object (mayPenetrateDeeper, FCL without contacts). A valid grasp's shapes, pads included, mostly clear
+//    it, and then cost no contacts.
+// 2. Of those, the cheap bound from the surface samples (a kd-tree walk that stops at the first sample too
+//    deep; FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its
+//    allowance penetrates by at least that much, whatever FCL would add. A cleared shape has no such
+//    sample (one deeper than the allowance lies inside the eroded shape, so its triangle meets it).
+// 3. FCL's contacts for the rest. (FCL's depth of a mesh triangle is measured along the direction between
+//    the triangle's and the shape's centres, not the shortest separation: with a large triangle it can
+//    exceed the allowance for a shape whose eroded shape clears the object, e.g. 8.9 mm for a finger link
+//    1.9 mm into the box, by the exact depth of the two boxes; such a shape passes.)
+bool GraspValidator::objectPenetrates(const ObjectModel& object, const kinematics::HandData& data,
+                                      const Pose& X_OH, const ValidationOptions& o, bool all_checks,
+                                      ValidationResult& r) const {
+  struct Shape {
+    int link;
+    std::size_t index;
+    Pose X_OS;
+    double allowance;
+  };
+  std::vector<Shape> suspects;
+  for (const int l : penetration_order_) {
+    const auto lu = static_cast<std::size_t>(l);
+    const double allowance = is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
+    const auto& shapes = hand_->links()[lu].collision;
+    for (std::size_t k = 0; k < shapes.size(); ++k) {
+      const Pose X_OS = X_OH * data.X_HL[lu] * shapes[k].X_LS;
+      if (mayPenetrateDeeper(shapes[k], X_OS, object, allowance)) suspects.push_back({l, k, X_OS, allowance});
+    }
+  }
+  const auto& links = hand_->links();
+  if (!all_checks)
+    for (const auto& sh : suspects) {
+      const double bound = sampleDepthBound(links[static_cast<std::size_t>(sh.link)].collision[sh.index],
+                                            sh.X_OS, object, sh.allowance);
+      if (bound > sh.allowance) {
+        r.max_penetration = bound;
+        r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
+        return true;
+      }
+    }
+  bool penetrates = false;
+  for (const auto& sh : suspects) {
+    const double depth = penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(), sh.X_OS,
+                                     object, kValidationContacts);
+    if (depth > r.max_penetration) {
+      r.max_penetration = depth;
+      r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
+    }
+    if (depth > sh.allowance) {
+      penetrates = true;
+      if (!all_checks) break;
+    }
+  }
+  return penetrates;
+}
+
 ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen::VectorXd& q,
                                           const Pose& X_OH, const std::vector<Contact>& contacts,
                                           const ValidationOptions& o, const SceneObstacles* scene,
@@ -263,62 +324,8 @@ ValidationResult GraspValidator::validate(const ObjectModel& object, const Eigen
   if (r.epsilon > o.max_position_error && fail(ValidationFailure::PositionError)) return r;
   if (worst_angle > o.max_normal_angle && fail(ValidationFailure::NormalMisaligned)) return r;
   if (checker_->inCollision(data) && fail(ValidationFailure::SelfCollision)) return r;
-  // Link penetration (data holds the hand's forward kinematics at q), the pad links last: a rejected hand
-  // mostly has a finger's middle link or the palm in the object. Three passes over the links' shapes, each up
-  // to the first link over its allowance unless all_checks (which skips the second):
-  // 1. Which shapes may penetrate deeper than their allowance at all: those whose eroded shape meets the
-  //    object (mayPenetrateDeeper, FCL without contacts). A valid grasp's shapes, pads included, mostly clear
-  //    it, and then cost no contacts.
-  // 2. Of those, the cheap bound from the surface samples (a kd-tree walk that stops at the first sample too
-  //    deep; FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its
-  //    allowance penetrates by at least that much, whatever FCL would add. A cleared shape has no such
-  //    sample (one deeper than the allowance lies inside the eroded shape, so its triangle meets it).
-  // 3. FCL's contacts for the rest. (FCL's depth of a mesh triangle is measured along the direction between
-  //    the triangle's and the shape's centres, not the shortest separation: with a large triangle it can
-  //    exceed the allowance for a shape whose eroded shape clears the object, e.g. 8.9 mm for a finger link
-  //    1.9 mm into the box, by the exact depth of the two boxes; such a shape passes.)
-  struct Shape {
-    int link;
-    std::size_t index;
-    Pose X_OS;
-    double allowance;
-  };
-  std::vector<Shape> suspects;
-  for (const int l : penetration_order_) {
-    const auto lu = static_cast<std::size_t>(l);
-    const double allowance = is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
-    const auto& shapes = hand_->links()[lu].collision;
-    for (std::size_t k = 0; k < shapes.size(); ++k) {
-      const Pose X_OS = X_OH * data.X_HL[lu] * shapes[k].X_LS;
-      if (mayPenetrateDeeper(shapes[k], X_OS, object, allowance)) suspects.push_back({l, k, X_OS, allowance});
-    }
-  }
-  const auto& links = hand_->links();
-  if (!all_checks)
-    for (const auto& sh : suspects) {
-      const double bound = sampleDepthBound(links[static_cast<std::size_t>(sh.link)].collision[sh.index],
-                                            sh.X_OS, object, sh.allowance);
-      if (bound > sh.allowance) {
-        r.max_penetration = bound;
-        r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
-        fail(ValidationFailure::ObjectPenetration);
-        return r;
-      }
-    }
-  bool penetrates = false;
-  for (const auto& sh : suspects) {
-    const double depth = penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(), sh.X_OS,
-                                     object, kValidationContacts);
-    if (depth > r.max_penetration) {
-      r.max_penetration = depth;
-      r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
-    }
-    if (depth > sh.allowance) {
-      penetrates = true;
-      if (!all_checks) break;
-    }
-  }
-  if (penetrates && fail(ValidationFailure::ObjectPenetration)) return r;
+  if (objectPenetrates(object, data, X_OH, o, all_checks, r) && fail(ValidationFailure::ObjectPenetration))
+    return r;
   if (scene && !scene->empty()) {
     const auto scene_depth = sceneLinkPenetrations(*scene, q, X_OH);
     for (std::size_t l = 0; l < scene_depth.size(); ++l)

@@ -33,8 +33,10 @@ double requestedSamples(const GaussianMixture& gmm, const Eigen::VectorXd& e, st
          (desired - gmm.overlapWithIsotropicGaussian(e, o.variance));
 }
 
-DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
-                     const Eigen::MatrixXd& M, const Eigen::MatrixXd& E, const DreamingOptions& o, Rng& rng) {
+namespace {
+
+void checkDreamInput(const kinematics::HandModel& hand, const Eigen::MatrixXd& M, const Eigen::MatrixXd& E,
+                     const DreamingOptions& o) {
   const int d = hand.numActuated();
   if (o.manifold_samples == 0 || o.max_components < 1 || !(o.beta >= 0) || !(o.rho > 0) ||
       !(o.variance > 0) || o.max_draws_per_sample == 0)
@@ -47,26 +49,33 @@ DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCo
                                            std::to_string(M.rows()) + " and " + std::to_string(E.rows())));
   if (!M.allFinite() || !E.allFinite())
     throw InvalidArgument(describeMismatch("dream", "finite configurations", "NaN or infinite entries"));
+}
+
+// Algorithm 1, line 2: M_M ← N_i uniform samples of C_free.
+DreamingResult bootstrapManifold(const kinematics::HandModel& hand,
+                                 const kinematics::SelfCollisionChecker& checker, const DreamingOptions& o,
+                                 Rng& rng) {
   DreamingResult r;
-  if (M.cols() == 0) {  // Bootstrap: Algorithm 1, line 2.
-    r.bootstrap = true;
-    const auto t = Clock::now();
-    const auto s = kinematics::sampleFreeConfigurations(hand, checker, o.manifold_samples, rng);
-    if (s.samples.cols() == 0)
-      throw ModelError(describeMismatch("C_free of " + hand.name(), "collision-free configurations",
-                                        "none in " + std::to_string(s.attempts) + " draws"));
-    r.manifold = s.samples;
-    r.rejection_rate = s.rejectionRate();
-    r.sampling_s = since(t);
-    return r;
-  }
-  // Evolution: lines 4-9.
-  auto t = Clock::now();
-  auto sel = selectGaussianMixtureByBic(M, o.max_components, o.gmm, rng);
-  r.gmm = sel.best.model;
-  r.bic = sel.bic;
-  r.gmm_s = since(t);
-  t = Clock::now();
+  r.bootstrap = true;
+  const auto t = Clock::now();
+  const auto s = kinematics::sampleFreeConfigurations(hand, checker, o.manifold_samples, rng);
+  if (s.samples.cols() == 0)
+    throw ModelError(describeMismatch("C_free of " + hand.name(), "collision-free configurations",
+                                      "none in " + std::to_string(s.attempts) + " draws"));
+  r.manifold = s.samples;
+  r.rejection_rate = s.rejectionRate();
+  r.sampling_s = since(t);
+  return r;
+}
+
+// Lines 5-8: around each experience, N_r samples of N(Θ_E, σI) kept within the limits and in C_free (in
+// parallel, one seeded stream per experience). Fills r's requested, kept, new_samples and rejection rate;
+// returns each experience's kept samples.
+std::vector<Eigen::MatrixXd> sampleAroundExperiences(const kinematics::HandModel& hand,
+                                                     const kinematics::SelfCollisionChecker& checker,
+                                                     const Eigen::MatrixXd& M, const Eigen::MatrixXd& E,
+                                                     const DreamingOptions& o, Rng& rng, DreamingResult& r) {
+  const int d = hand.numActuated();
   const auto ne = static_cast<std::size_t>(E.cols());
   r.requested.resize(ne);
   r.kept.resize(ne);
@@ -104,33 +113,56 @@ DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCo
   }
   r.rejection_rate =
       total_draws ? 1.0 - static_cast<double>(r.new_samples) / static_cast<double>(total_draws) : 0.0;
-  r.sampling_s = since(t);
-  // Line 10: N_i drawn uniformly without replacement from S_n ∪ M_M (partial Fisher–Yates over indices;
-  // indices >= |M_M| are new samples).
-  t = Clock::now();
-  const std::size_t pool = static_cast<std::size_t>(M.cols()) + r.new_samples;
-  const std::size_t take = std::min(o.manifold_samples, pool);
+  return around;
+}
+
+// Line 10: N_i drawn uniformly without replacement from S_n ∪ M_M (partial Fisher–Yates over indices;
+// indices >= |M_M| are new samples).
+Eigen::MatrixXd resampleManifold(const Eigen::MatrixXd& M, const std::vector<Eigen::MatrixXd>& around,
+                                 std::size_t new_samples, std::size_t manifold_samples, Rng& rng) {
+  const std::size_t pool = static_cast<std::size_t>(M.cols()) + new_samples;
+  const std::size_t take = std::min(manifold_samples, pool);
   std::vector<std::size_t> idx(pool);
   for (std::size_t i = 0; i < pool; ++i) idx[i] = i;
   for (std::size_t i = 0; i < take; ++i) std::swap(idx[i], idx[i + rng.uniformIndex(pool - i)]);
   std::vector<Eigen::Index> new_col_experience, new_col_index;  // new sample k -> (experience, column)
-  new_col_experience.reserve(r.new_samples);
-  for (std::size_t i = 0; i < ne; ++i)
+  new_col_experience.reserve(new_samples);
+  for (std::size_t i = 0; i < around.size(); ++i)
     for (Eigen::Index c = 0; c < around[i].cols(); ++c) {
       new_col_experience.push_back(static_cast<Eigen::Index>(i));
       new_col_index.push_back(c);
     }
-  r.manifold.resize(d, static_cast<Eigen::Index>(take));
+  Eigen::MatrixXd out(M.rows(), static_cast<Eigen::Index>(take));
   for (std::size_t i = 0; i < take; ++i) {
     const std::size_t k = idx[i];
-    if (k < static_cast<std::size_t>(M.cols()))
-      r.manifold.col(static_cast<Eigen::Index>(i)) = M.col(static_cast<Eigen::Index>(k));
-    else {
+    if (k < static_cast<std::size_t>(M.cols())) {
+      out.col(static_cast<Eigen::Index>(i)) = M.col(static_cast<Eigen::Index>(k));
+    } else {
       const std::size_t n = k - static_cast<std::size_t>(M.cols());
-      r.manifold.col(static_cast<Eigen::Index>(i)) =
+      out.col(static_cast<Eigen::Index>(i)) =
           around[static_cast<std::size_t>(new_col_experience[n])].col(new_col_index[n]);
     }
   }
+  return out;
+}
+
+}  // namespace
+
+DreamingResult dream(const kinematics::HandModel& hand, const kinematics::SelfCollisionChecker& checker,
+                     const Eigen::MatrixXd& M, const Eigen::MatrixXd& E, const DreamingOptions& o, Rng& rng) {
+  checkDreamInput(hand, M, E, o);
+  if (M.cols() == 0) return bootstrapManifold(hand, checker, o, rng);
+  DreamingResult r;  // Evolution: lines 4-10.
+  auto t = Clock::now();
+  auto sel = selectGaussianMixtureByBic(M, o.max_components, o.gmm, rng);
+  r.gmm = sel.best.model;
+  r.bic = sel.bic;
+  r.gmm_s = since(t);
+  t = Clock::now();
+  const auto around = sampleAroundExperiences(hand, checker, M, E, o, rng, r);
+  r.sampling_s = since(t);
+  t = Clock::now();
+  r.manifold = resampleManifold(M, around, r.new_samples, o.manifold_samples, rng);
   r.resampling_s = since(t);
   return r;
 }

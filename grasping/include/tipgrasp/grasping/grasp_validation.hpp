@@ -11,6 +11,7 @@
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/scene_obstacles.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/kinematics/hand_model.hpp"
 #include "tipgrasp/kinematics/self_collision.hpp"
 
@@ -127,6 +128,8 @@ class GraspValidator {
   const std::vector<int>& fingertipLinks() const { return fingertip_links_; }
 
  private:
+  bool objectPenetrates(const ObjectModel& object, const kinematics::HandData& data, const Pose& X_OH,
+                        const ValidationOptions& o, bool all_checks, ValidationResult& r) const;
   const kinematics::HandModel* hand_;
   const kinematics::SelfCollisionChecker* checker_;
   std::vector<int> fingertip_links_;
