@@ -21,7 +21,7 @@ if(EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian's python3")
 endif()
 
-# One flag set for everything (no -march=native: Debian's PCL is built for baseline x86-64; BUILD-NOTES gotcha 1).
+# One flag set for everything (no -march=native: Debian's PCL is built for baseline x86-64; docs/design.md "Dependencies").
 add_library(tipgrasp_warnings INTERFACE)
 target_compile_options(tipgrasp_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(TIPGRASP_WERROR)
@@ -30,7 +30,7 @@ endif()
 if(TIPGRASP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # PCL + ASan crash in Eigen::aligned_free without this (BUILD-NOTES gotcha 2).
+  # PCL + ASan crash in Eigen::aligned_free without this (docs/design.md "Dependencies").
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
@@ -47,6 +47,7 @@ add_subdirectory(learning)
 add_subdirectory(perception)
 add_subdirectory(robot_io)
 add_subdirectory(apps)
+add_subdirectory(examples)
 
 if(TIPGRASP_BUILD_TESTS OR TIPGRASP_BUILD_BENCH)
   add_subdirectory(tests/support)

@@ -1,6 +1,6 @@
 # tipgrasp::perception — frame sources (PCD/PLY, RGB-D, recordings, ROS bags, OpenNI2), the simulated Kinect,
 # tabletop segmentation, recognition and pose (FPFH + SampleConsensusPrerejective + ICP), the scene OctoMap.
-# Depends on core and grasping (object model, scene obstacles) only (DESIGN.md). PCL and OpenCV stay out of
+# Depends on core and grasping (object model, scene obstacles) only (docs/design.md). PCL and OpenCV stay out of
 # the public headers.
 option(TIPGRASP_WITH_ROSBAG "Read ROS bags of sensor_msgs/PointCloud2 (Debian's librosbag-storage-dev)" ON)
 option(TIPGRASP_WITH_OPENNI2 "Live OpenNI2 sensors through PCL's grabber (libopenni2-dev)" ON)
@@ -35,7 +35,7 @@ target_link_libraries(tipgrasp_perception
   PUBLIC tipgrasp::core tipgrasp::grasping
   PRIVATE ${PCL_LIBRARIES} nanoflann::nanoflann opencv_core opencv_imgproc opencv_imgcodecs octomap octomath tipgrasp_warnings)
 
-# ROS configs call add_definitions and their headers need C++17: keep them in their own folder (BUILD-NOTES).
+# ROS configs call add_definitions and their headers need C++17: keep them in their own folder (docs/design.md "Dependencies").
 if(TIPGRASP_WITH_ROSBAG)
   add_subdirectory(rosbag)
   target_link_libraries(tipgrasp_perception PRIVATE tipgrasp_perception_rosbag)

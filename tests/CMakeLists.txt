@@ -27,7 +27,7 @@ tipgrasp_add_test(test_kinematics
 
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
-          apps/test_evolve_commands.cpp apps/test_plots.cpp apps/test_perception_commands.cpp apps/test_cli.cpp
+          apps/test_evolve_commands.cpp apps/test_plots.cpp apps/test_perception_commands.cpp apps/test_cli.cpp apps/test_readme.cpp
   LIBS tipgrasp::cli tipgrasp::perception opencv_imgcodecs opencv_core)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(test_apps SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -63,3 +63,7 @@ target_link_libraries(test_perception PRIVATE fcl)
 if(TIPGRASP_WITH_ROSBAG)
   add_subdirectory(perception/rosbag)
 endif()
+
+# The README's example runs and finds a grasp (exit 0) on the bundled data.
+add_test(NAME Example.PlanGraspFindsAGraspOnTheBox COMMAND plan_grasp ${TIPGRASP_DATA_DIR})
+set_tests_properties(Example.PlanGraspFindsAGraspOnTheBox PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "Q1 [0-9.e-]+, epsilon")

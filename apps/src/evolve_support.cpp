@@ -117,8 +117,4 @@ bool hasEvaluation(const std::vector<learning::EvaluationRecord>& all, int g, co
   return false;
 }
 
-// After the last generation (Sec. III-D, Fig. 9): R* trained on M*_E (every experience), then R and R* on
-// every evaluation object; with EvolveOptions::rstar_adapt_experiences, R* then learns the objects it has
-// too few experiences of (planned with R, stored) and is measured again.
-
 }  // namespace tipgrasp::apps::detail

@@ -8,6 +8,9 @@
 namespace tipgrasp::apps::detail {
 namespace {
 
+// After the last generation (Sec. III-D, Fig. 9): R* trained on M*_E (every experience), then R and R* on
+// every evaluation object; with EvolveOptions::rstar_adapt_experiences, R* then learns the objects it has
+// too few experiences of (planned with R, stored) and is measured again.
 class RStarTable {
  public:
   RStarTable(const EvolveOptions& o, const kinematics::HandModel& hand, const std::string& cache,

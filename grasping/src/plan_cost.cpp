@@ -8,14 +8,9 @@
 
 namespace tipgrasp::grasping {
 
-// Fitted (bench/results/2026-12-17-rstar-time-floor/fit_cost.py: non-negative least squares, relative error)
-// to the per-plan means of 108 rows of the R vs R* table (6 objects × R, R*, R* adapted × 6 training seeds of
-// R*, 100 plans each, the balanced run's memory) on the reference machine. Modeled / measured plan time:
-// median 1.01, 5–95% 0.76–1.13 per row; R*/R per object modeled against measured: correlation 0.986, 5–95% of
-// their quotient 0.84–1.15 (the measured ratios alone vary by ±10% between runs). The searches' own
-// bookkeeping came out as 0 (it scales with their evaluations, which carry it). Code matches are too rare in
-// those plans to fit (R's and R*'s hands are mostly within skip_code_match_below); their cost is the table's
-// post-optimization time regressed on refinements and code matches.
+// Fitted by non-negative least squares on relative error to the per-plan means of the R vs R* table on the
+// reference machine; the fit, its data and how well it tracks measured time: bench/results/INDEX.md
+// ("modeledCost weights").
 PlanCostModel::PlanCostModel()
     : per_search_s(0.0),
       per_heuristic_evaluation_s(1.6e-6),

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- tipgrasp copy of shared/reference/models/sdh.urdf (unchanged below this line); every number's origin is in
+<!-- tipgrasp copy of the project reference model sdh.urdf (unchanged below this line); every number's origin is in
      the comments below and in PROVENANCE.md beside this file. Fingertip contact frames: sdh.hand.json. -->
 <!-- Schunk SDH, plain URDF (no xacro, no meshes).
      Kinematics, limits, mimic, inertials: VERBATIM from ipa320/schunk_modular_robotics

@@ -48,41 +48,26 @@ struct EvolveOptions {
   int table_grasps = 100;
   /// The table's plans with a grasping::RestartMemory, one per row (an object's plans with one heuristic
   /// share it, as a cell planning one object again and again would): the probability that a restart starts
-  /// from it (PlannerOptions::restart_memory_probability), in [0, 1]. 0: none, each plan from scratch (the
+  /// from it (SearchOptions::restart_memory_probability), in [0, 1]. 0: none, each plan from scratch (the
   /// paper's protocol). Gathering, evaluation and adaptation never use one.
   double table_restart_memory = 0.0;
   /// Then R* learns the evaluation objects it has fewer experiences of than this (paper Sec. III-D: R* is
   /// not generative for new types of objects, so the system falls back to R and learns them): each is
   /// planned with R until it has that many, the grasps are stored as experiences (the next generation dreams
   /// on them), R* is retrained on all experiences and the table gains an "R* adapted" row per object.
-  /// 0: no adaptation. 60: see bench/results/2026-12-16-rstar-adapt (20 left the jug below coverage).
+  /// ≥ 0; 0: no adaptation. Default 60.
   int rstar_adapt_experiences = 60;
   /// R* learns from the strongest share of each object's experiences (by validated Q1; see
-  /// learning::strongestExperiences), in (0, 1]. A trade of speed for stability, measured with
-  /// bench/rstar_seeds.sh (bench/results/2026-12-16-rstar-adapt, 3 seeds × 100 plans, runs alternated), after
-  /// adaptation: R*/R over the six objects' summed plan times, and R*'s Q1 over R's (rivella, box, pen, jug,
-  /// ball, key):
-  /// - 1 (all): 0.30-0.33; Q1 0.79, 0.84, 1.00, 0.76, 0.94, 0.86.
-  /// - 0.75: 0.336-0.338; Q1 0.84, 0.90, 1.02, 0.99, 1.00, 0.79 (the choice for grasps as stable as R's).
-  /// - 0.5: 0.37-0.44; Q1 0.89, 0.93, 1.02, 1.03, 0.99, 0.80, with the pen falling back on half its plans
-  ///   and the key on 28-30 of 100.
+  /// learning::strongestExperiences), in (0, 1]. Default 1 (all): a smaller share trades R*'s speed and
+  /// coverage for grasps closer to R's in Q1.
   double rstar_strongest_share = 1.0;
-  /// Each time R* is trained, it is trained this many times, with different seeds, and the model kept is the
-  /// one whose practice plans took least time: `rstar_practice_plans` plans on every evaluation object, each
-  /// object's mean modeled plan time (grasping::modeledCost; R* with its fallback, in a fresh session)
-  /// divided by R's on the same plans' seeds, summed over the objects. Modeled, so that the same experiences
-  /// and seed give the same model whatever the machine's load (`rstar_candidates.csv` in out_dir lists them,
-  /// with each object's ratio). 1: one model, no practice (the model candidate 0 would be). Why: R*'s speed
-  /// on an object depends on its training seed, by more than the table's noise and the same way in repeated
-  /// runs (bench/results/2026-12-17-rstar-candidates: after adaptation, across six seeds of one memory, the
-  /// box takes 0.46-0.88 of R's time and the pen 0.32-1.74, with 0-92 fallbacks per 100 plans). There (two
-  /// runs of each, alternated), 4 candidates with 60 practice plans took the pen from 0.64 (0.30-1.54, up to
-  /// 34 fallbacks) to 0.49 (0.33-0.67, none) and the six ratios' sum from 2.44 to 2.31; rivella went from
-  /// 0.33 to 0.36, the box from 0.61 to 0.62, the others moved by 0.02 at most, and R*'s Q1 relative to R's
-  /// by 0.022 at most. With 20 practice plans the pen gained as much, the sum less (2.37). The candidates are
-  /// seeded, but the choice rests on wall-clock times: two candidates within the machine's noise can swap
-  /// places between runs (with 60 plans, two runs of six seeds kept the same ones). Each candidate costs a
-  /// training (~2.5 s on 1200 experiences) and its practice plans (~1 s for six objects).
+  /// Each time R* is trained, it is trained this many times (≥ 1, default 4) with different seeds, and the
+  /// model kept is the one whose practice plans took least time: `rstar_practice_plans` plans (≥ 1, default
+  /// 60) on every evaluation object, each object's mean modeled plan time (grasping::modeledCost; R* with its
+  /// fallback, in a fresh session) divided by R's on the same plans' seeds, summed over the objects. Modeled,
+  /// so that the same experiences and seed give the same model whatever the machine's load
+  /// (`rstar_candidates.csv` in out_dir lists them). 1: one model, no practice. Why: R*'s speed on an object
+  /// depends on its training seed, reproducibly (bench/results/INDEX.md).
   int rstar_candidates = 4;
   int rstar_practice_plans = 60;
   /// CSVs and PNG plots go here.

@@ -30,7 +30,7 @@ std::filesystem::path catalogPath();
 /// catalog's is refused.
 grasping::ObjectModel loadObjectArgument(const std::string& object, const std::optional<std::string>& unit);
 
-/// The JSON of one plan (DESIGN/issue format): status, contacts, q, X_OH, fingertips_achieved, com, q1,
+/// The JSON of one plan (docs/cli.md "plan"): status, contacts, q, X_OH, fingertips_achieved, com, q1,
 /// epsilon_cm, time_s, params, and statistics.
 Json planReport(const learning::PlanningSession& session, const grasping::ObjectModel& object,
                 const learning::SessionPlan& plan, const grasping::PlannerOptions& options,

@@ -1,5 +1,5 @@
 #pragma once
-/// The Ferrari–Canny grasp quality Q1 (paper Sec. III-A; DESIGN.md "Q1").
+/// The Ferrari–Canny grasp quality Q1 (paper Sec. III-A; docs/design.md "Conventions").
 ///
 /// Each contact's friction cone is a pyramid of k edges f_ij = −n_i + μ (cos φ_j t1 + sin φ_j t2), n_i the
 /// OUTWARD surface normal (the force pushes into the object). The wrench of an edge is w = [f; λ (p − c) ×

@@ -1,6 +1,6 @@
 #pragma once
-/// Validation of a hand at (q, X_OH) on an object: the checks a found grasp must pass (DESIGN.md "HFTS
-/// planner").
+/// Validation of a hand at (q, X_OH) on an object: the checks a found grasp must pass (docs/design.md "The
+/// planner", step 6).
 
 #include <Eigen/Core>
 #include <memory>
@@ -27,7 +27,7 @@ struct ValidationOptions {
   double fingertip_link_penetration = 0.005;
   /// Penetration depth allowed for every other link, metres. 3 mm: the SDH's collision boxes are the bounding
   /// boxes of its rounded link meshes, so their edges and corners stand several millimetres proud of the real
-  /// links; a stricter bound rejects grasps the real hand makes (measured: at 1 mm, 2-3x more re-plans).
+  /// links; a stricter bound rejects grasps the real hand makes (at 1 mm, 2-3x more re-plans).
   double other_link_penetration = 0.003;
   /// Quality at the contacts the hand achieves (the surface samples nearest the fingertips); must be force
   /// closure.

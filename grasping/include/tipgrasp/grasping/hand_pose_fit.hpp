@@ -1,20 +1,15 @@
 #pragma once
 /// From contacts to a hand: match the grasp code with the joints, fit the hand pose H in closed form, then
-/// refine joints and pose together (paper Sec. III-A "post-optimization"; DESIGN.md "HFTS planner").
+/// refine joints and pose together (paper Sec. III-A "post-optimization"; docs/design.md "The planner").
 ///
 /// The least-squares problems are small (d + 6 ≤ ~20 unknowns, 6f residuals) and solved by our own dense
 /// Levenberg–Marquardt with analytic Jacobians from the kinematics module and a Lie-group (left,
 /// object-frame) update of the pose; joint limits are kept by projection, and a joint at its limit whose
 /// descent direction points out of the limits is held fixed for that step (the active set). We chose it
-/// over Ceres for these sizes: no per-solve set-up cost, and the SE(3) update is exact at every step.
-/// Measured against the same problem in Ceres 2.1 (tests/support/ceres_grasp_refinement: bounded joints,
-/// left-SE(3) manifold, DENSE_QR; bench_planner BM_RefineGrasp, 64 seeded SDH problems): 27 vs 87 µs per
-/// solve on reachable contacts (3.2x), 159 vs 635 µs where no exact solution exists (4.0x), final ε equal
-/// (0.83 vs 0.84 cm; bench/results/2026-12-13-least-squares.txt). The active set then took the second kind
-/// from 155 to 125 µs and 54 to 42 iterations at ε 0.49 instead of 0.83 cm (Ceres: 0.84), and the
-/// planner's post-optimization share of R*'s plan time on the box from 0.43 to 0.25
-/// (bench/results/2026-12-15-lm-active-set.txt). test_hand_pose_fit checks that ours reaches Ceres's minimum
-/// and a stationary point of the bounded problem (projected gradient by central differences).
+/// over Ceres for these sizes: no per-solve set-up cost, and the SE(3) update is exact at every step; it
+/// reaches Ceres's minima 3.2–4.0x faster (bench/results/INDEX.md). test_hand_pose_fit checks that ours
+/// reaches Ceres's minimum and a stationary point of the bounded problem (projected gradient by central
+/// differences).
 
 #include <Eigen/Core>
 #include <span>

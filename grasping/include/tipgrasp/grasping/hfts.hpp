@@ -1,6 +1,6 @@
 #pragma once
 /// The Hierarchical Fingertip Space (HFTS) of an object: recursive k-means over the features [w·p, n] of its
-/// surface samples (prior work [14] of the paper; DESIGN.md "HFTS planner").
+/// surface samples (prior work [14] of the paper; docs/design.md "The planner").
 ///
 /// Level 0 has branching·first_level_factor clusters, every deeper level splits each node into `branching`
 /// (fewer if it holds fewer points). Every leaf sits at the last level; a node's points are a contiguous

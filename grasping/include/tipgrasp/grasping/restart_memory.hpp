@@ -1,11 +1,10 @@
 #pragma once
 /// What earlier plans' restarts found, per object: the level-0 node tuples (after their level-0 climb) whose
 /// restart gave the plan's grasp. A restart of a later plan on the same object may start its level-0 climb
-/// at one of them (PlannerOptions::restart_memory_probability) instead of at random.
+/// at one of them (SearchOptions::restart_memory_probability) instead of at random.
 ///
-/// Why: a restart's outcome is mostly decided by where its level-0 climb ends (on the key, one triple of
-/// level-0 nodes gave every valid R* grasp in 100 plans; bench/results/2026-12-16-rstar-search-probes).
-/// A cell that plans the same object again and again can skip the failing regions.
+/// Why: a restart's outcome is mostly decided by where its level-0 climb ends, so a cell that plans the
+/// same object again and again can skip the failing regions (bench/results/INDEX.md).
 ///
 /// A mutable workspace the caller owns and passes to GraspPlanner::plan; plans then depend on the history of
 /// the memory they share (reproducible for a given sequence of plans). Objects are told apart by content hash

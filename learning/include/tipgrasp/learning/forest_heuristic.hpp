@@ -5,13 +5,7 @@
 ///
 /// R*'s codes are those of the experiences' grasps γ, with the surface's normals, as the planner will ask
 /// about them, not C(F(Θ)) with the pads' normals (which meet the surface at up to the validation's 45°):
-/// the code's normal terms are where R*'s density is sharpest. Measured (bench/rstar_codes on the balanced
-/// run's memory: R* on 600 R grasps each of rivella and box, 30 plans per object,
-/// bench/results/2026-12-14-rstar-contact-codes): R's own grasps of rivella score -52 under R* on C(F(Θ))
-/// (threshold -20: not covered) and -18 under R* on C(γ) (threshold -23: covered); R* alone places Θ_γ at
-/// ε 0.065/0.032 cm on rivella/box instead of 0.20/0.046 cm at Q1 0.108/0.165 instead of 0.090/0.162 (R:
-/// 0.133/0.255); R* with its fallback falls back on 10 instead of 28 of 30 rivella plans and on 1 instead
-/// of 26 ball plans.
+/// the code's normal terms are where R*'s density is sharpest (evidence: bench/results/INDEX.md).
 ///
 /// Score (how R enters Γ = Q + α R): the forest gives ℓ = log p(Θ_γ | C(γ)) (Eq. 10). A density in a 7-D
 /// configuration space has no scale comparable to Q1, so the score is the density relative to that of a
@@ -25,14 +19,9 @@
 /// ℓ − ℓ_ref itself, which keeps ranking candidates where the bounded R would saturate at 1. R*'s ℓ is the
 /// joint log-density log p(Θ_γ | x) + log p(x) of its input x = (C(γ), r) and the predicted Θ_γ, with p(x)
 /// a GMM over the experiences' inputs (BIC, like Algorithm 2): the posterior alone says how confidently the
-/// forest places Θ, not whether γ resembles an experienced grasp, and an input unlike every experience can
-/// still land in a confident leaf. Measured on the balanced run's memory (1200 experiences of rivella and
-/// box; 3000 random leaf tuples per object): Spearman correlation of the score with the tuple's Q1 0.03–0.25
-/// for the posterior alone, 0.43–0.72 with p(x) (R's: 0.14–0.60); planning with R* alone (bench_planner
-/// rstar_only, bench/results/2026-12-13-rstar-density.txt), the jug went from 23.4 to 10.6 ms per grasp and
-/// the key from 23.6 to 11.1 ms. This is the paper's intent for R* ("it implicitly
-/// suppresses grasps that are not robust") made explicit; the coverage threshold then separates objects whose
-/// grasps are unlike the experiences.
+/// forest places Θ, not whether γ resembles an experienced grasp. This makes the paper's intent for R*
+/// ("it implicitly suppresses grasps that are not robust") explicit; the coverage threshold then separates
+/// objects whose grasps are unlike the experiences.
 ///
 /// Θ_γ is the forest's posterior mean, clamped to the joint limits. Immutable; evaluate() is thread-safe.
 
@@ -56,35 +45,24 @@ struct Experience;
 struct ForestHeuristicOptions {
   /// The forest of R (trained on N_i = 10^5 manifold samples).
   RegressionForestOptions forest;
-  /// The forest of R*: it trains on thousands of experiences, not 10^5 samples, so its leaves are larger to
-  /// keep their 7-D covariances well conditioned (measured on 1200 experiences: with 10-sample leaves the
-  /// training samples' 5% log-density quantile sits 1450 below the median, with 30-sample leaves 15 below).
+  /// The forest of R*: it trains on thousands of experiences, not 10^5 samples, so its leaves are larger
+  /// (30 samples, 60 to split) to keep their 7-D covariances well conditioned.
   RegressionForestOptions rstar_forest = [] {
     RegressionForestOptions o;
     o.min_samples_leaf = 30;
     o.min_samples_split = 60;
     return o;
   }();
-  /// R's training codes: besides each manifold sample's exact code C(F(Θ)), this many copies whose fingertip
-  /// normals are each turned by a random angle of up to code_normal_turn (rad; uniform on that cap, random
-  /// axis), all with the sample's Θ. Why: the planner asks R about codes of surface contacts, whose normals
-  /// are the surface's, while the hand only gets its pads within the validation's 45° of them. Where the pads
-  /// cannot align (the 24 cm disk, about the SDH's span: 18–20° on average; box 3°, rivella 4–7°) the code
-  /// asked about lies off the codes R learned: after dreaming on the disk, R's Θ_γ missed its planned
-  /// contacts by 1.5 cm (0.09 cm on the same positions given the pads' normals). With these copies: 0.09 cm;
-  /// on the paper's six objects the mean ε is 3–9% lower, each object within ±40%; forest training at N_i =
-  /// 10^5 takes 3.8x as long (one dreaming generation 6.8 → 20.8 s). Measured with bench/heuristic_error, see
-  /// bench/results/2026-12-14-normal-turn. 0 copies or angle: exact codes only, as before.
+  /// R's training codes: besides each manifold sample's exact code C(F(Θ)), this many copies (≥ 0, default 3)
+  /// whose fingertip normals are each turned by a random angle of up to code_normal_turn (rad, default 20°;
+  /// uniform on that cap, random axis), all with the sample's Θ. The planner asks R about codes of surface
+  /// contacts, whose normals are the surface's, while the hand only gets its pads within the validation's 45°
+  /// of them. 0 copies or angle: exact codes only. Evidence: bench/results/INDEX.md.
   int code_normal_turn_copies = 3;
   double code_normal_turn = 20.0 * std::numbers::pi / 180.0;
   /// Position weight of the grasp code (1/m); the same as the kd-tree baseline's and the HFTS's.
   double code_position_weight = 10.0;
-  /// Weight of r (1/m) in R*'s input (C(γ), w r), > 0. Measured with bench/rstar_seeds.sh
-  /// (bench/results/2026-12-16-rstar-centroid-weight: 3 runs x 3 seeds x 100 plans per object): with 5
-  /// rather than the code's own 10, adapted R* takes 0.31-0.34 of R's summed plan time instead of 0.32-0.46
-  /// (the pen 0.74 -> 0.35, the key 0.57 -> 0.45, the box 0.52 -> 0.49 of R's), with the same Q1 relative to
-  /// R's within 0.03. With 3, R* before adaptation no longer covers the box it was trained on (30 of 100
-  /// plans fall back); with 1, adapted R* falls back on 33 of 100 plans on the key.
+  /// Weight w of r (1/m) in R*'s input (C(γ), w r), > 0. Default 5. Evidence: bench/results/INDEX.md.
   double centroid_distance_weight = 5.0;
   /// Training samples on which ℓ_ref and the coverage threshold are measured (a seeded subset).
   std::size_t calibration_samples = 2000;
@@ -101,18 +79,12 @@ struct ForestHeuristicOptions {
   /// R*'s coverage threshold: the score at this quantile of the experiences' scores (held out, below). An
   /// object whose best grasp scores lower is not covered by R* (the planner falls back to R).
   double coverage_quantile = 0.05;
-  /// Share of R*'s experiences held out to measure that quantile (0: on the training samples themselves).
-  /// With a share h, an auxiliary R* is trained on the other 1 − h, and the threshold is the quantile of its
-  /// scores on the held-out experiences, relative to the median score of its own training samples: what a
-  /// grasp like the experiences but not among them scores. The model itself is then trained on all of them.
+  /// Share of R*'s experiences held out to measure that quantile, in [0, 0.9]; 0: on the training samples
+  /// themselves. Default 0.2. With a share h, an auxiliary R* is trained on the other 1 − h, and the threshold
+  /// is the quantile of its scores on the held-out experiences, relative to the median score of its own
+  /// training samples: what a grasp like the experiences but not among them scores (a training sample scores
+  /// higher than a new grasp from the same distribution). The model itself is then trained on all of them.
   /// With fewer than 20 to hold out, or fewer than 2 rstar_forest.min_samples_split left, in-sample.
-  /// Why: a training sample scores higher than a new grasp from the same distribution (its leaf and its
-  /// mixture component were fitted to it), so the in-sample quantile excludes grasps R* would plan well.
-  /// Measured (bench/rstar_seeds.sh, 3 seeds × 100 plans, balanced run's 1200 experiences,
-  /// bench/results/2026-12-16-rstar-seeds, r32-lc2 vs r32-lc2-holdout20): 0.2 instead of 0 takes the ball's
-  /// fallbacks from 56 to 7 per 100 plans (R*/R time 0.77 → 0.35, R*'s Q1 0.70 of R's) and the key's from
-  /// 39 to 15 (0.62 → 0.51, Q1 0.64 of R's); rivella, box, pen and jug as before. Training R* takes about
-  /// 1.8x as long (the auxiliary model).
   double coverage_holdout = 0.2;
 };
 

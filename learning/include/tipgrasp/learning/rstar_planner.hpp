@@ -94,18 +94,8 @@ RStarPlannerOptions rstarPlannerOptions(const grasping::PlannerOptions& base, do
 /// tried after a few unlucky plans, one R* never covers is tried ever more rarely. Until R* has failed on the
 /// object once (t_f and t_R known) it is always tried; before its first covering attempt t_s counts as 0.
 ///
-/// Why not a fixed rule (the first version: skip after 3 consecutive uncovered plans, retry every 20th): on
-/// the R vs R* table it turned a few unlucky plans at the start into falling back on the whole object. With
-/// R* retrained under 3 seeds on the balanced run's 1200 experiences, 30 plans per object, the box fell back
-/// on 22 of 30 plans with one seed (3 not found, then 19 skipped) and on 1 with the others, and the ball on
-/// 30, 2 and 25 (4 below the coverage threshold, then skipped). Measured with bench/rstar_seeds.sh, 3 seeds ×
-/// 100 plans per object, both rules alternated twice in one run (bench/results/2026-12-15-rstar-seeds):
-/// - 1200 experiences: the ball's fallbacks went from 23 (0–67) to 7 (0–17) per 100 plans, and R*/R time
-///   from 0.45 to 0.34. The pen went from 1.22–1.29 to 1.05–1.16, the key from 0.65 to 0.60–0.63. Rivella
-///   went from 0.51 to 0.53–0.57 (3 → 5 fallbacks). Box and jug are unchanged.
-/// - 2920 experiences (generation 73): rivella's fallbacks went from 6.7 (1–17) to 2.7 (1–4), and R*/R from
-///   0.50–0.52 to 0.44. The box went from 0.41–0.43 to 0.46–0.47. The other four are uncovered under
-///   either rule (1.0–1.2).
+/// A fixed rule (skip after 3 uncovered plans in a row) turned a few unlucky plans at the start into falling
+/// back on the whole object (bench/results/INDEX.md, "RStarCoverage").
 class RStarCoverage {
  public:
   /// The prior: R* is taken to have covered a new object in `prior_covered` and not in `prior_uncovered`
