@@ -8,7 +8,7 @@
 // of one Q1 evaluation, and of one at the validation's settings on force-closure contacts (BM_Q1ForceClosure:
 // what every found grasp pays), and of validate() on found grasps (BM_ValidateFound).
 // Run: build/release/bench/bench_planner [--benchmark_filter=...]   (env PLANS_PER_CASE, default 50;
-// MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bound_pool and q1_bound_ray;
+// MEMORY; Q1_BOUND_POOL, Q1_BOUND_RAY=0|1 override PlannerOptions::q1_bounds.pool and .ray;
 // LEAF_CANDIDATES, ITERATIONS_PER_LEVEL and CANDIDATE_ASSIGNMENTS=0|1 override leaf_candidates,
 // iterations_per_level and candidate_assignments, SCREEN_PAD_NORMALS=0|1 screen_pad_normals,
 // SKIP_CODE_MATCH_BELOW=m skip_code_match_below; RESTART_MEMORY=p gives each case's plans one RestartMemory,
@@ -95,7 +95,7 @@ void BM_Plan(benchmark::State& state, const std::string& object_name, const std:
            validation = 0, screen = 0;
     long q1_evals = 0, fell_back = 0, restarts = 0, heuristic_evals = 0, screened = 0, screen_rejections = 0;
     long below_min_gamma = 0,
-         abandoned = 0;  // restarts whose best leaves all scored below PlannerOptions::min_candidate_gamma
+         abandoned = 0;  // restarts whose best leaves all scored below SearchOptions::min_candidate_gamma
     std::vector<long> by_reason(PlanStatistics{}.validation_failures.size(), 0);  // failed validations
     std::map<std::string, long> penetrating;  // object-penetration failures by deepest link
     int found = 0;

@@ -199,10 +199,10 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   for (const auto& e : memory->allExperiences()) EXPECT_EQ(e.contacts.size(), 3u);  // R*'s input C(γ)
   // R*'s grasps must reach the Q1 floor: with a floor no grasp reaches, R* validates force-closure grasps
   // as LowQuality and searches on to its restart limit, so every plan falls back: "not_found" where R* is
-  // tried (or "below_coverage" when rstar_max_uncovered_restarts of its searches ended below its coverage
-  // threshold first), "known_uncovered" where the coverage record says R* is not worth trying. The record
-  // sees every attempt fail. With the session's floor (what the experiences reached), R*'s own grasps all
-  // reach it.
+  // tried (or "below_coverage" when rstar.termination.max_restarts_below_min_gamma of its searches ended
+  // below its coverage threshold first), "known_uncovered" where the coverage record says R* is not worth
+  // trying. The record sees every attempt fail. With the session's floor (what the experiences reached), R*'s
+  // own grasps all reach it.
   const auto r_model = learning::ForestHeuristic::deserialize(hand, memory->model("forest")->second);
   const auto rstar_model = learning::ForestHeuristic::deserialize(hand, memory->model("rstar")->second);
   const learning::RStarPlanner fallback_planner(rstar.hand(), rstar.checker(), rstar_model, r_model);
@@ -224,7 +224,7 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
     }
     if (tried) {  // R* found nothing; "below_coverage" exactly when enough of its searches ended below
       EXPECT_FALSE(rstar_stats.restarts == 0) << i;
-      // R*'s search screens its pad normals (rstar_screen_pad_normals); the fallback keeps po's (off).
+      // R*'s search screens its pad normals (rstar.search.screen_pad_normals); the fallback keeps po's (off).
       EXPECT_GT(rstar_stats.screened, 0) << i;
       EXPECT_EQ(p.result.stats.screened, 0) << i;
       EXPECT_EQ(p.fallback, rstar_stats.restarts_below_min_gamma >= uncovered_limit
@@ -233,8 +233,8 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
           << i;
     }
     attempts += tried;
-    // R* validates at most rstar_leaf_candidates hands per search (its search's own leaf_candidates, 4 in
-    // po, are replaced).
+    // R* validates at most rstar.search.leaf_candidates hands per search (2 from rstarPlannerOptions, where
+    // po has 4).
     long failed = 0;
     for (const int n : rstar_stats.validation_failures) failed += n;
     EXPECT_LE(failed, static_cast<long>(rstar_stats.restarts) * ro.rstar.search.leaf_candidates) << i;
@@ -256,8 +256,8 @@ TEST(Evolve, SmallEvolutionImprovesAndIsStoredAndResumes) {
   }
   EXPECT_GT(own, 0);
   // On an object it has no experiences of, R*'s searches end below its coverage threshold: it validates
-  // none of those leaves and, after rstar_max_uncovered_restarts of them, falls back as below_coverage;
-  // with the option at 0 it validates every search's leaves, as before.
+  // none of those leaves and, after rstar.termination.max_restarts_below_min_gamma of them, falls back as
+  // below_coverage; with the option at 0 it validates every search's leaves, as before.
   const auto key = apps::loadObjectArgument("key", std::nullopt);
   const auto key_hfts = rstar.hfts(key);
   for (const int uncovered : {uncovered_limit, 0}) {

@@ -19,7 +19,7 @@ struct PlanCostModel {
   /// A Q1 computed in the search (the hull or the three-contact polygon), and one skipped by its bound.
   double per_q1_evaluation_s = 0.0;
   double per_q1_pruned_s = 0.0;
-  /// A pad-normal screen (PlannerOptions::screen_pad_normals).
+  /// A pad-normal screen (SearchOptions::screen_pad_normals).
   double per_screen_s = 0.0;
   /// A hand post-optimized and validated, and the code match some of them go through first.
   double per_refinement_s = 0.0;

@@ -2,11 +2,10 @@
 /// Pure manifold-based planning (paper Sec. III-D): search with Γ = R* alone (no Q1 while searching), and
 /// fall back to Γ = Q + α R for an object R* does not cover.
 ///
-/// "Does not cover": R* found no valid grasp (Q1 at least RStarPlannerOptions::min_q1) within its restarts
-/// and share of the time budget, or its searches end below R*'s coverage threshold (the 5% quantile
-/// of the scores of held-out experiences, ForestHeuristicOptions::coverage_holdout): the object asks for
-/// grasps unlike any experienced one. The fallback
-/// then plans with R in the remaining time.
+/// "Does not cover": R* found no valid grasp (Q1 at least rstar.validation.min_q1) within its restarts and
+/// share of the time budget, or its searches end below R*'s coverage threshold (the 5% quantile of the scores
+/// of held-out experiences, ForestHeuristicOptions::coverage_holdout): the object asks for grasps unlike any
+/// experienced one. The fallback then plans with R in the remaining time.
 
 #include <array>
 #include <cstdint>
