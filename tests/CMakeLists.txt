@@ -67,3 +67,7 @@ endif()
 # The README's example runs and finds a grasp (exit 0) on the bundled data.
 add_test(NAME Example.PlanGraspFindsAGraspOnTheBox COMMAND plan_grasp ${TIPGRASP_DATA_DIR})
 set_tests_properties(Example.PlanGraspFindsAGraspOnTheBox PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "Q1 [0-9.e-]+, epsilon")
+
+# No function in the libraries or apps is longer than 100 lines (scripts/function_lengths.py exits 1 and lists
+# those that are).
+add_test(NAME Codebase.NoFunctionOver100Lines COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/function_lengths.py --over 100)
