@@ -23,7 +23,10 @@ class RStarTable {
         progress_(progress),
         g_(*memory.latestGeneration()),
         rf_(learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second)),
-        with_r_(hand, cache, rf_) {}
+        with_r_(hand, cache, rf_),
+        table_planner_(o.planner) {
+    table_planner_.search.restart_memory_probability = o.table_restart_memory;
+  }
 
   Json run(const std::vector<learning::Experience>& stars) {
     std::filesystem::create_directories(o_.out_dir);
@@ -111,10 +114,8 @@ class RStarTable {
   // One row of the table: `s` on object `n`, evaluated and stored as `heuristic`, printed as `label`.
   void row(const std::string& n, const std::string& label, const std::string& heuristic,
            const learning::PlanningSession& s) {
-    auto table_planner = o_.planner;
-    table_planner.search.restart_memory_probability = o_.table_restart_memory;
     grasping::RestartMemory restarts;  // this row's plans only
-    const auto e = evaluate(s, objects_, n, g_, heuristic, o_.table_grasps, table_planner, o_.seed,
+    const auto e = evaluate(s, objects_, n, g_, heuristic, o_.table_grasps, table_planner_, o_.seed,
                             o_.table_restart_memory > 0 ? &restarts : nullptr);
     memory_.addEvaluation(e);
     csv_ << n << "," << label << "," << e.grasps << "," << fmt(e.success_rate) << ","
@@ -175,6 +176,8 @@ class RStarTable {
   const int g_;
   const std::shared_ptr<const learning::ForestHeuristic> rf_;
   const learning::PlanningSession with_r_;
+  /// The table's plans: o.planner with the table's restart-memory probability.
+  grasping::PlannerOptions table_planner_;
   std::map<std::string, double> r_practice_ms_;  ///< R's mean modeled practice plan time per object
   std::ofstream candidates_csv_, csv_;
   Json table_ = Json::array();

@@ -246,13 +246,13 @@ std::vector<double> GraspValidator::sceneLinkPenetrations(const SceneObstacles& 
 //    object (mayPenetrateDeeper, FCL without contacts). A valid grasp's shapes, pads included, mostly clear
 //    it, and then cost no contacts.
 // 2. Of those, the cheap bound from the surface samples (a kd-tree walk that stops at the first sample too
-//    deep; FCL's mesh contacts cost ~20x more on a hand deep in the object): a link it finds over its
+//    deep; far cheaper than FCL's mesh contacts on a hand deep in the object): a link it finds over its
 //    allowance penetrates by at least that much, whatever FCL would add. A cleared shape has no such
 //    sample (one deeper than the allowance lies inside the eroded shape, so its triangle meets it).
 // 3. FCL's contacts for the rest. (FCL's depth of a mesh triangle is measured along the direction between
 //    the triangle's and the shape's centres, not the shortest separation: with a large triangle it can
-//    exceed the allowance for a shape whose eroded shape clears the object, e.g. 8.9 mm for a finger link
-//    1.9 mm into the box, by the exact depth of the two boxes; such a shape passes.)
+//    exceed the allowance for a shape whose eroded shape clears the object; such a shape passes.
+//    Evidence for both bounds: bench/results/INDEX.md.)
 bool GraspValidator::objectPenetrates(const ObjectModel& object, const kinematics::HandData& data,
                                       const Pose& X_OH, const ValidationOptions& o, bool all_checks,
                                       ValidationResult& r) const {

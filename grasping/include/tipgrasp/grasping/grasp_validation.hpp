@@ -27,7 +27,7 @@ struct ValidationOptions {
   double fingertip_link_penetration = 0.005;
   /// Penetration depth allowed for every other link, metres. 3 mm: the SDH's collision boxes are the bounding
   /// boxes of its rounded link meshes, so their edges and corners stand several millimetres proud of the real
-  /// links; a stricter bound rejects grasps the real hand makes (at 1 mm, 2-3x more re-plans).
+  /// links; a stricter bound rejects grasps the real hand makes.
   double other_link_penetration = 0.003;
   /// Quality at the contacts the hand achieves (the surface samples nearest the fingertips); must be force
   /// closure.

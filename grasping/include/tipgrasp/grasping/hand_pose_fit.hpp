@@ -6,8 +6,8 @@
 /// Levenberg–Marquardt with analytic Jacobians from the kinematics module and a Lie-group (left,
 /// object-frame) update of the pose; joint limits are kept by projection, and a joint at its limit whose
 /// descent direction points out of the limits is held fixed for that step (the active set). We chose it
-/// over Ceres for these sizes: no per-solve set-up cost, and the SE(3) update is exact at every step; it
-/// reaches Ceres's minima 3.2–4.0x faster (bench/results/INDEX.md). test_hand_pose_fit checks that ours
+/// over Ceres for these sizes: no per-solve set-up cost, and the SE(3) update is exact at every step
+/// (the comparison: bench/results/INDEX.md). test_hand_pose_fit checks that ours
 /// reaches Ceres's minimum and a stationary point of the bounded problem (projected gradient by central
 /// differences).
 
