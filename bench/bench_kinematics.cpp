@@ -3,6 +3,8 @@
 
 #include "tipgrasp/core/grasp_code.hpp"
 #include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/kinematics/arm_inverse_kinematics.hpp"
+#include "tipgrasp/kinematics/arm_model.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 
@@ -79,6 +81,56 @@ void BM_FreeSamples(benchmark::State& state) {
   state.counters["rejection_rate"] = 1.0 - static_cast<double>(kept) / static_cast<double>(attempts);
 }
 BENCHMARK(BM_FreeSamples)->Unit(benchmark::kMillisecond);
+
+const ArmModel& kr5() {
+  static const ArmModel m = ArmModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/arms/kr5/kr5.urdf");
+  return m;
+}
+
+// 1024 reachable KR5 tip poses from joint sets uniform within the limits.
+std::vector<Pose> kr5TipPoses() {
+  Rng rng(2);
+  std::vector<Pose> poses;
+  for (int i = 0; i < 1024; ++i) {
+    Eigen::VectorXd q(6);
+    for (int k = 0; k < 6; ++k) q[k] = rng.uniform(kr5().lowerLimits()[k], kr5().upperLimits()[k]);
+    poses.push_back(armTipPose(kr5(), q));
+  }
+  return poses;
+}
+
+// One analytic IK call: all solutions within the limits (with A6's turn equivalents), sorted by distance to
+// the home configuration.
+void BM_ArmInverseKinematics(benchmark::State& state) {
+  const auto poses = kr5TipPoses();
+  std::size_t i = 0, solutions = 0;
+  for (auto _ : state) {
+    const auto ik = inverseKinematics(kr5(), poses[i++ & 1023]);
+    solutions += ik.solutions.size();
+    benchmark::DoNotOptimize(ik.solutions.data());
+  }
+  state.counters["solutions_per_call"] =
+      static_cast<double>(solutions) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ArmInverseKinematics);
+
+// The OPW branches alone (8 candidate joint sets, no limits, no sorting).
+void BM_OpwInverse(benchmark::State& state) {
+  const auto poses = kr5TipPoses();
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(opwInverse(*kr5().opw(), poses[i++ & 1023]).q.data());
+}
+BENCHMARK(BM_OpwInverse);
+
+void BM_ArmTipPose(benchmark::State& state) {
+  Rng rng(3);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  for (auto _ : state) {
+    q[0] = rng.uniform(-1, 1);
+    benchmark::DoNotOptimize(armTipPose(kr5(), q).data());
+  }
+}
+BENCHMARK(BM_ArmTipPose);
 
 }  // namespace
 

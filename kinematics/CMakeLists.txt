@@ -8,7 +8,12 @@ add_library(tipgrasp_kinematics
   src/self_collision.cpp
   src/configuration_sampling.cpp
   src/mesh_io.cpp
-  src/fcl_geometry.cpp)
+  src/fcl_geometry.cpp
+  src/urdf_io.cpp
+  src/arm_model.cpp
+  src/arm_inverse_kinematics.cpp
+  src/opw_kinematics.cpp
+  src/cell.cpp)
 add_library(tipgrasp::kinematics ALIAS tipgrasp_kinematics)
 target_include_directories(tipgrasp_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_kinematics

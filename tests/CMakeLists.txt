@@ -22,7 +22,8 @@ tipgrasp_add_test(test_core
 tipgrasp_add_test(test_kinematics
   SOURCES kinematics/test_hand_model.cpp kinematics/test_forward_kinematics.cpp kinematics/test_self_collision.cpp
           kinematics/test_configuration_sampling.cpp kinematics/test_four_finger_hand.cpp
-          kinematics/test_collision_shapes.cpp
+          kinematics/test_collision_shapes.cpp kinematics/test_arm_kinematics.cpp
+          kinematics/test_cell.cpp
   LIBS tipgrasp::kinematics)
 
 tipgrasp_add_test(test_apps

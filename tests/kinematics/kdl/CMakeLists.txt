@@ -3,7 +3,7 @@ find_package(orocos_kdl REQUIRED)
 find_package(kdl_parser REQUIRED)
 find_package(urdfdom REQUIRED)
 
-add_executable(test_kinematics_kdl test_fk_against_kdl.cpp)
+add_executable(test_kinematics_kdl test_fk_against_kdl.cpp test_arm_against_kdl.cpp)
 set_target_properties(test_kinematics_kdl PROPERTIES CXX_STANDARD 17)
 target_include_directories(test_kinematics_kdl SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS})
 target_link_libraries(test_kinematics_kdl PRIVATE tipgrasp::kinematics ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES}

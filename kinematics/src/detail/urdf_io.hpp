@@ -1,0 +1,32 @@
+#pragma once
+// Reading URDF and sidecar pieces shared by the hand and arm loaders (kinematics-internal).
+
+#include <urdf_model/model.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tipgrasp/core/types.hpp"
+#include "tipgrasp/kinematics/hand_model.hpp"
+
+namespace tipgrasp::kinematics::detail {
+
+/// The whole file as text; FileError naming `what` if it is missing, a directory or unreadable.
+std::string readTextFile(const std::filesystem::path& path, const std::string& what);
+/// A URDF <origin> as a Pose (quaternion normalized).
+Pose toPose(const urdf::Pose& p);
+/// A mesh URI (file://, package://<pkg>/<rest> relative to base_dir, relative or absolute path).
+std::filesystem::path resolveMeshPath(const std::string& uri, const std::filesystem::path& base_dir,
+                                      const std::string& where);
+/// One URDF collision element as a CollisionShape in the link frame; ModelError for a degenerate shape.
+CollisionShape toShape(const urdf::Collision& col, const std::filesystem::path& base_dir,
+                       const std::string& where);
+/// A JSON array of 3 finite numbers; ModelError naming `where` otherwise.
+Eigen::Vector3d readVector3(const nlohmann::json& j, const std::string& where);
+/// "a, b, c".
+std::string joinNames(const std::vector<std::string>& names);
+
+}  // namespace tipgrasp::kinematics::detail

@@ -1,0 +1,113 @@
+#include "detail/urdf_io.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "tipgrasp/core/error.hpp"
+#include "tipgrasp/kinematics/mesh_io.hpp"
+
+namespace tipgrasp::kinematics::detail {
+
+std::string readTextFile(const std::filesystem::path& path, const std::string& what) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw FileError(describeMismatch(path.string(), "an existing " + what + " file", "no such file"));
+  if (std::filesystem::is_directory(path, ec))
+    throw FileError(describeMismatch(path.string(), "a " + what + " file", "a directory"));
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw FileError(
+        describeMismatch(path.string(), "a readable " + what + " file", "a file that cannot be opened"));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Pose toPose(const urdf::Pose& p) {
+  Pose X = Pose::Identity();
+  X.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  X.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  return X;
+}
+
+std::filesystem::path resolveMeshPath(const std::string& uri, const std::filesystem::path& base_dir,
+                                      const std::string& where) {
+  std::string path = uri;
+  if (path.rfind("file://", 0) == 0) return path.substr(7);
+  if (path.rfind("package://", 0) == 0) {
+    // package://<pkg>/<rest>: resolved relative to the URDF's folder (tipgrasp hands are self-contained).
+    const auto rest = path.substr(10);
+    const auto slash = rest.find('/');
+    if (slash == std::string::npos)
+      throw ModelError(describeMismatch(where, "a mesh URI package://<package>/<path>", uri));
+    return base_dir / rest.substr(slash + 1);
+  }
+  std::filesystem::path p(path);
+  return p.is_absolute() ? p : base_dir / p;
+}
+
+CollisionShape toShape(const urdf::Collision& col, const std::filesystem::path& base_dir,
+                       const std::string& where) {
+  CollisionShape s;
+  s.X_LS = toPose(col.origin);
+  if (!col.geometry) throw ModelError(describeMismatch(where, "a collision geometry", "none"));
+  switch (col.geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(*col.geometry);
+      s.type = CollisionShape::Type::Box;
+      s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(*col.geometry);
+      s.type = CollisionShape::Type::Cylinder;
+      s.size = Eigen::Vector3d(c.radius, c.length, 0.0);
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& c = static_cast<const urdf::Sphere&>(*col.geometry);
+      s.type = CollisionShape::Type::Sphere;
+      s.size = Eigen::Vector3d(c.radius, 0.0, 0.0);
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(*col.geometry);
+      s.type = CollisionShape::Type::Mesh;
+      s.size = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      s.mesh = std::make_shared<TriangleMesh>(
+          loadTriangleMesh(resolveMeshPath(m.filename, base_dir, where), s.size));
+      break;
+    }
+    default:
+      throw ModelError(
+          describeMismatch(where, "a box, cylinder, sphere or mesh", "an unknown geometry type"));
+  }
+  if (s.type != CollisionShape::Type::Mesh) {
+    const int n =
+        s.type == CollisionShape::Type::Box ? 3 : (s.type == CollisionShape::Type::Cylinder ? 2 : 1);
+    for (int i = 0; i < n; ++i)
+      if (!(s.size[i] > 0.0) || !std::isfinite(s.size[i]))
+        throw ModelError(describeMismatch(where, "positive finite shape dimensions",
+                                          "a dimension of " + std::to_string(s.size[i])));
+  }
+  return s;
+}
+
+Eigen::Vector3d readVector3(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+    throw ModelError(describeMismatch(where, "an array of 3 numbers", j.dump()));
+  Eigen::Vector3d v(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+  if (!v.allFinite()) throw ModelError(describeMismatch(where, "finite numbers", j.dump()));
+  return v;
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+}  // namespace tipgrasp::kinematics::detail
