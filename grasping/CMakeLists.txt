@@ -17,7 +17,9 @@ add_library(tipgrasp_grasping
   src/plan_cost.cpp
   src/restart_memory.cpp
   src/scene_export.cpp
-  src/scene_obstacles.cpp)
+  src/scene_obstacles.cpp
+  src/arm_grasp_check.cpp
+  src/placement.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_grasping

@@ -104,7 +104,7 @@ HftsSearch::Outcome HftsSearch::searchOnce(PlanResult& result) {
     if (o_.search.candidate_assignments) assignFingertips(leaves, e, true);
     if (e.gamma < o_.search.min_candidate_gamma) continue;
     any_above = true;
-    if (!passesPadNormalScreen(leaves, true, e)) continue;
+    if (!passesScreen(leaves, true, e)) continue;
     if (realizeHand(leaves, e, result)) {
       if (memory_) memory_->recordSuccess(object_.contentHash(), o_.search.objective, r.top_tuple);
       return Outcome::Found;
@@ -177,7 +177,7 @@ HftsSearch::Restart HftsSearch::climbAllLevels(std::vector<int> tuple) {
 void HftsSearch::climbLevel(int level, std::vector<int>& tuple, TupleEvaluation& best, TupleTable& seen) {
   const bool leaf = level + 1 == hfts_.numLevels();
   best = evaluateRemembered(tuple, leaf, kNoThreshold, {});
-  passesPadNormalScreen(tuple, leaf, best);
+  passesScreen(tuple, leaf, best);
   seen.emplace(tupleKey(tuple), std::make_pair(tuple, best));
   for (int it = 0; it < o_.search.iterations_per_level; ++it) {
     bool moved = false;
@@ -191,7 +191,7 @@ void HftsSearch::climbLevel(int level, std::vector<int>& tuple, TupleEvaluation&
             : seen.emplace(key, std::make_pair(proposal,
                                                evaluateRemembered(proposal, leaf, best.gamma, best.weakest)))
                   .first->second.second;
-    if (e.gamma > best.gamma && passesPadNormalScreen(proposal, leaf, e)) {
+    if (e.gamma > best.gamma && passesScreen(proposal, leaf, e)) {
       best = e;
       tuple = proposal;
     }
@@ -326,17 +326,24 @@ TupleEvaluation HftsSearch::evaluateRemembered(const std::vector<int>& tuple, bo
   return e;
 }
 
-// screen_pad_normals of `tuple` with Θ_γ = e.q: true if it passes or is not screened. A failing tuple's Γ
-// becomes −∞ in `e` and in the memo, so it is never taken again in this plan.
-bool HftsSearch::passesPadNormalScreen(const std::vector<int>& tuple, bool leaf, TupleEvaluation& e) {
-  if (!o_.search.screen_pad_normals || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
+// The screen of `tuple` with Θ_γ = e.q at its closed-form pose: every pad within the validation's angle
+// (search.screen_pad_normals) and, with an arm, the hand pose within the arm's reach (an IK solution). True
+// if it passes or is not screened. A failing tuple's Γ becomes −∞ in `e` and in the memo, so it is never
+// taken again in this plan.
+bool HftsSearch::passesScreen(const std::vector<int>& tuple, bool leaf, TupleEvaluation& e) {
+  const bool pads = o_.search.screen_pad_normals, arm = static_cast<bool>(o_.scene.arm);
+  if ((!pads && !arm) || e.screened || !std::isfinite(e.gamma) || e.q.size() == 0) return true;
   const auto a = Clock::now();
   for (int i = 0; i < f_; ++i) contacts_[i] = contactAt(tuple[i], leaf);
   const auto tips_H = kinematics::fingertipContacts(hand_, e.q, screen_data_);
-  const Eigen::Matrix3d R_OH =
-      fitHandPose(tips_H, contacts_, o_.post_optimization.least_squares.normal_weight).linear();
+  const Pose X_OH = fitHandPose(tips_H, contacts_, o_.post_optimization.least_squares.normal_weight);
   bool passes = true;
-  for (int i = 0; i < f_ && passes; ++i) passes = -(R_OH * tips_H[i].n).dot(contacts_[i].n) >= min_pad_cos_;
+  for (int i = 0; i < f_ && passes && pads; ++i)
+    passes = -(X_OH.linear() * tips_H[i].n).dot(contacts_[i].n) >= min_pad_cos_;
+  if (passes && arm && !o_.scene.arm->reachable(o_.scene.X_WO, X_OH).solved()) {
+    passes = false;
+    ++st_->screen_arm_rejections;
+  }
   ++st_->screened;
   st_->screen_time_s += seconds(a, Clock::now());
   if (passes) {
@@ -370,7 +377,7 @@ void HftsSearch::assignFingertips(std::vector<int>& tuple, TupleEvaluation& e, b
     better.q = std::move(est.q);
     better.screened = false;
     if (!leaf) {
-      if (!passesPadNormalScreen(perm, false, better)) continue;
+      if (!passesScreen(perm, false, better)) continue;
       memo_.insert_or_assign(tupleKey(perm), better);
     }
     e = std::move(better);
@@ -440,15 +447,18 @@ bool HftsSearch::realizeHand(const std::vector<int>& leaves, const TupleEvaluati
   const auto fit = refineGrasp(hand_, q0, X0, contacts_, o_.post_optimization.least_squares);
   const auto b = Clock::now();
   st_->post_optimization_time_s += seconds(a, b);
+  if (!armReaches(fit.X_OH)) return false;
+  const auto c = Clock::now();
   const auto v =
       validator_.validate(object_, fit.q, fit.X_OH, contacts_, o_.validation, o_.scene.obstacles.get());
-  st_->validation_time_s += seconds(b, Clock::now());
+  st_->validation_time_s += seconds(c, Clock::now());
   if (!v.valid()) {
     ++st_->validation_failures[static_cast<int>(v.failure)];
     if (v.failure == ValidationFailure::ObjectPenetration) ++st_->penetrating_links[v.deepest_link];
     if (v.failure == ValidationFailure::SceneCollision) ++st_->scene_colliding_links[v.deepest_scene_link];
     return false;
   }
+  if (!armExecutes(fit.q, fit.X_OH, result)) return false;
   result.status = PlanStatus::Found;
   result.contacts = contacts_;
   result.q = fit.q;
@@ -461,6 +471,30 @@ bool HftsSearch::realizeHand(const std::vector<int>& leaves, const TupleEvaluati
   result.epsilon = fit.epsilon;
   result.epsilon_fit = std::sqrt(e2_fit);
   result.epsilon_heuristic = std::sqrt(e2_heuristic);
+  return true;
+}
+
+// The cheap arm test before validation: an IK solution at the hand pose (true without an arm).
+bool HftsSearch::armReaches(const Pose& X_OH) {
+  if (!o_.scene.arm) return true;
+  const auto a = Clock::now();
+  const bool reached = o_.scene.arm->reachable(o_.scene.X_WO, X_OH).solved();
+  st_->arm_time_s += seconds(a, Clock::now());
+  if (!reached) ++st_->arm_failures[static_cast<int>(ArmCheckFailure::GraspUnreachable)];
+  return reached;
+}
+
+// The whole arm test after validation: approach, lift, collisions (true without an arm; result.arm set).
+bool HftsSearch::armExecutes(const Eigen::VectorXd& q, const Pose& X_OH, PlanResult& result) {
+  if (!o_.scene.arm) return true;
+  const auto a = Clock::now();
+  auto check = o_.scene.arm->check(object_, o_.scene.X_WO, q, X_OH, o_.scene.obstacles.get(), o_.validation);
+  st_->arm_time_s += seconds(a, Clock::now());
+  if (!check.executable()) {
+    ++st_->arm_failures[static_cast<int>(check.failure)];
+    return false;
+  }
+  result.arm = std::move(check);
   return true;
 }
 

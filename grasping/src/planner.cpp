@@ -50,7 +50,12 @@ Json toJson(const PlannerOptions& o) {
               {"validation", toJson(o.validation)},
               {"scene",
                {{"obstacles", o.scene.obstacles ? o.scene.obstacles->describe() : Json(nullptr)},
-                {"table_contact_clearance_m", o.scene.table_contact_clearance}}},
+                {"table_contact_clearance_m", o.scene.table_contact_clearance},
+                {"arm", o.scene.arm ? Json{{"arm", o.scene.arm->cell().arm->name()},
+                                           {"cell", o.scene.arm->cell().source},
+                                           {"check", toJson(o.scene.arm->options())},
+                                           {"X_WO", tipgrasp::toJson(o.scene.X_WO)}}
+                                    : Json(nullptr)}}},
               {"torque_scale_from_object", o.torque_scale_from_object}};
 }
 
@@ -87,6 +92,9 @@ void checkPlannerOptions(const PlannerOptions& o) {
                 o.post_optimization.least_squares.max_iterations);
   requireOption(o.scene.table_contact_clearance >= 0.0, "PlannerOptions.scene.table_contact_clearance",
                 "metres >= 0", o.scene.table_contact_clearance);
+  if (o.scene.arm && !o.scene.X_WO.matrix().allFinite())
+    throw InvalidArgument(
+        describeMismatch("PlannerOptions.scene.X_WO", "a finite pose", "NaN or infinite entries"));
 }
 
 const char* toString(PlanStatus s) {

@@ -87,12 +87,14 @@ class HftsSearch {
   void evaluateQuality(TupleEvaluation& e, double threshold, const std::vector<Wrench>& incumbent_weakest);
   TupleEvaluation evaluateRemembered(const std::vector<int>& tuple, bool leaf, double threshold,
                                      const std::vector<Wrench>& incumbent_weakest);
-  bool passesPadNormalScreen(const std::vector<int>& tuple, bool leaf, TupleEvaluation& e);
+  bool passesScreen(const std::vector<int>& tuple, bool leaf, TupleEvaluation& e);
   void assignFingertips(std::vector<int>& tuple, TupleEvaluation& e, bool leaf);
 
   // From leaf candidates to a grasp.
   std::vector<std::uint64_t> rankLeafCandidates(TupleTable& leaves);
   bool realizeHand(const std::vector<int>& leaves, const TupleEvaluation& e, PlanResult& result);
+  bool armReaches(const Pose& X_OH);
+  bool armExecutes(const Eigen::VectorXd& q, const Pose& X_OH, PlanResult& result);
   std::pair<Pose, double> closedFormPose(const Eigen::VectorXd& q, kinematics::HandData& data) const;
 
   bool timeLeft() const;

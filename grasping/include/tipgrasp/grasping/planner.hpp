@@ -9,11 +9,13 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tipgrasp/core/json.hpp"
 #include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/arm_grasp_check.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/grasp_validation.hpp"
 #include "tipgrasp/grasping/hand_pose_fit.hpp"
@@ -106,6 +108,12 @@ struct SceneOptions {
   /// Contacts nearer the obstacles' table than this are not searched (m, ≥ 0; the node's mean position, or
   /// the sample at the leaves). Default 0.02.
   double table_contact_clearance = 0.02;
+  /// The arm of a cell: a grasp is found only if the arm can execute it (ArmGraspChecker::check: an IK
+  /// solution at the grasp, a straight approach and lift, links clear). Reachability of the hand pose is
+  /// tested before validation, the paths after. Null (default): the hand alone.
+  std::shared_ptr<const ArmGraspChecker> arm;
+  /// The object's frame in the cell's world W (with `arm`).
+  Pose X_WO = Pose::Identity();
 };
 
 /// Every option of one plan, by concern. Each refused value is reported with its field's name
@@ -147,8 +155,9 @@ struct PlanStatistics {
   /// Hands post-optimized (each then validated), and of those the ones whose Θ_γ went through the code
   /// match first (PostOptimizationOptions::skip_code_match_below).
   long refinements = 0, code_matches = 0;
-  /// Tuples screened (SearchOptions::screen_pad_normals) and those it rejected.
-  long screened = 0, screen_rejections = 0;
+  /// Tuples screened (SearchOptions::screen_pad_normals, and with an arm its reach) and those it rejected;
+  /// of those, the ones rejected because the arm could not reach the hand pose.
+  long screened = 0, screen_rejections = 0, screen_arm_rejections = 0;
   /// Time in that screen (forward kinematics and hand pose fit), s.
   double screen_time_s = 0.0;
   /// Restarts whose every leaf candidate had Γ below SearchOptions::min_candidate_gamma (none validated).
@@ -161,6 +170,10 @@ struct PlanStatistics {
   std::map<std::string, int> penetrating_links;
   /// For scene-collision failures: how often each link was the deepest into the scene.
   std::map<std::string, int> scene_colliding_links;
+  /// With an arm (SceneOptions::arm): hands the arm could not execute, by reason (index = ArmCheckFailure),
+  /// and the time in the arm's checks, s.
+  std::vector<int> arm_failures = std::vector<int>(kNumArmCheckFailures, 0);
+  double arm_time_s = 0.0;
 };
 
 struct PlanResult {
@@ -186,6 +199,8 @@ struct PlanResult {
   /// ε of the heuristic's own Θ_γ, before any post-optimization (H by the closed-form fit), m: the accuracy
   /// of R that dreaming improves (the paper's ε).
   double epsilon_heuristic = 0.0;
+  /// With an arm (SceneOptions::arm): the arm's joints at the grasp, the pre-grasp and the lift.
+  std::optional<ArmCheckResult> arm;
   /// Wall-clock time of the plan, s.
   double time_s = 0.0;
   PlanStatistics stats;
