@@ -2,8 +2,10 @@
 // table, plans with the arm (PlannerOptions::scene.arm) and without it (the hand and the table only) on the
 // same seeds; prints plan time (median, mean), the success of each, and the paper's #Trials for the
 // arm-unaware planner retried as the paper did (plans until one the arm can execute, ArmGraspChecker::check;
-// at most MAX_TRIALS, default 30) beside the arm-aware planner's (1 when it finds a grasp).
-// Run: build/release/bench/bench_arm [objects...]   (env PLACEMENTS, default 6; SEED, default 1)
+// at most MAX_TRIALS, default 30) beside the arm-aware planner's (1 when it finds a grasp); then the
+// pick-and-place motion of each arm-aware grasp (planPickAndPlace): how many were planned, the median
+// planning time and the median motion duration. Run: build/release/bench/bench_arm [objects...]   (env
+// PLACEMENTS, default 6; SEED, default 1)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +21,7 @@
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/arm_grasp_check.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
+#include "tipgrasp/grasping/pick_place_motion.hpp"
 #include "tipgrasp/grasping/placement.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
@@ -68,14 +71,15 @@ int main(int argc, char** argv) {
   const auto arm = std::make_shared<const ArmGraspChecker>(cell, hand, planner.validator());
   const ObjectCatalog catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
 
-  std::printf("%-10s %6s %9s %9s %9s %9s %7s %7s %12s %14s %9s\n", "object", "placed", "free_med", "arm_med",
-              "free_mean", "arm_mean", "ratio", "arm_ok", "free_ok", "trials_free", "arm_share");
+  std::printf("%-10s %6s %9s %9s %9s %9s %7s %7s %12s %14s %9s %9s %10s %10s\n", "object", "placed",
+              "free_med", "arm_med", "free_mean", "arm_mean", "ratio", "arm_ok", "free_ok", "trials_free",
+              "arm_share", "motion_ok", "motion_med", "duration");
   for (const auto& name : objects) {
     const ObjectModel object = catalog.loadObject(name);
     const Hfts hfts = Hfts::build(object);
     Rng place_rng(fnv1a(name, static_cast<std::uint64_t>(envInt("SEED", 1))));
-    std::vector<double> t_free, t_arm, trials, arm_share;
-    int arm_ok = 0, free_ok = 0;
+    std::vector<double> t_free, t_arm, trials, arm_share, t_motion, durations;
+    int arm_ok = 0, free_ok = 0, motion_ok = 0;
     for (int p = 0; p < placements; ++p) {
       const Pose X_WO =
           restingPoseOnTable(object, place_rng.uniform(cell->placement.x[0], cell->placement.x[1]),
@@ -109,11 +113,25 @@ int main(int argc, char** argv) {
       const auto r = planner.plan(object, hfts, oa, rng_arm);
       t_arm.push_back(r.time_s);
       arm_share.push_back(r.time_s > 0 ? r.stats.arm_time_s / r.time_s : 0.0);
-      if (r.found()) ++arm_ok;
+      if (r.found()) {
+        ++arm_ok;
+        Rng rng_motion(seed);
+        const auto m = planPickAndPlace(*arm, object, X_WO, r.q, r.X_OH, r.contacts, oa.scene.obstacles.get(),
+                                        oa.validation, {}, rng_motion);
+        t_motion.push_back(m.time_s);
+        if (m.planned()) {
+          ++motion_ok;
+          durations.push_back(m.duration());
+        } else if (envInt("VERBOSE", 0)) {
+          std::printf("  %s p%d: motion %s: %s\n", name.c_str(), p, toString(m.status), m.reason.c_str());
+        }
+      }
       if (envInt("VERBOSE", 0)) {
-        std::printf("  %s p%d: %s %.1f ms, restarts %d, screened %ld, screen rejections %ld (arm %ld), refined %ld, arm:",
-                    name.c_str(), p, toString(r.status), 1e3 * r.time_s, r.stats.restarts, r.stats.screened,
-                    r.stats.screen_rejections, r.stats.screen_arm_rejections, r.stats.refinements);
+        std::printf(
+            "  %s p%d: %s %.1f ms, restarts %d, screened %ld, screen rejections %ld (arm %ld), refined %ld, "
+            "arm:",
+            name.c_str(), p, toString(r.status), 1e3 * r.time_s, r.stats.restarts, r.stats.screened,
+            r.stats.screen_rejections, r.stats.screen_arm_rejections, r.stats.refinements);
         for (int k = 1; k < kNumArmCheckFailures; ++k)
           std::printf(" %s %d", toString(static_cast<ArmCheckFailure>(k)), r.stats.arm_failures[k]);
         std::printf(", validation:");
@@ -124,10 +142,13 @@ int main(int argc, char** argv) {
     }
     char trials_text[32];
     std::snprintf(trials_text, sizeof trials_text, "%.1f±%.1f", mean(trials), stddev(trials));
-    std::printf("%-10s %6d %8.1fms %8.1fms %8.1fms %8.1fms %7.2f %4d/%-2d %9d/%-2d %14s %9.3f\n",
-                name.c_str(), placements, 1e3 * median(t_free), 1e3 * median(t_arm), 1e3 * mean(t_free),
-                1e3 * mean(t_arm), median(t_arm) / std::max(1e-9, median(t_free)), arm_ok, placements,
-                free_ok, placements, trials_text, mean(arm_share));
+    std::printf(
+        "%-10s %6d %8.1fms %8.1fms %8.1fms %8.1fms %7.2f %4d/%-2d %9d/%-2d %14s %9.3f %6d/%-2d %8.1fms "
+        "%9.2fs\n",
+        name.c_str(), placements, 1e3 * median(t_free), 1e3 * median(t_arm), 1e3 * mean(t_free),
+        1e3 * mean(t_arm), median(t_arm) / std::max(1e-9, median(t_free)), arm_ok, placements, free_ok,
+        placements, trials_text, mean(arm_share), motion_ok, arm_ok, 1e3 * median(t_motion),
+        median(durations));
     std::fflush(stdout);
   }
   return 0;

@@ -13,7 +13,9 @@ add_library(tipgrasp_kinematics
   src/arm_model.cpp
   src/arm_inverse_kinematics.cpp
   src/opw_kinematics.cpp
-  src/cell.cpp)
+  src/cell.cpp
+  src/joint_trajectory.cpp
+  src/fingertip_motion.cpp)
 add_library(tipgrasp::kinematics ALIAS tipgrasp_kinematics)
 target_include_directories(tipgrasp_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_kinematics

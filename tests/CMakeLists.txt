@@ -23,7 +23,7 @@ tipgrasp_add_test(test_kinematics
   SOURCES kinematics/test_hand_model.cpp kinematics/test_forward_kinematics.cpp kinematics/test_self_collision.cpp
           kinematics/test_configuration_sampling.cpp kinematics/test_four_finger_hand.cpp
           kinematics/test_collision_shapes.cpp kinematics/test_arm_kinematics.cpp
-          kinematics/test_cell.cpp
+          kinematics/test_cell.cpp kinematics/test_joint_trajectory.cpp
   LIBS tipgrasp::kinematics)
 
 tipgrasp_add_test(test_apps
@@ -45,7 +45,7 @@ tipgrasp_add_test(test_grasping
   SOURCES grasping/test_object_model.cpp grasping/test_grasp_quality.cpp grasping/test_hfts.cpp
           grasping/test_hand_pose_fit.cpp grasping/test_planner.cpp grasping/test_planner_search.cpp grasping/test_grasp_validation.cpp grasping/test_object_cloud.cpp
           grasping/test_polygon_q1.cpp grasping/test_plan_cost.cpp grasping/test_golden_plans.cpp
-          grasping/test_arm_grasps.cpp
+          grasping/test_arm_grasps.cpp grasping/test_pick_place_motion.cpp
   LIBS tipgrasp::grasping tipgrasp::learning tipgrasp_test_support Threads::Threads)
 
 tipgrasp_add_test(test_learning

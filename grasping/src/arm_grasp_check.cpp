@@ -180,14 +180,18 @@ double ArmGraspChecker::handPenetrationInCell(const Eigen::VectorXd& q_hand, con
 }
 
 // The deepest penetration of the hand at (q_hand, X_OH) into the object beyond validation's allowances (pad
-// links: fingertip_link_penetration, others: other_link_penetration), 0 if within them. FCL's contacts only
-// for the links whose eroded shapes meet the object (GraspValidator::linkMayPenetrate).
+// links: fingertip_link_penetration, others: other_link_penetration), 0 if within them, for the links whose
+// eroded shapes meet the object (GraspValidator::linkMayPenetrate). A mesh object's depth is its deepest
+// surface sample inside the link (GraspValidator::linkSampleDepths): FCL's depth of a large mesh triangle,
+// measured along the centres' direction, reports several millimetres for a link that grazes a box's face
+// along the approach; a cloud's is FCL's (its octree has no large triangles).
 double ArmGraspChecker::handObjectExcess(const ObjectModel& object, const Eigen::VectorXd& q_hand,
                                          const Pose& X_OH, const ValidationOptions& v,
                                          std::string* pair) const {
   const auto may = validator_->linkMayPenetrate(object, q_hand, X_OH, v);
   if (std::find(may.begin(), may.end(), true) == may.end()) return 0.0;
-  const auto depth = validator_->linkPenetrations(object, q_hand, X_OH);
+  const auto depth = object.hasMesh() ? validator_->linkSampleDepths(object, q_hand, X_OH)
+                                      : validator_->linkPenetrations(object, q_hand, X_OH);
   const auto& pads = validator_->fingertipLinks();
   for (std::size_t l = 0; l < depth.size(); ++l) {
     const bool pad = std::find(pads.begin(), pads.end(), static_cast<int>(l)) != pads.end();
@@ -220,6 +224,36 @@ double ArmGraspChecker::stepCollision(const ObjectModel* object, const Pose& X_W
   return object ? handObjectExcess(*object, q_hand, X_WO.inverse() * X_WH, validation, &pair) : 0.0;
 }
 
+double ArmGraspChecker::motionCollision(const ObjectModel& object, const Pose& X_WO,
+                                        const Eigen::VectorXd& q_arm, const Eigen::VectorXd& q_hand,
+                                        const std::optional<Pose>& X_HO_carried, const SceneObstacles* scene,
+                                        const ValidationOptions& validation, std::string* pair) const {
+  const Pose X_WH = cell_->X_WH(q_arm);
+  std::string found;
+  double depth =
+      stepCollision(X_HO_carried ? nullptr : &object, X_WO, q_arm, q_hand, X_WH, scene, validation, found);
+  if (depth == 0.0 && X_HO_carried && object.collisionGeometry()) {
+    const Pose X_WObj = X_WH * *X_HO_carried;
+    const Eigen::Vector3d c = 0.5 * (object.boundingBoxMin() + object.boundingBoxMax());
+    const Eigen::Vector3d h = 0.5 * (object.boundingBoxMax() - object.boundingBoxMin());
+    const std::pair<Eigen::Vector3d, Eigen::Vector3d> box{X_WObj * c, X_WObj.linear().cwiseAbs() * h};
+    Deepest deepest;
+    for (std::size_t k = 0; k < fixed_.size(); ++k)
+      deepest.offer(
+          depthBetween(*fixed_geometry_[k], fixed_[k].X_WBox, *object.collisionGeometry(), X_WObj, box),
+          "object", fixed_[k].name);
+    if (scene)
+      deepest.offer(scene->penetration(*object.collisionGeometry(), X_WO.inverse() * X_WObj), "object",
+                    "scene");
+    if (deepest.depth > options_.hand_penetration) {
+      depth = deepest.depth;
+      found = deepest.pair;
+    }
+  }
+  if (pair) *pair = found;
+  return depth;
+}
+
 // Follows the straight hand path X_WH_start + i·step_W (i = 1..steps) from arm joints q_start, each step's IK
 // solution the one nearest the previous joints; checks continuity and (options) collisions at each step.
 // False with r.failure set if the path is not executable.
@@ -227,8 +261,9 @@ bool ArmGraspChecker::followPath(const ObjectModel& object, const Pose& X_WO, co
                                  const Pose& X_WH_start, const Eigen::Vector3d& step_W, int steps,
                                  const Eigen::VectorXd& q_start, const SceneObstacles* scene,
                                  bool object_in_hand, const ValidationOptions& validation,
-                                 Eigen::VectorXd& q_end, ArmCheckResult& r) const {
+                                 std::vector<Eigen::VectorXd>& path, ArmCheckResult& r) const {
   Eigen::VectorXd q = q_start;
+  path.assign(1, q_start);
   kinematics::ArmIkOptions ik_options;
   ik_options.max_solutions = 1;
   for (int i = 1; i <= steps; ++i) {
@@ -241,6 +276,7 @@ bool ArmGraspChecker::followPath(const ObjectModel& object, const Pose& X_WO, co
       return false;
     }
     q = ik.solutions[0];
+    path.push_back(q);
     if (!options_.check_collisions) continue;
     std::string pair;
     const double depth =
@@ -252,7 +288,6 @@ bool ArmGraspChecker::followPath(const ObjectModel& object, const Pose& X_WO, co
       return false;
     }
   }
-  q_end = q;
   return true;
 }
 
@@ -289,18 +324,20 @@ ArmCheckResult ArmGraspChecker::check(const ObjectModel& object, const Pose& X_W
         continue;
       }
     }
-    Eigen::VectorXd q_pre, q_lift;
+    std::vector<Eigen::VectorXd> back, lift;
     if (!followPath(object, X_WO, q_hand, X_WH, approach_step, approach_steps, q, scene, false, validation,
-                    q_pre, attempt) ||
-        !followPath(object, X_WO, q_hand, X_WH, lift_step, lift_steps, q, scene, true, validation, q_lift,
+                    back, attempt) ||
+        !followPath(object, X_WO, q_hand, X_WH, lift_step, lift_steps, q, scene, true, validation, lift,
                     attempt)) {
       last = attempt;
       continue;
     }
     attempt.failure = ArmCheckFailure::None;
     attempt.q_grasp = q;
-    attempt.q_pregrasp = q_pre;
-    attempt.q_lift = q_lift;
+    attempt.q_pregrasp = back.back();
+    attempt.q_lift = lift.back();
+    attempt.approach_path.assign(back.rbegin(), back.rend());
+    attempt.lift_path = std::move(lift);
     return attempt;
   }
   last.solutions_tried = r.solutions_tried;

@@ -82,6 +82,7 @@ struct UrdfHandLoader {
   void readFingertips();
   void readExcludedPairs();
   void readOpenConfiguration();
+  void readAxisLimits();
 };
 
 void UrdfHandLoader::parse(const std::string& urdf_xml, const std::string& sidecar_json) {
@@ -169,6 +170,7 @@ void UrdfHandLoader::readJoints() {
         if (!uj->limits) throw ModelError(describeMismatch(where, "a <limit> element", "none"));
         j.lower = uj->limits->lower;
         j.upper = uj->limits->upper;
+        j.max_velocity = std::max(0.0, uj->limits->velocity);
         if (!(j.lower <= j.upper))
           throw ModelError(describeMismatch(where, "limits lower <= upper",
                                             std::to_string(j.lower) + " > " + std::to_string(j.upper)));
@@ -334,6 +336,33 @@ void UrdfHandLoader::readOpenConfiguration() {
   m.checkConfiguration(m.open_);
 }
 
+// Per-coordinate speed and acceleration limits: the sidecar's axis_limits, else from the URDF's velocity.
+void UrdfHandLoader::readAxisLimits() {
+  const int d = m.numActuated();
+  m.max_velocity_.resize(d);
+  for (int k = 0; k < d; ++k) {
+    const double v = m.joints_[m.actuated_[k]].max_velocity;
+    m.max_velocity_[k] = v > 0.0 ? v : 1.0;
+  }
+  m.max_acceleration_ = m.max_velocity_ / 0.5;
+  if (!side.contains("axis_limits")) return;
+  const auto& al = side["axis_limits"];
+  auto read = [&](const char* key, Eigen::VectorXd& out) {
+    if (!al.contains(key)) return;
+    const auto& a = al[key];
+    const std::string where = source + " sidecar axis_limits." + key;
+    if (!a.is_array() || static_cast<int>(a.size()) != d)
+      throw ModelError(describeMismatch(where, std::to_string(d) + " numbers > 0", a.dump()));
+    for (int k = 0; k < d; ++k) {
+      if (!a[k].is_number() || !(a[k].get<double>() > 0.0) || !std::isfinite(a[k].get<double>()))
+        throw ModelError(describeMismatch(where, "finite numbers > 0", a.dump()));
+      out[k] = a[k].get<double>();
+    }
+  };
+  read("velocity_rad_s", m.max_velocity_);
+  read("acceleration_rad_s2", m.max_acceleration_);
+}
+
 HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::string& sidecar_json,
                                     const std::filesystem::path& base_dir, const std::string& source) {
   HandModel m;
@@ -348,6 +377,7 @@ HandModel HandModel::fromUrdfString(const std::string& urdf_xml, const std::stri
   loader.readFingertips();
   loader.readExcludedPairs();
   loader.readOpenConfiguration();
+  loader.readAxisLimits();
   return m;
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "arm_fixture.hpp"
 #include "planner_fixture.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/arm_grasp_check.hpp"
@@ -20,64 +21,6 @@ namespace {
 using namespace tipgrasp;
 using namespace tipgrasp::grasping;
 using namespace tipgrasp::grasping::test;
-
-std::shared_ptr<const kinematics::Cell> defaultCell() {
-  static const auto cell = std::make_shared<const kinematics::Cell>(
-      kinematics::loadCell(kinematics::defaultCellPath(TIPGRASP_DATA_DIR)));
-  return cell;
-}
-
-// The object resting on the table (z = 0 of W) at (x, y), turned by yaw about W's z.
-Pose onTable(const ObjectModel& object, double x, double y, double yaw) {
-  Pose X = Pose::Identity();
-  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  X.translation() = Eigen::Vector3d(x, y, -object.boundingBoxMin().z());
-  return X;
-}
-
-// The table as the planner's scene: the solid half-space z ≤ 0 of W, in the object frame.
-std::shared_ptr<const SceneObstacles> tableScene(const Pose& X_WO) {
-  return std::make_shared<const SceneObstacles>(
-      Eigen::Matrix3Xd(3, 0), 0.01, SolidHalfSpace{Eigen::Vector3d::UnitZ(), 0.0}, X_WO.inverse());
-}
-
-// Penetration of box A (size a, centre frame X_WA) into box B (size b, X_WB): exact, by separating axes.
-double boxIntoBox(const Eigen::Vector3d& a, const Pose& X_WA, const Eigen::Vector3d& b, const Pose& X_WB) {
-  const Pose X_BA = X_WB.inverse() * X_WA;
-  std::vector<Eigen::Vector3d> vertices, normals, edges;
-  for (int i = 0; i < 8; ++i)
-    vertices.push_back(X_BA * Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * a.x(), (i & 2 ? 0.5 : -0.5) * a.y(),
-                                              (i & 4 ? 0.5 : -0.5) * a.z()));
-  for (int k = 0; k < 3; ++k) {
-    normals.push_back(X_BA.linear().col(k));
-    edges.push_back(X_BA.linear().col(k));
-  }
-  return convexPenetrationIntoBox(b / 2.0, vertices, normals, edges);
-}
-
-// The deepest penetration of any arm box (bodies 1..n) or hand box into any fixed box of the cell at arm
-// joints q_arm and hand joints q_hand.
-double deepestBoxPenetration(const kinematics::Cell& cell, const Eigen::VectorXd& q_arm,
-                             const Eigen::VectorXd& q_hand) {
-  std::vector<std::pair<Eigen::Vector3d, Pose>> boxes;  // size, centre in W
-  std::vector<Pose> X_BL;
-  kinematics::armBodyPoses(*cell.arm, q_arm, X_BL);
-  for (std::size_t b = 1; b < cell.arm->bodies().size(); ++b)
-    for (const auto& s : cell.arm->bodies()[b].collision)
-      if (s.type == kinematics::CollisionShape::Type::Box)
-        boxes.push_back({s.size, cell.X_WB * X_BL[b] * s.X_LS});
-  kinematics::HandData data(fx().hand);
-  kinematics::forwardKinematics(fx().hand, q_hand, data);
-  const Pose X_WH = cell.X_WH(q_arm);
-  for (std::size_t l = 0; l < fx().hand.links().size(); ++l)
-    for (const auto& s : fx().hand.links()[l].collision)
-      if (s.type == kinematics::CollisionShape::Type::Box)
-        boxes.push_back({s.size, X_WH * data.X_HL[l] * s.X_LS});
-  double worst = 0.0;
-  for (const auto& [size, X] : boxes)
-    for (const auto& f : cell.fixedBoxes()) worst = std::max(worst, boxIntoBox(size, X, f.size, f.X_WBox));
-  return worst;
-}
 
 // Follows a straight hand path in 1 mm steps (the checker's are 1 cm), each step's IK nearest the last.
 std::vector<Eigen::VectorXd> finePath(const kinematics::Cell& cell, const Eigen::VectorXd& q_start,

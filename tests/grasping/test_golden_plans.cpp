@@ -1,14 +1,16 @@
 // Golden plans: a fixed set of seeded plans (objects × heuristics × seeds) recorded once, to full precision,
 // before the planner was restructured (tests/data/golden_plans.json). The planner must reproduce each one
-// exactly: the status, the contacts, q, X_OH, Q1 and the search's step counts (restarts, Q1 evaluations,
-// heuristic evaluations, screens, refinements, validation failures). A change that alters the search's course
-// anywhere shows up as a differing count or value.
+// exactly (floating-point values to 1e-12, see firstDifference): the status, the contacts, q, X_OH, Q1 and
+// the search's step counts (restarts, Q1 evaluations, heuristic evaluations, screens, refinements, validation
+// failures). A change that alters the search's course anywhere shows up as a differing count or value.
 //
 // Only the restart limit ends these plans (time limits are 10^6 s), so wall-clock time cannot change them.
 // To re-record after an intended behaviour change: TIPGRASP_RECORD_GOLDEN=path/to/golden_plans.json
 // build/release/tests/test_grasping --gtest_filter='GoldenPlans.*' (then review the diff).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -194,6 +196,35 @@ Json goldenFile() {
   return Json::parse(in);
 }
 
+// Equal JSON, floating-point numbers within 1e-12 relative (integers, strings and structure exact). The
+// learned cases' forests train through libm's exp and log, whose glibc builds pick CPU-specific code (FMA
+// variants) at run time: on another machine their last bits differ, and with them the last bits of R, q and
+// X_OH (seen: 2e-16 in q, 1e-14 in R), while the search's course (every count, every contact) is the same.
+// Empty if equal, else the first differing path.
+std::string firstDifference(const Json& a, const Json& b, const std::string& path = "") {
+  if (a.is_number_float() || b.is_number_float()) {
+    if (!a.is_number() || !b.is_number()) return path;
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::abs(x - y) <= 1e-12 * std::max({1.0, std::abs(x), std::abs(y)}) ? "" : path;
+  }
+  if (a.is_number() && b.is_number())  // signed and unsigned integers alike
+    return a.get<std::int64_t>() == b.get<std::int64_t>() ? "" : path;
+  if (a.type() != b.type() || a.size() != b.size()) return path;
+  if (a.is_object()) {
+    for (const auto& [key, value] : a.items()) {
+      if (!b.contains(key)) return path + "/" + key;
+      if (auto d = firstDifference(value, b[key], path + "/" + key); !d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (auto d = firstDifference(a[i], b[i], path + "/" + std::to_string(i)); !d.empty()) return d;
+    return "";
+  }
+  return a == b ? "" : path;
+}
+
 void compareOrRecord(const std::string& group, const Json& computed) {
   if (const char* record = std::getenv("TIPGRASP_RECORD_GOLDEN")) {
     Json all = goldenFile();
@@ -207,9 +238,9 @@ void compareOrRecord(const std::string& group, const Json& computed) {
   ASSERT_EQ(golden[group].size(), computed.size());
   for (const auto& [name, plan] : golden[group].items()) {
     ASSERT_TRUE(computed.contains(name)) << name;
-    // JSON numbers round-trip doubles exactly (shortest representation), so == is bit equality.
-    EXPECT_EQ(computed[name], plan) << name << "\ncomputed: " << computed[name].dump()
-                                    << "\ngolden:   " << plan.dump();
+    // JSON numbers round-trip doubles exactly (shortest representation); see firstDifference.
+    EXPECT_EQ(firstDifference(computed[name], plan), "")
+        << name << "\ncomputed: " << computed[name].dump() << "\ngolden:   " << plan.dump();
   }
 }
 

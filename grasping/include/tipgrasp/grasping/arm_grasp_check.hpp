@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,9 @@ struct ArmCheckResult {
   bool executable() const { return failure == ArmCheckFailure::None; }
   /// Arm joint values at the grasp, the pre-grasp and the top of the lift (set when executable).
   Eigen::VectorXd q_grasp, q_pregrasp, q_lift;
+  /// The arm joints at every checked step of the approach (pre-grasp first, grasp last) and of the lift
+  /// (grasp first, top last), set when executable.
+  std::vector<Eigen::VectorXd> approach_path, lift_path;
   /// For collisions: "<link> vs <obstacle>" of the first one found, and its depth (m).
   std::string collision;
   double penetration = 0.0;
@@ -87,6 +91,7 @@ class ArmGraspChecker {
 
   const kinematics::Cell& cell() const { return *cell_; }
   const ArmCheckOptions& options() const { return options_; }
+  const kinematics::HandModel& hand() const { return *hand_; }
 
   /// The cheap test: IK solutions within the limits for the hand at X_OH on the object at X_WO.
   kinematics::ArmIkResult reachable(const Pose& X_WO, const Pose& X_OH) const;
@@ -105,11 +110,22 @@ class ArmGraspChecker {
   double armPenetration(const ObjectModel& object, const Pose& X_WO, const Eigen::VectorXd& q_arm,
                         const SceneObstacles* scene, std::string* pair = nullptr) const;
 
+  /// One instant of a motion: the deepest collision beyond its allowance, 0 if clear. Arm links against the
+  /// cell's fixed boxes, the scene and (object on the table) the object, beyond arm_penetration; hand links
+  /// against the fixed boxes and the scene beyond hand_penetration, and (object on the table) the object
+  /// beyond `validation`'s link allowances; a carried object (X_HO_carried: the object frame in H) against
+  /// the fixed boxes and the scene beyond hand_penetration. `pair` gets "<link> vs <obstacle>".
+  double motionCollision(const ObjectModel& object, const Pose& X_WO, const Eigen::VectorXd& q_arm,
+                         const Eigen::VectorXd& q_hand, const std::optional<Pose>& X_HO_carried,
+                         const SceneObstacles* scene, const ValidationOptions& validation,
+                         std::string* pair = nullptr) const;
+
  private:
   bool followPath(const ObjectModel& object, const Pose& X_WO, const Eigen::VectorXd& q_hand,
                   const Pose& X_WH_start, const Eigen::Vector3d& step_W, int steps,
                   const Eigen::VectorXd& q_start, const SceneObstacles* scene, bool object_in_hand,
-                  const ValidationOptions& validation, Eigen::VectorXd& q_end, ArmCheckResult& r) const;
+                  const ValidationOptions& validation, std::vector<Eigen::VectorXd>& path,
+                  ArmCheckResult& r) const;
   double stepCollision(const ObjectModel* object, const Pose& X_WO, const Eigen::VectorXd& q_arm,
                        const Eigen::VectorXd& q_hand, const Pose& X_WH, const SceneObstacles* scene,
                        const ValidationOptions& validation, std::string& pair) const;

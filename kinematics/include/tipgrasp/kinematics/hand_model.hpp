@@ -54,6 +54,8 @@ struct Joint {
   /// Own limits (rad or m). Continuous joints get [-π, π].
   double lower = 0.0;
   double upper = 0.0;
+  /// The URDF's <limit velocity>, rad/s (m/s); 0 if it gives none.
+  double max_velocity = 0.0;
   /// Index into q of the actuated joint that drives this one (itself if actuated), -1 if fixed.
   int source = -1;
   /// θ = multiplier · q[source] + offset (1 and 0 for an actuated joint; mimic chains are composed).
@@ -100,6 +102,12 @@ class HandModel {
   const std::vector<FingertipFrame>& fingertips() const { return fingertips_; }
   /// The "open" configuration named in the sidecar (default: zero clamped into the limits).
   const Eigen::VectorXd& openConfiguration() const { return open_; }
+  /// Each actuated coordinate's speed limit, rad/s: the sidecar's axis_limits.velocity_rad_s, else the URDF's
+  /// <limit velocity> (1 rad/s if it has none).
+  const Eigen::VectorXd& velocityLimits() const { return max_velocity_; }
+  /// Each actuated coordinate's acceleration limit, rad/s²: the sidecar's axis_limits.acceleration_rad_s2,
+  /// else velocityLimits() / 0.5 s.
+  const Eigen::VectorXd& accelerationLimits() const { return max_acceleration_; }
   /// Link pairs (a < b) that the self-collision check skips: adjacent links plus the sidecar's list.
   const std::vector<std::pair<int, int>>& excludedCollisionPairs() const { return excluded_pairs_; }
   /// 64-bit FNV-1a hash of the URDF and sidecar text: a changed model never matches an old cache.
@@ -123,7 +131,7 @@ class HandModel {
   std::vector<Joint> joints_;
   std::vector<int> joint_order_;
   std::vector<int> actuated_;
-  Eigen::VectorXd lower_, upper_, open_;
+  Eigen::VectorXd lower_, upper_, open_, max_velocity_, max_acceleration_;
   std::vector<FingertipFrame> fingertips_;
   std::vector<std::pair<int, int>> excluded_pairs_;
   std::uint64_t content_hash_ = 0;

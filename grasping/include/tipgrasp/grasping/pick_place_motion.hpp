@@ -1,0 +1,108 @@
+#pragma once
+/// The motion of one pick-and-place: home → pre-grasp → grasp → close → lift → bin → release, as timed
+/// joint trajectories of the arm and the hand, collision-checked densely (no point of the arm, the hand or
+/// the carried object moves more than MotionOptions::max_point_step between two checks) and within the
+/// arm's and the hand's velocity and acceleration limits (kinematics/joint_trajectory.hpp).
+///
+/// Frames: W the world, O the object (on the table at X_WO), H the hand's root. Units: metres, radians,
+/// seconds.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/core/types.hpp"
+#include "tipgrasp/grasping/arm_grasp_check.hpp"
+#include "tipgrasp/kinematics/joint_trajectory.hpp"
+
+namespace tipgrasp::grasping {
+
+struct MotionOptions {
+  /// Largest displacement of any point of the arm, the hand or the carried object between two collision
+  /// checks, m (> 0). Default 0.01.
+  double max_point_step = 0.01;
+  /// The close: each fingertip's target this far past its contact, into the object along the contact
+  /// normal, m (≥ 0). Default 0.001 (the paper's 0.1 cm).
+  double squeeze = 0.001;
+  /// The release: each fingertip's target this far back out of the contact along its normal, m (> 0); the
+  /// fingers open as far towards it as their limits let, at least a quarter of it. Default 0.02.
+  double release_opening = 0.02;
+  /// The drop pose: the carried object's lowest point this far above the bin's rim, m (≥ 0). Default 0.03.
+  double drop_clearance = 0.03;
+  /// Via configurations tried per connection when the straight joint move collides: first the hand raised
+  /// by via_height over both ends, then seeded random ones within the limits (≥ 0). Default 24.
+  int via_attempts = 24;
+  /// How far the first via raises the hand over the start and the goal, m (> 0). Default 0.2.
+  double via_height = 0.2;
+  /// Largest fingertip residual accepted for the close and the release targets, m (> 0). Default 0.002.
+  double fingertip_tolerance = 0.002;
+};
+
+/// Throws InvalidArgument naming the first field outside its range.
+void checkMotionOptions(const MotionOptions& options);
+Json toJson(const MotionOptions& options);
+
+enum class MotionStatus {
+  Planned,
+  GraspNotExecutable,  ///< the arm check failed (ArmCheckResult::failure says which part)
+  HomeInCollision,     ///< the arm's home configuration collides
+  NoPathToPregrasp,    ///< no collision-free joint path from home to the pre-grasp
+  CloseUnreachable,    ///< the fingers cannot reach past the contacts (joint limits)
+  BinUnreachable,      ///< no collision-free arm configuration over the bin
+  NoPathToBin,         ///< no collision-free joint path from the lift to the drop pose
+  ReleaseUnreachable,  ///< the fingers cannot open, or opening collides
+};
+/// "planned", "grasp_not_executable", "home_in_collision", "no_path_to_pregrasp", "close_unreachable",
+/// "bin_unreachable", "no_path_to_bin", "release_unreachable".
+const char* toString(MotionStatus status);
+
+/// One segment of the motion: both groups' trajectories over the same duration (one of them held).
+struct MotionSegment {
+  /// "preshape", "to_pregrasp", "approach", "close", "lift", "to_bin", "release".
+  std::string name;
+  kinematics::JointTrajectory arm, hand;
+  /// The object moves with the hand during this segment.
+  bool object_in_hand = false;
+  double duration() const { return std::max(arm.duration(), hand.duration()); }
+};
+
+struct MotionSample {
+  Eigen::VectorXd q_arm, q_hand, qd_arm, qd_hand;
+  int segment = 0;
+};
+
+struct PickPlaceMotion {
+  MotionStatus status = MotionStatus::GraspNotExecutable;
+  bool planned() const { return status == MotionStatus::Planned; }
+  /// Why it failed, in words ("collision_on_approach: sdh_palm_link vs table", ...); empty when planned.
+  std::string reason;
+  ArmCheckResult arm_check;
+  std::vector<MotionSegment> segments;
+  /// The hand's grasp, close and release configurations, rad.
+  Eigen::VectorXd q_hand_grasp, q_hand_close, q_hand_release;
+  /// The object frame in H while it is carried (the grasp's X_OH inverted).
+  Pose X_HO = Pose::Identity();
+  /// Configurations checked for collisions, and via configurations tried.
+  int collision_checks = 0, vias_tried = 0;
+  double time_s = 0.0;  ///< wall-clock planning time, s
+
+  double duration() const;
+  /// The start time of segment `i`, s.
+  double segmentStart(int i) const;
+  /// Both groups at time t ∈ [0, duration()] (clamped).
+  MotionSample at(double t) const;
+};
+
+/// Plans the pick-and-place of `object` at X_WO grasped by the hand at (q_hand, X_OH) with its fingertips
+/// on `contacts` (object frame, outward normals, the hand's fingertip order), then dropped into the cell's
+/// bin. `scene`: the other objects (object frame; may be null). `rng` draws the random vias.
+PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectModel& object, const Pose& X_WO,
+                                 const Eigen::VectorXd& q_hand, const Pose& X_OH,
+                                 const std::vector<Contact>& contacts, const SceneObstacles* scene,
+                                 const ValidationOptions& validation, const MotionOptions& options, Rng& rng);
+
+Json toJson(const PickPlaceMotion& motion);
+
+}  // namespace tipgrasp::grasping
