@@ -25,5 +25,5 @@ target_link_libraries(rstar_codes PRIVATE tipgrasp::cli tipgrasp::learning tipgr
 target_compile_definitions(rstar_codes PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
 
 add_executable(bench_arm bench_arm.cpp)
-target_link_libraries(bench_arm PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp_warnings)
+target_link_libraries(bench_arm PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp::robot_io tipgrasp_warnings)
 target_compile_definitions(bench_arm PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")

@@ -26,6 +26,7 @@
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
+#include "tipgrasp/robot_io/mujoco_executor.hpp"
 
 namespace {
 
@@ -69,17 +70,20 @@ int main(int argc, char** argv) {
   const auto kdtree = learning::KdTreeHeuristic::loadOrBuild(hand, checker, {}, defaultCacheDirectory());
   const GraspPlanner planner(hand, checker, *kdtree);
   const auto arm = std::make_shared<const ArmGraspChecker>(cell, hand, planner.validator());
+  const robot_io::MujocoExecutor executor(cell, hand);
   const ObjectCatalog catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
 
-  std::printf("%-10s %6s %9s %9s %9s %9s %7s %7s %12s %14s %9s %9s %10s %10s\n", "object", "placed",
-              "free_med", "arm_med", "free_mean", "arm_mean", "ratio", "arm_ok", "free_ok", "trials_free",
-              "arm_share", "motion_ok", "motion_med", "duration");
+  std::printf("%-10s %6s %9s %9s %9s %9s %7s %7s %12s %14s %9s %9s %10s %10s %7s %9s %8s %8s\n", "object",
+              "placed", "free_med", "arm_med", "free_mean", "arm_mean", "ratio", "arm_ok", "free_ok",
+              "trials_free", "arm_share", "motion_ok", "motion_med", "duration", "sim_ok", "lift_slip",
+              "sim_rate", "sim_wall");
   for (const auto& name : objects) {
     const ObjectModel object = catalog.loadObject(name);
     const Hfts hfts = Hfts::build(object);
     Rng place_rng(fnv1a(name, static_cast<std::uint64_t>(envInt("SEED", 1))));
-    std::vector<double> t_free, t_arm, trials, arm_share, t_motion, durations;
-    int arm_ok = 0, free_ok = 0, motion_ok = 0;
+    std::vector<double> t_free, t_arm, trials, arm_share, t_motion, durations, lift_slip, sim_rate, sim_wall;
+    int arm_ok = 0, free_ok = 0, motion_ok = 0, sim_ok = 0;
+    std::string outcomes;
     for (int p = 0; p < placements; ++p) {
       const Pose X_WO =
           restingPoseOnTable(object, place_rng.uniform(cell->placement.x[0], cell->placement.x[1]),
@@ -122,6 +126,15 @@ int main(int argc, char** argv) {
         if (m.planned()) {
           ++motion_ok;
           durations.push_back(m.duration());
+          const auto e = executor.execute({{&object, X_WO}, {}, &m});
+          if (e.succeeded()) ++sim_ok;
+          outcomes += std::string(" ") + robot_io::toString(e.outcome);
+          lift_slip.push_back(e.lift_slip);
+          sim_rate.push_back(e.executed_s / e.wall_s);
+          sim_wall.push_back(e.wall_s);
+          if (envInt("VERBOSE", 0))
+            std::printf("  %s p%d: sim %s %s (lift slip %.4f m, carry slip %.4f m)\n", name.c_str(), p,
+                        robot_io::toString(e.outcome), e.reason.c_str(), e.lift_slip, e.carry_slip);
         } else if (envInt("VERBOSE", 0)) {
           std::printf("  %s p%d: motion %s: %s\n", name.c_str(), p, toString(m.status), m.reason.c_str());
         }
@@ -144,11 +157,12 @@ int main(int argc, char** argv) {
     std::snprintf(trials_text, sizeof trials_text, "%.1f±%.1f", mean(trials), stddev(trials));
     std::printf(
         "%-10s %6d %8.1fms %8.1fms %8.1fms %8.1fms %7.2f %4d/%-2d %9d/%-2d %14s %9.3f %6d/%-2d %8.1fms "
-        "%9.2fs\n",
+        "%9.2fs %4d/%-2d %7.1fmm %7.1fx %7.2fs\n",
         name.c_str(), placements, 1e3 * median(t_free), 1e3 * median(t_arm), 1e3 * mean(t_free),
         1e3 * mean(t_arm), median(t_arm) / std::max(1e-9, median(t_free)), arm_ok, placements, free_ok,
         placements, trials_text, mean(arm_share), motion_ok, arm_ok, 1e3 * median(t_motion),
-        median(durations));
+        median(durations), sim_ok, motion_ok, 1e3 * median(lift_slip), median(sim_rate), median(sim_wall));
+    std::printf("           outcomes:%s\n", outcomes.c_str());
     std::fflush(stdout);
   }
   return 0;

@@ -73,3 +73,10 @@ set_tests_properties(Example.PlanGraspFindsAGraspOnTheBox PROPERTIES TIMEOUT 300
 # No function in the libraries or apps is longer than 100 lines (scripts/function_lengths.py exits 1 and lists
 # those that are).
 add_test(NAME Codebase.NoFunctionOver100Lines COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/function_lengths.py --over 100)
+
+# Simulated execution (MuJoCo) of planned motions; the planner fixture of tests/grasping.
+find_package(mujoco 2.2 REQUIRED)
+tipgrasp_add_test(test_robot_io
+  SOURCES robot_io/test_mujoco_executor.cpp
+  LIBS tipgrasp::robot_io tipgrasp::learning mujoco::mujoco)
+target_include_directories(test_robot_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/grasping)

@@ -276,18 +276,17 @@ void checkMotionOptions(const MotionOptions& o) {
   requireOption(o.drop_clearance >= 0.0, "MotionOptions.drop_clearance", "m >= 0", o.drop_clearance);
   requireOption(o.via_attempts >= 0, "MotionOptions.via_attempts", ">= 0", o.via_attempts);
   requireOption(o.via_height > 0.0, "MotionOptions.via_height", "m > 0", o.via_height);
+  requireOption(o.speed_scale > 0.0 && o.speed_scale <= 1.0, "MotionOptions.speed_scale", "in (0, 1]",
+                o.speed_scale);
   requireOption(o.fingertip_tolerance > 0.0, "MotionOptions.fingertip_tolerance", "m > 0",
                 o.fingertip_tolerance);
 }
 
 Json toJson(const MotionOptions& o) {
-  return Json{{"max_point_step_m", o.max_point_step},
-              {"squeeze_m", o.squeeze},
-              {"release_opening_m", o.release_opening},
-              {"drop_clearance_m", o.drop_clearance},
-              {"via_attempts", o.via_attempts},
-              {"via_height_m", o.via_height},
-              {"fingertip_tolerance_m", o.fingertip_tolerance}};
+  return Json{{"max_point_step_m", o.max_point_step},   {"squeeze_m", o.squeeze},
+              {"release_opening_m", o.release_opening}, {"drop_clearance_m", o.drop_clearance},
+              {"via_attempts", o.via_attempts},         {"via_height_m", o.via_height},
+              {"speed_scale", o.speed_scale},           {"fingertip_tolerance_m", o.fingertip_tolerance}};
 }
 
 const char* toString(MotionStatus s) {
@@ -342,8 +341,9 @@ MotionSample PickPlaceMotion::at(double t) const {
 namespace {
 
 MotionSegment armSegment(const std::string& name, kinematics::JointPath path, const Eigen::VectorXd& q_hand,
-                         const kinematics::ArmModel& arm, bool carried) {
-  kinematics::JointTrajectory a(std::move(path), arm.velocityLimits(), arm.accelerationLimits());
+                         const kinematics::ArmModel& arm, bool carried, double scale) {
+  kinematics::JointTrajectory a(std::move(path), scale * arm.velocityLimits(),
+                                scale * scale * arm.accelerationLimits());
   auto h = kinematics::JointTrajectory::hold(q_hand, a.duration());
   return MotionSegment{name, std::move(a), std::move(h), carried};
 }
@@ -396,7 +396,7 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   const Eigen::VectorXd q_home = arm.homeConfiguration();
   const Eigen::VectorXd q_open = hand.openConfiguration();
   std::string pair;
-  if (planner.collides(q_home, q_open, false, pair) || planner.collides(q_home, q_hand, false, pair))
+  if (planner.collides(q_home, q_open, false, pair))
     return finish(failed(std::move(m), MotionStatus::HomeInCollision, pair));
   // Close and release targets: fingertips along the contact normals from where they are at the grasp.
   const auto close = planner.fingertipsMoved(q_hand, X_OH, contacts, -options.squeeze, 1.0);
@@ -409,23 +409,28 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   m.q_hand_release = *release;
 
   const auto& check = m.arm_check;
-  if (!planner.handPathClear(q_home, kinematics::JointPath({q_open, q_hand}), false, pair))
+  // The hand approaches pre-shaped with its fingertips backed off along the contact normals (the release's
+  // opening) and closes at the grasp: fingers that swept in at Θ would push the object with the links that
+  // the validation lets touch it.
+  const Eigen::VectorXd& q_pre = *release;
+  if (planner.collides(q_home, q_pre, false, pair) ||
+      !planner.handPathClear(q_home, kinematics::JointPath({q_open, q_pre}), false, pair))
     return finish(failed(std::move(m), MotionStatus::HomeInCollision, "preshape: " + pair));
-  m.segments.push_back(handSegment("preshape", q_home, q_open, q_hand, hand, false));
-  const auto to_pre = planner.connect(q_home, check.q_pregrasp, q_hand, false, pair);
+  m.segments.push_back(handSegment("preshape", q_home, q_open, q_pre, hand, false));
+  const auto to_pre = planner.connect(q_home, check.q_pregrasp, q_pre, false, pair);
   if (!to_pre) return finish(failed(std::move(m), MotionStatus::NoPathToPregrasp, pair));
-  m.segments.push_back(armSegment("to_pregrasp", *to_pre, q_hand, arm, false));
+  m.segments.push_back(armSegment("to_pregrasp", *to_pre, q_pre, arm, false, options.speed_scale));
   kinematics::JointPath approach(check.approach_path);
-  if (!planner.armPathClear(approach, q_hand, false, pair))
+  if (!planner.armPathClear(approach, q_pre, false, pair))
     return finish(failed(std::move(m), MotionStatus::GraspNotExecutable, "collision_on_approach: " + pair));
-  m.segments.push_back(armSegment("approach", approach, q_hand, arm, false));
-  if (!planner.handPathClear(check.q_grasp, kinematics::JointPath({q_hand, *close}), true, pair))
+  m.segments.push_back(armSegment("approach", approach, q_pre, arm, false, options.speed_scale));
+  if (!planner.handPathClear(check.q_grasp, kinematics::JointPath({q_pre, *close}), false, pair))
     return finish(failed(std::move(m), MotionStatus::CloseUnreachable, pair));
-  m.segments.push_back(handSegment("close", check.q_grasp, q_hand, *close, hand, true));
+  m.segments.push_back(handSegment("close", check.q_grasp, q_pre, *close, hand, true));
   kinematics::JointPath lift(check.lift_path);
   if (!planner.armPathClear(lift, *close, true, pair))
     return finish(failed(std::move(m), MotionStatus::GraspNotExecutable, "collision_on_lift: " + pair));
-  m.segments.push_back(armSegment("lift", lift, *close, arm, true));
+  m.segments.push_back(armSegment("lift", lift, *close, arm, true, options.speed_scale));
 
   std::optional<kinematics::JointPath> to_bin;
   std::string bin_reason = "no inverse-kinematics solution over the bin";
@@ -443,7 +448,7 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   if (!to_bin)
     return finish(failed(std::move(m), any_clear ? MotionStatus::NoPathToBin : MotionStatus::BinUnreachable,
                          bin_reason));
-  m.segments.push_back(armSegment("to_bin", *to_bin, *close, arm, true));
+  m.segments.push_back(armSegment("to_bin", *to_bin, *close, arm, true, options.speed_scale));
   const Eigen::VectorXd q_drop = to_bin->waypoints().back();
   if (!planner.handPathClear(q_drop, kinematics::JointPath({*close, *release}), true, pair))
     return finish(failed(std::move(m), MotionStatus::ReleaseUnreachable, pair));

@@ -26,8 +26,9 @@ struct MotionOptions {
   /// The close: each fingertip's target this far past its contact, into the object along the contact
   /// normal, m (≥ 0). Default 0.001 (the paper's 0.1 cm).
   double squeeze = 0.001;
-  /// The release: each fingertip's target this far back out of the contact along its normal, m (> 0); the
-  /// fingers open as far towards it as their limits let, at least a quarter of it. Default 0.02.
+  /// The pre-shape of the approach and the release: each fingertip's target this far back out of its contact
+  /// along the contact normal, m (> 0); the fingers open as far towards it as their limits let, at least a
+  /// quarter of it. Default 0.02.
   double release_opening = 0.02;
   /// The drop pose: the carried object's lowest point this far above the bin's rim, m (≥ 0). Default 0.03.
   double drop_clearance = 0.03;
@@ -36,6 +37,10 @@ struct MotionOptions {
   int via_attempts = 24;
   /// How far the first via raises the hand over the start and the goal, m (> 0). Default 0.2.
   double via_height = 0.2;
+  /// The arm's speed and acceleration as a share of its limits, (0, 1]: its velocity limits times
+  /// speed_scale and its acceleration limits times speed_scale² (the same path, slower in time by 1 /
+  /// speed_scale). Default 1.
+  double speed_scale = 1.0;
   /// Largest fingertip residual accepted for the close and the release targets, m (> 0). Default 0.002.
   double fingertip_tolerance = 0.002;
 };
@@ -80,7 +85,7 @@ struct PickPlaceMotion {
   std::string reason;
   ArmCheckResult arm_check;
   std::vector<MotionSegment> segments;
-  /// The hand's grasp, close and release configurations, rad.
+  /// The hand's grasp, close and release configurations, rad (the release is also the approach's pre-shape).
   Eigen::VectorXd q_hand_grasp, q_hand_close, q_hand_release;
   /// The object frame in H while it is carried (the grasp's X_OH inverted).
   Pose X_HO = Pose::Identity();

@@ -1,0 +1,69 @@
+#pragma once
+/// The executor interface: runs a pick-and-place motion (grasping/pick_place_motion.hpp) on a robot,
+/// simulated or real, and says how it went. Frames: W the world, O the object, H the hand's root. Units:
+/// metres, radians, seconds.
+
+#include <string>
+#include <vector>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/core/types.hpp"
+#include "tipgrasp/grasping/object_model.hpp"
+#include "tipgrasp/grasping/pick_place_motion.hpp"
+
+namespace tipgrasp::robot_io {
+
+enum class ExecutionOutcome {
+  Succeeded,            ///< the object ended in the bin
+  Unreachable,          ///< no motion (the motion's status says why); nothing was run
+  TippedBeforeContact,  ///< the object moved before the fingers had closed on it
+  Slipped,              ///< the object left the hand during the lift or the carry
+  NotInBin,             ///< released, but not inside the bin when it came to rest
+};
+/// "succeeded", "unreachable", "tipped_before_contact", "slipped", "not_in_bin".
+const char* toString(ExecutionOutcome outcome);
+
+/// One object of the scene the executor runs in, resting at X_WO.
+struct SceneObject {
+  const grasping::ObjectModel* object = nullptr;
+  Pose X_WO = Pose::Identity();
+};
+
+struct ExecutionRequest {
+  /// The object to pick and its pose; it must outlive the call.
+  SceneObject target;
+  /// Other objects on the table (may be empty).
+  std::vector<SceneObject> others;
+  /// A planned motion (motion.planned()); an unplanned one gives Unreachable.
+  const grasping::PickPlaceMotion* motion = nullptr;
+};
+
+struct ExecutionResult {
+  ExecutionOutcome outcome = ExecutionOutcome::Unreachable;
+  bool succeeded() const { return outcome == ExecutionOutcome::Succeeded; }
+  std::string reason;
+  /// Largest displacement of the object's centre of mass in the hand frame during the lift and during the
+  /// carry to the bin, from where it was when the fingers had closed, m.
+  double lift_slip = 0.0, carry_slip = 0.0;
+  /// Largest displacement of the object from its resting pose before the fingers began to close, m.
+  double push_before_contact = 0.0;
+  /// The object's centre of mass inside the bin's inner volume at the end.
+  bool in_bin = false;
+  /// The object's final pose.
+  Pose X_WO_final = Pose::Identity();
+  /// Simulated (or executed) time and the wall-clock time it took, s.
+  double executed_s = 0.0, wall_s = 0.0;
+};
+
+Json toJson(const ExecutionResult& result);
+
+/// Runs motions. Implementations: MujocoExecutor (simulated); hardware drivers follow.
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  /// "sim" for the simulator; a driver's name for hardware.
+  virtual std::string name() const = 0;
+  virtual ExecutionResult execute(const ExecutionRequest& request) const = 0;
+};
+
+}  // namespace tipgrasp::robot_io
