@@ -206,7 +206,7 @@ class MotionPlanner {
 
   // Arm configurations that hold the carried object over the bin's centre, its lowest point drop_clearance
   // over the rim: the lift's hand orientation turned about W's z in steps of 45°, nearest solutions first.
-  std::vector<Eigen::VectorXd> dropConfigurations(const Eigen::VectorXd& q_lift) const {
+  std::vector<std::pair<Eigen::VectorXd, Pose>> dropConfigurations(const Eigen::VectorXd& q_lift) const {
     const auto& cell = checker_.cell();
     const Pose X_WH_lift = cell.X_WH(q_lift);
     const Pose X_WObj = X_WH_lift * X_HO_;
@@ -221,7 +221,7 @@ class MotionPlanner {
     const Eigen::Vector3d bin_W = cell.bin.X_WBin.translation();
     const double rim = bin_W.z() + cell.bin.size.z();
     const Eigen::Vector3d target(bin_W.x(), bin_W.y(), com_W.z() + (rim + options_.drop_clearance - lowest));
-    std::vector<Eigen::VectorXd> out;
+    std::vector<std::pair<Eigen::VectorXd, Pose>> out;
     for (double yaw : {0.0, 0.25, -0.25, 0.5, -0.5, 0.75, -0.75, 1.0}) {
       Pose turn = Pose::Identity();
       turn.linear() = Eigen::AngleAxisd(yaw * std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -231,9 +231,51 @@ class MotionPlanner {
       o.include_turn_equivalents = false;
       o.max_solutions = 2;
       const auto ik = kinematics::inverseKinematics(arm_, cell.X_BT(turn * X_WH_lift), o);
-      for (const auto& q : ik.solutions) out.push_back(q);
+      for (const auto& q : ik.solutions) out.emplace_back(q, turn * X_WH_lift);
     }
     return out;
+  }
+
+  // A carry that keeps the hand level, so that gravity keeps its direction in the hand: up to the higher of
+  // the lift's and the drop's heights, across to over the drop while turning about W's z, down to the drop;
+  // IK points every 2 cm and 3°, each nearest the last. Null (with `reason`) if the IK leaves its branch or
+  // the path collides.
+  std::optional<kinematics::JointPath> levelCarry(const Eigen::VectorXd& q_lift, const Pose& X_WH_drop,
+                                                  const Eigen::VectorXd& q_hand, std::string& reason) {
+    const Pose X_WH_lift = checker_.cell().X_WH(q_lift);
+    const Eigen::Matrix3d turn = X_WH_drop.linear() * X_WH_lift.linear().transpose();
+    if (std::abs(turn(2, 2) - 1.0) > 1e-9) return std::nullopt;  // not a turn about z
+    const double yaw = std::atan2(turn(1, 0), turn(0, 0));
+    const Eigen::Vector3d a = X_WH_lift.translation(), d = X_WH_drop.translation();
+    const double h = std::max(a.z(), d.z());
+    const std::vector<Eigen::Vector3d> corners{a, {a.x(), a.y(), h}, {d.x(), d.y(), h}, d};
+    std::vector<Eigen::VectorXd> waypoints{q_lift};
+    kinematics::ArmIkOptions o;
+    o.max_solutions = 1;
+    for (std::size_t leg = 0; leg + 1 < corners.size(); ++leg) {
+      const Eigen::Vector3d step = corners[leg + 1] - corners[leg];
+      const double leg_yaw = leg == 1 ? yaw : 0.0, yaw_before = leg < 2 ? 0.0 : yaw;
+      const int n = static_cast<int>(std::ceil(std::max(step.norm() / 0.02, std::abs(leg_yaw) / 0.05)));
+      for (int k = 1; k <= n; ++k) {
+        const double t = static_cast<double>(k) / n;
+        Pose X = Pose::Identity();
+        X.linear() =
+            Eigen::AngleAxisd(yaw_before + t * leg_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+            X_WH_lift.linear();
+        X.translation() = corners[leg] + t * step;
+        o.seed = waypoints.back();
+        const auto ik = kinematics::inverseKinematics(arm_, checker_.cell().X_BT(X), o);
+        if (!ik.solved() ||
+            (ik.solutions[0] - waypoints.back()).cwiseAbs().maxCoeff() > checker_.options().max_joint_step) {
+          reason = "the level carry leaves its inverse-kinematics branch";
+          return std::nullopt;
+        }
+        waypoints.push_back(ik.solutions[0]);
+      }
+    }
+    kinematics::JointPath path(waypoints);
+    if (!withinLimits(path) || !armPathClear(path, q_hand, true, reason)) return std::nullopt;
+    return path;
   }
 
   bool withinLimits(const kinematics::JointPath& path) const {
@@ -435,13 +477,16 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   std::optional<kinematics::JointPath> to_bin;
   std::string bin_reason = "no inverse-kinematics solution over the bin";
   bool any_clear = false;
-  for (const auto& q_drop : planner.dropConfigurations(check.q_lift)) {
+  for (const auto& [q_drop, X_WH_drop] : planner.dropConfigurations(check.q_lift)) {
     if (planner.collides(q_drop, *close, true, pair)) {
       if (!any_clear) bin_reason = "over the bin: " + pair;
       continue;
     }
     any_clear = true;
-    to_bin = planner.connect(check.q_lift, q_drop, *close, true, pair);
+    // Level first; else any collision-free joint path.
+    to_bin = planner.levelCarry(check.q_lift, X_WH_drop, *close, pair);
+    m.level_carry = to_bin.has_value();
+    if (!to_bin) to_bin = planner.connect(check.q_lift, q_drop, *close, true, pair);
     if (to_bin) break;
     bin_reason = pair;
   }
@@ -467,10 +512,15 @@ Json toJson(const PickPlaceMotion& m) {
              {"object_in_hand", s.object_in_hand}});
   std::size_t waypoints = 0;
   for (const auto& s : m.segments) waypoints += s.arm.path().waypoints().size();
-  return Json{{"status", toString(m.status)}, {"reason", m.reason},
-              {"duration_s", m.duration()},   {"waypoints", waypoints},
-              {"segments", segments},         {"collision_checks", m.collision_checks},
-              {"vias_tried", m.vias_tried},   {"time_s", m.time_s}};
+  return Json{{"status", toString(m.status)},
+              {"reason", m.reason},
+              {"duration_s", m.duration()},
+              {"waypoints", waypoints},
+              {"segments", segments},
+              {"collision_checks", m.collision_checks},
+              {"vias_tried", m.vias_tried},
+              {"level_carry", m.level_carry},
+              {"time_s", m.time_s}};
 }
 
 }  // namespace tipgrasp::grasping

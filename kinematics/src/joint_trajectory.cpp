@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -67,28 +68,29 @@ int JointPath::piece(double s) const {
   return std::clamp(i, 0, numPieces() - 1);
 }
 
-Eigen::VectorXd JointPath::position(double s) const {
+std::pair<const Eigen::MatrixX4d*, double> JointPath::local(double s) const {
   const int i = piece(s);
-  if (i < 0) return waypoints_.front();
-  const auto& c = coefficients_[static_cast<std::size_t>(i)];
-  const double u = std::clamp(s, 0.0, length()) - knots_[static_cast<std::size_t>(i)];
-  return c.col(0) + u * (c.col(1) + u * (c.col(2) + u * c.col(3)));
+  if (i < 0) return {nullptr, 0.0};
+  return {&coefficients_[static_cast<std::size_t>(i)],
+          std::clamp(s, 0.0, length()) - knots_[static_cast<std::size_t>(i)]};
+}
+
+Eigen::VectorXd JointPath::position(double s) const {
+  const auto [c, u] = local(s);
+  if (!c) return waypoints_.front();
+  return c->col(0) + u * (c->col(1) + u * (c->col(2) + u * c->col(3)));
 }
 
 Eigen::VectorXd JointPath::derivative(double s) const {
-  const int i = piece(s);
-  if (i < 0) return Eigen::VectorXd::Zero(numJoints());
-  const auto& c = coefficients_[static_cast<std::size_t>(i)];
-  const double u = std::clamp(s, 0.0, length()) - knots_[static_cast<std::size_t>(i)];
-  return c.col(1) + u * (2.0 * c.col(2) + 3.0 * u * c.col(3));
+  const auto [c, u] = local(s);
+  if (!c) return Eigen::VectorXd::Zero(numJoints());
+  return c->col(1) + u * (2.0 * c->col(2) + 3.0 * u * c->col(3));
 }
 
 Eigen::VectorXd JointPath::secondDerivative(double s) const {
-  const int i = piece(s);
-  if (i < 0) return Eigen::VectorXd::Zero(numJoints());
-  const auto& c = coefficients_[static_cast<std::size_t>(i)];
-  const double u = std::clamp(s, 0.0, length()) - knots_[static_cast<std::size_t>(i)];
-  return 2.0 * c.col(2) + 6.0 * u * c.col(3);
+  const auto [c, u] = local(s);
+  if (!c) return Eigen::VectorXd::Zero(numJoints());
+  return 2.0 * c->col(2) + 6.0 * u * c->col(3);
 }
 
 Eigen::VectorXd JointPath::maxAbsDerivative() const {

@@ -89,6 +89,8 @@ struct PickPlaceMotion {
   Eigen::VectorXd q_hand_grasp, q_hand_close, q_hand_release;
   /// The object frame in H while it is carried (the grasp's X_OH inverted).
   Pose X_HO = Pose::Identity();
+  /// The carry to the bin kept the hand level (turning about W's z only); else it is a joint-space move.
+  bool level_carry = false;
   /// Configurations checked for collisions, and via configurations tried.
   int collision_checks = 0, vias_tried = 0;
   double time_s = 0.0;  ///< wall-clock planning time, s

@@ -9,6 +9,7 @@
 /// |q''_j| over each cubic piece. Units: rad (m), s.
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 namespace tipgrasp::kinematics {
@@ -37,6 +38,8 @@ class JointPath {
 
  private:
   int piece(double s) const;
+  /// The piece's coefficients at s and u = s − its knot (null for a single point).
+  std::pair<const Eigen::MatrixX4d*, double> local(double s) const;
   std::vector<Eigen::VectorXd> waypoints_;
   std::vector<double> knots_;
   /// Per piece: q(u) = c0 + c1 u + c2 u² + c3 u³, u = s − s_i; columns c0..c3.
