@@ -29,6 +29,7 @@ tipgrasp_add_test(test_kinematics
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
           apps/test_evolve_commands.cpp apps/test_plots.cpp apps/test_perception_commands.cpp apps/test_cli.cpp apps/test_readme.cpp apps/test_evolve_config.cpp
+          apps/test_execute_commands.cpp
   LIBS tipgrasp::cli tipgrasp::perception opencv_imgcodecs opencv_core)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(test_apps SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

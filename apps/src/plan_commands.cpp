@@ -143,12 +143,14 @@ learning::Experience experienceOf(const grasping::ObjectModel& object, const gra
 }
 
 std::int64_t recordExperience(const std::filesystem::path& memory_file, const kinematics::HandModel& hand,
-                              const grasping::ObjectModel& object, const grasping::PlanResult& plan) {
+                              const grasping::ObjectModel& object, const grasping::PlanResult& plan,
+                              const std::string& outcome) {
   if (memory_file.empty())
     throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory)", "none"));
   auto e = experienceOf(object, plan, 0);
   const auto memory = learning::Memory::open(memory_file, hand);
   e.generation = memory->latestGeneration().value_or(0);
+  e.outcome = outcome;
   return memory->addExperience(e);
 }
 

@@ -16,7 +16,8 @@ namespace {
 
 constexpr const char* kFormat = "tipgrasp-memory";
 // 2: experiences keep their contacts (a nullable BLOB of f × 6 doubles: p then n of each, object frame).
-constexpr int kSchemaVersion = 2;
+// 3: experiences keep the outcome of their execution (nullable TEXT: NULL when planned only).
+constexpr int kSchemaVersion = 3;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -30,7 +31,7 @@ CREATE TABLE IF NOT EXISTS manifold_history(generation INTEGER PRIMARY KEY, rows
   cols INTEGER NOT NULL, data BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS experiences(id INTEGER PRIMARY KEY AUTOINCREMENT, object TEXT NOT NULL, q BLOB NOT NULL,
   centroid_distance REAL NOT NULL, q1 REAL NOT NULL, epsilon REAL NOT NULL, generation INTEGER NOT NULL,
-  consumed_by INTEGER, created TEXT NOT NULL, contacts BLOB);
+  consumed_by INTEGER, created TEXT NOT NULL, contacts BLOB, outcome TEXT);
 CREATE INDEX IF NOT EXISTS experiences_pending ON experiences(consumed_by);
 CREATE TABLE IF NOT EXISTS models(kind TEXT PRIMARY KEY, generation INTEGER NOT NULL, data BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS evaluations(generation INTEGER NOT NULL, object TEXT NOT NULL, heuristic TEXT NOT NULL,
@@ -226,8 +227,9 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
     Stmt s(db, "SELECT key, value FROM meta");
     while (s.step()) meta[s.text(0)] = s.text(1);
   }
-  const bool schema_one = meta["schema_version"] == "1";
-  if (meta["format"] != kFormat || (meta["schema_version"] != std::to_string(kSchemaVersion) && !schema_one))
+  const std::string version = meta["schema_version"];
+  const bool older = version == "1" || version == "2";
+  if (meta["format"] != kFormat || (version != std::to_string(kSchemaVersion) && !older))
     throw FileError(describeMismatch(
         "memory database " + db.file, std::string(kFormat) + " schema " + std::to_string(kSchemaVersion),
         "format '" + meta["format"] + "' schema '" + meta["schema_version"] + "'"));
@@ -236,9 +238,10 @@ std::unique_ptr<Memory> Memory::open(const std::filesystem::path& file, const ki
                                      "a memory of hand '" + hand.name() + "' (content hash " + hash + ")",
                                      "a memory of hand '" + meta["hand_name"] + "' (content hash " +
                                          meta["hand_hash"] + "); use another --memory file for this hand"));
-  if (schema_one) {  // upgrade (only a memory of this hand): experiences gain their contacts
+  if (older) {  // upgrade (only a memory of this hand): experiences gain their contacts (1) and outcome (2)
     Transaction t(db);
-    db.exec("ALTER TABLE experiences ADD COLUMN contacts BLOB");
+    if (version == "1") db.exec("ALTER TABLE experiences ADD COLUMN contacts BLOB");
+    db.exec("ALTER TABLE experiences ADD COLUMN outcome TEXT");
     Stmt up(db, "UPDATE meta SET value = ? WHERE key = 'schema_version'");
     up.bind(1, std::to_string(kSchemaVersion)).run();
     t.commit();
@@ -318,7 +321,7 @@ std::int64_t Memory::addExperience(const Experience& e) {
   Stmt s(
       *db_,
       "INSERT INTO experiences(object, q, centroid_distance, q1, epsilon, generation, consumed_by, created, "
-      "contacts) VALUES (?, ?, ?, ?, ?, ?, NULL, ?, ?)");
+      "contacts, outcome) VALUES (?, ?, ?, ?, ?, ?, NULL, ?, ?, ?)");
   s.bind(1, e.object)
       .bindBlob(2, e.q.data(), sizeof(double) * static_cast<std::size_t>(e.q.size()))
       .bind(3, e.centroid_distance)
@@ -330,6 +333,10 @@ std::int64_t Memory::addExperience(const Experience& e) {
     s.bindNull(8);
   else
     s.bindBlob(8, contacts.data(), sizeof(double) * contacts.size());
+  if (e.outcome.empty())
+    s.bindNull(9);
+  else
+    s.bind(9, e.outcome);
   s.run();
   return sqlite3_last_insert_rowid(db_->db);
 }
@@ -352,6 +359,7 @@ std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof
       for (int i = 0; i < fingertips; ++i)
         e.contacts.push_back(Contact{c.col(i).head<3>(), c.col(i).tail<3>()});
     }
+    if (!s.isNull(8)) e.outcome = s.text(8);
     out.push_back(std::move(e));
   }
   return out;
@@ -359,18 +367,19 @@ std::vector<Experience> readExperiences(Memory::Db& db, const char* sql, int dof
 }  // namespace
 
 std::vector<Experience> Memory::pendingExperiences() const {
-  return readExperiences(
-      *db_,
-      "SELECT id, object, q, centroid_distance, q1, epsilon, generation, contacts FROM experiences WHERE "
-      "consumed_by IS NULL ORDER BY id",
-      dof_, fingertips_);
+  return readExperiences(*db_,
+                         "SELECT id, object, q, centroid_distance, q1, epsilon, generation, contacts, "
+                         "outcome FROM experiences WHERE "
+                         "consumed_by IS NULL ORDER BY id",
+                         dof_, fingertips_);
 }
 
 std::vector<Experience> Memory::allExperiences() const {
-  return readExperiences(*db_,
-                         "SELECT id, object, q, centroid_distance, q1, epsilon, generation, contacts FROM "
-                         "experiences ORDER BY id",
-                         dof_, fingertips_);
+  return readExperiences(
+      *db_,
+      "SELECT id, object, q, centroid_distance, q1, epsilon, generation, contacts, outcome FROM "
+      "experiences ORDER BY id",
+      dof_, fingertips_);
 }
 
 void Memory::commitGeneration(const GenerationRecord& r, const Eigen::MatrixXd& M,

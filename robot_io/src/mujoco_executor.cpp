@@ -105,6 +105,18 @@ class Simulation {
   Pose X_WObject(std::size_t i = 0) const { return bodyPose(data_.get(), object_body_[i]); }
   Eigen::Vector3d com(std::size_t i = 0) const { return comOf(data_.get(), object_body_[i]); }
   double timestep() const { return model_->opt.timestep; }
+  // The robot and the objects now.
+  ExecutionSnapshot snapshot(const std::string& name, const Eigen::VectorXd& q_arm) const {
+    ExecutionSnapshot s{name, time(), q_arm, Eigen::VectorXd::Zero(hand_.numActuated()), {}};
+    for (std::size_t j = 0; j < hand_.joints().size(); ++j) {  // each actuated joint's first driven joint
+      const auto& joint = hand_.joints()[j];
+      if (hand_qpos_[j] >= 0 && joint.source >= 0 && joint.multiplier != 0.0 &&
+          j == firstDriven(joint.source))
+        s.q_hand[joint.source] = (data_->qpos[hand_qpos_[j]] - joint.offset) / joint.multiplier;
+    }
+    for (std::size_t i = 0; i < object_body_.size(); ++i) s.X_WO.push_back(X_WObject(i));
+    return s;
+  }
 
  private:
   ModelPtr model_;
@@ -112,6 +124,12 @@ class Simulation {
   const kinematics::HandModel& hand_;
   std::vector<int> arm_qpos_, arm_dof_, hand_qpos_, object_body_;
   int hand_root_ = 0;
+
+  std::size_t firstDriven(int source) const {
+    for (std::size_t j = 0; j < hand_.joints().size(); ++j)
+      if (hand_qpos_[j] >= 0 && hand_.joints()[j].source == source) return j;
+    return hand_.joints().size();
+  }
 };
 
 }  // namespace
@@ -225,17 +243,26 @@ ExecutionResult MujocoExecutor::execute(const ExecutionRequest& request) const {
   sim.command(first.q_arm, first.qd_arm, first.q_hand);
   sim.setHand(first.q_hand);
   sim.forward();
+  r.snapshots.push_back(sim.snapshot("start", first.q_arm));
   const Eigen::Vector3d com0 = sim.com();
   const double t_close = motion.segmentStart(3), t_lift = motion.segmentStart(4),
                t_carry = motion.segmentStart(5), t_release = motion.segmentStart(6),
                t_end = motion.duration() + options_.settle_time;
   Eigen::Vector3d com_H0 = Eigen::Vector3d::Zero();
   bool gripped = false;
+  std::size_t next_end = 0;  // the segment whose end is the next snapshot
+  Eigen::VectorXd q_arm = first.q_arm;
   while (sim.time() < t_end) {
     const double t = sim.time();
     const auto s = motion.at(t);
+    q_arm = s.q_arm;
     sim.command(s.q_arm, t < motion.duration() ? s.qd_arm : Eigen::VectorXd::Zero(s.qd_arm.size()), s.q_hand);
     sim.step();
+    for (;
+         next_end < motion.segments.size() &&
+         sim.time() >= motion.segmentStart(static_cast<int>(next_end)) + motion.segments[next_end].duration();
+         ++next_end)
+      r.snapshots.push_back(sim.snapshot(motion.segments[next_end].name, q_arm));
     if (sim.time() < t_lift) {
       if (sim.time() < t_close)
         r.push_before_contact = std::max(r.push_before_contact, (sim.com() - com0).norm());
@@ -262,6 +289,7 @@ ExecutionResult MujocoExecutor::execute(const ExecutionRequest& request) const {
       }
     }
   }
+  r.snapshots.push_back(sim.snapshot(r.reason.empty() ? "end" : "stopped", q_arm));
   r.X_WO_final = sim.X_WObject();
   r.in_bin = cell_->bin.contains(sim.com());
   if (r.reason.empty()) {

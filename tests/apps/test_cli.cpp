@@ -31,6 +31,12 @@ TEST(Cli, EveryBadFlagValueExitsTwoWithAMessageNamingItAndTheValue) {
       {"fk --q 0.1,abc", {"--q", "abc"}},
       {"quality --contacts /nonexistent/contacts.json", {"/nonexistent/contacts.json"}},
       {"nosuchcommand", {"nosuchcommand"}},
+      {"execute --object box --pose 5,5,0", {"--pose", "off the table"}},
+      {"execute --object box --pose 0.1,abc,0", {"--pose", "abc"}},
+      {"execute --object box --pose 0.1,0.1", {"--pose", "2 numbers"}},
+      {"execute --object box --executor robot", {"--executor", "robot"}},
+      {"execute --object box --max-trials 0", {"--max-trials", "0"}},
+      {"execute --object box --cell /nonexistent/cell.json", {"/nonexistent/cell.json"}},
   };
   for (const auto& c : calls) {
     const auto r = cli(c.args);

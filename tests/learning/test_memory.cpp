@@ -254,7 +254,7 @@ TEST(Memory, ExperienceContactsRoundTripAndBadOnesAreRefused) {
 // A memory of schema 1 (experiences without contacts, as sessions before this one wrote them) is upgraded in
 // place when opened for its hand and keeps everything; for another hand, or with a schema this build does not
 // know, it is refused and left alone.
-TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
+TEST(Memory, OlderSchemasAreUpgradedAndUnknownSchemasRefused) {
   const FreshFile file("schema");
   {
     auto m = Memory::open(file, sdh());
@@ -281,9 +281,10 @@ TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
     sqlite3_close(db);
     return v;
   };
-  // Back to schema 1 as it was written: no contacts column.
-  sql("ALTER TABLE experiences DROP COLUMN contacts; UPDATE meta SET value = '1' WHERE key = "
-      "'schema_version';");
+  // Back to schema 1 as it was written: no contacts column, no outcome column.
+  sql("ALTER TABLE experiences DROP COLUMN contacts; ALTER TABLE experiences DROP COLUMN outcome; UPDATE "
+      "meta "
+      "SET value = '1' WHERE key = 'schema_version';");
   ASSERT_EQ(schema(), "1");
   const auto other = kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_TEST_DATA_DIR) +
                                                          "/hands/four_finger/four_finger.urdf");
@@ -291,25 +292,39 @@ TEST(Memory, SchemaOneIsUpgradedAndUnknownSchemasRefused) {
   EXPECT_EQ(schema(), "1");  // another hand's memory is refused before anything is changed
   {
     auto m = Memory::open(file, sdh());
-    EXPECT_EQ(schema(), "2");
+    EXPECT_EQ(schema(), "3");
     const auto old = m->allExperiences();
     ASSERT_EQ(old.size(), 1u);
     EXPECT_EQ(old[0].q, experience(0.1).q);
     EXPECT_TRUE(old[0].contacts.empty());
+    EXPECT_TRUE(old[0].outcome.empty());
     EXPECT_EQ(m->manifold(), Eigen::MatrixXd::Constant(7, 50, 0.3));
     auto e = experience(0.2);
     e.contacts.assign(3, Contact{Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d::UnitX()});
+    e.outcome = "succeeded";
     m->addExperience(e);
     EXPECT_EQ(m->allExperiences().at(1).contacts.size(), 3u);
+    EXPECT_EQ(m->allExperiences().at(1).outcome, "succeeded");
   }
-  sql("UPDATE meta SET value = '3' WHERE key = 'schema_version';");
+  // Schema 2 (contacts, no outcome) gains the outcome column and keeps what it had.
+  sql("ALTER TABLE experiences DROP COLUMN outcome; UPDATE meta SET value = '2' WHERE key = "
+      "'schema_version';");
+  {
+    auto m = Memory::open(file, sdh());
+    EXPECT_EQ(schema(), "3");
+    const auto kept = m->allExperiences();
+    ASSERT_EQ(kept.size(), 2u);
+    EXPECT_EQ(kept[1].contacts.size(), 3u);
+    EXPECT_TRUE(kept[1].outcome.empty());  // the column was dropped with its value
+  }
+  sql("UPDATE meta SET value = '4' WHERE key = 'schema_version';");
   try {
     Memory::open(file, sdh());
     FAIL();
   } catch (const FileError& e) {
-    EXPECT_NE(std::string(e.what()).find("schema '3'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("schema '4'"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(schema(), "3");
+  EXPECT_EQ(schema(), "4");
 }
 
 // Kill a writer with SIGKILL at seeded random moments; every time the memory must open, pass the integrity

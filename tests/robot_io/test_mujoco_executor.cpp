@@ -116,6 +116,28 @@ TEST(MujocoExecutor, AForceClosureGraspLiftsTheBox) {
   EXPECT_NE(r.outcome, ExecutionOutcome::TippedBeforeContact);
   EXPECT_EQ(r.reason.find("during the lift"), std::string::npos) << r.reason;
   EXPECT_GT(r.executed_s, p.motion.segmentStart(5));
+  // The snapshots: the start, each segment's end as far as the run went, then "end" (or "stopped"); the arm
+  // where the motion has it then (its tip within 3 mm of the motion's at the segment's end: one 1 ms step),
+  // the object where the request put it until the fingers close.
+  ASSERT_GE(r.snapshots.size(), 3u);
+  EXPECT_EQ(r.snapshots.front().name, "start");
+  EXPECT_EQ(r.snapshots.back().name, r.succeeded() ? "end" : "stopped");
+  EXPECT_TRUE((r.snapshots.front().X_WO.at(0).matrix() - p.X_WO.matrix()).isZero(1e-9));
+  const auto& cell = *defaultCell();
+  for (std::size_t k = 1; k + 1 < r.snapshots.size(); ++k) {
+    const auto& snap = r.snapshots[k];
+    const auto& segment = p.motion.segments.at(k - 1);
+    EXPECT_EQ(snap.name, segment.name);
+    const double t_end = p.motion.segmentStart(static_cast<int>(k - 1)) + segment.duration();
+    EXPECT_GE(snap.t, t_end - 1e-9);
+    EXPECT_LT(snap.t, t_end + 0.0025);
+    const Eigen::Vector3d tip = cell.X_WH(snap.q_arm).translation(),
+                          planned = cell.X_WH(p.motion.at(t_end).q_arm).translation();
+    EXPECT_LT((tip - planned).norm(), 0.003) << snap.name;
+    if (segment.name == "preshape" || segment.name == "approach") {
+      EXPECT_LT((snap.X_WO.at(0).translation() - p.X_WO.translation()).norm(), 0.002) << snap.name;
+    }
+  }
   // The same request, the same result to the bit.
   const auto again = executor.execute({{&p.object, p.X_WO}, {}, &p.motion});
   EXPECT_EQ(again.outcome, r.outcome);

@@ -23,6 +23,7 @@ Command addCompareEvolutions(CLI::App& app);
 Command addSimulateScene(CLI::App& app);
 Command addPerceive(CLI::App& app);
 Command addRun(CLI::App& app);
+Command addExecute(CLI::App& app);
 
 /// Prints `text` and, unless `file` is empty, writes it there too (FileError if it cannot).
 void printAndWrite(const std::string& text, const std::string& file);

@@ -44,10 +44,12 @@ learning::Experience experienceOf(const grasping::ObjectModel& object, const gra
 
 /// `tipgrasp plan --record`: stores a found grasp in the memory at `memory` (created if absent) as an
 /// experience in M_E (the next `tipgrasp evolve` generation dreams on it, whatever the object) and M*_E (R*
-/// learns from it when next trained); committed before returning. Returns its id. Throws FileError for a
-/// memory of another hand or a corrupt one, InvalidArgument for a plan that found no grasp.
+/// learns from it when next trained); committed before returning. `outcome`: how its execution went
+/// (Experience::outcome; empty when planned only). Returns its id. Throws FileError for a memory of another
+/// hand or a corrupt one, InvalidArgument for a plan that found no grasp.
 std::int64_t recordExperience(const std::filesystem::path& memory, const kinematics::HandModel& hand,
-                              const grasping::ObjectModel& object, const grasping::PlanResult& plan);
+                              const grasping::ObjectModel& object, const grasping::PlanResult& plan,
+                              const std::string& outcome = "");
 
 struct DemoOptions {
   /// The paper's six evaluation objects.

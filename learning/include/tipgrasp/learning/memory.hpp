@@ -40,6 +40,9 @@ struct Experience {
   double q1 = 0;       ///< validation Q1 at the achieved contacts
   double epsilon = 0;  ///< metres
   int generation = 0;  ///< the generation whose heuristic planned it
+  /// How its execution went (robot_io's ExecutionOutcome name, "succeeded" for a grasp that put the object
+  /// in the bin in physics or on the robot); empty for a grasp that was planned only.
+  std::string outcome;
 };
 
 /// One generation's record (Algorithm 1's figures).

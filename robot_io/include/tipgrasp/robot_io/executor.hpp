@@ -3,6 +3,7 @@
 /// simulated or real, and says how it went. Frames: W the world, O the object, H the hand's root. Units:
 /// metres, radians, seconds.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,17 @@ struct ExecutionRequest {
   const grasping::PickPlaceMotion* motion = nullptr;
 };
 
+/// The robot and the objects at one instant of an execution.
+struct ExecutionSnapshot {
+  /// "start", a segment's name at its end ("preshape", ..., "release"), "stopped" where a failure cut the
+  /// run short, or "end" once the objects came to rest.
+  std::string name;
+  double t = 0.0;  ///< s since the start
+  Eigen::VectorXd q_arm, q_hand;
+  /// The objects' poses in W: the target first, then the others in the request's order.
+  std::vector<Pose> X_WO;
+};
+
 struct ExecutionResult {
   ExecutionOutcome outcome = ExecutionOutcome::Unreachable;
   bool succeeded() const { return outcome == ExecutionOutcome::Succeeded; }
@@ -53,6 +65,8 @@ struct ExecutionResult {
   Pose X_WO_final = Pose::Identity();
   /// Simulated (or executed) time and the wall-clock time it took, s.
   double executed_s = 0.0, wall_s = 0.0;
+  /// The key instants: the start, each segment's end and the end (for scene files of what happened).
+  std::vector<ExecutionSnapshot> snapshots;
 };
 
 Json toJson(const ExecutionResult& result);

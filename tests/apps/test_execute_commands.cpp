@@ -1,0 +1,117 @@
+// `tipgrasp execute` from the command line: a reachable box goes into the bin (its JSON says so and the
+// scene files show it: the object's vertices on the table at the start and inside the bin's walls, from the
+// cell file's numbers, at the end); --record stores a grasp only when it succeeded in physics, with its
+// outcome; an object out of the arm's reach is reported, not executed, and stores nothing.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli_runner.hpp"
+#include "tipgrasp/apps/execute_commands.hpp"
+#include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/kinematics/cell.hpp"
+#include "tipgrasp/learning/memory.hpp"
+
+namespace {
+
+using namespace tipgrasp;
+using tipgrasp::test::cli;
+
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& tag)
+      : path(std::filesystem::temp_directory_path() /
+             ("tipgrasp_exec_" + tag + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+// The grey (object) vertices of a cell scene PLY, world frame.
+std::vector<Eigen::Vector3d> objectVertices(const std::filesystem::path& ply) {
+  std::ifstream in(ply);
+  std::string line;
+  std::size_t vertices = 0;
+  while (std::getline(in, line) && line != "end_header")
+    if (line.rfind("element vertex ", 0) == 0) vertices = std::stoul(line.substr(15));
+  std::vector<Eigen::Vector3d> grey;
+  for (std::size_t i = 0; i < vertices; ++i) {
+    double x, y, z;
+    int r, g, b;
+    in >> x >> y >> z >> r >> g >> b;
+    if (r == 170 && g == 170 && b == 170) grey.emplace_back(x, y, z);
+  }
+  return grey;
+}
+
+TEST(ExecuteCommand, AReachableBoxEndsInTheBinAndItsFramesShowIt) {
+  const TempDir dir("box");
+  const auto frames = dir.path / "frames";
+  const auto r = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --frames " + frames.string() +
+                     " --json " + (dir.path / "r.json").string());
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const Json j = Json::parse(std::ifstream(dir.path / "r.json"));
+  EXPECT_EQ(j["status"], "succeeded");
+  EXPECT_GE(j["trials"].get<int>(), 1);
+  EXPECT_EQ(j["physics"]["outcome"], "succeeded");
+  EXPECT_TRUE(j["physics"]["in_bin"].get<bool>());
+  EXPECT_EQ(j["q_arm"].size(), 6u);
+  EXPECT_GT(j["motion"]["duration_s"].get<double>(), 1.0);
+  EXPECT_EQ(j["motion"]["key_configurations"].size(), 7u);  // one per segment
+  const auto files = j["frames"];
+  ASSERT_GE(files.size(), 9u);  // start, seven segment ends, end
+  const auto start = objectVertices(files.front().get<std::string>());
+  const auto end = objectVertices(files.back().get<std::string>());
+  ASSERT_FALSE(start.empty());
+  ASSERT_EQ(start.size(), end.size());
+  double z_min = 1e9;
+  for (const auto& v : start) z_min = std::min(z_min, v.z());
+  EXPECT_NEAR(z_min, 0.0, 0.002);  // resting on the table top
+  // Inside the bin's walls at the end, from the cell file's numbers (centre (0.62, 0.3), 0.3 m square, 1 cm
+  // walls, 1 cm floor).
+  const Json cell = Json::parse(std::ifstream(apps::defaultCellFile()));
+  const auto& bin = cell["bin"];
+  const double cx = bin["X_W"]["xyz"][0], cy = bin["X_W"]["xyz"][1],
+               half = 0.5 * bin["size"][0].get<double>(), wall = bin["wall"];
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& v : end) centroid += v / static_cast<double>(end.size());
+  EXPECT_LT(std::abs(centroid.x() - cx), half - wall);
+  EXPECT_LT(std::abs(centroid.y() - cy), half - wall);
+  EXPECT_GT(centroid.z(), wall);
+}
+
+TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
+  const TempDir dir("record");
+  const auto db = (dir.path / "memory.db").string();
+  const auto ok = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --record --memory " + db);
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  // The bundled cell with a table 1.6 m deep: its far end, 1.55 m from the arm's base, is beyond the KR5's
+  // reach (0.85 m, and the hand's 0.2 m).
+  Json cell = Json::parse(std::ifstream(apps::defaultCellFile()));
+  cell["arm"]["urdf"] = (apps::dataDirectory() / "arms/kr5/kr5.urdf").string();
+  cell["hand"]["urdf"] = (apps::dataDirectory() / "hands/sdh/sdh.urdf").string();
+  cell["table"]["X_W"]["xyz"] = Json::array({0.0, -0.4, -0.02});
+  cell["table"]["size"] = Json::array({0.9, 1.6, 0.04});
+  const auto cell_file = dir.path / "long_table.json";
+  std::ofstream(cell_file) << cell.dump();
+  const auto far = cli("execute --object box --cell " + cell_file.string() +
+                       " --pose 0,-1.0,0 --time-limit 0.3 --max-trials 1 --record --memory " + db);
+  EXPECT_EQ(far.code, 1) << far.err;
+  const Json j = Json::parse(far.out);
+  EXPECT_EQ(j["status"], "no_grasp");
+  EXPECT_TRUE(j["physics"].is_null());
+  EXPECT_TRUE(j["recorded_experience"].is_null());
+  const auto memory = learning::Memory::open(db, apps::loadHand("sdh"));
+  const auto experiences = memory->allExperiences();
+  ASSERT_EQ(experiences.size(), 1u);
+  EXPECT_EQ(experiences[0].object, "box");
+  EXPECT_EQ(experiences[0].outcome, "succeeded");
+  EXPECT_EQ(experiences[0].contacts.size(), 3u);
+}
+
+}  // namespace
