@@ -27,3 +27,6 @@ target_compile_definitions(rstar_codes PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DAT
 add_executable(bench_arm bench_arm.cpp)
 target_link_libraries(bench_arm PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp::robot_io tipgrasp_warnings)
 target_compile_definitions(bench_arm PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
+
+add_executable(bench_fig11 bench_fig11.cpp)
+target_link_libraries(bench_fig11 PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp::robot_io tipgrasp_warnings)

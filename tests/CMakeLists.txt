@@ -4,6 +4,23 @@ find_package(TBB REQUIRED)
 find_package(SQLite3 REQUIRED)
 include(GoogleTest)
 
+# How ctest runs a test program: each test case in its own process (TIPGRASP_TEST_SHARDS 0, the default: one
+# ctest entry per test), or the program in N gtest shards (GTEST_TOTAL_SHARDS), each process computing its
+# fixtures once for all of its tests (the sanitizer preset: bench/results/2026-12-23-sanitizer-shards).
+set(TIPGRASP_TEST_SHARDS 0 CACHE STRING "0: one ctest entry per test case; N > 0: each test program in N shards")
+function(tipgrasp_register_gtest name)
+  if(TIPGRASP_TEST_SHARDS GREATER 0)
+    math(EXPR last "${TIPGRASP_TEST_SHARDS} - 1")
+    foreach(k RANGE ${last})
+      add_test(NAME ${name}.shard${k} COMMAND ${name})
+      set_tests_properties(${name}.shard${k} PROPERTIES TIMEOUT 3000
+        ENVIRONMENT "GTEST_TOTAL_SHARDS=${TIPGRASP_TEST_SHARDS};GTEST_SHARD_INDEX=${k}")
+    endforeach()
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
+endfunction()
+
 # tipgrasp_add_test(<name> SOURCES ... LIBS ...)
 function(tipgrasp_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -12,7 +29,7 @@ function(tipgrasp_add_test name)
   target_compile_definitions(${name} PRIVATE
     TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}"
     TIPGRASP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  tipgrasp_register_gtest(${name})
 endfunction()
 
 tipgrasp_add_test(test_core

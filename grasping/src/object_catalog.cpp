@@ -47,6 +47,12 @@ ObjectCatalog ObjectCatalog::load(const std::filesystem::path& path) {
     }
     c.extra_scale = e.value("scale", 1.0);
     if (e.contains("com")) c.com = vector3FromJson(e["com"], where + ".com");
+    if (e.contains("mass_kg")) {
+      if (!e["mass_kg"].is_number() || !(e["mass_kg"].get<double>() > 0.0))
+        throw ModelError(
+            describeMismatch(where + " ('" + c.name + "').mass_kg", "a mass in kg > 0", e["mass_kg"].dump()));
+      c.mass = e["mass_kg"].get<double>();
+    }
     c.source = e.value("source", "");
     cat.entries_.push_back(std::move(c));
   }
@@ -74,6 +80,7 @@ ObjectModel ObjectCatalog::loadObject(const std::string& name, ObjectModelOption
   options.unit_scale = e.unit_scale;
   options.extra_scale = e.extra_scale;
   if (e.com) options.com = e.com;
+  if (e.mass) options.mass = e.mass;
   if (!e.file.empty()) return ObjectModel::fromFile(e.name, e.file, options);
   const std::string where = "catalog shape of '" + e.name + "'";
   const std::string type = e.shape.value("type", "");

@@ -4,6 +4,7 @@
 #include <octomap/octomap.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -17,6 +18,14 @@
 
 namespace tipgrasp::grasping {
 namespace {
+
+// ObjectModelOptions::mass: none, or finite and > 0 (kg).
+std::optional<double> checkedMass(const std::string& name, const std::optional<double>& mass) {
+  if (mass && !(std::isfinite(*mass) && *mass > 0.0))
+    throw ModelError(
+        describeMismatch("object '" + name + "' mass", "kg, finite and > 0", formatValue(*mass)));
+  return mass;
+}
 
 std::string formatSize(const Eigen::Vector3d& s, double factor, const char* unit) {
   std::ostringstream o;
@@ -118,6 +127,7 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   m.surface_index_ = std::make_shared<const detail::SurfaceIndex>(m.points_);
   m.mesh_ = std::make_shared<TriangleMesh>();
   m.com_ = options.com ? *options.com : centroid;
+  m.mass_ = checkedMass(name, options.mass);
   m.bbox_min_ = lo;
   m.bbox_max_ = hi;
   for (const auto& p : pts) m.max_radius_ = std::max(m.max_radius_, (p - m.com_).norm());
@@ -331,6 +341,7 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   for (std::size_t t = 0; t < soup.tris.size(); ++t)
     out->triangles.col(static_cast<Eigen::Index>(t)) = soup.tris[t];
   m.com_ = options.com ? *options.com : centreOfMass(soup, m.repair_.watertight, centroid);
+  m.mass_ = checkedMass(name, options.mass);
   auto points = std::make_shared<Eigen::Matrix3Xd>();
   auto normals = std::make_shared<Eigen::Matrix3Xd>();
   sampleSurface(soup, static_cast<Eigen::Index>(std::max<std::size_t>(options.num_surface_samples, 1)),

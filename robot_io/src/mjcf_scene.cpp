@@ -148,7 +148,9 @@ void objectBodies(std::ostream& out, std::ostream& assets, const std::vector<Sce
     for (Eigen::Index v = 0; v < mesh.vertices.cols(); ++v) assets << vec(mesh.vertices.col(v)) << " ";
     assets << "\"/>\n";
     out << "<body name=\"" << name << "\" " << poseAttributes(objects[i].X_WO) << ">\n<freejoint/>\n"
-        << "<geom name=\"" << name << "\" type=\"mesh\" mesh=\"" << name << "\" density=\"" << num(o.density)
+        << "<geom name=\"" << name << "\" type=\"mesh\" mesh=\"" << name << "\" "
+        << (objects[i].object->mass() ? "mass=\"" + num(*objects[i].object->mass())
+                                      : "density=\"" + num(o.density))
         << "\" " << kObject << "/>\n</body>\n";
   }
 }

@@ -152,6 +152,27 @@ TEST(ObjectModel, EveryCatalogObjectLoadsWithAPlausibleSize) {
               1e-9);
 }
 
+// A known mass (the catalog's mass_kg) is kept as given and does not change the content hash; an unknown
+// one stays unknown; a non-positive or NaN mass is refused with the value.
+TEST(ObjectModel, AKnownMassIsKeptAndABadOneRefused) {
+  EXPECT_EQ(catalog().loadObject("cheezit").mass(), 0.411);
+  EXPECT_FALSE(catalog().loadObject("rivella").mass().has_value());
+  ObjectModelOptions o;
+  const auto without = ObjectModel::fromMesh("b", makeBox({0.05, 0.07, 0.1}), o);
+  o.mass = 0.2;
+  const auto with = ObjectModel::fromMesh("b", makeBox({0.05, 0.07, 0.1}), o);
+  EXPECT_EQ(with.mass(), 0.2);
+  EXPECT_EQ(with.contentHash(), without.contentHash());
+  for (const double bad : {0.0, -1.0, std::nan("")}) {
+    o.mass = bad;
+    EXPECT_NE(messageOf<ModelError>([&] {
+                ObjectModel::fromMesh("b", makeBox({0.05, 0.07, 0.1}), o);
+              }).find("mass"),
+              std::string::npos)
+        << bad;
+  }
+}
+
 TEST(ObjectModel, BadMeshesGiveClearErrors) {
   EXPECT_NE(messageOf<ModelError>([] { ObjectModel::fromMesh("e", TriangleMesh{}); }).find("empty"),
             std::string::npos);

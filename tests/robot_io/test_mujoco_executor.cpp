@@ -104,6 +104,25 @@ TEST(MujocoExecutor, ItsSceneHasTheArmAndHandKinematicsOfTipgrasp) {
   mj_deleteModel(m);
 }
 
+// An object of known mass (the catalog's cheezit: 411 g) weighs that in the scene, whatever the density.
+TEST(MujocoExecutor, AnObjectOfKnownMassWeighsItsMass) {
+  const auto& p = boxPick();
+  const ObjectModel cheezit = fx().catalog.loadObject("cheezit");
+  const MujocoExecutor executor(defaultCell(), fx().hand);
+  const std::string xml =
+      executor.sceneXml({{&p.object, p.X_WO}, {{&cheezit, onTable(cheezit, -0.1, 0.1, 0.0)}}, &p.motion});
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  ASSERT_EQ(mj_makeEmptyFileVFS(vfs.get(), "s.xml", static_cast<int>(xml.size())), 0);
+  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "s.xml")], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML("s.xml", vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
+  ASSERT_NE(m, nullptr) << error;
+  EXPECT_NEAR(m->body_mass[mj_name2id(m, mjOBJ_BODY, "object_1")], 0.411, 1e-12);
+  mj_deleteModel(m);
+}
+
 TEST(MujocoExecutor, AForceClosureGraspLiftsTheBox) {
   const auto& p = boxPick();
   ASSERT_TRUE(p.motion.planned());

@@ -10,4 +10,4 @@ target_link_libraries(test_kinematics_kdl PRIVATE tipgrasp::kinematics ${kdl_par
   urdfdom::urdfdom_model GTest::gtest_main tipgrasp_warnings)
 target_compile_definitions(test_kinematics_kdl PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}"
   TIPGRASP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../data")
-gtest_discover_tests(test_kinematics_kdl DISCOVERY_TIMEOUT 60)
+tipgrasp_register_gtest(test_kinematics_kdl)

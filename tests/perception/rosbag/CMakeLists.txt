@@ -8,4 +8,4 @@ target_include_directories(test_perception_rosbag SYSTEM PRIVATE ${rosbag_storag
   ${roscpp_serialization_INCLUDE_DIRS})
 target_link_libraries(test_perception_rosbag PRIVATE tipgrasp::perception ${rosbag_storage_LIBRARIES}
   ${roscpp_serialization_LIBRARIES} GTest::gtest_main tipgrasp_warnings)
-gtest_discover_tests(test_perception_rosbag DISCOVERY_TIMEOUT 60)
+tipgrasp_register_gtest(test_perception_rosbag)

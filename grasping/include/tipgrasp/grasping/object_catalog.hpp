@@ -1,6 +1,6 @@
 #pragma once
 /// The object catalog (`datasets/objects/catalog.json`): each entry names a mesh file and its unit, or a
-/// generated shape with its everyday size, plus an optional scale and centre of mass.
+/// generated shape with its everyday size, plus an optional scale, centre of mass and mass.
 
 #include <filesystem>
 #include <optional>
@@ -22,6 +22,8 @@ struct CatalogEntry {
   /// For generated shapes: {"type": "box"|"cylinder"|"frustum"|"sphere"|"prism", sizes in metres}.
   Json shape;
   std::optional<Eigen::Vector3d> com;
+  /// "mass_kg": the real object's mass, kg, where it is known (ObjectModelOptions::mass).
+  std::optional<double> mass;
   std::string source;
 };
 

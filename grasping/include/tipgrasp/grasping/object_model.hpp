@@ -53,6 +53,9 @@ struct ObjectModelOptions {
   std::optional<Eigen::Vector3d> com;
   /// Clouds: the voxel size of the OctoMap that stands in for the surface in collision checks, metres.
   double cloud_voxel_size = 0.004;
+  /// The object's mass, kg (finite, > 0), where it is known (physics uses it; without it, a density times
+  /// the volume). Does not change the model's content hash. Default: unknown.
+  std::optional<double> mass;
 };
 
 class ObjectModel {
@@ -79,6 +82,8 @@ class ObjectModel {
   const std::string& name() const { return name_; }
   const TriangleMesh& mesh() const { return *mesh_; }
   const Eigen::Vector3d& centerOfMass() const { return com_; }
+  /// The mass given at construction (ObjectModelOptions::mass), kg, if any.
+  const std::optional<double>& mass() const { return mass_; }
   const Eigen::Vector3d& boundingBoxMin() const { return bbox_min_; }
   const Eigen::Vector3d& boundingBoxMax() const { return bbox_max_; }
   Eigen::Vector3d size() const { return bbox_max_ - bbox_min_; }
@@ -112,6 +117,7 @@ class ObjectModel {
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero(), bbox_min_ = Eigen::Vector3d::Zero(),
                   bbox_max_ = Eigen::Vector3d::Zero();
   double max_radius_ = 0.0;
+  std::optional<double> mass_;
   std::shared_ptr<const Eigen::Matrix3Xd> points_, normals_;
   MeshRepairReport repair_;
   std::uint64_t hash_ = 0;

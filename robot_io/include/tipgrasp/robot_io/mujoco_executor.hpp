@@ -23,7 +23,8 @@ struct PhysicsOptions {
   /// Coulomb friction between the fingers and the object, and the object and the table (≥ 0): the μ of Q1
   /// (GraspQualityOptions::friction_coefficient). Default 1.0.
   double friction = 1.0;
-  /// The objects' density, kg/m³ (> 0); a mass from the mesh's volume. Default 400 (a packaged good).
+  /// The density of objects whose mass is unknown (ObjectModel::mass), kg/m³ (> 0); their mass is that times
+  /// their convex hull's volume. Default 400 (a packaged good).
   double density = 400.0;
   /// The hand's servo stiffness, N·m/rad (> 0), and each actuated joint's torque limit, N·m (> 0).
   /// Defaults 200 and 2.0.
