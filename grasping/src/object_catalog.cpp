@@ -53,6 +53,11 @@ ObjectCatalog ObjectCatalog::load(const std::filesystem::path& path) {
             describeMismatch(where + " ('" + c.name + "').mass_kg", "a mass in kg > 0", e["mass_kg"].dump()));
       c.mass = e["mass_kg"].get<double>();
     }
+    const std::string rest = e.value("rest", "upright");
+    if (rest != "upright" && rest != "flat")
+      throw ModelError(describeMismatch(where + " ('" + c.name + "').rest", "\"upright\" or \"flat\"",
+                                        "\"" + rest + "\""));
+    c.rests_flat = rest == "flat";
     c.source = e.value("source", "");
     cat.entries_.push_back(std::move(c));
   }
@@ -81,6 +86,7 @@ ObjectModel ObjectCatalog::loadObject(const std::string& name, ObjectModelOption
   options.extra_scale = e.extra_scale;
   if (e.com) options.com = e.com;
   if (e.mass) options.mass = e.mass;
+  options.rests_flat = e.rests_flat;
   if (!e.file.empty()) return ObjectModel::fromFile(e.name, e.file, options);
   const std::string where = "catalog shape of '" + e.name + "'";
   const std::string type = e.shape.value("type", "");

@@ -128,6 +128,7 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   m.mesh_ = std::make_shared<TriangleMesh>();
   m.com_ = options.com ? *options.com : centroid;
   m.mass_ = checkedMass(name, options.mass);
+  m.rests_flat_ = options.rests_flat;
   m.bbox_min_ = lo;
   m.bbox_max_ = hi;
   for (const auto& p : pts) m.max_radius_ = std::max(m.max_radius_, (p - m.com_).norm());
@@ -342,6 +343,7 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
     out->triangles.col(static_cast<Eigen::Index>(t)) = soup.tris[t];
   m.com_ = options.com ? *options.com : centreOfMass(soup, m.repair_.watertight, centroid);
   m.mass_ = checkedMass(name, options.mass);
+  m.rests_flat_ = options.rests_flat;
   auto points = std::make_shared<Eigen::Matrix3Xd>();
   auto normals = std::make_shared<Eigen::Matrix3Xd>();
   sampleSurface(soup, static_cast<Eigen::Index>(std::max<std::size_t>(options.num_surface_samples, 1)),

@@ -139,25 +139,37 @@ TEST(ArmGrasps, TheCheckerNamesWhatTheArmOrHandHits) {
 
 // Resting on the table: the lowest vertex on z = 0, the longest side along W's z, the box's centre above
 // (x, y), the yaw about z as asked.
-TEST(ArmGrasps, RestingPoseStandsTheObjectOnTheTableOnItsLongestSide) {
+// Standing objects rest on the end of their longest side; flat ones (the catalog's toblerone) lie on their
+// largest face: height the shortest side, the heavier side down (the prism on a rectangular face, its four
+// corners on the table, not on an edge).
+TEST(ArmGrasps, RestingPoseStandsTheObjectOnItsLongestSideOrLaysItFlat) {
   for (const std::string name : {"rivella", "cheezit", "toblerone"}) {
     const auto object = fx().catalog.loadObject(name);
+    const double height = object.restsFlat() ? object.size().minCoeff() : object.size().maxCoeff();
     for (const double yaw : {0.0, 1.0, -2.5}) {
       const Pose X_WO = restingPoseOnTable(object, 0.1, -0.05, yaw);
       const Eigen::Matrix3Xd V = X_WO * object.mesh().vertices;
       const Eigen::Vector3d lo = V.rowwise().minCoeff(), hi = V.rowwise().maxCoeff();
       EXPECT_NEAR(lo.z(), 0.0, 1e-12) << name;
-      EXPECT_NEAR(hi.z() - lo.z(), object.size().maxCoeff(), 1e-9) << name;
+      EXPECT_NEAR(hi.z() - lo.z(), height, 1e-9) << name;
       EXPECT_NEAR(0.5 * (lo.x() + hi.x()), 0.1, 1e-9) << name;
       EXPECT_NEAR(0.5 * (lo.y() + hi.y()), -0.05, 1e-9) << name;
       EXPECT_LT((X_WO.linear() * X_WO.linear().transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+      if (object.restsFlat()) {
+        EXPECT_LT((X_WO * object.centerOfMass()).z(), 0.5 * height) << name;
+        int on_table = 0;
+        for (Eigen::Index i = 0; i < V.cols(); ++i) on_table += V(2, i) < 1e-9;
+        EXPECT_GE(on_table, 4) << name;
+      }
     }
-    // Yaw turns the placement about W's z: the longest axis stays vertical, the pose differs by Rz(yaw).
+    // Yaw turns the placement about W's z: the up axis stays vertical, the pose differs by Rz(yaw).
     const Pose A = restingPoseOnTable(object, 0, 0, 0.0), B = restingPoseOnTable(object, 0, 0, 0.7);
     EXPECT_LT((B.linear() - Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix() * A.linear())
                   .norm(),
               1e-12);
   }
+  EXPECT_TRUE(fx().catalog.loadObject("toblerone").restsFlat());
+  EXPECT_FALSE(fx().catalog.loadObject("cheezit").restsFlat());
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 # time: each test case in its own process (as gtest_discover_tests registers them), and each program in 2
 # gtest shards (TIPGRASP_TEST_SHARDS=2). Usage: bash compare.sh BUILD_DIR program...
 set -euo pipefail
-build=$1; shift
+build=$(cd "$1" && pwd); shift
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$(cd "$(dirname "$0")/../../.." && pwd)/tests/lsan.supp
 for p in "$@"; do

@@ -24,6 +24,8 @@ struct CatalogEntry {
   std::optional<Eigen::Vector3d> com;
   /// "mass_kg": the real object's mass, kg, where it is known (ObjectModelOptions::mass).
   std::optional<double> mass;
+  /// "rest": "flat" (lies on its largest face) or "upright" (the default; ObjectModelOptions::rests_flat).
+  bool rests_flat = false;
   std::string source;
 };
 

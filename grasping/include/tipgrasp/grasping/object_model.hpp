@@ -56,6 +56,9 @@ struct ObjectModelOptions {
   /// The object's mass, kg (finite, > 0), where it is known (physics uses it; without it, a density times
   /// the volume). Does not change the model's content hash. Default: unknown.
   std::optional<double> mass;
+  /// How the object rests on a table (grasping::restingPoseOnTable): lying on its largest face (true; a bar,
+  /// a book) or standing on the end of its longest axis (false; a bottle, a cereal box). Default false.
+  bool rests_flat = false;
 };
 
 class ObjectModel {
@@ -84,6 +87,8 @@ class ObjectModel {
   const Eigen::Vector3d& centerOfMass() const { return com_; }
   /// The mass given at construction (ObjectModelOptions::mass), kg, if any.
   const std::optional<double>& mass() const { return mass_; }
+  /// ObjectModelOptions::rests_flat.
+  bool restsFlat() const { return rests_flat_; }
   const Eigen::Vector3d& boundingBoxMin() const { return bbox_min_; }
   const Eigen::Vector3d& boundingBoxMax() const { return bbox_max_; }
   Eigen::Vector3d size() const { return bbox_max_ - bbox_min_; }
@@ -118,6 +123,7 @@ class ObjectModel {
                   bbox_max_ = Eigen::Vector3d::Zero();
   double max_radius_ = 0.0;
   std::optional<double> mass_;
+  bool rests_flat_ = false;
   std::shared_ptr<const Eigen::Matrix3Xd> points_, normals_;
   MeshRepairReport repair_;
   std::uint64_t hash_ = 0;
