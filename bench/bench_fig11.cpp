@@ -8,7 +8,8 @@
 // Writes OUT/fig11.csv (one row per placement and planner), OUT/fig11_summary.csv (per object, beside the
 // paper's row), OUT/fig11_trials.png and OUT/fig11_successes.png, and prints the summary.
 // Run: build/release/bench/bench_fig11 MEMORY OUT [objects...]   (default objects: the paper's Fig. 11 five;
-// env PLACEMENTS, default 6; SEED, default 1; MAX_TRIALS, default 30; HEURISTIC, default rstar)
+// env PLACEMENTS, default 6; SEED, default 1; MAX_TRIALS, default 30; HEURISTIC, default rstar;
+// SPEED_SCALE, MotionOptions::speed_scale, default its default)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -53,7 +54,8 @@ struct Row {
 // The arm-unaware planner retried until the arm can execute its grasp, then that grasp's motion and run.
 Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const grasping::ArmGraspChecker> arm,
                const robot_io::Executor& executor, const grasping::ObjectModel& object,
-               const grasping::Hfts& hfts, const Pose& X_WO, int max_trials, Rng& rng) {
+               const grasping::Hfts& hfts, const Pose& X_WO, int max_trials,
+               const grasping::MotionOptions& motion_options, Rng& rng) {
   Row row;
   grasping::PlannerOptions o;
   o.search.alpha = learning::defaultAlpha(session.heuristicParams().value("kind", "kdtree"));
@@ -73,7 +75,7 @@ Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const g
   if (!executable) return row;
   const auto& g = plan.result;
   const auto motion = grasping::planPickAndPlace(*arm, object, X_WO, g.q, g.X_OH, g.contacts, scene.get(),
-                                                 o.validation, {}, rng);
+                                                 o.validation, motion_options, rng);
   if (!motion.planned()) {
     row.status = "unreachable";
     row.reason = std::string(grasping::toString(motion.status)) + ": " + motion.reason;
@@ -120,6 +122,7 @@ int main(int argc, char** argv) {
   apps::PickOptions pick;
   pick.planner.search.alpha = learning::defaultAlpha(heuristic);
   pick.max_trials = max_trials;
+  if (std::getenv("SPEED_SCALE")) pick.motion.speed_scale = std::atof(std::getenv("SPEED_SCALE"));
 
   std::vector<Row> rows;
   for (const auto& name : objects) {
@@ -141,7 +144,8 @@ int main(int argc, char** argv) {
                 X_WO,
                 r.plan_s,
                 r.execution.lift_slip};
-      Row unaware = armUnaware(session, arm, executor, object, hfts, X_WO, max_trials, rng_unaware);
+      Row unaware =
+          armUnaware(session, arm, executor, object, hfts, X_WO, max_trials, pick.motion, rng_unaware);
       unaware.object = name;
       unaware.planner = "arm_unaware";
       unaware.placement = p;

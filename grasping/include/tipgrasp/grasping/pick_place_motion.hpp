@@ -39,8 +39,9 @@ struct MotionOptions {
   double via_height = 0.2;
   /// The arm's speed and acceleration as a share of its limits, (0, 1]: its velocity limits times
   /// speed_scale and its acceleration limits times speed_scale² (the same path, slower in time by 1 /
-  /// speed_scale). Default 1.
-  double speed_scale = 1.0;
+  /// speed_scale). Default 0.5: at the full limits, a crayon box held by the fingertips slipped out during
+  /// the carry (bench/results/2026-12-23-fig11).
+  double speed_scale = 0.5;
   /// Largest fingertip residual accepted for the close and the release targets, m (> 0). Default 0.002.
   double fingertip_tolerance = 0.002;
 };
