@@ -134,11 +134,14 @@ int main(int argc, char** argv) {
       Rng rng_aware(seed), rng_unaware(seed);
       const auto r = apps::pickAndPlace(session, arm, executor, object, hfts, X_WO,
                                         apps::tableOnlyScene(X_WO), {}, pick, rng_aware);
+      std::string reason = r.reason;
+      for (const auto& why : r.retried)
+        reason += (reason.empty() ? "retried after " : "; retried after ") + why;
       Row aware{name,
                 "arm_aware",
                 apps::toString(r.status),
                 r.motion.planned() ? robot_io::toString(r.execution.outcome) : "",
-                r.reason,
+                reason,
                 p,
                 r.trials,
                 X_WO,
@@ -174,9 +177,8 @@ int main(int argc, char** argv) {
          "placements,aware_failures\n";
   std::printf("\n%-10s %13s %15s %13s %15s %15s %17s  %s\n", "object", "paper_trials", "paper_successes",
               "aware_trials", "aware_successes", "unaware_trials", "unaware_successes", "arm-aware failures");
-  apps::PlotSeries s_paper{"paper (real robot, arm-unaware, retried)", {}, {}},
-      s_aware{"tipgrasp, arm in the loop (sim)", {}, {}},
-      s_unaware{"arm-unaware, retried (sim)", {}, {}, true};
+  apps::PlotSeries s_paper{"paper (robot)", {}, {}}, s_aware{"arm-aware (sim)", {}, {}},
+      s_unaware{"arm-unaware (sim)", {}, {}, true};
   apps::PlotSeries k_paper = s_paper, k_aware = s_aware, k_unaware = s_unaware;
   int total_aware = 0, total = 0;
   for (std::size_t i = 0; i < objects.size(); ++i) {

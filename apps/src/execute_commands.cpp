@@ -81,6 +81,7 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
   PickResult r;
   bool any_grasp = false;
   while (r.trials < options.max_trials) {
+    if (!r.reason.empty()) r.retried.push_back(r.reason);
     ++r.trials;
     auto start = std::chrono::steady_clock::now();
     r.plan = session.plan(object, hfts, planner, rng);
@@ -132,6 +133,7 @@ Json pickReport(const learning::PlanningSession& session, const grasping::Object
   return Json{{"status", toString(r.status)},
               {"reason", r.reason},
               {"trials", r.trials},
+              {"retried", r.retried},
               {"object", object.name()},
               {"X_WO", toJson(X_WO)},
               {"plan", planReport(session, object, r.plan, options.planner, seed)},

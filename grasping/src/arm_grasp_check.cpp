@@ -13,6 +13,13 @@
 namespace tipgrasp::grasping {
 namespace {
 
+// The object's bounding box at X_WO as an axis-aligned box in W: its centre and half-extents (m).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> worldBox(const ObjectModel& object, const Pose& X_WO) {
+  const Eigen::Vector3d c = 0.5 * (object.boundingBoxMin() + object.boundingBoxMax());
+  const Eigen::Vector3d h = 0.5 * (object.boundingBoxMax() - object.boundingBoxMin());
+  return {X_WO * c, X_WO.linear().cwiseAbs() * h};
+}
+
 // The axis-aligned box (in the frame X maps into) around a geometry placed at X: centre and half sides.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> worldBox(const fcl::CollisionGeometryd& g, const Pose& X) {
   const Eigen::Vector3d c = 0.5 * (g.aabb_local.min_ + g.aabb_local.max_);
@@ -140,11 +147,7 @@ double ArmGraspChecker::armDepth(const ObjectModel* object, const Pose& X_WO, co
   Deepest deepest;
   const auto& bodies = cell_->arm->bodies();
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> object_box;
-  if (object) {
-    const Eigen::Vector3d c = 0.5 * (object->boundingBoxMin() + object->boundingBoxMax());
-    const Eigen::Vector3d h = 0.5 * (object->boundingBoxMax() - object->boundingBoxMin());
-    object_box.emplace(X_WO * c, X_WO.linear().cwiseAbs() * h);
-  }
+  if (object) object_box = worldBox(*object, X_WO);
   for (std::size_t b = 1; b < bodies.size(); ++b)  // the base does not move
     for (std::size_t s = 0; s < bodies[b].collision.size(); ++s) {
       const Pose X_WS = cell_->X_WB * X_BL[b] * bodies[b].collision[s].X_LS;
@@ -234,9 +237,7 @@ double ArmGraspChecker::motionCollision(const ObjectModel& object, const Pose& X
       stepCollision(X_HO_carried ? nullptr : &object, X_WO, q_arm, q_hand, X_WH, scene, validation, found);
   if (depth == 0.0 && X_HO_carried && object.collisionGeometry()) {
     const Pose X_WObj = X_WH * *X_HO_carried;
-    const Eigen::Vector3d c = 0.5 * (object.boundingBoxMin() + object.boundingBoxMax());
-    const Eigen::Vector3d h = 0.5 * (object.boundingBoxMax() - object.boundingBoxMin());
-    const std::pair<Eigen::Vector3d, Eigen::Vector3d> box{X_WObj * c, X_WObj.linear().cwiseAbs() * h};
+    const auto box = worldBox(object, X_WObj);
     Deepest deepest;
     for (std::size_t k = 0; k < fixed_.size(); ++k)
       deepest.offer(

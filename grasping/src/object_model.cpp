@@ -393,4 +393,13 @@ Json ObjectModel::describe() const {
                 {"invalid_points_removed", repair_.invalid_points_removed}}}};
 }
 
+std::array<Eigen::Vector3d, 8> boundingBoxCorners(const ObjectModel& object) {
+  const Eigen::Vector3d lo = object.boundingBoxMin(), hi = object.boundingBoxMax();
+  std::array<Eigen::Vector3d, 8> corners;
+  for (int c = 0; c < 8; ++c)
+    corners[c] =
+        Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+  return corners;
+}
+
 }  // namespace tipgrasp::grasping

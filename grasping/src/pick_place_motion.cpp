@@ -75,13 +75,8 @@ class MotionPlanner {
   // The carried object's frame in H: sets the reach bound of the arm's joints with the object in the hand.
   void setCarried(const Pose& X_HO) {
     X_HO_ = X_HO;
-    const Eigen::Vector3d lo = object_.boundingBoxMin(), hi = object_.boundingBoxMax();
     r_object_ = 0.0;
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
-                              (c & 4) ? hi.z() : lo.z());
-      r_object_ = std::max(r_object_, (X_HO * p).norm());
-    }
+    for (const auto& p : boundingBoxCorners(object_)) r_object_ = std::max(r_object_, (X_HO * p).norm());
   }
 
   // Bound on any point's displacement per unit of |Δq_j| for arm joint j, m/rad (carried: with the object).
@@ -210,13 +205,8 @@ class MotionPlanner {
     const auto& cell = checker_.cell();
     const Pose X_WH_lift = cell.X_WH(q_lift);
     const Pose X_WObj = X_WH_lift * X_HO_;
-    const Eigen::Vector3d lo = object_.boundingBoxMin(), hi = object_.boundingBoxMax();
     double lowest = std::numeric_limits<double>::infinity();
-    for (int c = 0; c < 8; ++c)
-      lowest =
-          std::min(lowest, (X_WObj * Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
-                                                     (c & 4) ? hi.z() : lo.z()))
-                               .z());
+    for (const auto& p : boundingBoxCorners(object_)) lowest = std::min(lowest, (X_WObj * p).z());
     const Eigen::Vector3d com_W = X_WObj * object_.centerOfMass();
     const Eigen::Vector3d bin_W = cell.bin.X_WBin.translation();
     const double rim = bin_W.z() + cell.bin.size.z();

@@ -238,7 +238,8 @@ ExecutionResult MujocoExecutor::execute(const ExecutionRequest& request) const {
     return r;
   }
   const auto& motion = *request.motion;
-  Simulation sim(sceneXml(request), *cell_, *hand_, allObjects(request));
+  const auto objects = allObjects(request);
+  Simulation sim(detail::mjcfScene(*cell_, *hand_, objects, options_), *cell_, *hand_, objects);
   const auto first = motion.at(0.0);
   sim.command(first.q_arm, first.qd_arm, first.q_hand);
   sim.setHand(first.q_hand);

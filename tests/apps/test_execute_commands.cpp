@@ -58,6 +58,7 @@ TEST(ExecuteCommand, AReachableBoxEndsInTheBinAndItsFramesShowIt) {
   const Json j = Json::parse(std::ifstream(dir.path / "r.json"));
   EXPECT_EQ(j["status"], "succeeded");
   EXPECT_GE(j["trials"].get<int>(), 1);
+  EXPECT_EQ(j["retried"].size(), j["trials"].get<std::size_t>() - 1);  // why each earlier plan was not used
   EXPECT_EQ(j["physics"]["outcome"], "succeeded");
   EXPECT_TRUE(j["physics"]["in_bin"].get<bool>());
   EXPECT_EQ(j["q_arm"].size(), 6u);

@@ -56,18 +56,30 @@ const Pick& boxPick() {
   return pick;
 }
 
+// MuJoCo's own compilation of a scene's MJCF text (through its virtual file system); null and `error` set
+// if it refuses it.
+mjModel* compileScene(const std::string& xml, std::string& error) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  if (mj_makeEmptyFileVFS(vfs.get(), "s.xml", static_cast<int>(xml.size())) != 0) {
+    error = "no room in the virtual file system";
+    return nullptr;
+  }
+  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "s.xml")], xml.data(), xml.size());
+  char message[1000] = "";
+  mjModel* m = mj_loadXML("s.xml", vfs.get(), message, sizeof message);
+  mj_deleteVFS(vfs.get());
+  error = message;
+  return m;
+}
+
 TEST(MujocoExecutor, ItsSceneHasTheArmAndHandKinematicsOfTipgrasp) {
   const auto& p = boxPick();
   ASSERT_TRUE(p.motion.planned());
   const MujocoExecutor executor(defaultCell(), fx().hand);
   const std::string xml = executor.sceneXml({{&p.object, p.X_WO}, {}, &p.motion});
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  ASSERT_EQ(mj_makeEmptyFileVFS(vfs.get(), "s.xml", static_cast<int>(xml.size())), 0);
-  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "s.xml")], xml.data(), xml.size());
-  char error[1000] = "";
-  mjModel* m = mj_loadXML("s.xml", vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
+  std::string error;
+  mjModel* m = compileScene(xml, error);
   ASSERT_NE(m, nullptr) << error;
   mjData* d = mj_makeData(m);
   Rng rng(2);
@@ -111,13 +123,8 @@ TEST(MujocoExecutor, AnObjectOfKnownMassWeighsItsMass) {
   const MujocoExecutor executor(defaultCell(), fx().hand);
   const std::string xml =
       executor.sceneXml({{&p.object, p.X_WO}, {{&cheezit, onTable(cheezit, -0.1, 0.1, 0.0)}}, &p.motion});
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  ASSERT_EQ(mj_makeEmptyFileVFS(vfs.get(), "s.xml", static_cast<int>(xml.size())), 0);
-  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), "s.xml")], xml.data(), xml.size());
-  char error[1000] = "";
-  mjModel* m = mj_loadXML("s.xml", vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
+  std::string error;
+  mjModel* m = compileScene(xml, error);
   ASSERT_NE(m, nullptr) << error;
   EXPECT_NEAR(m->body_mass[mj_name2id(m, mjOBJ_BODY, "object_1")], 0.411, 1e-12);
   mj_deleteModel(m);

@@ -55,8 +55,10 @@ struct PickResult {
   PickStatus status = PickStatus::NoGrasp;
   /// Why it failed, in words (the executor's reason, the motion's, or the planner's status).
   std::string reason;
-  /// Plans made (1..max_trials).
+  /// Plans made (1..max_trials), and why each plan before the last was not used ("planner: <status>" or
+  /// "motion: <status>: <reason>").
   int trials = 0;
+  std::vector<std::string> retried;
   /// The last plan, its motion (planned when status is Succeeded or Failed) and the execution (outcome
   /// Unreachable and nothing run unless the motion was planned).
   learning::SessionPlan plan;

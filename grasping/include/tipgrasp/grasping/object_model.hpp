@@ -3,6 +3,7 @@
 /// metres), its centre of mass, area-weighted surface samples with unit outward normals, and an FCL BVH.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -130,5 +131,9 @@ class ObjectModel {
   std::shared_ptr<fcl::CollisionGeometry<double>> bvh_;
   std::shared_ptr<const detail::SurfaceIndex> surface_index_;
 };
+
+/// The eight corners of the object's bounding box, object frame (m): corner c has x from the max side if
+/// bit 0 of c is set, y if bit 1, z if bit 2.
+std::array<Eigen::Vector3d, 8> boundingBoxCorners(const ObjectModel& object);
 
 }  // namespace tipgrasp::grasping
