@@ -4,7 +4,8 @@
 # experience: a short execution-dreaming evolution (5 generations at N_i = 20000) on rivella and box, evaluated
 # on the six paper objects, then R* trained on the experiences and compared with R; (3) perception: a bundled
 # simulated Kinect recording segmented, its objects recognized and posed, and a grasp planned on each with the
-# table and the other objects in the collision check.
+# table and the other objects in the collision check; (4) a pick-and-place in simulation: the box on the bundled
+# cell's table, grasped with the KR5 arm in the planning loop, moved and dropped into the bin in MuJoCo.
 # Usage: bash scripts/demo.sh [extra tipgrasp demo options]    (about 3 minutes after the build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,3 +32,12 @@ gt={o['cluster']:o for o in d.get('ground_truth',{}).get('objects',[]) if 'clust
 for o,g in zip(d['objects'], d['grasps']):
     print('%-8s fitness %.3f  points %5d  grasp %-18s %s' % (o['id'], o['fitness'], o['points'], g['status'], ('time %.3f s, Q1 %.3f' % (g['plan']['time_s'], g['plan']['q1'])) if 'plan' in g else g.get('reason','')))
 print('full report: tipgrasp-demo/run_tabletop_a.json (grasps in object and camera frames)')"
+echo
+echo "== Pick-and-place in simulation: the box on the cell's table, planned with the KR5 in the loop, run in MuJoCo"
+./build/release/apps/tipgrasp execute --object box --json tipgrasp-demo/execute_box.json --frames tipgrasp-demo/frames \
+  > /dev/null || true
+python3 -c "
+import json; d=json.load(open('tipgrasp-demo/execute_box.json')); t=d['time_s']
+print(d['status'], d['reason'], '| trials', d['trials'], '| plan %.3f s, motion %.3f s (%.1f s long), simulation %.2f s' % (t['plan'], t['motion'], d['motion']['duration_s'], t['simulate']))
+if d['physics']: print('in the bin:', d['physics']['in_bin'], '| lift slip %.1f mm' % (1000 * d['physics']['lift_slip_m']))
+print('scene files of the key instants (world frame, PLY):', len(d.get('frames', [])), 'in tipgrasp-demo/frames/')"
