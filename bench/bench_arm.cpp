@@ -90,8 +90,7 @@ int main(int argc, char** argv) {
                              place_rng.uniform(cell->placement.y[0], cell->placement.y[1]),
                              place_rng.uniform(cell->placement.yaw[0], cell->placement.yaw[1]));
       PlannerOptions o;
-      o.scene.obstacles = std::make_shared<const SceneObstacles>(
-          Eigen::Matrix3Xd(3, 0), 0.01, SolidHalfSpace{Eigen::Vector3d::UnitZ(), 0.0}, X_WO.inverse());
+      o.scene.obstacles = tableOnlyScene(X_WO);
       const std::uint64_t seed = 100 + static_cast<std::uint64_t>(p);
       // Arm-free, retried until the arm can execute the grasp (the paper's #Trials).
       Rng rng_free(seed);

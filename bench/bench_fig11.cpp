@@ -59,7 +59,7 @@ Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const g
   Row row;
   grasping::PlannerOptions o;
   o.search.alpha = learning::defaultAlpha(session.heuristicParams().value("kind", "kdtree"));
-  const auto scene = apps::tableOnlyScene(X_WO);
+  const auto scene = grasping::tableOnlyScene(X_WO);
   o.scene.obstacles = scene;
   learning::SessionPlan plan;
   bool executable = false;
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
       const Pose X_WO = apps::seededPlacement(object, *cell, seed);
       Rng rng_aware(seed), rng_unaware(seed);
       const auto r = apps::pickAndPlace(session, arm, executor, object, hfts, X_WO,
-                                        apps::tableOnlyScene(X_WO), {}, pick, rng_aware);
+                                        grasping::tableOnlyScene(X_WO), {}, pick, rng_aware);
       std::string reason = r.reason;
       for (const auto& why : r.retried)
         reason += (reason.empty() ? "retried after " : "; retried after ") + why;

@@ -57,11 +57,6 @@ const char* toString(PickStatus status) {
   return "unknown";
 }
 
-std::shared_ptr<const grasping::SceneObstacles> tableOnlyScene(const Pose& X_WO) {
-  return std::make_shared<const grasping::SceneObstacles>(
-      Eigen::Matrix3Xd(3, 0), 0.01, grasping::SolidHalfSpace{Eigen::Vector3d::UnitZ(), 0.0}, X_WO.inverse());
-}
-
 PickResult pickAndPlace(const learning::PlanningSession& session,
                         std::shared_ptr<const grasping::ArmGraspChecker> arm,
                         const robot_io::Executor& executor, const grasping::ObjectModel& object,

@@ -78,4 +78,9 @@ Json SceneObstacles::describe() const {
   return Json{{"voxels", num_voxels_}, {"voxel_size_m", voxel_size_}, {"table", table}};
 }
 
+std::shared_ptr<const SceneObstacles> tableOnlyScene(const Pose& X_WO) {
+  return std::make_shared<const SceneObstacles>(
+      Eigen::Matrix3Xd(3, 0), 0.01, SolidHalfSpace{Eigen::Vector3d::UnitZ(), 0.0}, X_WO.inverse());
+}
+
 }  // namespace tipgrasp::grasping

@@ -251,7 +251,10 @@ ExecutionResult MujocoExecutor::execute(const ExecutionRequest& request) const {
                t_end = motion.duration() + options_.settle_time;
   Eigen::Vector3d com_H0 = Eigen::Vector3d::Zero();
   bool gripped = false;
-  std::size_t next_end = 0;  // the segment whose end is the next snapshot
+  std::vector<double> segment_end;  // s; the next snapshot is at the end of segment next_end
+  for (std::size_t i = 0; i < motion.segments.size(); ++i)
+    segment_end.push_back(motion.segmentStart(static_cast<int>(i + 1)));
+  std::size_t next_end = 0;
   Eigen::VectorXd q_arm = first.q_arm;
   while (sim.time() < t_end) {
     const double t = sim.time();
@@ -259,10 +262,7 @@ ExecutionResult MujocoExecutor::execute(const ExecutionRequest& request) const {
     q_arm = s.q_arm;
     sim.command(s.q_arm, t < motion.duration() ? s.qd_arm : Eigen::VectorXd::Zero(s.qd_arm.size()), s.q_hand);
     sim.step();
-    for (;
-         next_end < motion.segments.size() &&
-         sim.time() >= motion.segmentStart(static_cast<int>(next_end)) + motion.segments[next_end].duration();
-         ++next_end)
+    for (; next_end < segment_end.size() && sim.time() >= segment_end[next_end]; ++next_end)
       r.snapshots.push_back(sim.snapshot(motion.segments[next_end].name, q_arm));
     if (sim.time() < t_lift) {
       if (sim.time() < t_close)

@@ -26,12 +26,6 @@ inline Pose onTable(const ObjectModel& object, double x, double y, double yaw) {
   return X;
 }
 
-// The table as the planner's scene: the solid half-space z ≤ 0 of W, in the object frame.
-inline std::shared_ptr<const SceneObstacles> tableScene(const Pose& X_WO) {
-  return std::make_shared<const SceneObstacles>(
-      Eigen::Matrix3Xd(3, 0), 0.01, SolidHalfSpace{Eigen::Vector3d::UnitZ(), 0.0}, X_WO.inverse());
-}
-
 // Penetration of box A (size a, centre frame X_WA) into box B (size b, X_WB): exact, by separating axes.
 inline double boxIntoBox(const Eigen::Vector3d& a, const Pose& X_WA, const Eigen::Vector3d& b,
                          const Pose& X_WB) {

@@ -42,7 +42,7 @@ std::vector<Eigen::VectorXd> finePath(const kinematics::Cell& cell, const Eigen:
 
 PlannerOptions armOptions(const Pose& X_WO, const ArmCheckOptions& arm = {}) {
   PlannerOptions o = testOptions();
-  o.scene.obstacles = tableScene(X_WO);
+  o.scene.obstacles = tableOnlyScene(X_WO);
   o.scene.arm =
       std::make_shared<const ArmGraspChecker>(defaultCell(), fx().hand, fx().planner.validator(), arm);
   o.scene.X_WO = X_WO;
@@ -108,7 +108,7 @@ TEST(ArmGrasps, TheCheckerNamesWhatTheArmOrHandHits) {
       {"roof", Pose(Eigen::Translation3d(0, 0, object.size().z() + 0.12)), {0.5, 0.5, 0.02}});
   const ArmGraspChecker checker(roofed, fx().hand, fx().planner.validator());
   PlannerOptions free = testOptions();
-  free.scene.obstacles = tableScene(X_WO);
+  free.scene.obstacles = tableOnlyScene(X_WO);
   Rng rng(5);
   int refused = 0;
   for (int i = 0; i < 6; ++i) {

@@ -30,7 +30,7 @@ PlannedPick plannedPick(double x, double y, double yaw, std::uint64_t seed) {
   PlannedPick p{fx().catalog.loadObject("box"), Pose::Identity(), {}, testOptions().validation};
   p.X_WO = onTable(p.object, x, y, yaw);
   PlannerOptions o = testOptions();
-  o.scene.obstacles = tableScene(p.X_WO);
+  o.scene.obstacles = tableOnlyScene(p.X_WO);
   o.scene.arm = std::make_shared<const ArmGraspChecker>(defaultCell(), fx().hand, fx().planner.validator());
   o.scene.X_WO = p.X_WO;
   const Hfts hfts = Hfts::build(p.object);
@@ -43,7 +43,7 @@ PickPlaceMotion motionOf(const PlannedPick& p, const std::shared_ptr<const kinem
                          std::uint64_t seed = 1) {
   const ArmGraspChecker checker(cell, fx().hand, fx().planner.validator());
   Rng rng(seed);
-  const auto scene = tableScene(p.X_WO);
+  const auto scene = tableOnlyScene(p.X_WO);
   return planPickAndPlace(checker, p.object, p.X_WO, p.plan.q, p.plan.X_OH, p.plan.contacts, scene.get(),
                           p.validation, {}, rng);
 }

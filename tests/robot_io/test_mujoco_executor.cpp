@@ -38,7 +38,7 @@ const Pick& boxPick() {
     PlannerOptions o = testOptions();
     // Only the pads may touch the box: in physics, any other link the validation lets touch it bears load.
     o.validation.other_link_penetration = 0.0005;
-    o.scene.obstacles = tableScene(p.X_WO);
+    o.scene.obstacles = tableOnlyScene(p.X_WO);
     const auto checker =
         std::make_shared<const ArmGraspChecker>(defaultCell(), fx().hand, fx().planner.validator());
     o.scene.arm = checker;

@@ -82,7 +82,7 @@ Command addExecute(CLI::App& app) {
         const robot_io::MujocoExecutor executor(cell, session.hand());
         Rng rng(a->seed);
         const auto r = pickAndPlace(session, arm, executor, obj, session.hfts(obj), X_WO,
-                                    tableOnlyScene(X_WO), {}, a->pick, rng);
+                                    grasping::tableOnlyScene(X_WO), {}, a->pick, rng);
         auto report = pickReport(session, obj, X_WO, r, a->pick, a->seed);
         if (a->record)
           report["recorded_experience"] =

@@ -80,9 +80,6 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
                         const std::vector<robot_io::SceneObject>& others, const PickOptions& options,
                         Rng& rng);
 
-/// The scene of one object alone on the cell's table (the plane z = 0 of W), in the object frame at X_WO.
-std::shared_ptr<const grasping::SceneObstacles> tableOnlyScene(const Pose& X_WO);
-
 /// The JSON of `tipgrasp execute` (docs/cli.md "execute"): status, reason, trials, plan (planReport),
 /// q_arm, motion {status, duration_s, waypoints, segments}, physics (the executor's result), time_s {plan,
 /// motion, simulate}.

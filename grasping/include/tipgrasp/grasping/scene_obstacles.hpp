@@ -57,4 +57,8 @@ class SceneObstacles {
   Pose X_OS_ = Pose::Identity(), X_SO_ = Pose::Identity();
 };
 
+/// The scene of one object alone on a table whose top is the plane z = 0 of W (the cell's table, a
+/// recording's support plane), in the frame of the object at X_WO: the table's half-space, no voxels.
+std::shared_ptr<const SceneObstacles> tableOnlyScene(const Pose& X_WO);
+
 }  // namespace tipgrasp::grasping
