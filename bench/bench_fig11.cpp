@@ -9,7 +9,8 @@
 // paper's row), OUT/fig11_trials.png and OUT/fig11_successes.png, and prints the summary.
 // Run: build/release/bench/bench_fig11 MEMORY OUT [objects...]   (default objects: the paper's Fig. 11 five;
 // env PLACEMENTS, default 6; SEED, default 1; MAX_TRIALS, default 30; HEURISTIC, default rstar;
-// SPEED_SCALE, MotionOptions::speed_scale, default its default)
+// SPEED_SCALE, MotionOptions::speed_scale, default its default; MOTION_IN_PLANNER, PickOptions::
+// motion_in_planner for the arm-aware planner, default 1)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -54,11 +55,11 @@ struct Row {
 // The arm-unaware planner retried until the arm can execute its grasp, then that grasp's motion and run.
 Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const grasping::ArmGraspChecker> arm,
                const robot_io::Executor& executor, const grasping::ObjectModel& object,
-               const grasping::Hfts& hfts, const Pose& X_WO, int max_trials,
-               const grasping::MotionOptions& motion_options, Rng& rng) {
+               const grasping::Hfts& hfts, const Pose& X_WO, const apps::PickOptions& pick, Rng& rng) {
   Row row;
-  grasping::PlannerOptions o;
-  o.search.alpha = learning::defaultAlpha(session.heuristicParams().value("kind", "kdtree"));
+  grasping::PlannerOptions o = pick.planner;
+  const int max_trials = pick.max_trials;
+  const auto& motion_options = pick.motion;
   const auto scene = grasping::tableOnlyScene(X_WO);
   o.scene.obstacles = scene;
   learning::SessionPlan plan;
@@ -87,6 +88,24 @@ Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const g
   row.reason = e.reason;
   row.lift_slip = e.lift_slip;
   return row;
+}
+
+// The last plan's refusals: "restarts N; <validation failure> N ...; <arm failure> N ...", nonzero ones.
+std::string failureCounts(const grasping::PlanStatistics& st) {
+  std::string out = "restarts " + std::to_string(st.restarts);
+  for (int k = 1; k < static_cast<int>(st.validation_failures.size()); ++k)
+    if (st.validation_failures[k])
+      out += std::string("; ") + grasping::toString(static_cast<grasping::ValidationFailure>(k)) + " " +
+             std::to_string(st.validation_failures[k]);
+  for (int k = 1; k < grasping::kNumArmCheckFailures; ++k)
+    if (st.arm_failures[k])
+      out += std::string("; ") + grasping::toString(static_cast<grasping::ArmCheckFailure>(k)) + " " +
+             std::to_string(st.arm_failures[k]);
+  for (int k = 1; k < grasping::kNumMotionStatuses; ++k)
+    if (st.motion_failures[k])
+      out += std::string("; ") + grasping::toString(static_cast<grasping::MotionStatus>(k)) + " " +
+             std::to_string(st.motion_failures[k]);
+  return out;
 }
 
 std::string csvField(std::string s) {
@@ -122,6 +141,9 @@ int main(int argc, char** argv) {
   apps::PickOptions pick;
   pick.planner.search.alpha = learning::defaultAlpha(heuristic);
   pick.max_trials = max_trials;
+  pick.motion_in_planner = envInt("MOTION_IN_PLANNER", 1) != 0;
+  if (std::getenv("TABLE_CLEARANCE"))
+    pick.planner.scene.table_contact_clearance = std::atof(std::getenv("TABLE_CLEARANCE"));
   if (std::getenv("SPEED_SCALE")) pick.motion.speed_scale = std::atof(std::getenv("SPEED_SCALE"));
 
   std::vector<Row> rows;
@@ -135,6 +157,7 @@ int main(int argc, char** argv) {
       const auto r = apps::pickAndPlace(session, arm, executor, object, hfts, X_WO,
                                         grasping::tableOnlyScene(X_WO), {}, pick, rng_aware);
       std::string reason = r.reason;
+      if (r.status == apps::PickStatus::NoGrasp) reason += " (" + failureCounts(r.plan.result.stats) + ")";
       for (const auto& why : r.retried)
         reason += (reason.empty() ? "retried after " : "; retried after ") + why;
       Row aware{name,
@@ -147,8 +170,7 @@ int main(int argc, char** argv) {
                 X_WO,
                 r.plan_s,
                 r.execution.lift_slip};
-      Row unaware =
-          armUnaware(session, arm, executor, object, hfts, X_WO, max_trials, pick.motion, rng_unaware);
+      Row unaware = armUnaware(session, arm, executor, object, hfts, X_WO, pick, rng_unaware);
       unaware.object = name;
       unaware.planner = "arm_unaware";
       unaware.placement = p;

@@ -22,8 +22,10 @@ namespace tipgrasp::apps {
 
 using detail::Clock;
 using detail::evaluate;
+using detail::executorCell;
 using detail::extraMean;
 using detail::fmt;
+using detail::gatherOne;
 using detail::hasEvaluation;
 using detail::mixSeed;
 using detail::ObjectCache;
@@ -120,14 +122,17 @@ class EvolutionRun {
         hand_(loadHand(o.hand)),
         checker_(hand_),
         cache_(o.cache_dir.empty() ? grasping::defaultCacheDirectory().string() : o.cache_dir.string()),
-        objects_(cache_) {
+        objects_(cache_),
+        cell_(executorCell(o)) {
     params_ = Json{{"dreaming", learning::toJson(o.dreaming)},
                    {"forest", learning::toJson(o.forest)},
                    {"objects", o.objects},
                    {"experiences_per_object", o.experiences_per_object},
                    {"seed", o.seed},
                    {"planner", grasping::toJson(o.planner)},
-                   {"rstar", rstarTrainingJson(o)["rstar"]}};
+                   {"rstar", rstarTrainingJson(o)["rstar"]},
+                   {"executor", o.executor.empty() ? Json(nullptr) : Json(o.executor)},
+                   {"cell", cell_ ? Json(cell_->source) : Json(nullptr)}};
   }
 
   // Every object is checked, and the memory opened, before hours of work.
@@ -207,14 +212,24 @@ class EvolutionRun {
       Rng rng(mixSeed(o_.seed, "gather/" + n, g, have));
       int plans = 0;
       const int max_plans = o_.max_plans_per_experience * o_.experiences_per_object;
+      std::map<std::string, int> refused;  // with an executor: why picks did not count
       while (have < o_.experiences_per_object && plans < max_plans) {
         ++plans;
-        const auto p = session.plan(object, hfts, o_.planner, rng);
-        if (!p.result.found()) continue;
-        auto e = experienceOf(object, p.result, g);
-        e.object = n;  // the name as given (a mesh path's model is named by its stem): the quota counts by it
-        memory_->addExperience(e);
+        std::string why;
+        auto e = gatherOne(session, cell_, object, hfts, o_.planner, g, rng, &why);
+        if (!e) {
+          ++refused[why.substr(0, why.find(':'))];
+          continue;
+        }
+        e->object =
+            n;  // the name as given (a mesh path's model is named by its stem): the quota counts by it
+        memory_->addExperience(*e);
         ++have;
+      }
+      if (cell_) {
+        progress_ << "[gen " << g << "] " << n << ": " << have << " picks succeeded in " << plans << " plans";
+        for (const auto& [status, count] : refused) progress_ << ", " << status << " " << count;
+        progress_ << std::endl;
       }
       if (have < o_.experiences_per_object)
         progress_ << "[gen " << g << "] warning: " << n << " gave " << have << " of "
@@ -297,6 +312,7 @@ class EvolutionRun {
   ObjectCache objects_;
   std::unique_ptr<learning::Memory> memory_;
   Json params_;
+  std::shared_ptr<const kinematics::Cell> cell_;  ///< EvolveOptions::executor's cell, or null
 };
 
 }  // namespace

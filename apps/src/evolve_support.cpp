@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "detail/evolve_format.hpp"
+#include "tipgrasp/apps/execute_commands.hpp"
+#include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/grasping/plan_cost.hpp"
 
@@ -17,6 +19,46 @@ std::uint64_t mixSeed(std::uint64_t seed, const std::string& tag, int a, int b) 
   h = fnv1a(tag.data(), tag.size(), h);
   h = fnv1a(&a, sizeof(a), h);
   return fnv1a(&b, sizeof(b), h);
+}
+
+std::optional<learning::Experience> gatherOne(const learning::PlanningSession& session,
+                                              const std::shared_ptr<const kinematics::Cell>& cell,
+                                              const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                                              const grasping::PlannerOptions& planner, int generation,
+                                              Rng& rng, std::string* why) {
+  if (!cell) {
+    const auto p = session.plan(object, hfts, planner, rng);
+    if (!p.result.found()) {
+      if (why) *why = std::string("planner: ") + grasping::toString(p.result.status);
+      return std::nullopt;
+    }
+    return experienceOf(object, p.result, generation);
+  }
+  PickOptions pick;
+  pick.planner = planner;
+  pick.max_trials = 1;
+  const std::uint64_t placement = rng.nextSeed();
+  const auto [X_WO, r] = pickInCell(session, cell, object, hfts, std::nullopt, placement, pick, rng);
+  if (r.status != PickStatus::Succeeded) {
+    if (why) *why = std::string(toString(r.status)) + ": " + r.reason;
+    return std::nullopt;
+  }
+  auto e = experienceOf(object, r.plan.result, generation);
+  e.outcome = robot_io::toString(r.execution.outcome);
+  return e;
+}
+
+std::shared_ptr<const kinematics::Cell> executorCell(const EvolveOptions& o) {
+  if (o.executor.empty()) {
+    if (!o.cell.empty())
+      throw InvalidArgument(describeMismatch("evolve --cell", "--executor sim with it", "no --executor"));
+    return nullptr;
+  }
+  if (o.executor != "sim")
+    throw InvalidArgument(
+        describeMismatch("EvolveOptions.executor", "\"\" or \"sim\"", "'" + o.executor + "'"));
+  return std::make_shared<const kinematics::Cell>(
+      kinematics::loadCell(o.cell.empty() ? defaultCellFile() : o.cell));
 }
 
 struct Stats {

@@ -8,6 +8,7 @@
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/placement.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
+#include "tipgrasp/robot_io/mujoco_executor.hpp"
 
 namespace tipgrasp::apps {
 namespace {
@@ -73,20 +74,32 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
   planner.scene.arm = arm;
   planner.scene.X_WO = X_WO;
   planner.scene.obstacles = scene;
+  if (options.motion_in_planner) planner.scene.motion = options.motion;
   PickResult r;
+  r.planner_options = planner;
   bool any_grasp = false;
   while (r.trials < options.max_trials) {
     if (!r.reason.empty()) r.retried.push_back(r.reason);
     ++r.trials;
     auto start = std::chrono::steady_clock::now();
     r.plan = session.plan(object, hfts, planner, rng);
-    r.plan_s += secondsSince(start);
-    const auto& g = r.plan.result;
+    auto& g = r.plan.result;
+    // Motion planning inside the planner, R*'s attempt included when the plan fell back to R.
+    const double in_planner =
+        g.stats.motion_time_s +
+        (r.plan.fellBack() && r.plan.rstar_attempt ? r.plan.rstar_attempt->stats.motion_time_s : 0.0);
+    r.plan_s += secondsSince(start) - in_planner;
+    r.motion_s += in_planner;
     if (!g.found()) {
       r.reason = std::string("planner: ") + grasping::toString(g.status);
       continue;
     }
     any_grasp = true;
+    if (g.motion) {
+      r.motion = std::move(*g.motion);
+      g.motion.reset();
+      break;
+    }
     start = std::chrono::steady_clock::now();
     r.motion = grasping::planPickAndPlace(*arm, object, X_WO, g.q, g.X_OH, g.contacts, scene.get(),
                                           planner.validation, options.motion, rng);
@@ -107,6 +120,21 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
                  ? ""
                  : std::string(robot_io::toString(r.execution.outcome)) + ": " + r.execution.reason;
   return r;
+}
+
+CellPick pickInCell(const learning::PlanningSession& session, std::shared_ptr<const kinematics::Cell> cell,
+                    const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                    const std::optional<Eigen::VectorXd>& x_y_yaw, std::uint64_t placement_seed,
+                    const PickOptions& options, Rng& rng) {
+  CellPick out;
+  out.X_WO = x_y_yaw ? placementOnTable(object, *cell, *x_y_yaw, "--pose")
+                     : seededPlacement(object, *cell, placement_seed);
+  const auto arm =
+      std::make_shared<const grasping::ArmGraspChecker>(cell, session.hand(), session.planner().validator());
+  const robot_io::MujocoExecutor executor(cell, session.hand());
+  out.result = pickAndPlace(session, arm, executor, object, hfts, out.X_WO,
+                            grasping::tableOnlyScene(out.X_WO), {}, options, rng);
+  return out;
 }
 
 Json pickReport(const learning::PlanningSession& session, const grasping::ObjectModel& object,
@@ -131,7 +159,7 @@ Json pickReport(const learning::PlanningSession& session, const grasping::Object
               {"retried", r.retried},
               {"object", object.name()},
               {"X_WO", toJson(X_WO)},
-              {"plan", planReport(session, object, r.plan, options.planner, seed)},
+              {"plan", planReport(session, object, r.plan, r.planner_options, seed)},
               {"q_arm", arm && arm->executable() ? toJson(arm->q_grasp) : Json::array()},
               {"motion", motion},
               {"physics", moved ? robot_io::toJson(r.execution) : Json(nullptr)},

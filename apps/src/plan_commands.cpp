@@ -120,6 +120,19 @@ Json planReport(const learning::PlanningSession& session, const grasping::Object
              {"validation_failures", failures},
              {"penetrating_links", r.stats.penetrating_links},
              {"scene_colliding_links", r.stats.scene_colliding_links}}}};
+  if (options.scene.arm) {
+    Json arm = Json::object(), motion = Json::object();
+    for (int k = 1; k < grasping::kNumArmCheckFailures; ++k)
+      arm[grasping::toString(static_cast<grasping::ArmCheckFailure>(k))] = r.stats.arm_failures[k];
+    for (int k = 1; k < grasping::kNumMotionStatuses; ++k)
+      motion[grasping::toString(static_cast<grasping::MotionStatus>(k))] = r.stats.motion_failures[k];
+    out["stats"]["arm_failures"] = arm;
+    out["stats"]["arm_time_s"] = r.stats.arm_time_s;
+    if (options.scene.motion) {
+      out["stats"]["motion_failures"] = motion;
+      out["stats"]["motion_time_s"] = r.stats.motion_time_s;
+    }
+  }
   return out;
 }
 

@@ -24,7 +24,8 @@ class RStarTable {
         g_(*memory.latestGeneration()),
         rf_(learning::ForestHeuristic::deserialize(hand, memory.model("forest")->second)),
         with_r_(hand, cache, rf_),
-        table_planner_(o.planner) {
+        table_planner_(o.planner),
+        cell_(executorCell(o)) {
     table_planner_.search.restart_memory_probability = o.table_restart_memory;
   }
 
@@ -153,11 +154,10 @@ class RStarTable {
       const int wanted = o_.rstar_adapt_experiences - have;
       while (got < wanted && plans < wanted * o_.max_plans_per_experience) {
         ++plans;
-        const auto p = with_r_.plan(object, hfts, o_.planner, rng);
-        if (!p.result.found()) continue;
-        auto e = experienceOf(object, p.result, g_);
-        e.object = n;
-        memory_.addExperience(e);
+        auto e = gatherOne(with_r_, cell_, object, hfts, o_.planner, g_, rng);
+        if (!e) continue;
+        e->object = n;
+        memory_.addExperience(*e);
         ++got;
         ++added;
       }
@@ -178,7 +178,8 @@ class RStarTable {
   const learning::PlanningSession with_r_;
   /// The table's plans: o.planner with the table's restart-memory probability.
   grasping::PlannerOptions table_planner_;
-  std::map<std::string, double> r_practice_ms_;  ///< R's mean modeled practice plan time per object
+  std::shared_ptr<const kinematics::Cell> cell_;  ///< EvolveOptions::executor's cell, or null
+  std::map<std::string, double> r_practice_ms_;   ///< R's mean modeled practice plan time per object
   std::ofstream candidates_csv_, csv_;
   Json table_ = Json::array();
 };

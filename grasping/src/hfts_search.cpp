@@ -484,7 +484,8 @@ bool HftsSearch::armReaches(const Pose& X_OH) {
   return reached;
 }
 
-// The whole arm test after validation: approach, lift, collisions (true without an arm; result.arm set).
+// The whole arm test after validation: approach, lift, collisions (true without an arm; result.arm set),
+// then with SceneOptions::motion the pick-and-place motion (result.motion set).
 bool HftsSearch::armExecutes(const Eigen::VectorXd& q, const Pose& X_OH, PlanResult& result) {
   if (!o_.scene.arm) return true;
   const auto a = Clock::now();
@@ -493,6 +494,18 @@ bool HftsSearch::armExecutes(const Eigen::VectorXd& q, const Pose& X_OH, PlanRes
   if (!check.executable()) {
     ++st_->arm_failures[static_cast<int>(check.failure)];
     return false;
+  }
+  if (o_.scene.motion) {
+    const auto b = Clock::now();
+    Rng vias(rng_.nextSeed());
+    auto motion = planPickAndPlace(*o_.scene.arm, object_, o_.scene.X_WO, q, X_OH, contacts_, check,
+                                   o_.scene.obstacles.get(), o_.validation, *o_.scene.motion, vias);
+    st_->motion_time_s += seconds(b, Clock::now());
+    if (!motion.planned()) {
+      ++st_->motion_failures[static_cast<int>(motion.status)];
+      return false;
+    }
+    result.motion = std::move(motion);
   }
   result.arm = std::move(check);
   return true;

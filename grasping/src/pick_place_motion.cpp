@@ -404,6 +404,20 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
                                  Rng& rng) {
   checkMotionOptions(options);
   const auto start = std::chrono::steady_clock::now();
+  const auto check = checker.check(object, X_WO, q_hand, X_OH, scene, validation);
+  auto m =
+      planPickAndPlace(checker, object, X_WO, q_hand, X_OH, contacts, check, scene, validation, options, rng);
+  m.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return m;
+}
+
+PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectModel& object, const Pose& X_WO,
+                                 const Eigen::VectorXd& q_hand, const Pose& X_OH,
+                                 const std::vector<Contact>& contacts, const ArmCheckResult& arm_check,
+                                 const SceneObstacles* scene, const ValidationOptions& validation,
+                                 const MotionOptions& options, Rng& rng) {
+  checkMotionOptions(options);
+  const auto start = std::chrono::steady_clock::now();
   const auto& hand = checker.hand();
   const auto& arm = *checker.cell().arm;
   if (static_cast<int>(contacts.size()) != hand.numFingertips())
@@ -417,7 +431,7 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   };
   m.q_hand_grasp = q_hand;
   m.X_HO = X_OH.inverse();
-  m.arm_check = checker.check(object, X_WO, q_hand, X_OH, scene, validation);
+  m.arm_check = arm_check;
   if (!m.arm_check.executable()) {
     std::string why = toString(m.arm_check.failure);
     if (!m.arm_check.collision.empty()) why += ": " + m.arm_check.collision;

@@ -55,7 +55,8 @@ Json toJson(const PlannerOptions& o) {
                                            {"cell", o.scene.arm->cell().source},
                                            {"check", toJson(o.scene.arm->options())},
                                            {"X_WO", tipgrasp::toJson(o.scene.X_WO)}}
-                                    : Json(nullptr)}}},
+                                    : Json(nullptr)},
+                {"motion", o.scene.motion ? toJson(*o.scene.motion) : Json(nullptr)}}},
               {"torque_scale_from_object", o.torque_scale_from_object}};
 }
 
@@ -92,6 +93,12 @@ void checkPlannerOptions(const PlannerOptions& o) {
                 o.post_optimization.least_squares.max_iterations);
   requireOption(o.scene.table_contact_clearance >= 0.0, "PlannerOptions.scene.table_contact_clearance",
                 "metres >= 0", o.scene.table_contact_clearance);
+  if (o.scene.motion) {
+    if (!o.scene.arm)
+      throw InvalidArgument(
+          describeMismatch("PlannerOptions.scene.motion", "an arm (PlannerOptions.scene.arm)", "no arm"));
+    checkMotionOptions(*o.scene.motion);
+  }
   if (o.scene.arm && !o.scene.X_WO.matrix().allFinite())
     throw InvalidArgument(
         describeMismatch("PlannerOptions.scene.X_WO", "a finite pose", "NaN or infinite entries"));

@@ -49,6 +49,21 @@ std::optional<SolidHalfSpace> SceneObstacles::tableInObjectFrame() const {
   return h;
 }
 
+namespace {
+
+// True if the shape's local box (when it has one) at X lies strictly on the free side of the half-space:
+// then the shape cannot touch it. FCL tests a mesh against a half-space triangle by triangle.
+bool aboveHalfspace(const fcl::CollisionGeometryd& shape, const Pose& X, const fcl::Halfspaced& h) {
+  const auto& box = shape.aabb_local;
+  if (!(box.min_.array() <= box.max_.array()).all()) return false;  // no box
+  const Eigen::Vector3d c = 0.5 * (box.min_ + box.max_), r = 0.5 * (box.max_ - box.min_);
+  const Eigen::Vector3d n_local = X.linear().transpose() * h.n;
+  const double lowest = h.n.dot(X * c) - (n_local.cwiseAbs().dot(r));  // min of n·p over the box
+  return lowest > h.d;
+}
+
+}  // namespace
+
 double SceneObstacles::penetration(const fcl::CollisionGeometry<double>& shape, const Pose& X_O_shape) const {
   const Pose X_OS = X_SO_ * X_O_shape;  // the shape in the scene frame
   double depth = 0.0;
@@ -61,7 +76,7 @@ double SceneObstacles::penetration(const fcl::CollisionGeometry<double>& shape, 
         depth = std::max(depth, result.getContact(i).penetration_depth);
     }
   }
-  if (halfspace_) {
+  if (halfspace_ && !aboveHalfspace(shape, X_OS, static_cast<const fcl::Halfspaced&>(*halfspace_))) {
     fcl::CollisionResultd result;
     if (fcl::collide(&shape, X_OS, halfspace_.get(), Pose::Identity(), request, result) > 0) {
       depth = std::max(depth, 1e-12);

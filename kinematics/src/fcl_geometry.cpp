@@ -16,6 +16,7 @@ std::shared_ptr<fcl::CollisionGeometryd> makeFclMesh(const TriangleMesh& mesh) {
   bvh->beginModel();
   bvh->addSubModel(v, t);
   bvh->endModel();
+  bvh->computeLocalAABB();  // the mesh's box in its frame, for the callers' quick rejections
   return bvh;
 }
 

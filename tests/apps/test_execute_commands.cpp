@@ -86,20 +86,26 @@ TEST(ExecuteCommand, AReachableBoxEndsInTheBinAndItsFramesShowIt) {
   EXPECT_GT(centroid.z(), wall);
 }
 
-TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
-  const TempDir dir("record");
-  const auto db = (dir.path / "memory.db").string();
-  const auto ok = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --record --memory " + db);
-  ASSERT_EQ(ok.code, 0) << ok.err;
-  // The bundled cell with a table 1.6 m deep: its far end, 1.55 m from the arm's base, is beyond the KR5's
-  // reach (0.85 m, and the hand's 0.2 m).
+// The bundled cell with a table 1.6 m deep: its far end, 1.55 m from the arm's base, is beyond the KR5's
+// reach (0.85 m, and the hand's 0.2 m); objects are placed there (y in [-1.1, -1.0]).
+std::filesystem::path longTableCell(const std::filesystem::path& dir) {
   Json cell = Json::parse(std::ifstream(apps::defaultCellFile()));
   cell["arm"]["urdf"] = (apps::dataDirectory() / "arms/kr5/kr5.urdf").string();
   cell["hand"]["urdf"] = (apps::dataDirectory() / "hands/sdh/sdh.urdf").string();
   cell["table"]["X_W"]["xyz"] = Json::array({0.0, -0.4, -0.02});
   cell["table"]["size"] = Json::array({0.9, 1.6, 0.04});
-  const auto cell_file = dir.path / "long_table.json";
+  cell["placement"]["y"] = Json::array({-1.1, -1.0});
+  const auto cell_file = dir / "long_table.json";
   std::ofstream(cell_file) << cell.dump();
+  return cell_file;
+}
+
+TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
+  const TempDir dir("record");
+  const auto db = (dir.path / "memory.db").string();
+  const auto ok = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --record --memory " + db);
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const auto cell_file = longTableCell(dir.path);
   const auto far = cli("execute --object box --cell " + cell_file.string() +
                        " --pose 0,-1.0,0 --time-limit 0.3 --max-trials 1 --record --memory " + db);
   EXPECT_EQ(far.code, 1) << far.err;
@@ -113,6 +119,64 @@ TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
   EXPECT_EQ(experiences[0].object, "box");
   EXPECT_EQ(experiences[0].outcome, "succeeded");
   EXPECT_EQ(experiences[0].contacts.size(), 3u);
+}
+
+// plan --executor sim runs the plan as execute does and records it only when the pick succeeded: the
+// reachable box is stored with its outcome, the box out of reach is not; without --executor, --cell is
+// refused.
+TEST(ExecuteCommand, PlanWithTheSimExecutorRecordsOnlySucceededPicks) {
+  const TempDir dir("plan_sim");
+  const auto db = (dir.path / "memory.db").string();
+  const auto ok = cli("plan --object box --executor sim --pose 0.05,-0.05,0.4 --seed 3 --record --memory " +
+                      db + " --json " + (dir.path / "ok.json").string());
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const Json j = Json::parse(std::ifstream(dir.path / "ok.json"));
+  EXPECT_EQ(j["status"], "found");
+  EXPECT_EQ(j["execution"]["status"], "succeeded");
+  EXPECT_EQ(j["execution"]["trials"], 1);
+  EXPECT_FALSE(j["execution"].contains("plan"));
+  EXPECT_EQ(j["q"], Json::parse(ok.out)["q"]);
+  EXPECT_TRUE(j["stats"].contains("motion_failures"));
+  EXPECT_TRUE(j["recorded_experience"].is_number_integer());
+  const auto far = cli("plan --object box --executor sim --cell " + longTableCell(dir.path).string() +
+                       " --time-limit 0.3 --record --memory " + db);
+  EXPECT_EQ(far.code, 1) << far.err;
+  EXPECT_TRUE(Json::parse(far.out)["recorded_experience"].is_null());
+  const auto memory = learning::Memory::open(db, apps::loadHand("sdh"));
+  const auto experiences = memory->allExperiences();
+  ASSERT_EQ(experiences.size(), 1u);
+  EXPECT_EQ(experiences[0].outcome, "succeeded");
+  const auto no_executor = cli("plan --object box --cell " + apps::defaultCellFile().string());
+  EXPECT_EQ(no_executor.code, 2);
+  EXPECT_NE(no_executor.err.find("--executor sim"), std::string::npos) << no_executor.err;
+}
+
+// evolve --executor sim gathers only grasps that succeeded in physics: in the bundled cell each stored
+// experience has outcome "succeeded" and the quota is met; with every placement out of the arm's reach no
+// pick succeeds and nothing is stored.
+TEST(ExecuteCommand, EvolveWithTheSimExecutorStoresOnlyPicksThatSucceeded) {
+  const TempDir dir("evolve_sim");
+  const std::string common =
+      " --generations 1 --ni 1000 --objects box --eval-objects box --eval-grasps 1 --no-baseline --out " +
+      (dir.path / "out").string();
+  const auto near_db = dir.path / "near.db", far_db = dir.path / "far.db";
+  const auto near = cli("evolve --memory " + near_db.string() + common + " --experiences 2 --executor sim");
+  ASSERT_EQ(near.code, 0) << near.err;
+  EXPECT_NE(near.out.find("box: 2 picks succeeded"), std::string::npos) << near.out;
+  const auto hand = apps::loadHand("sdh");
+  const auto stored = learning::Memory::open(near_db, hand)->allExperiences();
+  ASSERT_EQ(stored.size(), 2u);
+  for (const auto& e : stored) EXPECT_EQ(e.outcome, "succeeded");
+  const auto far =
+      cli("evolve --memory " + far_db.string() + common +
+          " --experiences 1 --time-limit 0.1 --executor sim --cell " + longTableCell(dir.path).string());
+  ASSERT_EQ(far.code, 0) << far.err;
+  EXPECT_NE(far.out.find("box: 0 picks succeeded"), std::string::npos) << far.out;
+  EXPECT_TRUE(learning::Memory::open(far_db, hand)->allExperiences().empty());
+  const auto cell_alone = cli("evolve --memory " + (dir.path / "x.db").string() + common + " --cell " +
+                              longTableCell(dir.path).string());
+  EXPECT_EQ(cell_alone.code, 2);
+  EXPECT_NE(cell_alone.err.find("--executor sim"), std::string::npos) << cell_alone.err;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // why.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "arm_fixture.hpp"
@@ -170,6 +171,37 @@ TEST(ArmGrasps, RestingPoseStandsTheObjectOnItsLongestSideOrLaysItFlat) {
   }
   EXPECT_TRUE(fx().catalog.loadObject("toblerone").restsFlat());
   EXPECT_FALSE(fx().catalog.loadObject("cheezit").restsFlat());
+}
+
+// The table of tableOnlyScene against an object's mesh at random poses: its depth is the lowest vertex's
+// below the table top (the box is convex: FCL's deepest triangle point is a vertex), 0 when every vertex is
+// above; the quick rejection by the mesh's box changes no answer.
+TEST(ArmGrasps, TheTablesDepthOfAMeshIsItsLowestVertexBelowTheTop) {
+  const ObjectModel object = fx().catalog.loadObject("box");
+  const auto scene = tableOnlyScene(Pose::Identity());
+  const auto& mesh = object.mesh();
+  Rng rng(5);
+  int above = 0, below = 0;
+  for (int i = 0; i < 200; ++i) {
+    Pose X = Pose::Identity();
+    X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                     .normalized()
+                     .toRotationMatrix();
+    X.translation() = Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(0.0, 0.2));
+    double lowest = 1e9;
+    for (Eigen::Index v = 0; v < mesh.vertices.cols(); ++v)
+      lowest = std::min(lowest, (X * mesh.vertices.col(v)).z());
+    const double depth = scene->penetration(*object.collisionGeometry(), X);
+    if (lowest > 1e-9) {
+      ++above;
+      EXPECT_EQ(depth, 0.0) << "lowest vertex " << lowest;
+    } else if (lowest < -1e-6) {
+      ++below;
+      EXPECT_NEAR(depth, -lowest, 1e-9);
+    }
+  }
+  EXPECT_GT(above, 20);
+  EXPECT_GT(below, 20);
 }
 
 }  // namespace

@@ -163,4 +163,59 @@ TEST(PickPlaceMotion, ALidOverTheBinIsNamed) {
   }
 }
 
+// With SceneOptions::motion the planner returns only grasps whose whole motion plans: the motion it returns
+// starts at home and reaches the grasp's hand pose, and an independent re-plan of the grasp's motion plans
+// too. With the bin under a lid no grasp has a motion, and the planner says why it refused them.
+TEST(PickPlaceMotion, WithTheMotionInThePlannerEveryGraspHasOne) {
+  const auto& cell = *defaultCell();
+  ObjectModel object = fx().catalog.loadObject("box");
+  const Pose X_WO = onTable(object, -0.05, 0.08, 1.1);
+  const Hfts hfts = Hfts::build(object);
+  PlannerOptions o = testOptions();
+  o.scene.obstacles = tableOnlyScene(X_WO);
+  o.scene.arm = std::make_shared<const ArmGraspChecker>(defaultCell(), fx().hand, fx().planner.validator());
+  o.scene.X_WO = X_WO;
+  o.scene.motion = MotionOptions{};
+  for (std::uint64_t seed : {1, 2}) {
+    Rng rng(seed);
+    const auto r = fx().planner.plan(object, hfts, o, rng);
+    ASSERT_TRUE(r.found()) << toString(r.status);
+    ASSERT_TRUE(r.motion.has_value());
+    ASSERT_TRUE(r.motion->planned()) << r.motion->reason;
+    EXPECT_LT((r.motion->at(0.0).q_arm - cell.arm->homeConfiguration()).norm(), 1e-12);
+    const auto at_grasp = r.motion->at(r.motion->segmentStart(3));
+    EXPECT_LT((cell.X_WH(at_grasp.q_arm).matrix() - (X_WO * r.X_OH).matrix()).cwiseAbs().maxCoeff(), 1e-9);
+    const ArmGraspChecker checker(defaultCell(), fx().hand, fx().planner.validator());
+    Rng again(seed + 100);
+    const auto m = planPickAndPlace(checker, object, X_WO, r.q, r.X_OH, r.contacts, o.scene.obstacles.get(),
+                                    o.validation, {}, again);
+    EXPECT_TRUE(m.planned()) << m.reason;
+  }
+  auto lidded = std::make_shared<kinematics::Cell>(cell);
+  Pose X_WLid = lidded->bin.X_WBin;
+  X_WLid.translation().z() += lidded->bin.size.z() + 0.05;
+  lidded->obstacles.push_back(
+      {"lid", X_WLid, {lidded->bin.size.x() + 0.1, lidded->bin.size.y() + 0.1, 0.02}});
+  o.scene.arm = std::make_shared<const ArmGraspChecker>(lidded, fx().hand, fx().planner.validator());
+  o.termination.max_restarts = 20;
+  Rng rng(1);
+  const auto r = fx().planner.plan(object, hfts, o, rng);
+  EXPECT_FALSE(r.found());
+  EXPECT_FALSE(r.motion.has_value());
+  EXPECT_GT(r.stats.motion_failures[static_cast<int>(MotionStatus::BinUnreachable)] +
+                r.stats.motion_failures[static_cast<int>(MotionStatus::NoPathToBin)],
+            0);
+  EXPECT_GT(r.stats.motion_time_s, 0.0);
+  // A motion needs an arm.
+  PlannerOptions no_arm = testOptions();
+  no_arm.scene.motion = MotionOptions{};
+  Rng rng2(1);
+  try {
+    fx().planner.plan(object, hfts, no_arm, rng2);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("PlannerOptions.scene.motion"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace

@@ -66,6 +66,13 @@ Command addEvolve(CLI::App& app) {
   evolve->add_option("--alpha", o.planner.search.alpha, "Weight of R in Q + alpha R")->capture_default_str();
   evolve->add_option("--time-limit", o.planner.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
+  evolve
+      ->add_option(
+          "--executor", o.executor,
+          "Check each gathered grasp by running it: sim (the object on the cell's table, planned with "
+          "the arm and its motion, picked and placed in MuJoCo; only successes become experiences)")
+      ->check(CLI::IsMember({"sim"}));
+  evolve->add_option("--cell", o.cell, "With --executor: cell file (default: the bundled KR5 cell)");
   evolve->add_option("--seed", o.seed, "Seed")->capture_default_str();
   evolve->add_option("--out", o.out_dir, "Folder for the CSVs and plots")->capture_default_str();
   evolve->add_option("--cache", o.cache_dir, "Cache folder for the kd-tree and HFTS files")

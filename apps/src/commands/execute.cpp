@@ -71,18 +71,13 @@ Command addExecute(CLI::App& app) {
             kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell)));
         const auto obj =
             loadObjectArgument(a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit));
-        const Pose X_WO = a->pose.empty()
-                              ? seededPlacement(obj, *cell, a->seed)
-                              : placementOnTable(obj, *cell, parseNumberList(a->pose, "--pose"), "--pose");
+        std::optional<Eigen::VectorXd> pose;
+        if (!a->pose.empty()) pose = parseNumberList(a->pose, "--pose");
         const learning::PlanningSession session(
             loadHand(a->hand.empty() ? cell->hand_urdf.string() : a->hand), a->cache_dir, a->heuristic);
         if (!a->alpha_given) a->pick.planner.search.alpha = learning::defaultAlpha(a->heuristic.kind);
-        const auto arm = std::make_shared<const grasping::ArmGraspChecker>(cell, session.hand(),
-                                                                           session.planner().validator());
-        const robot_io::MujocoExecutor executor(cell, session.hand());
         Rng rng(a->seed);
-        const auto r = pickAndPlace(session, arm, executor, obj, session.hfts(obj), X_WO,
-                                    grasping::tableOnlyScene(X_WO), {}, a->pick, rng);
+        const auto [X_WO, r] = pickInCell(session, cell, obj, session.hfts(obj), pose, a->seed, a->pick, rng);
         auto report = pickReport(session, obj, X_WO, r, a->pick, a->seed);
         if (a->record)
           report["recorded_experience"] =

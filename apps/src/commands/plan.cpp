@@ -4,23 +4,54 @@
 #include <optional>
 
 #include "command.hpp"
+#include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
+#include "tipgrasp/kinematics/cell.hpp"
 
 namespace tipgrasp::apps::commands {
+namespace {
+
+struct PlanArgs {
+  std::string hand = "sdh", object, unit, json_file, scene_file, executor, cell, pose;
+  std::string cache_dir = grasping::defaultCacheDirectory().string();
+  std::uint64_t seed = 1;
+  grasping::PlannerOptions planner;
+  bool alpha_given = false, record = false;
+  learning::HeuristicChoice heuristic;
+};
+
+// plan --executor sim: the plan as execute makes it (arm and motion in the loop), run in MuJoCo; the plan's
+// report with the run's beside it ("execution"); recorded only if it succeeded. Exit 0 for a success.
+int planAndExecute(const PlanArgs& a, const learning::PlanningSession& session,
+                   const grasping::ObjectModel& obj, Rng& rng) {
+  const auto cell = std::make_shared<const kinematics::Cell>(
+      kinematics::loadCell(a.cell.empty() ? defaultCellFile() : std::filesystem::path(a.cell)));
+  std::optional<Eigen::VectorXd> pose;
+  if (!a.pose.empty()) pose = parseNumberList(a.pose, "--pose");
+  PickOptions pick;
+  pick.planner = a.planner;
+  const auto [X_WO, r] = pickInCell(session, cell, obj, session.hfts(obj), pose, a.seed, pick, rng);
+  auto execution = pickReport(session, obj, X_WO, r, pick, a.seed);
+  Json report = execution["plan"];
+  execution.erase("plan");
+  report["execution"] = execution;
+  if (a.record)
+    report["recorded_experience"] =
+        r.status == PickStatus::Succeeded
+            ? Json(recordExperience(a.heuristic.memory, session.hand(), obj, r.plan.result,
+                                    robot_io::toString(r.execution.outcome)))
+            : Json(nullptr);
+  printAndWrite(formatJson(report), a.json_file);
+  return r.status == PickStatus::Succeeded ? 0 : 1;
+}
+
+}  // namespace
 
 Command addPlan(CLI::App& app) {
-  struct Args {
-    std::string hand = "sdh", object, unit, json_file, scene_file;
-    std::string cache_dir = grasping::defaultCacheDirectory().string();
-    std::uint64_t seed = 1;
-    grasping::PlannerOptions planner;
-    bool alpha_given = false, record = false;
-    learning::HeuristicChoice heuristic;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<PlanArgs>();
   auto* plan =
       app.add_subcommand("plan", "Plan one fingertip grasp on an object (JSON; object frame, metres)");
   plan->add_option("--hand", a->hand, "Bundled hand name or URDF path")->capture_default_str();
@@ -49,6 +80,15 @@ Command addPlan(CLI::App& app) {
   plan->add_flag("--record", a->record,
                  "Store a found grasp in --memory as an experience: the next 'tipgrasp evolve' generation "
                  "dreams on it and R* learns from it when next trained");
+  plan->add_option(
+          "--executor", a->executor,
+          "Check the grasp by running it: sim (the object on the cell's table, planned with the arm, "
+          "picked and placed in MuJoCo as execute does; --record then stores it only if it succeeded)")
+      ->check(CLI::IsMember({"sim"}));
+  plan->add_option("--cell", a->cell, "With --executor: cell file (default: the bundled KR5 cell)");
+  plan->add_option("--pose", a->pose,
+                   "With --executor: x,y,yaw of the object on the table in W (m, m, rad; default: drawn by "
+                   "--seed)");
   plan->add_option("--json", a->json_file, "Also write the result to this file");
   plan->add_option("--scene", a->scene_file, "Write a PLY scene (object, hand, contacts) of a found grasp");
   plan->add_option("--cache", a->cache_dir, "Cache folder for the kd-tree and HFTS files")
@@ -61,7 +101,11 @@ Command addPlan(CLI::App& app) {
           throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory DB)", "none"));
         const learning::PlanningSession session(loadHand(a->hand), a->cache_dir, a->heuristic);
         if (!a->alpha_given) a->planner.search.alpha = learning::defaultAlpha(a->heuristic.kind);
+        if (a->executor.empty() && (!a->cell.empty() || !a->pose.empty()))
+          throw InvalidArgument(
+              describeMismatch("plan --cell/--pose", "--executor sim with them", "no --executor"));
         Rng rng(a->seed);
+        if (!a->executor.empty()) return planAndExecute(*a, session, obj, rng);
         const auto plan_result = session.plan(obj, session.hfts(obj), a->planner, rng);
         const auto& result = plan_result.result;
         auto report = planReport(session, obj, plan_result, a->planner, a->seed);

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <iterator>
 #include <map>
+#include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <utility>
@@ -16,6 +18,7 @@
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/restart_memory.hpp"
+#include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/learning/memory.hpp"
 #include "tipgrasp/learning/planning_session.hpp"
 
@@ -64,6 +67,20 @@ learning::EvaluationRecord evaluate(const learning::PlanningSession& session, Ob
                                     const std::string& name, int generation, const std::string& heuristic,
                                     int grasps, const grasping::PlannerOptions& planner, std::uint64_t seed,
                                     grasping::RestartMemory* restart_memory = nullptr);
+
+/// One plan of `session` on `object` for the experience memory (EvolveOptions::executor): without a cell,
+/// the plan's grasp if it found one; with a cell, the object on its table at a placement seeded from `rng`,
+/// planned with the arm and the motion and run in MuJoCo, the grasp if that succeeded (outcome
+/// "succeeded"), else null with `why` the pick's status and reason.
+std::optional<learning::Experience> gatherOne(const learning::PlanningSession& session,
+                                              const std::shared_ptr<const kinematics::Cell>& cell,
+                                              const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                                              const grasping::PlannerOptions& planner, int generation,
+                                              Rng& rng, std::string* why = nullptr);
+
+/// The cell of EvolveOptions::executor ("sim": options.cell or the bundled one), null without an executor;
+/// throws InvalidArgument for another executor.
+std::shared_ptr<const kinematics::Cell> executorCell(const EvolveOptions& options);
 
 bool hasEvaluation(const std::vector<learning::EvaluationRecord>& all, int g, const std::string& object,
                    const std::string& heuristic);

@@ -75,6 +75,14 @@ struct EvolveOptions {
   std::uint64_t seed = 1;
   /// Planner for gathering and evaluation (alpha: see learning::defaultAlpha).
   grasping::PlannerOptions planner;
+  /// Where gathered grasps are checked before they count as experiences: "" (default) none, a grasp the
+  /// planner found on the free-floating object counts (the paper's simulation); "sim", each plan puts the
+  /// object on `cell`'s table at a seeded placement, plans with the arm and its motion in the loop
+  /// (apps::pickInCell, one trial) and the grasp counts only if the pick-and-place succeeded in MuJoCo
+  /// (stored with outcome "succeeded"). Gathering and R*'s adaptation; the evaluations stay free-floating.
+  std::string executor;
+  /// With `executor`: the cell file; empty: the bundled one (apps::defaultCellFile).
+  std::filesystem::path cell;
 };
 
 /// R*'s training and the table's settings, as `tipgrasp evolve --config FILE` reads them and the output's

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,10 @@ struct PickOptions {
   /// Plans tried until one has a planned motion (≥ 1): the paper's #Trials, counted the same way (a plan
   /// that finds no grasp counts). Default 3.
   int max_trials = 3;
+  /// The planner plans each grasp's motion before it returns it (PlannerOptions::scene.motion), so that
+  /// a plan's grasp is executable end to end; else it checks the arm's reach, approach and lift only and a
+  /// grasp whose motion fails costs a trial. Default on.
+  bool motion_in_planner = true;
 };
 
 enum class PickStatus {
@@ -62,9 +67,12 @@ struct PickResult {
   /// The last plan, its motion (planned when status is Succeeded or Failed) and the execution (outcome
   /// Unreachable and nothing run unless the motion was planned).
   learning::SessionPlan plan;
+  /// The planner's options as the plans used them (PickOptions::planner with its scene set).
+  grasping::PlannerOptions planner_options;
   grasping::PickPlaceMotion motion;
   robot_io::ExecutionResult execution;
-  /// Wall-clock time of the plans (all trials), of the motion planning (all trials) and of the execution, s.
+  /// Wall-clock time of the plans (all trials, without their motion planning), of the motion planning (all
+  /// trials, inside the planner or after it) and of the execution, s.
   double plan_s = 0.0, motion_s = 0.0, execute_s = 0.0;
 };
 
@@ -79,6 +87,19 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
                         std::shared_ptr<const grasping::SceneObstacles> scene,
                         const std::vector<robot_io::SceneObject>& others, const PickOptions& options,
                         Rng& rng);
+
+/// One pick in a cell as the commands run it: the object at `x_y_yaw` (x, y, yaw in W; see
+/// placementOnTable) or, without it, at seededPlacement(object, cell, placement_seed); the table as the only
+/// obstacle; the arm checked with the session's hand and validator; the motion run in MuJoCo
+/// (robot_io::MujocoExecutor); the planner's and the motion's random choices from `rng`.
+struct CellPick {
+  Pose X_WO = Pose::Identity();
+  PickResult result;
+};
+CellPick pickInCell(const learning::PlanningSession& session, std::shared_ptr<const kinematics::Cell> cell,
+                    const grasping::ObjectModel& object, const grasping::Hfts& hfts,
+                    const std::optional<Eigen::VectorXd>& x_y_yaw, std::uint64_t placement_seed,
+                    const PickOptions& options, Rng& rng);
 
 /// The JSON of `tipgrasp execute` (docs/cli.md "execute"): status, reason, trials, plan (planReport),
 /// q_arm, motion {status, duration_s, waypoints, segments}, physics (the executor's result), time_s {plan,

@@ -63,6 +63,7 @@ enum class MotionStatus {
 /// "planned", "grasp_not_executable", "home_in_collision", "no_path_to_pregrasp", "close_unreachable",
 /// "bin_unreachable", "no_path_to_bin", "release_unreachable".
 const char* toString(MotionStatus status);
+constexpr int kNumMotionStatuses = 8;
 
 /// One segment of the motion: both groups' trajectories over the same duration (one of them held).
 struct MotionSegment {
@@ -110,6 +111,14 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
                                  const Eigen::VectorXd& q_hand, const Pose& X_OH,
                                  const std::vector<Contact>& contacts, const SceneObstacles* scene,
                                  const ValidationOptions& validation, const MotionOptions& options, Rng& rng);
+
+/// The same from an arm check already made for this grasp (checker.check(object, X_WO, q_hand, X_OH, scene,
+/// validation)); a check that is not executable gives GraspNotExecutable.
+PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectModel& object, const Pose& X_WO,
+                                 const Eigen::VectorXd& q_hand, const Pose& X_OH,
+                                 const std::vector<Contact>& contacts, const ArmCheckResult& check,
+                                 const SceneObstacles* scene, const ValidationOptions& validation,
+                                 const MotionOptions& options, Rng& rng);
 
 Json toJson(const PickPlaceMotion& motion);
 

@@ -21,6 +21,7 @@
 #include "tipgrasp/grasping/hand_pose_fit.hpp"
 #include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
+#include "tipgrasp/grasping/pick_place_motion.hpp"
 #include "tipgrasp/grasping/reachability_heuristic.hpp"
 #include "tipgrasp/grasping/restart_memory.hpp"
 #include "tipgrasp/grasping/scene_obstacles.hpp"
@@ -114,6 +115,10 @@ struct SceneOptions {
   std::shared_ptr<const ArmGraspChecker> arm;
   /// The object's frame in the cell's world W (with `arm`).
   Pose X_WO = Pose::Identity();
+  /// With `arm`: a grasp is found only if its whole pick-and-place motion plans too (planPickAndPlace with
+  /// these options, after the arm check; its random vias from a generator seeded by the plan's), so that
+  /// every grasp returned is executable from home to the bin. Unset (default): the arm check alone.
+  std::optional<MotionOptions> motion;
 };
 
 /// Every option of one plan, by concern. Each refused value is reported with its field's name
@@ -174,6 +179,10 @@ struct PlanStatistics {
   /// and the time in the arm's checks, s.
   std::vector<int> arm_failures = std::vector<int>(kNumArmCheckFailures, 0);
   double arm_time_s = 0.0;
+  /// With a motion (SceneOptions::motion): grasps whose motion did not plan, by status (index =
+  /// MotionStatus), and the time in motion planning, s.
+  std::vector<int> motion_failures = std::vector<int>(kNumMotionStatuses, 0);
+  double motion_time_s = 0.0;
 };
 
 struct PlanResult {
@@ -201,6 +210,8 @@ struct PlanResult {
   double epsilon_heuristic = 0.0;
   /// With an arm (SceneOptions::arm): the arm's joints at the grasp, the pre-grasp and the lift.
   std::optional<ArmCheckResult> arm;
+  /// With a motion (SceneOptions::motion): the planned pick-and-place motion of the grasp.
+  std::optional<PickPlaceMotion> motion;
   /// Wall-clock time of the plan, s.
   double time_s = 0.0;
   PlanStatistics stats;
