@@ -3,7 +3,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_library(tipgrasp_cli src/hand_commands.cpp src/grasp_commands.cpp src/plan_commands.cpp src/plots.cpp
   src/evolve_commands.cpp src/evolve_support.cpp src/rstar_table.cpp src/evolution_report.cpp src/perception_commands.cpp
-  src/execute_commands.cpp)
+  src/execute_commands.cpp
+  src/run_in_cell.cpp)
 add_library(tipgrasp::cli ALIAS tipgrasp_cli)
 target_include_directories(tipgrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_cli PUBLIC tipgrasp::robot_io tipgrasp::perception tipgrasp::learning tipgrasp::grasping tipgrasp::kinematics tipgrasp::core PRIVATE opencv_core opencv_imgproc opencv_imgcodecs tipgrasp_warnings)

@@ -10,7 +10,8 @@
 // Run: build/release/bench/bench_fig11 MEMORY OUT [objects...]   (default objects: the paper's Fig. 11 five;
 // env PLACEMENTS, default 6; SEED, default 1; MAX_TRIALS, default 30; HEURISTIC, default rstar;
 // SPEED_SCALE, MotionOptions::speed_scale, default its default; MOTION_IN_PLANNER, PickOptions::
-// motion_in_planner for the arm-aware planner, default 1)
+// motion_in_planner for the arm-aware planner, default 1; TIME_LIMIT, the plan's budget, s, default 1;
+// TABLE_CLEARANCE, PlannerOptions::scene.table_contact_clearance, m, default its default)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
   pick.planner.search.alpha = learning::defaultAlpha(heuristic);
   pick.max_trials = max_trials;
   pick.motion_in_planner = envInt("MOTION_IN_PLANNER", 1) != 0;
+  if (std::getenv("TIME_LIMIT")) pick.planner.termination.time_limit = std::atof(std::getenv("TIME_LIMIT"));
   if (std::getenv("TABLE_CLEARANCE"))
     pick.planner.scene.table_contact_clearance = std::atof(std::getenv("TABLE_CLEARANCE"));
   if (std::getenv("SPEED_SCALE")) pick.motion.speed_scale = std::atof(std::getenv("SPEED_SCALE"));

@@ -64,7 +64,7 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
                         const grasping::Hfts& hfts, const Pose& X_WO,
                         std::shared_ptr<const grasping::SceneObstacles> scene,
                         const std::vector<robot_io::SceneObject>& others, const PickOptions& options,
-                        Rng& rng) {
+                        Rng& rng, const std::optional<Pose>& X_WO_world) {
   if (!arm) throw InvalidArgument(describeMismatch("pickAndPlace", "an arm checker", "none"));
   if (options.max_trials < 1)
     throw InvalidArgument(
@@ -113,7 +113,7 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
     return r;
   }
   const auto start = std::chrono::steady_clock::now();
-  r.execution = executor.execute({{&object, X_WO}, others, &r.motion});
+  r.execution = executor.execute({{&object, X_WO_world.value_or(X_WO)}, others, &r.motion});
   r.execute_s = secondsSince(start);
   r.status = r.execution.succeeded() ? PickStatus::Succeeded : PickStatus::Failed;
   r.reason = r.execution.succeeded()

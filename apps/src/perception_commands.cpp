@@ -147,24 +147,32 @@ Json perceiveSource(const std::string& source, const perception::ObjectLibrary& 
   return Json{{"source", src->describe()}, {"frames", frames}};
 }
 
+SourceFrame readSourceFrame(const std::string& source, const PerceiveOptions& o, const std::string& command) {
+  SourceFrame out;
+  out.source = open(source, o);
+  std::optional<perception::Frame> frame;
+  for (; (frame = out.source->next()); ++out.index)
+    if (!o.frame || *o.frame == out.index) break;
+  if (!frame)
+    throw InvalidArgument(
+        describeMismatch(command + " " + source,
+                         "a frame" + (o.frame ? " with index " + std::to_string(*o.frame) : std::string()),
+                         "a source with " + std::to_string(out.index) + " frames"));
+  out.frame = std::move(*frame);
+  const auto* recording = dynamic_cast<const perception::RecordingSource*>(out.source.get());
+  out.recording = recording ? &recording->recording() : nullptr;
+  return out;
+}
+
 Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& o) {
-  auto src = open(source, o.perceive);
-  std::optional<perception::Frame> frame;
-  std::size_t index = 0;
-  for (; (frame = src->next()); ++index)
-    if (!o.perceive.frame || *o.perceive.frame == index) break;
-  if (!frame)
-    throw InvalidArgument(describeMismatch(
-        "run " + source,
-        "a frame" + (o.perceive.frame ? " with index " + std::to_string(*o.perceive.frame) : std::string()),
-        "a source with " + std::to_string(index) + " frames"));
+  const auto sf = readSourceFrame(source, o.perceive, "run");
   perception::PerceptionOptions popt = o.perceive.pipeline;
   popt.build_scene_map = true;
-  const auto result = perception::perceive(*frame, &library, popt);
+  const auto result = perception::perceive(sf.frame, &library, popt);
   Json report = perception::toJson(result);
-  report["source"] = src->describe();
-  report["frame_index"] = index;
+  report["source"] = sf.source->describe();
+  report["frame_index"] = sf.index;
   Json grasps = Json::array();
   Rng rng(o.seed);
   for (std::size_t k = 0; k < result.objects.size(); ++k) {

@@ -12,6 +12,7 @@
 #include "cli_runner.hpp"
 #include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/json.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/learning/memory.hpp"
@@ -177,6 +178,55 @@ TEST(ExecuteCommand, EvolveWithTheSimExecutorStoresOnlyPicksThatSucceeded) {
                               longTableCell(dir.path).string());
   EXPECT_EQ(cell_alone.code, 2);
   EXPECT_NE(cell_alone.err.find("--executor sim"), std::string::npos) << cell_alone.err;
+}
+
+// run RECORDING --executor sim: each recognized object is picked in turn, planned on its perceived pose and
+// simulated at the recording's ground-truth pose (the first pick's X_WO_world is recording.json's, later
+// ones where the earlier picks left them, and pose_error_m is the distance of the two centres of mass); an
+// object that succeeded ended in the bin; with
+// --cell but no --executor the command refuses.
+TEST(ExecuteCommand, RunOnARecordingPicksEachObjectOnTheGroundTruthWorld) {
+  const auto scene = apps::dataDirectory() / "scenes/tabletop_a";
+  const auto r = cli("run " + scene.string() + " --executor sim --max-trials 1");
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["world"], "ground_truth");
+  const Json recording = Json::parse(std::ifstream(scene / "recording.json"));
+  const auto& truth = recording["ground_truth"]["objects"];
+  ASSERT_EQ(j["picks"].size(), truth.size());
+  int succeeded = 0;
+  for (const auto& p : j["picks"]) {
+    ASSERT_TRUE(p.contains("X_WO_world")) << p.dump();
+    const auto X_world = poseFromJson(p["X_WO_world"], "X_WO_world");
+    // The first pick's object is where the recording has it; later ones where the simulation left them
+    // (an earlier pick may have nudged them: within the 5 cm the match allows).
+    double nearest = 1e9, nearest_centre = 1e9;
+    for (const auto& t : truth)
+      if (t["id"] == p["id"]) {
+        const auto X_truth = poseFromJson(t["X_WO"], "X_WO");
+        nearest = std::min(nearest, (X_world.matrix() - X_truth.matrix()).cwiseAbs().maxCoeff());
+        nearest_centre = std::min(nearest_centre, (X_world.translation() - X_truth.translation()).norm());
+      }
+    if (&p == &j["picks"][0])
+      EXPECT_LT(nearest, 1e-12) << p["id"];
+    else
+      EXPECT_LT(nearest_centre, 0.05) << p["id"];
+    const auto model = apps::loadObjectArgument(p["id"].get<std::string>(), std::nullopt);
+    const auto X = poseFromJson(p["X_WO"], "X_WO");
+    EXPECT_NEAR(p["pose_error_m"].get<double>(),
+                (X * model.centerOfMass() - X_world * model.centerOfMass()).norm(), 1e-9);
+    EXPECT_EQ(p["trials"], 1);
+    if (p["status"] == "succeeded") {
+      ++succeeded;
+      EXPECT_TRUE(p["physics"]["in_bin"].get<bool>());
+    }
+  }
+  EXPECT_EQ(j["picked"], succeeded);
+  EXPECT_GE(succeeded, 1);
+  EXPECT_EQ(r.code, succeeded == static_cast<int>(truth.size()) ? 0 : 1);
+  const auto no_executor = cli("run " + scene.string() + " --cell " + apps::defaultCellFile().string());
+  EXPECT_EQ(no_executor.code, 2);
+  EXPECT_NE(no_executor.err.find("--executor sim"), std::string::npos) << no_executor.err;
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include "command.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
+#include "tipgrasp/apps/run_in_cell.hpp"
+#include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 
@@ -16,6 +18,8 @@ Command addRun(CLI::App& app) {
     std::vector<std::string> library;
     std::size_t frame = 0;
     RunOptions run;
+    std::string executor, cell;
+    int max_trials = 3;
   };
   auto a = std::make_shared<Args>();
   auto* run = app.add_subcommand(
@@ -35,14 +39,37 @@ Command addRun(CLI::App& app) {
                 "Ignore the table and the other objects when validating grasps");
   run->add_option("--cache", a->cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
-  return {run, [a, frame] {
-            if (*frame) a->run.perceive.frame = a->frame;
-            if (!a->cloud_unit.empty()) a->run.perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
-            const auto library = loadObjectLibrary(a->library);
-            const learning::PlanningSession session(loadHand(a->hand), a->cache_dir);
-            printAndWrite(formatJson(runSource(a->source, session, library, a->run)), a->json_file);
-            return 0;
-          }};
+  run->add_option(
+         "--executor", a->executor,
+         "Pick every recognized object with the cell's arm: sim (planned on the perceived pose, run in "
+         "MuJoCo on the recording's ground truth, else on the perceived world)")
+      ->check(CLI::IsMember({"sim"}));
+  run->add_option("--cell", a->cell, "With --executor: cell file (default: the bundled KR5 cell)");
+  run->add_option("--max-trials", a->max_trials, "With --executor: plans tried per object (>= 1)")
+      ->capture_default_str();
+  return {
+      run, [a, frame] {
+        if (*frame) a->run.perceive.frame = a->frame;
+        if (!a->cloud_unit.empty()) a->run.perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
+        const auto library = loadObjectLibrary(a->library);
+        const learning::PlanningSession session(loadHand(a->hand), a->cache_dir);
+        if (a->executor.empty()) {
+          if (!a->cell.empty())
+            throw InvalidArgument(describeMismatch("run --cell", "--executor sim with it", "no --executor"));
+          printAndWrite(formatJson(runSource(a->source, session, library, a->run)), a->json_file);
+          return 0;
+        }
+        if (a->max_trials < 1)
+          throw InvalidArgument(describeMismatch("--max-trials", ">= 1", std::to_string(a->max_trials)));
+        RunInCellOptions o;
+        o.run = a->run;
+        o.pick.max_trials = a->max_trials;
+        const auto cell = std::make_shared<const kinematics::Cell>(
+            kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell)));
+        const auto report = runInCell(a->source, session, library, cell, o);
+        printAndWrite(formatJson(report), a->json_file);
+        return report["picked"].get<std::size_t>() == report["picks"].size() ? 0 : 1;
+      }};
 }
 
 }  // namespace tipgrasp::apps::commands

@@ -2,6 +2,7 @@
 /// `tipgrasp simulate-scene`, `tipgrasp perceive` and `tipgrasp run` as functions.
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/json.hpp"
+#include "tipgrasp/perception/frame_source.hpp"
 #include "tipgrasp/perception/perceive.hpp"
 #include "tipgrasp/perception/recording.hpp"
 #include "tipgrasp/perception/simulated_scenes.hpp"
@@ -58,6 +60,19 @@ Json perceiveSource(const std::string& source, const perception::ObjectLibrary& 
 /// [{"id", "label", "iou", "recognized_as", "add_s_cm"}], "all_correct"}.
 Json evaluateFrame(const perception::Recording& recording, std::size_t frame,
                    const perception::PerceptionResult& result, const perception::ObjectLibrary& library);
+
+/// One frame of a source: the source (it owns a recording's ground truth), the frame and its index.
+struct SourceFrame {
+  std::unique_ptr<perception::FrameSource> source;
+  perception::Frame frame;
+  std::size_t index = 0;
+  /// The recording behind the source, or null (cloud files, bags, live sensors).
+  const perception::Recording* recording = nullptr;
+};
+/// Reads frame `options.frame` (default the first) of `source`. Throws InvalidArgument naming `command`
+/// and the source when it has no such frame.
+SourceFrame readSourceFrame(const std::string& source, const PerceiveOptions& options,
+                            const std::string& command);
 
 struct RunOptions {
   PerceiveOptions perceive;
