@@ -17,6 +17,21 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// "; the arm reached none of the N hand poses ..." when every hand pose the plan tried (in the screen or
+// after the refinement) had no IK solution and none got as far as the validation: the object is out of
+// the arm's reach. Else "".
+std::string beyondReach(const grasping::PlanStatistics& st) {
+  const long unreachable = st.arm_failures[static_cast<int>(grasping::ArmCheckFailure::GraspUnreachable)] +
+                           st.screen_arm_rejections;
+  long validated = 0;
+  for (const int n : st.validation_failures) validated += n;
+  if (unreachable == 0 || validated > 0 ||
+      st.refinements > st.arm_failures[static_cast<int>(grasping::ArmCheckFailure::GraspUnreachable)])
+    return "";
+  return "; the arm reached none of the " + std::to_string(unreachable) +
+         " hand poses it tried (no inverse-kinematics solution): the object is beyond its reach";
+}
+
 }  // namespace
 
 std::filesystem::path defaultCellFile() {
@@ -91,7 +106,7 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
     r.plan_s += secondsSince(start) - in_planner;
     r.motion_s += in_planner;
     if (!g.found()) {
-      r.reason = std::string("planner: ") + grasping::toString(g.status);
+      r.reason = std::string("planner: ") + grasping::toString(g.status) + beyondReach(g.stats);
       continue;
     }
     any_grasp = true;

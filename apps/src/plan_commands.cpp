@@ -127,6 +127,7 @@ Json planReport(const learning::PlanningSession& session, const grasping::Object
     for (int k = 1; k < grasping::kNumMotionStatuses; ++k)
       motion[grasping::toString(static_cast<grasping::MotionStatus>(k))] = r.stats.motion_failures[k];
     out["stats"]["arm_failures"] = arm;
+    out["stats"]["screen_arm_rejections"] = r.stats.screen_arm_rejections;
     out["stats"]["arm_time_s"] = r.stats.arm_time_s;
     if (options.scene.motion) {
       out["stats"]["motion_failures"] = motion;

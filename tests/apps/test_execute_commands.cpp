@@ -112,6 +112,7 @@ TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
   EXPECT_EQ(far.code, 1) << far.err;
   const Json j = Json::parse(far.out);
   EXPECT_EQ(j["status"], "no_grasp");
+  EXPECT_NE(j["reason"].get<std::string>().find("beyond its reach"), std::string::npos) << j["reason"];
   EXPECT_TRUE(j["physics"].is_null());
   EXPECT_TRUE(j["recorded_experience"].is_null());
   const auto memory = learning::Memory::open(db, apps::loadHand("sdh"));
