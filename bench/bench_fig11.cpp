@@ -13,6 +13,7 @@
 // motion_in_planner for the arm-aware planner, default 1; TIME_LIMIT, the plan's budget, s, default 1;
 // TABLE_CLEARANCE, PlannerOptions::scene.table_contact_clearance, m, default its default)
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/apps/plots.hpp"
 #include "tipgrasp/core/hash.hpp"
+#include "tipgrasp/grasping/convex_hull.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/robot_io/mujoco_executor.hpp"
 
@@ -49,7 +51,10 @@ struct Row {
   std::string object, planner, status, outcome, reason;
   int placement = 0, trials = 0;
   Pose X_WO = Pose::Identity();
-  double plan_s = 0, lift_slip = 0;
+  double plan_s = 0, lift_slip = 0, carry_slip = 0;
+  /// The deepest planned contact below the object's convex hull (MuJoCo collides the hull), m; NaN if none.
+  double contact_hull_gap = std::nan("");
+  bool level_carry = false;
   bool succeeded() const { return status == "succeeded"; }
 };
 
@@ -88,6 +93,10 @@ Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const g
   row.outcome = robot_io::toString(e.outcome);
   row.reason = e.reason;
   row.lift_slip = e.lift_slip;
+  row.carry_slip = e.carry_slip;
+  row.contact_hull_gap =
+      grasping::contactsBelowHull(grasping::convexHull(object.mesh().vertices), g.contacts);
+  row.level_carry = motion.level_carry;
   return row;
 }
 
@@ -152,6 +161,8 @@ int main(int argc, char** argv) {
   for (const auto& name : objects) {
     const auto object = apps::loadObjectArgument(name, std::nullopt);
     const auto hfts = session.hfts(object);
+    const auto hull = grasping::convexHull(object.mesh().vertices);
+    std::printf("%s: convex hull fidelity %s\n", name.c_str(), grasping::hullFidelity(object).dump().c_str());
     for (int p = 0; p < placements; ++p) {
       const std::uint64_t seed = fnv1a(name, static_cast<std::uint64_t>(envInt("SEED", 1) * 1000 + p));
       const Pose X_WO = apps::seededPlacement(object, *cell, seed);
@@ -162,16 +173,20 @@ int main(int argc, char** argv) {
       if (r.status == apps::PickStatus::NoGrasp) reason += " (" + failureCounts(r.plan.result.stats) + ")";
       for (const auto& why : r.retried)
         reason += (reason.empty() ? "retried after " : "; retried after ") + why;
-      Row aware{name,
-                "arm_aware",
-                apps::toString(r.status),
-                r.motion.planned() ? robot_io::toString(r.execution.outcome) : "",
-                reason,
-                p,
-                r.trials,
-                X_WO,
-                r.plan_s,
-                r.execution.lift_slip};
+      Row aware{
+          name,
+          "arm_aware",
+          apps::toString(r.status),
+          r.motion.planned() ? robot_io::toString(r.execution.outcome) : "",
+          reason,
+          p,
+          r.trials,
+          X_WO,
+          r.plan_s,
+          r.execution.lift_slip,
+          r.execution.carry_slip,
+          r.plan.result.found() ? grasping::contactsBelowHull(hull, r.plan.result.contacts) : std::nan(""),
+          r.motion.level_carry};
       Row unaware = armUnaware(session, arm, executor, object, hfts, X_WO, pick, rng_unaware);
       unaware.object = name;
       unaware.planner = "arm_unaware";
@@ -187,13 +202,14 @@ int main(int argc, char** argv) {
   }
 
   std::ofstream csv(out / "fig11.csv");
-  csv << "object,placement,x_m,y_m,yaw_rad,planner,trials,status,outcome,lift_slip_m,plan_s,reason\n";
+  csv << "object,placement,x_m,y_m,yaw_rad,planner,trials,status,outcome,lift_slip_m,carry_slip_m,"
+         "contact_hull_gap_m,level_carry,plan_s,reason\n";
   for (const auto& r : rows) {
     const Eigen::Vector3d t = r.X_WO.translation();
     csv << r.object << ',' << r.placement << ',' << t.x() << ',' << t.y() << ','
         << std::atan2(r.X_WO.linear()(1, 0), r.X_WO.linear()(0, 0)) << ',' << r.planner << ',' << r.trials
-        << ',' << r.status << ',' << r.outcome << ',' << r.lift_slip << ',' << r.plan_s << ','
-        << csvField(r.reason) << '\n';
+        << ',' << r.status << ',' << r.outcome << ',' << r.lift_slip << ',' << r.carry_slip << ','
+        << r.contact_hull_gap << ',' << r.level_carry << ',' << r.plan_s << ',' << csvField(r.reason) << '\n';
   }
   std::ofstream summary(out / "fig11_summary.csv");
   summary

@@ -8,6 +8,7 @@ add_library(tipgrasp_grasping
   src/object_catalog.cpp
   src/primitive_shapes.cpp
   src/grasp_quality.cpp
+  src/convex_hull.cpp
   src/polygon_q1.cpp
   src/hfts.cpp
   src/hand_pose_fit.cpp
