@@ -152,6 +152,7 @@ int main(int argc, char** argv) {
   pick.planner.search.alpha = learning::defaultAlpha(heuristic);
   pick.max_trials = max_trials;
   pick.motion_in_planner = envInt("MOTION_IN_PLANNER", 1) != 0;
+  if (std::getenv("LEVEL_CARRY_ONLY")) pick.motion.level_carry_only = envInt("LEVEL_CARRY_ONLY", 0) != 0;
   if (std::getenv("TIME_LIMIT")) pick.planner.termination.time_limit = std::atof(std::getenv("TIME_LIMIT"));
   if (std::getenv("TABLE_CLEARANCE"))
     pick.planner.scene.table_contact_clearance = std::atof(std::getenv("TABLE_CLEARANCE"));

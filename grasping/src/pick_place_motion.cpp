@@ -318,7 +318,8 @@ Json toJson(const MotionOptions& o) {
   return Json{{"max_point_step_m", o.max_point_step},   {"squeeze_m", o.squeeze},
               {"release_opening_m", o.release_opening}, {"drop_clearance_m", o.drop_clearance},
               {"via_attempts", o.via_attempts},         {"via_height_m", o.via_height},
-              {"speed_scale", o.speed_scale},           {"fingertip_tolerance_m", o.fingertip_tolerance}};
+              {"speed_scale", o.speed_scale},           {"fingertip_tolerance_m", o.fingertip_tolerance},
+              {"level_carry_only", o.level_carry_only}};
 }
 
 const char* toString(MotionStatus s) {
@@ -393,6 +394,45 @@ PickPlaceMotion failed(PickPlaceMotion m, MotionStatus status, const std::string
   m.reason = reason;
   m.segments.clear();
   return m;
+}
+
+}  // namespace
+
+namespace {
+
+// The carry from the lift's top q_lift to a drop pose over the bin, object in the hand at q_hand: to the
+// drop configurations clear of the cell, a level carry to any of them first (a joint-space carry turns the
+// hand, and gravity then loads the grasp in directions the lift did not test: the crayon box slipped out in
+// 5 of 6 such carries at one placement, none of the level ones), else (unless level_carry_only) any
+// collision-free joint path. Null with `reason`, and `any_clear` saying whether a drop pose was clear.
+std::optional<kinematics::JointPath> carryToBin(MotionPlanner& planner, const Eigen::VectorXd& q_lift,
+                                                const Eigen::VectorXd& q_hand, const MotionOptions& options,
+                                                PickPlaceMotion& m, bool& any_clear, std::string& reason) {
+  reason = "no inverse-kinematics solution over the bin";
+  std::string pair;
+  std::vector<std::pair<Eigen::VectorXd, Pose>> drops;
+  for (auto& drop : planner.dropConfigurations(q_lift)) {
+    if (planner.collides(drop.first, q_hand, true, pair)) {
+      if (drops.empty()) reason = "over the bin: " + pair;
+      continue;
+    }
+    drops.push_back(std::move(drop));
+  }
+  any_clear = !drops.empty();
+  for (const auto& [q_drop, X_WH_drop] : drops)
+    if (auto path = planner.levelCarry(q_lift, X_WH_drop, q_hand, pair)) {
+      m.level_carry = true;
+      return path;
+    }
+  if (options.level_carry_only) {
+    if (any_clear) reason = "no level carry: " + pair;
+    return std::nullopt;
+  }
+  for (const auto& drop : drops) {
+    if (auto path = planner.connect(q_lift, drop.first, q_hand, true, pair)) return path;
+    reason = pair;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -478,22 +518,9 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
     return finish(failed(std::move(m), MotionStatus::GraspNotExecutable, "collision_on_lift: " + pair));
   m.segments.push_back(armSegment("lift", lift, *close, arm, true, options.speed_scale));
 
-  std::optional<kinematics::JointPath> to_bin;
-  std::string bin_reason = "no inverse-kinematics solution over the bin";
+  std::string bin_reason;
   bool any_clear = false;
-  for (const auto& [q_drop, X_WH_drop] : planner.dropConfigurations(check.q_lift)) {
-    if (planner.collides(q_drop, *close, true, pair)) {
-      if (!any_clear) bin_reason = "over the bin: " + pair;
-      continue;
-    }
-    any_clear = true;
-    // Level first; else any collision-free joint path.
-    to_bin = planner.levelCarry(check.q_lift, X_WH_drop, *close, pair);
-    m.level_carry = to_bin.has_value();
-    if (!to_bin) to_bin = planner.connect(check.q_lift, q_drop, *close, true, pair);
-    if (to_bin) break;
-    bin_reason = pair;
-  }
+  const auto to_bin = carryToBin(planner, check.q_lift, *close, options, m, any_clear, bin_reason);
   if (!to_bin)
     return finish(failed(std::move(m), any_clear ? MotionStatus::NoPathToBin : MotionStatus::BinUnreachable,
                          bin_reason));

@@ -5,6 +5,8 @@
 // contacts, and the object ends over the bin. A bin covered by a lid is refused and the lid named.
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "arm_fixture.hpp"
 #include "planner_fixture.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -161,6 +163,41 @@ TEST(PickPlaceMotion, ALidOverTheBinIsNamed) {
               std::string::npos)
         << e.what();
   }
+}
+
+// A level carry turns the hand only about W's z on the way to the bin (sampled every 10 ms, the rotation from
+// the lift's end stays about z), and with level_carry_only a motion either carries level or says it could
+// not.
+TEST(PickPlaceMotion, ALevelCarryTurnsTheHandOnlyAboutTheVertical) {
+  const auto& cell = *defaultCell();
+  int level = 0;
+  for (const auto& [x, y, yaw, seed] : std::vector<std::tuple<double, double, double, int>>{
+           {0.05, -0.05, 0.4, 7}, {-0.1, 0.05, -0.7, 9}, {0.12, -0.12, 2.0, 4}}) {
+    const auto p = plannedPick(x, y, yaw, static_cast<std::uint64_t>(seed));
+    ASSERT_TRUE(p.plan.found());
+    const ArmGraspChecker checker(defaultCell(), fx().hand, fx().planner.validator());
+    MotionOptions only_level;
+    only_level.level_carry_only = true;
+    Rng rng(1);
+    const auto m = planPickAndPlace(checker, p.object, p.X_WO, p.plan.q, p.plan.X_OH, p.plan.contacts,
+                                    tableOnlyScene(p.X_WO).get(), p.validation, only_level, rng);
+    if (!m.planned()) {  // a grasp of the arm check alone may fail before the carry (the close, say)
+      if (m.status == MotionStatus::NoPathToBin) {
+        EXPECT_NE(m.reason.find("no level carry"), std::string::npos) << m.reason;
+      }
+      continue;
+    }
+    ASSERT_TRUE(m.level_carry);
+    ++level;
+    const double t0 = m.segmentStart(5), t1 = t0 + m.segments[5].duration();
+    ASSERT_EQ(m.segments[5].name, "to_bin");
+    const Eigen::Matrix3d R0 = cell.X_WH(m.at(t0).q_arm).linear();
+    for (double t = t0; t <= t1; t += 0.01) {
+      const Eigen::Matrix3d turn = cell.X_WH(m.at(t).q_arm).linear() * R0.transpose();
+      EXPECT_NEAR(turn(2, 2), 1.0, 1e-3) << "t " << t;
+    }
+  }
+  EXPECT_GE(level, 1);
 }
 
 // With SceneOptions::motion the planner returns only grasps whose whole motion plans: the motion it returns

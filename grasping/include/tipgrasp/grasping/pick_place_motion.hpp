@@ -44,6 +44,9 @@ struct MotionOptions {
   double speed_scale = 0.5;
   /// Largest fingertip residual accepted for the close and the release targets, m (> 0). Default 0.002.
   double fingertip_tolerance = 0.002;
+  /// Carry to the bin only with the hand level (PickPlaceMotion::level_carry); else a joint-space carry,
+  /// which turns the hand, is the fallback. Default off.
+  bool level_carry_only = false;
 };
 
 /// Throws InvalidArgument naming the first field outside its range.
