@@ -5,7 +5,8 @@
 # on the six paper objects, then R* trained on the experiences and compared with R; (3) perception: a bundled
 # simulated Kinect recording segmented, its objects recognized and posed, and a grasp planned on each with the
 # table and the other objects in the collision check; (4) a pick-and-place in simulation: the box on the bundled
-# cell's table, grasped with the KR5 arm in the planning loop, moved and dropped into the bin in MuJoCo.
+# cell's table, grasped with the KR5 arm in the planning loop, moved and dropped into the bin in MuJoCo; (5) the
+# recorded scene picked object by object in simulation (tipgrasp run --executor sim).
 # Usage: bash scripts/demo.sh [extra tipgrasp demo options]    (about 3 minutes after the build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -41,3 +42,12 @@ import json; d=json.load(open('tipgrasp-demo/execute_box.json')); t=d['time_s']
 print(d['status'], d['reason'], '| trials', d['trials'], '| plan %.3f s, motion %.3f s (%.1f s long), simulation %.2f s' % (t['plan'], t['motion'], d['motion']['duration_s'], t['simulate']))
 if d['physics']: print('in the bin:', d['physics']['in_bin'], '| lift slip %.1f mm' % (1000 * d['physics']['lift_slip_m']))
 print('scene files of the key instants (world frame, PLY):', len(d.get('frames', [])), 'in tipgrasp-demo/frames/')"
+echo
+echo "== A recorded scene picked object by object: datasets/scenes/tabletop_a perceived, each object planned on its perceived pose, run in MuJoCo on the recording's ground truth"
+./build/release/apps/tipgrasp run datasets/scenes/tabletop_a --executor sim --json tipgrasp-demo/run_sim_tabletop_a.json \
+  > /dev/null || true
+python3 -c "
+import json; d=json.load(open('tipgrasp-demo/run_sim_tabletop_a.json'))
+for p in d['picks']:
+    print('%-8s %-12s %s' % (p['id'], p['status'], ('pose error %.1f mm, trials %d' % (1000 * p['pose_error_m'], p['trials'])) if 'pose_error_m' in p else p.get('reason', '')), ('| ' + p['reason'][:90]) if p.get('reason') else '')
+print('in the bin:', d['picked'], 'of', len(d['picks']), '| full report: tipgrasp-demo/run_sim_tabletop_a.json')"

@@ -86,7 +86,8 @@ Json pickJson(const PickResult& r, const Pose& X_WO, const Pose& X_WO_world, con
               {"pose_error_m", (X_WO * m.centerOfMass() - X_WO_world * m.centerOfMass()).norm()},
               {"plan", plan},
               {"motion", r.motion.planned() ? Json{{"status", grasping::toString(r.motion.status)},
-                                                   {"duration_s", r.motion.duration()}}
+                                                   {"duration_s", r.motion.duration()},
+                                                   {"level_carry", r.motion.level_carry}}
                                             : Json{{"status", grasping::toString(r.motion.status)},
                                                    {"reason", r.motion.reason}}},
               {"physics", r.motion.planned() ? robot_io::toJson(r.execution) : Json(nullptr)},
