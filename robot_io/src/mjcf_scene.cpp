@@ -161,7 +161,11 @@ std::string mjcfScene(const kinematics::Cell& cell, const kinematics::HandModel&
                       const std::vector<SceneObject>& objects, const PhysicsOptions& o) {
   std::ostringstream body, assets;
   body << "<worldbody>\n";
-  for (const auto& b : cell.fixedBoxes()) boxGeom(body, "env_" + b.name, b.X_WBox, b.size, kEnvironment);
+  // Rolling resistance on the environment's contacts (condim and friction combine by maximum).
+  const std::string rolling =
+      "condim=\"6\" friction=\"" + num(o.friction) + " 0.005 " + num(o.rolling_friction) + "\"";
+  for (const auto& b : cell.fixedBoxes())
+    boxGeom(body, "env_" + b.name, b.X_WBox, b.size, kEnvironment, rolling);
   armBodies(body, assets, cell, hand, o);
   objectBodies(body, assets, objects, o);
   body << "</worldbody>\n";

@@ -174,6 +174,7 @@ void checkPhysicsOptions(const PhysicsOptions& o) {
   requireOption(o.other_link_erosion >= 0.0, "PhysicsOptions.other_link_erosion", "m >= 0",
                 o.other_link_erosion);
   requireOption(o.pad_radius > 0.0, "PhysicsOptions.pad_radius", "m > 0", o.pad_radius);
+  requireOption(o.rolling_friction >= 0.0, "PhysicsOptions.rolling_friction", "m >= 0", o.rolling_friction);
   requireOption(o.contact_time_constant >= 2.0 * o.timestep, "PhysicsOptions.contact_time_constant",
                 "s >= 2 timesteps", o.contact_time_constant);
   requireOption(o.settle_time >= 0.0, "PhysicsOptions.settle_time", "s >= 0", o.settle_time);
@@ -190,6 +191,7 @@ Json toJson(const PhysicsOptions& o) {
               {"fingertip_link_erosion_m", o.fingertip_link_erosion},
               {"other_link_erosion_m", o.other_link_erosion},
               {"pad_radius_m", o.pad_radius},
+              {"rolling_friction_m", o.rolling_friction},
               {"contact_time_constant_s", o.contact_time_constant},
               {"settle_time_s", o.settle_time},
               {"push_tolerance_m", o.push_tolerance},

@@ -39,6 +39,13 @@ struct PhysicsOptions {
   /// Each fingertip's pad: a sphere of this radius touching the pad's contact point from inside the link,
   /// m (> 0); the planner's point contact. Default 0.005.
   double pad_radius = 0.005;
+  /// Rolling resistance of the table, the bin and the obstacles against the objects, m (≥ 0): their
+  /// contacts get MuJoCo's condim 6 with this rolling friction (the fingertips' stay point contacts with
+  /// sliding friction, as Q1 assumes). Without it a ball rolled 8 mm while the arm moved to the pre-grasp,
+  /// before any finger closed, and 0 of 6 ball picks succeeded at `tipgrasp execute --object ball --seed
+  /// 1..6`; with it, 6 of 6. Default 0.0005 (a tennis ball's rolling resistance, about 0.015, times its
+  /// radius).
+  double rolling_friction = 0.0005;
   /// Contact time constant, s (≥ 2 timesteps): MuJoCo's solref[0]. Default 0.004.
   double contact_time_constant = 0.004;
   /// Time to settle after the release, s (≥ 0). Default 1.0.
