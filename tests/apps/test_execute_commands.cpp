@@ -2,6 +2,8 @@
 // scene files show it: the object's vertices on the table at the start and inside the bin's walls, from the
 // cell file's numbers, at the end); --record stores a grasp only when it succeeded in physics, with its
 // outcome; an object out of the arm's reach is reported, not executed, and stores nothing.
+// Plans get a 30 s budget where they must succeed: a plan returns when it finds its grasp, and under the
+// sanitizers one with the motion in the loop takes seconds.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -53,8 +55,8 @@ std::vector<Eigen::Vector3d> objectVertices(const std::filesystem::path& ply) {
 TEST(ExecuteCommand, AReachableBoxEndsInTheBinAndItsFramesShowIt) {
   const TempDir dir("box");
   const auto frames = dir.path / "frames";
-  const auto r = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --frames " + frames.string() +
-                     " --json " + (dir.path / "r.json").string());
+  const auto r = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --time-limit 30 --frames " +
+                     frames.string() + " --json " + (dir.path / "r.json").string());
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const Json j = Json::parse(std::ifstream(dir.path / "r.json"));
   EXPECT_EQ(j["status"], "succeeded");
@@ -104,7 +106,8 @@ std::filesystem::path longTableCell(const std::filesystem::path& dir) {
 TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
   const TempDir dir("record");
   const auto db = (dir.path / "memory.db").string();
-  const auto ok = cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --record --memory " + db);
+  const auto ok =
+      cli("execute --object box --pose 0.05,-0.05,0.4 --seed 3 --time-limit 30 --record --memory " + db);
   ASSERT_EQ(ok.code, 0) << ok.err;
   const auto cell_file = longTableCell(dir.path);
   const auto far = cli("execute --object box --cell " + cell_file.string() +
@@ -129,8 +132,9 @@ TEST(ExecuteCommand, RecordStoresOnlyGraspsThatSucceededWithTheirOutcome) {
 TEST(ExecuteCommand, PlanWithTheSimExecutorRecordsOnlySucceededPicks) {
   const TempDir dir("plan_sim");
   const auto db = (dir.path / "memory.db").string();
-  const auto ok = cli("plan --object box --executor sim --pose 0.05,-0.05,0.4 --seed 3 --record --memory " +
-                      db + " --json " + (dir.path / "ok.json").string());
+  const auto ok = cli(
+      "plan --object box --executor sim --pose 0.05,-0.05,0.4 --seed 3 --time-limit 30 --record --memory " +
+      db + " --json " + (dir.path / "ok.json").string());
   ASSERT_EQ(ok.code, 0) << ok.err;
   const Json j = Json::parse(std::ifstream(dir.path / "ok.json"));
   EXPECT_EQ(j["status"], "found");
@@ -162,7 +166,8 @@ TEST(ExecuteCommand, EvolveWithTheSimExecutorStoresOnlyPicksThatSucceeded) {
       " --generations 1 --ni 1000 --objects box --eval-objects box --eval-grasps 1 --no-baseline --out " +
       (dir.path / "out").string();
   const auto near_db = dir.path / "near.db", far_db = dir.path / "far.db";
-  const auto near = cli("evolve --memory " + near_db.string() + common + " --experiences 2 --executor sim");
+  const auto near =
+      cli("evolve --memory " + near_db.string() + common + " --experiences 2 --time-limit 30 --executor sim");
   ASSERT_EQ(near.code, 0) << near.err;
   EXPECT_NE(near.out.find("box: 2 picks succeeded"), std::string::npos) << near.out;
   const auto hand = apps::loadHand("sdh");
@@ -188,7 +193,9 @@ TEST(ExecuteCommand, EvolveWithTheSimExecutorStoresOnlyPicksThatSucceeded) {
 // --cell but no --executor the command refuses.
 TEST(ExecuteCommand, RunOnARecordingPicksEachObjectOnTheGroundTruthWorld) {
   const auto scene = apps::dataDirectory() / "scenes/tabletop_a";
-  const auto r = cli("run " + scene.string() + " --executor sim --max-trials 1");
+  // A generous plan budget: under the sanitizers a plan with the motion in the loop takes seconds (the plan
+  // returns when it finds its grasp, so the release run is as fast as with the default 1 s).
+  const auto r = cli("run " + scene.string() + " --executor sim --max-trials 1 --time-limit 30");
   ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
   const Json j = Json::parse(r.out);
   EXPECT_EQ(j["world"], "ground_truth");
