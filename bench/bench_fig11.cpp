@@ -61,7 +61,8 @@ struct Row {
 // The arm-unaware planner retried until the arm can execute its grasp, then that grasp's motion and run.
 Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const grasping::ArmGraspChecker> arm,
                const robot_io::Executor& executor, const grasping::ObjectModel& object,
-               const grasping::Hfts& hfts, const Pose& X_WO, const apps::PickOptions& pick, Rng& rng) {
+               const grasping::Hfts& hfts, const grasping::ConvexHull3d& hull, const Pose& X_WO,
+               const apps::PickOptions& pick, Rng& rng) {
   Row row;
   grasping::PlannerOptions o = pick.planner;
   const int max_trials = pick.max_trials;
@@ -94,8 +95,7 @@ Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const g
   row.reason = e.reason;
   row.lift_slip = e.lift_slip;
   row.carry_slip = e.carry_slip;
-  row.contact_hull_gap =
-      grasping::contactsBelowHull(grasping::convexHull(object.mesh().vertices), g.contacts);
+  row.contact_hull_gap = grasping::contactsBelowHull(hull, g.contacts);
   row.level_carry = motion.level_carry;
   return row;
 }
@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
           r.execution.carry_slip,
           r.plan.result.found() ? grasping::contactsBelowHull(hull, r.plan.result.contacts) : std::nan(""),
           r.motion.level_carry};
-      Row unaware = armUnaware(session, arm, executor, object, hfts, X_WO, pick, rng_unaware);
+      Row unaware = armUnaware(session, arm, executor, object, hfts, hull, X_WO, pick, rng_unaware);
       unaware.object = name;
       unaware.planner = "arm_unaware";
       unaware.placement = p;
