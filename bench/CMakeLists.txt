@@ -30,3 +30,6 @@ target_compile_definitions(bench_arm PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_
 
 add_executable(bench_fig11 bench_fig11.cpp)
 target_link_libraries(bench_fig11 PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp::robot_io tipgrasp_warnings)
+
+add_executable(toblerone_rests toblerone_rests.cpp)
+target_link_libraries(toblerone_rests PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp::robot_io tipgrasp_warnings)

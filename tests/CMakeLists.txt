@@ -64,6 +64,7 @@ tipgrasp_add_test(test_grasping
           grasping/test_hand_pose_fit.cpp grasping/test_planner.cpp grasping/test_planner_search.cpp grasping/test_grasp_validation.cpp grasping/test_object_cloud.cpp
           grasping/test_polygon_q1.cpp grasping/test_plan_cost.cpp grasping/test_golden_plans.cpp
           grasping/test_arm_grasps.cpp grasping/test_pick_place_motion.cpp grasping/test_convex_hull.cpp
+          grasping/test_approach_preshape.cpp
   LIBS tipgrasp::grasping tipgrasp::learning tipgrasp_test_support Threads::Threads)
 
 tipgrasp_add_test(test_learning

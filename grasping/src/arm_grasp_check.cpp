@@ -294,8 +294,8 @@ bool ArmGraspChecker::followPath(const ObjectModel& object, const Pose& X_WO, co
 
 ArmCheckResult ArmGraspChecker::check(const ObjectModel& object, const Pose& X_WO,
                                       const Eigen::VectorXd& q_hand, const Pose& X_OH,
-                                      const SceneObstacles* scene,
-                                      const ValidationOptions& validation) const {
+                                      const SceneObstacles* scene, const ValidationOptions& validation,
+                                      const std::optional<Eigen::VectorXd>& q_hand_approach) const {
   ArmCheckResult r;
   const Pose X_WH = X_WO * X_OH;
   // Joint values 2π apart put every link in the same place: one of each (the one nearest the home).
@@ -326,8 +326,8 @@ ArmCheckResult ArmGraspChecker::check(const ObjectModel& object, const Pose& X_W
       }
     }
     std::vector<Eigen::VectorXd> back, lift;
-    if (!followPath(object, X_WO, q_hand, X_WH, approach_step, approach_steps, q, scene, false, validation,
-                    back, attempt) ||
+    if (!followPath(object, X_WO, q_hand_approach.value_or(q_hand), X_WH, approach_step, approach_steps, q,
+                    scene, false, validation, back, attempt) ||
         !followPath(object, X_WO, q_hand, X_WH, lift_step, lift_steps, q, scene, true, validation, lift,
                     attempt)) {
       last = attempt;

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "tipgrasp/grasping/hand_pose_fit.hpp"
+#include "tipgrasp/grasping/pick_place_motion.hpp"
 
 namespace tipgrasp::grasping::detail {
 namespace {
@@ -489,7 +490,10 @@ bool HftsSearch::armReaches(const Pose& X_OH) {
 bool HftsSearch::armExecutes(const Eigen::VectorXd& q, const Pose& X_OH, PlanResult& result) {
   if (!o_.scene.arm) return true;
   const auto a = Clock::now();
-  auto check = o_.scene.arm->check(object_, o_.scene.X_WO, q, X_OH, o_.scene.obstacles.get(), o_.validation);
+  // The hand approaches pre-shaped (the motion's approach), its fingertips backed off from the contacts.
+  auto check = o_.scene.arm->check(
+      object_, o_.scene.X_WO, q, X_OH, o_.scene.obstacles.get(), o_.validation,
+      approachPreshape(hand_, object_, q, X_OH, contacts_, o_.scene.motion.value_or(MotionOptions{})));
   st_->arm_time_s += seconds(a, Clock::now());
   if (!check.executable()) {
     ++st_->arm_failures[static_cast<int>(check.failure)];

@@ -13,6 +13,7 @@
 #include "tipgrasp/grasping/arm_grasp_check.hpp"
 #include "tipgrasp/grasping/placement.hpp"
 #include "tipgrasp/grasping/planner.hpp"
+#include "tipgrasp/grasping/primitive_shapes.hpp"
 #include "tipgrasp/kinematics/arm_inverse_kinematics.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
@@ -140,12 +141,16 @@ TEST(ArmGrasps, TheCheckerNamesWhatTheArmOrHandHits) {
 
 // Resting on the table: the lowest vertex on z = 0, the longest side along W's z, the box's centre above
 // (x, y), the yaw about z as asked.
-// Standing objects rest on the end of their longest side; flat ones (the catalog's toblerone) lie on their
-// largest face: height the shortest side, the heavier side down (the prism on a rectangular face, its four
-// corners on the table, not on an edge).
+// Standing objects rest on the end of their longest side (the toblerone on its triangular end); flat ones
+// (the catalog's key, the prism laid flat) lie on their largest face: height the shortest side, the heavier
+// side down, at least four corners on the table, not on an edge.
 TEST(ArmGrasps, RestingPoseStandsTheObjectOnItsLongestSideOrLaysItFlat) {
-  for (const std::string name : {"rivella", "cheezit", "toblerone"}) {
-    const auto object = fx().catalog.loadObject(name);
+  // The catalog's objects, and the Toblerone's prism laid flat (its centre of mass off mid-height).
+  ObjectModelOptions flat;
+  flat.rests_flat = true;
+  const auto flat_prism = ObjectModel::fromMesh("flat prism", makeTriangularPrism(0.037, 0.21), flat);
+  for (const std::string name : {"rivella", "cheezit", "toblerone", "key", "flat prism"}) {
+    const auto object = name == "flat prism" ? flat_prism : fx().catalog.loadObject(name);
     const double height = object.restsFlat() ? object.size().minCoeff() : object.size().maxCoeff();
     for (const double yaw : {0.0, 1.0, -2.5}) {
       const Pose X_WO = restingPoseOnTable(object, 0.1, -0.05, yaw);
@@ -157,7 +162,11 @@ TEST(ArmGrasps, RestingPoseStandsTheObjectOnItsLongestSideOrLaysItFlat) {
       EXPECT_NEAR(0.5 * (lo.y() + hi.y()), -0.05, 1e-9) << name;
       EXPECT_LT((X_WO.linear() * X_WO.linear().transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
       if (object.restsFlat()) {
-        EXPECT_LT((X_WO * object.centerOfMass()).z(), 0.5 * height) << name;
+        // The heavier side down: below mid-height (the key's, symmetric, at it).
+        EXPECT_LE((X_WO * object.centerOfMass()).z(), 0.5 * height + 1e-12) << name;
+        if (name == "flat prism") {
+          EXPECT_LT((X_WO * object.centerOfMass()).z(), 0.4 * height);
+        }
         int on_table = 0;
         for (Eigen::Index i = 0; i < V.cols(); ++i) on_table += V(2, i) < 1e-9;
         EXPECT_GE(on_table, 4) << name;
@@ -169,7 +178,8 @@ TEST(ArmGrasps, RestingPoseStandsTheObjectOnItsLongestSideOrLaysItFlat) {
                   .norm(),
               1e-12);
   }
-  EXPECT_TRUE(fx().catalog.loadObject("toblerone").restsFlat());
+  EXPECT_TRUE(fx().catalog.loadObject("key").restsFlat());
+  EXPECT_FALSE(fx().catalog.loadObject("toblerone").restsFlat());
   EXPECT_FALSE(fx().catalog.loadObject("cheezit").restsFlat());
 }
 

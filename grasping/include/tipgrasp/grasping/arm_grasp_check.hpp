@@ -99,11 +99,14 @@ class ArmGraspChecker {
   /// The whole test for the hand at (q_hand, X_OH) on `object` at X_WO: each IK solution at the grasp
   /// (nearest the arm's home first) until one has a collision-free grasp, approach and lift. `scene`: the
   /// other objects in the object frame (may be null). The hand at the grasp itself is the validator's job
-  /// (not repeated here); along the approach the hand, at q_hand, may penetrate the object only as far as
-  /// `validation`'s link allowances. During the lift the object moves with the hand and is not checked.
+  /// (not repeated here); along the approach the hand, at `q_hand_approach` (the pre-shape it approaches
+  /// with, grasping::approachPreshape; default q_hand), may penetrate the object only as far as
+  /// `validation`'s link allowances. During the lift (hand at q_hand) the object moves with the hand and is
+  /// not checked.
   ArmCheckResult check(const ObjectModel& object, const Pose& X_WO, const Eigen::VectorXd& q_hand,
                        const Pose& X_OH, const SceneObstacles* scene,
-                       const ValidationOptions& validation = {}) const;
+                       const ValidationOptions& validation = {},
+                       const std::optional<Eigen::VectorXd>& q_hand_approach = std::nullopt) const;
 
   /// Deepest penetration of any arm link (bodies 1..n) into the cell's fixed boxes, the scene and the
   /// object at arm joint values q_arm, and which pair; 0 if clear.

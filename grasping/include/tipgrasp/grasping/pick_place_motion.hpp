@@ -8,6 +8,7 @@
 /// seconds.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,17 @@ struct PickPlaceMotion {
   /// Both groups at time t ∈ [0, duration()] (clamped).
   MotionSample at(double t) const;
 };
+
+/// The hand's pre-shape for the approach, also its release: each fingertip moved options.release_opening m
+/// back out along its contact's outward normal from where it is at q_hand (H fixed), as far as the joint
+/// limits let; a fingertip that gets less than a quarter of the way (a joint at its limit) opens instead the
+/// joints that move it alone a quarter, half or all of the way to the open configuration, the first that puts
+/// it a quarter of release_opening outside the object. Null if none does. `contacts`: object frame, the
+/// hand's fingertip order; throws InvalidArgument for a wrong count.
+std::optional<Eigen::VectorXd> approachPreshape(const kinematics::HandModel& hand, const ObjectModel& object,
+                                                const Eigen::VectorXd& q_hand, const Pose& X_OH,
+                                                const std::vector<Contact>& contacts,
+                                                const MotionOptions& options);
 
 /// Plans the pick-and-place of `object` at X_WO grasped by the hand at (q_hand, X_OH) with its fingertips
 /// on `contacts` (object frame, outward normals, the hand's fingertip order), then dropped into the cell's
