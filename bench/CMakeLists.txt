@@ -33,3 +33,6 @@ target_link_libraries(bench_fig11 PRIVATE tipgrasp::cli tipgrasp::learning tipgr
 
 add_executable(toblerone_rests toblerone_rests.cpp)
 target_link_libraries(toblerone_rests PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::grasping tipgrasp::robot_io tipgrasp_warnings)
+
+add_executable(unknown_objects unknown_objects.cpp)
+target_link_libraries(unknown_objects PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::perception tipgrasp_warnings)

@@ -164,6 +164,30 @@ SourceFrame readSourceFrame(const std::string& source, const PerceiveOptions& o,
   return out;
 }
 
+namespace {
+
+// A cluster as seen, as a completion that inferred nothing.
+perception::CompletedShape observedOnly(const perception::Cluster& cluster) {
+  perception::CompletedShape c;
+  c.points_C = cluster.points_C;
+  c.normals_C = cluster.normals_C;
+  c.num_observed = cluster.points_C.cols();
+  return c;
+}
+
+// Per contact (camera frame), whether the completed cloud's point nearest it is an observed one.
+Json contactsObserved(const perception::CompletedShape& shape, const std::vector<Contact>& contacts_C) {
+  Json out = Json::array();
+  for (const auto& c : contacts_C) {
+    Eigen::Index nearest = 0;
+    (shape.points_C.colwise() - c.p).colwise().squaredNorm().minCoeff(&nearest);
+    out.push_back(shape.observed(nearest));
+  }
+  return out;
+}
+
+}  // namespace
+
 Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& o) {
   const auto sf = readSourceFrame(source, o.perceive, "run");
@@ -181,6 +205,7 @@ Json runSource(const std::string& source, const learning::PlanningSession& sessi
     Json g{{"object", k}, {"id", rec.id}};
     try {
       std::optional<grasping::ObjectModel> cloud_model;
+      std::optional<perception::CompletedShape> completed;
       const grasping::ObjectModel* object = nullptr;
       Pose X_CO = Pose::Identity();
       std::optional<grasping::Hfts> hfts;
@@ -190,12 +215,18 @@ Json runSource(const std::string& source, const learning::PlanningSession& sessi
         hfts = session.hfts(*object);
         g["frame"] = "object: model file coordinates, metres";
       } else {
-        // The partial cloud itself, in the camera frame (X_CO = identity).
-        cloud_model = grasping::ObjectModel::fromCloud("cluster" + std::to_string(k), cluster.points_C,
-                                                       cluster.normals_C);
+        // An object nobody modelled: its cloud completed by mirroring (or as seen), in the camera frame
+        // (X_CO = identity).
+        completed =
+            o.complete_shapes && result.segmentation.table
+                ? perception::completeByMirroring(cluster, *result.segmentation.table, sf.frame, o.completion)
+                : observedOnly(cluster);
+        cloud_model = grasping::ObjectModel::fromCloud("cluster" + std::to_string(k), completed->points_C,
+                                                       completed->normals_C);
         object = &*cloud_model;
         hfts = grasping::Hfts::build(*object);
-        g["frame"] = "object = camera frame (unknown object: its partial cloud)";
+        g["frame"] = "object = camera frame (unknown object: its completed cloud)";
+        g["completion"] = perception::toJson(*completed);
       }
       grasping::PlannerOptions popts = o.planner;
       if (o.scene_collisions && result.scene_map)
@@ -210,6 +241,7 @@ Json runSource(const std::string& source, const learning::PlanningSession& sessi
         Json contacts_C = Json::array();
         for (const auto& c : plan.result.contacts) contacts_C.push_back(toJson(transform(X_CO, c)));
         g["contacts_C"] = contacts_C;
+        if (completed) g["contacts_observed"] = contactsObserved(*completed, plan.result.contacts);
       }
       g["plan"] = r;
     } catch (const Error& e) {

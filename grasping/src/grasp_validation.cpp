@@ -81,11 +81,10 @@ bool mayPenetrateDeeper(const kinematics::CollisionShape& shape, const Pose& X_O
 // A lower bound on how deep `shape` at X_OS (object frame) is in the object: the deepest surface sample
 // inside it, measured from the shape's boundary. Any point of the object inside the shape at depth d means
 // the two cannot be separated by a translation shorter than d, so the penetration depth is at least d.
-// 0 for a mesh shape (no bound) or a model without a mesh (its samples are a cloud's points). Stops at the
-// first sample deeper than `stop_above`.
+// 0 for a mesh shape (no bound). For a model without a mesh (a cloud) it is the penetration: the deepest
+// of the cloud's points inside the shape. Stops at the first sample deeper than `stop_above`.
 double sampleDepthBound(const kinematics::CollisionShape& shape, const Pose& X_OS, const ObjectModel& object,
                         double stop_above) {
-  if (!object.hasMesh()) return 0.0;
   const Eigen::Matrix3d R_SO = X_OS.linear().transpose();
   const Eigen::Vector3d t = X_OS.translation();
   using Type = kinematics::CollisionShape::Type;
@@ -265,7 +264,9 @@ bool GraspValidator::objectPenetrates(const ObjectModel& object, const kinematic
   std::vector<Shape> suspects;
   for (const int l : penetration_order_) {
     const auto lu = static_cast<std::size_t>(l);
-    const double allowance = is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration;
+    const double allowance =
+        (is_fingertip_link_[lu] ? o.fingertip_link_penetration : o.other_link_penetration) +
+        object.collisionMargin();
     const auto& shapes = hand_->links()[lu].collision;
     for (std::size_t k = 0; k < shapes.size(); ++k) {
       const Pose X_OS = X_OH * data.X_HL[lu] * shapes[k].X_LS;
@@ -285,8 +286,14 @@ bool GraspValidator::objectPenetrates(const ObjectModel& object, const kinematic
     }
   bool penetrates = false;
   for (const auto& sh : suspects) {
-    const double depth = penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(), sh.X_OS,
-                                     object, kValidationContacts);
+    // A cloud's depth is its deepest point inside the shape (an octree voxel stands up to its diagonal
+    // proud of the point that occupies it); a mesh's, and a mesh shape's, is FCL's.
+    const auto& shape = links[static_cast<std::size_t>(sh.link)].collision[sh.index];
+    const double depth =
+        object.hasMesh() || shape.type == kinematics::CollisionShape::Type::Mesh
+            ? penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(), sh.X_OS, object,
+                          kValidationContacts)
+            : sampleDepthBound(shape, sh.X_OS, object, std::numeric_limits<double>::infinity());
     if (depth > r.max_penetration) {
       r.max_penetration = depth;
       r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;

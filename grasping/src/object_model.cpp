@@ -3,6 +3,7 @@
 #include <fcl/fcl.h>
 #include <octomap/octomap.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -63,6 +64,35 @@ ObjectModel ObjectModel::fromFile(const std::string& name, const std::filesystem
     return fromCloud(name, cloud.points, cloud.normals, options);
   }
 }
+
+namespace {
+
+// RMS distance of the samples to their local planes (PCA of each one's 10 nearest samples; at most 2 000
+// samples, evenly spread over the columns), metres: the noise of a sensed cloud.
+double localPlaneRms(const Eigen::Matrix3Xd& points, const detail::SurfaceIndex& index) {
+  const Eigen::Index n = points.cols(), stride = std::max<Eigen::Index>(1, n / 2000);
+  double sum = 0.0;
+  int counted = 0;
+  for (Eigen::Index i = 0; i < n; i += stride) {
+    const auto near = index.nearestK(points.col(i), 10);
+    if (near.size() < 4) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (auto j : near) mean += points.col(static_cast<Eigen::Index>(j));
+    mean /= static_cast<double>(near.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (auto j : near) {
+      const Eigen::Vector3d d = points.col(static_cast<Eigen::Index>(j)) - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::Vector3d normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    const double dist = normal.dot(points.col(i) - mean);
+    sum += dist * dist;
+    ++counted;
+  }
+  return counted ? std::sqrt(sum / counted) : 0.0;
+}
+
+}  // namespace
 
 ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3Xd& points_in,
                                    const Eigen::Matrix3Xd& normals_in, const ObjectModelOptions& options) {
@@ -138,6 +168,7 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
     tree->updateNode(octomap::point3d(float(p.x()), float(p.y()), float(p.z())), true);
   tree->updateInnerOccupancy();
   m.bvh_ = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree));
+  m.collision_margin_ = 2.0 * localPlaneRms(*points, *m.surface_index_);
   std::uint64_t h = kFnvOffsetBasis;
   h = fnv1a(points->data(), sizeof(double) * static_cast<std::size_t>(points->size()), h);
   h = fnv1a(normals->data(), sizeof(double) * static_cast<std::size_t>(normals->size()), h);

@@ -122,11 +122,30 @@ TEST(Validator, SampleDepthBoundNeverExceedsFclDepth) {
     EXPECT_GT(links_inside, 50) << object.name();
     EXPECT_GT(bounded, links_inside * 3 / 4) << object.name();
   }
-  // No mesh (a cloud's points): no bound.
+  // No mesh (a cloud's points): the bound is the penetration validate() uses, each link's deepest point
+  // inside one of its boxes; against a brute-force walk over the points (no kd-tree).
   const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.1, 0.1, 0.1)));
   const auto cloud = ObjectModel::fromCloud("cloud", box.surfacePoints(), box.surfaceNormals());
-  for (const double b : v.linkSampleDepths(cloud, fx().hand.openConfiguration(), Pose::Identity()))
-    EXPECT_EQ(b, 0.0);
+  kinematics::HandData data(fx().hand);
+  int inside = 0;
+  for (int n = 0; n < 40; ++n) {
+    const auto [q, X_OH] = randomHand(rng, cloud.centerOfMass(), 0.08);
+    const auto bound = v.linkSampleDepths(cloud, q, X_OH);
+    kinematics::forwardKinematics(fx().hand, q, data);
+    for (std::size_t l = 0; l < fx().hand.links().size(); ++l) {
+      double deepest = 0.0;
+      for (const auto& shape : fx().hand.links()[l].collision) {
+        if (shape.type != kinematics::CollisionShape::Type::Box) continue;
+        const Pose X_SO = (X_OH * data.X_HL[l] * shape.X_LS).inverse();
+        for (Eigen::Index i = 0; i < cloud.surfacePoints().cols(); ++i)
+          deepest = std::max(
+              deepest, (0.5 * shape.size - (X_SO * cloud.surfacePoints().col(i)).cwiseAbs()).minCoeff());
+      }
+      EXPECT_NEAR(bound[l], deepest, 1e-12) << "hand " << n << " link " << l;
+      inside += deepest > 0.0;
+    }
+  }
+  EXPECT_GT(inside, 20);
 }
 
 // The exact penetration depth of a triangle (object frame) into a box (half extents h, pose X_OS)

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/grasping/primitive_shapes.hpp"
@@ -30,6 +31,28 @@ TEST(ObjectCloud, SamplesAreThePointsAndComIsTheirCentroid) {
   EXPECT_EQ(c.surfacePoints().cols(), 3000);
   EXPECT_LT((c.centerOfMass() - c.surfacePoints().rowwise().mean()).norm(), 1e-15);
   EXPECT_NEAR(c.size().maxCoeff(), 0.067, 0.002);
+}
+
+// A cloud's collision margin is twice its points' RMS distance to their local planes: a mesh has none, the
+// exact samples of a box next to none (only points near its edges are off their neighbours' plane), and the
+// same samples with seeded Gaussian noise of σ = 2 mm along the normals between 1.1σ and 2σ (a point's
+// residual against the plane fitted to it and its nine nearest neighbours is below σ: the fit follows the
+// noise).
+TEST(ObjectCloud, TheCollisionMarginMeasuresTheCloudsNoise) {
+  ObjectModelOptions o;
+  o.num_surface_samples = 4000;
+  const auto mesh = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.12, 0.08, 0.06)), o);
+  EXPECT_EQ(mesh.collisionMargin(), 0.0);
+  const auto exact = ObjectModel::fromCloud("exact", mesh.surfacePoints(), mesh.surfaceNormals());
+  EXPECT_LT(exact.collisionMargin(), 0.001);
+  Rng rng(3);
+  Eigen::Matrix3Xd noisy = mesh.surfacePoints();
+  for (Eigen::Index i = 0; i < noisy.cols(); ++i)
+    noisy.col(i) += 0.002 * rng.normal() * mesh.surfaceNormals().col(i);
+  const auto sensed = ObjectModel::fromCloud("noisy", noisy, mesh.surfaceNormals());
+  EXPECT_GT(sensed.collisionMargin(), 1.1 * 0.002);
+  EXPECT_LT(sensed.collisionMargin(), 2.0 * 0.002);
+  EXPECT_GT(sensed.collisionMargin() - exact.collisionMargin(), 0.75 * 0.002);
 }
 
 TEST(ObjectCloud, NanPointsAreDroppedAndCountedNanNormalsRefused) {

@@ -37,6 +37,8 @@ Command addRun(CLI::App& app) {
       ->capture_default_str();
   run->add_flag("!--no-scene-collisions", a->run.scene_collisions,
                 "Ignore the table and the other objects when validating grasps");
+  run->add_flag("!--no-completion", a->run.complete_shapes,
+                "Plan on an unknown object's cloud as seen, not completed by mirroring");
   run->add_option("--cache", a->cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
   run->add_option(

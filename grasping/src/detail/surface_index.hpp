@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <memory>
 #include <nanoflann.hpp>
+#include <vector>
 
 #include "tipgrasp/core/detail/matrix_columns.hpp"
 
@@ -28,6 +29,17 @@ class SurfaceIndex {
     result.init(&index, &d2);
     tree_.findNeighbors(result, p.data(), nanoflann::SearchParams());
     return static_cast<Eigen::Index>(index);
+  }
+
+  /// Indices of the k samples nearest p (fewer if there are fewer), nearest first. Thread-safe.
+  std::vector<std::size_t> nearestK(const Eigen::Vector3d& p, std::size_t k) const {
+    std::vector<std::size_t> index(k);
+    std::vector<double> d2(k);
+    nanoflann::KNNResultSet<double, std::size_t> result(k);
+    result.init(index.data(), d2.data());
+    tree_.findNeighbors(result, p.data(), nanoflann::SearchParams());
+    index.resize(result.size());
+    return index;
   }
 
   /// The largest depth(p) over the samples p within `radius` of `center` (0 if none is positive); stops at

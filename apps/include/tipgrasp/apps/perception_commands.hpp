@@ -13,6 +13,7 @@
 #include "tipgrasp/perception/frame_source.hpp"
 #include "tipgrasp/perception/perceive.hpp"
 #include "tipgrasp/perception/recording.hpp"
+#include "tipgrasp/perception/shape_completion.hpp"
 #include "tipgrasp/perception/simulated_scenes.hpp"
 
 namespace tipgrasp::apps {
@@ -80,10 +81,15 @@ struct RunOptions {
   std::uint64_t seed = 1;
   /// Plan with the scene map and table in the collision check (off only for comparisons).
   bool scene_collisions = true;
+  /// Plan on an unknown cluster completed by mirroring (perception::completeByMirroring), else on the cloud
+  /// as seen (off only for comparisons).
+  bool complete_shapes = true;
+  perception::ShapeCompletionOptions completion;
 };
 
 /// Perceives the first frame of `source` (or options.perceive.frame), then plans a grasp on every object:
-/// library objects on their model placed at X_CO, unknown clusters on their partial cloud; the scene map
+/// library objects on their model placed at X_CO, unknown clusters on their cloud completed by mirroring
+/// ("completion", and per contact whether it is on an observed point: "contacts_observed"); the scene map
 /// (table and the other objects) is in the validation. Returns the perception report with a "grasps" array:
 /// per object {"object", "id", "status", object frame (contacts, q, X_OH, ...), camera frame ("X_CH",
 /// "contacts_C")}.

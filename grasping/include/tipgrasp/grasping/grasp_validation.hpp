@@ -64,11 +64,12 @@ struct ValidationResult {
   /// (not all_checks) at a LowQuality decided by an upper bound of Q1 below min_q1, with no hull built.
   GraspQuality quality;
   /// Deepest penetration of any link into the object and which link, metres: FCL's deepest contact (64 at
-  /// most per shape) over the shapes whose eroded shapes meet the object (GraspValidator::linkMayPenetrate;
-  /// the others count 0). Without all_checks, when validate()
-  /// stopped at a penetration, the deepest of the links checked up to the first one over its allowance, or,
-  /// when the surface samples' bound rejected a link (linkSampleDepths), that link and its bound (a lower
-  /// bound on its depth: the true depth is at least this).
+  /// most per shape; for a cloud, its deepest point inside the shape) over the shapes whose eroded shapes
+  /// meet the object (GraspValidator::linkMayPenetrate; the others count 0). The allowances it is held to
+  /// are the options' plus ObjectModel::collisionMargin (a cloud's noise). Without all_checks, when
+  /// validate() stopped at a penetration, the deepest of the links checked up to the first one over its
+  /// allowance, or, when the surface samples' bound rejected a link (linkSampleDepths), that link and its
+  /// bound (a lower bound on its depth: the true depth is at least this).
   double max_penetration = 0.0;
   std::string deepest_link;
   /// Deepest penetration of any link into the scene obstacles and which link, metres.
@@ -104,8 +105,9 @@ class GraspValidator {
 
   /// Per link, a lower bound on its penetration into the object from the surface samples: the deepest
   /// sample inside any of its primitive shapes (boxes, cylinders, spheres), measured from the shape's
-  /// boundary; 0 if none is inside, for mesh shapes, and for objects without a mesh. Metres. validate()
-  /// rejects a link on this bound before computing FCL's contacts.
+  /// boundary; 0 if none is inside and for mesh shapes. Metres. validate() rejects a link on this bound
+  /// before computing FCL's contacts; for an object without a mesh (a cloud: the samples are its points) it
+  /// is the penetration validate() uses (an octree voxel stands up to its diagonal proud of its point).
   std::vector<double> linkSampleDepths(const ObjectModel& object, const Eigen::VectorXd& q,
                                        const Pose& X_OH) const;
 

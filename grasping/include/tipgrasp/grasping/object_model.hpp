@@ -95,6 +95,11 @@ class ObjectModel {
   Eigen::Vector3d size() const { return bbox_max_ - bbox_min_; }
   /// Largest distance from the centre of mass to a surface sample (GraspIt's r_max), metres.
   double maxRadius() const { return max_radius_; }
+  /// How far the surface samples may lie off the true surface, metres: 0 for a mesh; for a cloud, twice the
+  /// RMS distance of its points to their local planes (the sensor's noise; planes by PCA of each sample's 10
+  /// nearest samples, over at most 2 000 samples). The validation adds it to the links' penetration
+  /// allowances.
+  double collisionMargin() const { return collision_margin_; }
   /// 3 × N surface points and unit outward normals, object frame.
   const Eigen::Matrix3Xd& surfacePoints() const { return *points_; }
   const Eigen::Matrix3Xd& surfaceNormals() const { return *normals_; }
@@ -123,6 +128,7 @@ class ObjectModel {
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero(), bbox_min_ = Eigen::Vector3d::Zero(),
                   bbox_max_ = Eigen::Vector3d::Zero();
   double max_radius_ = 0.0;
+  double collision_margin_ = 0.0;
   std::optional<double> mass_;
   bool rests_flat_ = false;
   std::shared_ptr<const Eigen::Matrix3Xd> points_, normals_;

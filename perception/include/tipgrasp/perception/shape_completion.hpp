@@ -1,0 +1,73 @@
+#pragma once
+/// Completing the shape of an object seen from one side, for grasping objects nobody modelled: the observed
+/// points mirrored about a symmetry plane perpendicular to the support plane, the plane chosen by how well
+/// the mirrored points agree with the free space the sensor saw (Bohg, Johnson-Roberson, León, Felip, Gratal,
+/// Bergström, Kragic, Morales, "Mind the gap — robotic grasping under incomplete observation", ICRA 2011).
+///
+/// Frames: C the camera's optical frame (x right, y down, z forward), metres. The camera is at C's origin.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "tipgrasp/core/json.hpp"
+#include "tipgrasp/perception/camera.hpp"
+#include "tipgrasp/perception/segmentation.hpp"
+
+namespace tipgrasp::perception {
+
+struct ShapeCompletionOptions {
+  /// Orientations of the symmetry plane's normal tried in the support plane, evenly over half a turn (≥ 1).
+  /// Default 36 (5° apart).
+  int orientations = 36;
+  /// Offsets of the plane tried along its normal, this far apart, m (> 0). Default 0.002.
+  double offset_step = 0.002;
+  /// A mirrored point counts against the plane where the sensor saw more than this beyond it along its
+  /// pixel's ray (that space is free), m (> 0). Default 0.01 (the Kinect's depth noise at 1 m is 3–4 mm).
+  double free_space_tolerance = 0.01;
+  /// Of the planes whose share of contradicted points is within this of the least, the one that makes the
+  /// object deepest (its unseen side farthest from the camera) is chosen, in [0, 1]. Default 0.02.
+  double violation_slack = 0.02;
+  /// Points scored per plane: every k-th point of the cluster, this many at most (≥ 10). Default 600.
+  int scored_points = 600;
+};
+
+/// Throws InvalidArgument naming the first field outside its range.
+void checkShapeCompletionOptions(const ShapeCompletionOptions& options);
+
+enum class CompletionMethod {
+  Mirrored,  ///< mirrored about the chosen plane
+  Observed,  ///< not completed: the frame has no pixel grid to test free space against (an unorganized cloud
+             ///< without intrinsics) and the cluster stays as seen
+};
+const char* toString(CompletionMethod method);
+
+struct CompletedShape {
+  CompletionMethod method = CompletionMethod::Observed;
+  /// The observed points first (columns 0 .. num_observed − 1), then the inferred ones; unit outward
+  /// normals; camera frame, metres.
+  Eigen::Matrix3Xd points_C, normals_C;
+  Eigen::Index num_observed = 0;
+  /// The symmetry plane n·p + d = 0 (camera frame; n in the support plane, pointing to the inferred side).
+  Eigen::Vector3d plane_normal_C = Eigen::Vector3d::UnitX();
+  double plane_d = 0.0;
+  /// Share of the scored mirrored points the sensor contradicts (it saw through them), in [0, 1].
+  double contradicted_share = 0.0;
+  /// Planes scored.
+  int planes_tried = 0;
+  double time_s = 0.0;
+
+  bool observed(Eigen::Index column) const { return column < num_observed; }
+  Eigen::Index numInferred() const { return points_C.cols() - num_observed; }
+};
+
+/// Completes `cluster` (a segmentation cluster: points and outward normals in C) standing on `table` in
+/// `frame` (the organized frame it came from; its intrinsics, else the Kinect v1's for a 640 × 480 frame).
+/// Throws InvalidArgument for an empty cluster or bad options.
+CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& table, const Frame& frame,
+                                   const ShapeCompletionOptions& options = {});
+
+/// {"method", "observed_points", "inferred_points", "plane": {"normal", "d"} (camera frame),
+/// "contradicted_share", "planes_tried", "time_s"}
+Json toJson(const CompletedShape& shape);
+
+}  // namespace tipgrasp::perception
