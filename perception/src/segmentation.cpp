@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 #include "detail/convex_hull_2d.hpp"
 #include "detail/point_grid.hpp"
@@ -193,12 +194,20 @@ void keepClustersOnTable(const Eigen::Matrix3Xd& above, const std::vector<std::v
   for (Eigen::Index i = 0; i < r.table_points_C.cols(); i += hull_step)
     table_2d.emplace_back(e1.dot(r.table_points_C.col(i)), e2.dot(r.table_points_C.col(i)));
   const auto hull = detail::convexHull2d(table_2d);
+  // The workspace's centre: where the optical axis (C's z) meets the plane, if in front of the camera.
+  std::optional<Eigen::Vector3d> aim;
+  if (o.workspace_radius > 0.0 && std::abs(n.z()) > 1e-9 && -r.table->d / n.z() > 0.0)
+    aim = Eigen::Vector3d(0.0, 0.0, -r.table->d / n.z());
   for (const auto& ci : cluster_indices) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (int idx : ci) c += above.col(idx);
     c /= static_cast<double>(ci.size());
     if (detail::distanceOutsideHull(hull, Eigen::Vector2d(e1.dot(c), e2.dot(c))) > o.outside_table_margin)
       continue;
+    if (aim) {
+      const Eigen::Vector3d along = c - *aim;
+      if ((along - along.dot(n) * n).norm() > o.workspace_radius) continue;  // clutter beyond the workspace
+    }
     Cluster cl;
     cl.points_C.resize(3, static_cast<Eigen::Index>(ci.size()));
     for (std::size_t i = 0; i < ci.size(); ++i)

@@ -35,6 +35,11 @@ struct SegmentationOptions {
   /// Clusters whose points lie only in the table's convex hull margin are kept; clusters whose centroid
   /// projects outside the table's extent by more than this are dropped (metres).
   double outside_table_margin = 0.05;
+  /// The workspace: clusters whose centroid lies farther than this from where the camera's optical axis
+  /// meets the support plane (measured along the plane) are clutter and dropped, metres; ≤ 0 keeps every
+  /// cluster. Default 0.4 (a camera aimed at the work area; the real Kinect frames' chairs and boxes in the
+  /// background lie 0.5–0.8 m off its axis, the laptop and box 0.2 m).
+  double workspace_radius = 0.4;
   /// Normal estimation radius, metres.
   double normal_radius = 0.012;
 };
