@@ -20,7 +20,7 @@ add_library(tipgrasp_grasping
   src/scene_export.cpp
   src/scene_obstacles.cpp
   src/arm_grasp_check.cpp
-  src/pick_place_motion.cpp
+  src/pick_place_motion.cpp src/hand_preshape.cpp
   src/placement.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -274,10 +274,14 @@ bool GraspValidator::objectPenetrates(const ObjectModel& object, const kinematic
     }
   }
   const auto& links = hand_->links();
+  // The samples' bounds of the first pass, each exact unless over its allowance (-1: not computed).
+  std::vector<double> bounds(suspects.size(), -1.0);
   if (!all_checks)
-    for (const auto& sh : suspects) {
+    for (std::size_t i = 0; i < suspects.size(); ++i) {
+      const auto& sh = suspects[i];
       const double bound = sampleDepthBound(links[static_cast<std::size_t>(sh.link)].collision[sh.index],
                                             sh.X_OS, object, sh.allowance);
+      bounds[i] = bound;
       if (bound > sh.allowance) {
         r.max_penetration = bound;
         r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;
@@ -285,15 +289,18 @@ bool GraspValidator::objectPenetrates(const ObjectModel& object, const kinematic
       }
     }
   bool penetrates = false;
-  for (const auto& sh : suspects) {
+  for (std::size_t i = 0; i < suspects.size(); ++i) {
+    const auto& sh = suspects[i];
     // A cloud's depth is its deepest point inside the shape (an octree voxel stands up to its diagonal
-    // proud of the point that occupies it); a mesh's, and a mesh shape's, is FCL's.
+    // proud of the point that occupies it), the first pass's bound where it ran; a mesh's, and a mesh
+    // shape's, is FCL's.
     const auto& shape = links[static_cast<std::size_t>(sh.link)].collision[sh.index];
-    const double depth =
-        object.hasMesh() || shape.type == kinematics::CollisionShape::Type::Mesh
-            ? penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(), sh.X_OS, object,
-                          kValidationContacts)
-            : sampleDepthBound(shape, sh.X_OS, object, std::numeric_limits<double>::infinity());
+    const double depth = object.hasMesh() || shape.type == kinematics::CollisionShape::Type::Mesh
+                             ? penetration(link_shapes_[static_cast<std::size_t>(sh.link)][sh.index].get(),
+                                           sh.X_OS, object, kValidationContacts)
+                         : bounds[i] >= 0.0 ? bounds[i]
+                                            : sampleDepthBound(shape, sh.X_OS, object,
+                                                               std::numeric_limits<double>::infinity());
     if (depth > r.max_penetration) {
       r.max_penetration = depth;
       r.deepest_link = links[static_cast<std::size_t>(sh.link)].name;

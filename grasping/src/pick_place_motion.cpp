@@ -8,8 +8,8 @@
 #include <numbers>
 #include <optional>
 
+#include "detail/fingertip_offsets.hpp"
 #include "tipgrasp/core/error.hpp"
-#include "tipgrasp/kinematics/fingertip_motion.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 
 namespace tipgrasp::grasping {
@@ -52,32 +52,6 @@ double handRadius(const kinematics::HandModel& hand) {
   for (std::size_t l = 0; l < hand.links().size(); ++l)
     radius = std::max(radius, reach[l] + shapeExtent(hand.links()[l].collision));
   return radius;
-}
-
-// Hand joints with each fingertip moved `offset` m along its contact's outward normal from where it is at
-// q (arm still), as near as the joint limits let; null unless every fingertip got at least `share` of the
-// way and the residual is within `tolerance` (m) or (share < 1) the fingertips are spread that far.
-std::optional<Eigen::VectorXd> fingertipsMoved(const kinematics::HandModel& hand, const Eigen::VectorXd& q,
-                                               const Pose& X_OH, const std::vector<Contact>& contacts,
-                                               double offset, double share, double tolerance) {
-  kinematics::HandData data(hand);
-  const auto tips = kinematics::fingertipContacts(hand, q, data);
-  const Eigen::Matrix3d R_HO = X_OH.linear().transpose();
-  std::vector<Eigen::Vector3d> targets, normals;
-  for (std::size_t i = 0; i < tips.size(); ++i) {
-    normals.push_back(R_HO * contacts[i].n);
-    targets.push_back(tips[i].p + offset * normals.back());
-  }
-  const auto r = kinematics::reachFingertipTargets(hand, q, targets);
-  if (share >= 1.0) {
-    if (r.residual > tolerance) return std::nullopt;
-    return r.q;
-  }
-  const auto moved = kinematics::fingertipContacts(hand, r.q, data);
-  for (std::size_t i = 0; i < tips.size(); ++i)
-    if ((moved[i].p - tips[i].p).dot(normals[i]) * (offset < 0 ? -1.0 : 1.0) < share * std::abs(offset))
-      return std::nullopt;
-  return r.q;
 }
 
 // The arm's state during planning: the fixed inputs and the counters.
@@ -437,89 +411,6 @@ std::optional<kinematics::JointPath> carryToBin(MotionPlanner& planner, const Ei
 
 }  // namespace
 
-namespace {
-
-// The actuated joints that move fingertip i and no other (from the fingertip Jacobians at data's q).
-std::vector<int> jointsMovingOnly(const kinematics::HandModel& hand, const kinematics::HandData& data,
-                                  int i) {
-  std::vector<int> own;
-  for (int j = 0; j < hand.numActuated(); ++j) {
-    bool moves_i = false, moves_other = false;
-    for (int t = 0; t < hand.numFingertips(); ++t)
-      if (kinematics::fingertipJacobian(hand, data, t).J_p.col(j).norm() > 1e-12)
-        (t == i ? moves_i : moves_other) = true;
-    if (moves_i && !moves_other) own.push_back(j);
-  }
-  return own;
-}
-
-// Fingertip i's own joints `own` in q moved a quarter, half or all of the way to the open configuration,
-// else to the nearest point of a 5-level grid over their limits: the first that puts the fingertip `least`
-// m outside the object (along the outward normal of its nearest surface sample); false if none (q then
-// holds the last candidate).
-bool openOwnJoints(const kinematics::HandModel& hand, const ObjectModel& object, const Pose& X_OH, int i,
-                   const std::vector<int>& own, double least, Eigen::VectorXd& q) {
-  const auto n = static_cast<Eigen::Index>(own.size());
-  Eigen::VectorXd now(n), open(n), lo(n), hi(n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    now[k] = q[own[k]];
-    open[k] = hand.openConfiguration()[own[k]];
-    lo[k] = hand.lowerLimits()[own[k]];
-    hi[k] = hand.upperLimits()[own[k]];
-  }
-  std::vector<Eigen::VectorXd> candidates, grid;
-  for (double share : {0.25, 0.5, 1.0}) candidates.push_back(now + share * (open - now));
-  const int levels = 5, cells = static_cast<int>(std::pow(levels, n));
-  for (int c = 0; c < cells; ++c) {
-    Eigen::VectorXd v(n);
-    for (Eigen::Index k = 0, rest = c; k < n; ++k, rest /= levels)
-      v[k] = lo[k] + (hi[k] - lo[k]) * static_cast<double>(rest % levels) / (levels - 1);
-    grid.push_back(v);
-  }
-  std::sort(grid.begin(), grid.end(), [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    return (a - now).squaredNorm() < (b - now).squaredNorm();
-  });
-  candidates.insert(candidates.end(), grid.begin(), grid.end());
-  kinematics::HandData data(hand);
-  for (const auto& v : candidates) {
-    for (Eigen::Index k = 0; k < n; ++k) q[own[k]] = v[k];
-    const Eigen::Vector3d p_O = X_OH * kinematics::fingertipContacts(hand, q, data)[i].p;
-    const Eigen::Index s = object.nearestSurfaceSample(p_O);
-    if ((p_O - object.surfacePoints().col(s)).dot(object.surfaceNormals().col(s)) >= least) return true;
-  }
-  return false;
-}
-
-}  // namespace
-
-std::optional<Eigen::VectorXd> approachPreshape(const kinematics::HandModel& hand, const ObjectModel& object,
-                                                const Eigen::VectorXd& q_hand, const Pose& X_OH,
-                                                const std::vector<Contact>& contacts,
-                                                const MotionOptions& options) {
-  const int f = hand.numFingertips();
-  if (static_cast<int>(contacts.size()) != f)
-    throw InvalidArgument(describeMismatch("approachPreshape contacts",
-                                           std::to_string(f) + " (one per fingertip)",
-                                           std::to_string(contacts.size())));
-  const double least = 0.25 * options.release_opening;
-  kinematics::HandData data(hand);
-  const auto tips = kinematics::fingertipContacts(hand, q_hand, data);
-  const Eigen::Matrix3d R_HO = X_OH.linear().transpose();
-  std::vector<Eigen::Vector3d> targets;
-  for (int i = 0; i < f; ++i) targets.push_back(tips[i].p + options.release_opening * (R_HO * contacts[i].n));
-  Eigen::VectorXd q = kinematics::reachFingertipTargets(hand, q_hand, targets).q;
-  const auto backed = kinematics::fingertipContacts(hand, q, data);
-  // A finger that cannot back off so (a joint at its limit) opens its own joints instead (openOwnJoints);
-  // with several fingertips on one joint it must have joints of its own (the SDH's fingers have two).
-  for (int i = 0; i < f; ++i) {
-    if ((backed[i].p - tips[i].p).dot(R_HO * contacts[i].n) >= least) continue;
-    const auto own = jointsMovingOnly(hand, data, i);
-    if (own.empty() || own.size() > 3 || !openOwnJoints(hand, object, X_OH, i, own, least, q))
-      return std::nullopt;
-  }
-  return q;
-}
-
 PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectModel& object, const Pose& X_WO,
                                  const Eigen::VectorXd& q_hand, const Pose& X_OH,
                                  const std::vector<Contact>& contacts, const SceneObstacles* scene,
@@ -569,14 +460,15 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   if (planner.collides(q_home, q_open, false, pair))
     return finish(failed(std::move(m), MotionStatus::HomeInCollision, pair));
   // Close and release targets: fingertips along the contact normals from where they are at the grasp.
-  const auto close =
-      fingertipsMoved(hand, q_hand, X_OH, contacts, -options.squeeze, 1.0, options.fingertip_tolerance);
-  if (!close) return finish(failed(std::move(m), MotionStatus::CloseUnreachable, "fingers at their limits"));
+  const auto squeezed = detail::moveFingertipsAlongNormals(hand, q_hand, X_OH, contacts, -options.squeeze);
+  if (squeezed.residual > options.fingertip_tolerance)
+    return finish(failed(std::move(m), MotionStatus::CloseUnreachable, "fingers at their limits"));
+  const Eigen::VectorXd& close = squeezed.q;
   // The release and the approach's pre-shape (approachPreshape).
   const auto release = approachPreshape(hand, object, q_hand, X_OH, contacts, options);
   if (!release)
     return finish(failed(std::move(m), MotionStatus::ReleaseUnreachable, "fingers at their limits"));
-  m.q_hand_close = *close;
+  m.q_hand_close = close;
   m.q_hand_release = *release;
 
   const auto& check = m.arm_check;
@@ -595,25 +487,25 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   if (!planner.armPathClear(approach, q_pre, false, pair))
     return finish(failed(std::move(m), MotionStatus::GraspNotExecutable, "collision_on_approach: " + pair));
   m.segments.push_back(armSegment("approach", approach, q_pre, arm, false, options.speed_scale));
-  if (!planner.handPathClear(check.q_grasp, kinematics::JointPath({q_pre, *close}), false, pair))
+  if (!planner.handPathClear(check.q_grasp, kinematics::JointPath({q_pre, close}), false, pair))
     return finish(failed(std::move(m), MotionStatus::CloseUnreachable, pair));
-  m.segments.push_back(handSegment("close", check.q_grasp, q_pre, *close, hand, true));
+  m.segments.push_back(handSegment("close", check.q_grasp, q_pre, close, hand, true));
   kinematics::JointPath lift(check.lift_path);
-  if (!planner.armPathClear(lift, *close, true, pair))
+  if (!planner.armPathClear(lift, close, true, pair))
     return finish(failed(std::move(m), MotionStatus::GraspNotExecutable, "collision_on_lift: " + pair));
-  m.segments.push_back(armSegment("lift", lift, *close, arm, true, options.speed_scale));
+  m.segments.push_back(armSegment("lift", lift, close, arm, true, options.speed_scale));
 
   std::string bin_reason;
   bool any_clear = false;
-  const auto to_bin = carryToBin(planner, check.q_lift, *close, options, m, any_clear, bin_reason);
+  const auto to_bin = carryToBin(planner, check.q_lift, close, options, m, any_clear, bin_reason);
   if (!to_bin)
     return finish(failed(std::move(m), any_clear ? MotionStatus::NoPathToBin : MotionStatus::BinUnreachable,
                          bin_reason));
-  m.segments.push_back(armSegment("to_bin", *to_bin, *close, arm, true, options.speed_scale));
+  m.segments.push_back(armSegment("to_bin", *to_bin, close, arm, true, options.speed_scale));
   const Eigen::VectorXd q_drop = to_bin->waypoints().back();
-  if (!planner.handPathClear(q_drop, kinematics::JointPath({*close, *release}), true, pair))
+  if (!planner.handPathClear(q_drop, kinematics::JointPath({close, *release}), true, pair))
     return finish(failed(std::move(m), MotionStatus::ReleaseUnreachable, pair));
-  m.segments.push_back(handSegment("release", q_drop, *close, *release, hand, true));
+  m.segments.push_back(handSegment("release", q_drop, close, *release, hand, true));
   m.status = MotionStatus::Planned;
   return finish(std::move(m));
 }
