@@ -78,7 +78,8 @@ target_compile_definitions(test_learning PRIVATE TIPGRASP_MEMORY_CHILD="$<TARGET
 tipgrasp_add_test(test_perception
   SOURCES perception/test_frame_io.cpp perception/test_simulated_kinect.cpp perception/test_segmentation.cpp
           perception/test_recognition.cpp perception/test_scene_map.cpp perception/test_shape_completion.cpp
-          perception/test_real_frames.cpp
+          perception/test_real_frames.cpp perception/test_tracking.cpp
+          perception/test_user_models.cpp
   LIBS tipgrasp::perception tipgrasp::learning tipgrasp::kinematics)
 find_package(fcl REQUIRED)
 target_link_libraries(test_perception PRIVATE fcl)

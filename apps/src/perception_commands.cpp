@@ -1,6 +1,9 @@
 #include "tipgrasp/apps/perception_commands.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
 #include <set>
 
 #include "tipgrasp/apps/hand_commands.hpp"
@@ -15,9 +18,13 @@ std::vector<std::string> defaultLibraryObjects() {
 }
 
 perception::ObjectLibrary loadObjectLibrary(const std::vector<std::string>& names,
-                                            const perception::RecognitionOptions& options) {
+                                            const perception::RecognitionOptions& options,
+                                            const std::vector<std::string>& user_models) {
   const auto catalog = grasping::ObjectCatalog::load(catalogPath());
-  return perception::ObjectLibrary::build(catalog, names.empty() ? defaultLibraryObjects() : names, options);
+  std::vector<perception::UserModel> models;
+  for (const auto& m : user_models) models.push_back(perception::parseUserModel(m));
+  return perception::ObjectLibrary::build(catalog, names.empty() ? defaultLibraryObjects() : names, options,
+                                          models);
 }
 
 Json simulateScene(const SimulateSceneOptions& o) {
@@ -31,6 +38,7 @@ Json simulateScene(const SimulateSceneOptions& o) {
   return Json{{"recording", o.out_dir.string()},
               {"frames", rec.frames.size()},
               {"seed", o.seed},
+              {"moving_objects", o.recording.motions.size()},
               {"intrinsics", rec.intrinsics.toJson()},
               {"noise",
                {{"enabled", o.recording.noise.enabled},
@@ -53,7 +61,8 @@ Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
   int correct = 0, found = 0;
   std::vector<char> used(clusters.size(), 0);
   const Pose X_CW = rec.frames[frame].X_WC.inverse();
-  for (const auto& g : rec.objects) {
+  for (std::size_t gi = 0; gi < rec.objects.size(); ++gi) {
+    const auto& g = rec.objects[gi];
     Json row{{"id", g.id}, {"label", g.label}};
     // The cluster that overlaps the object's pixels most.
     double best_iou = 0;
@@ -85,7 +94,7 @@ Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
         const auto& model = library.model(g.id).surfacePoints();
         Eigen::Matrix3Xd sub(3, (model.cols() + 9) / 10);
         for (Eigen::Index i = 0; i < sub.cols(); ++i) sub.col(i) = model.col(10 * i);
-        const double adds = perception::addS(sub, X_CW * g.X_WO, rec_o.X_CO);
+        const double adds = perception::addS(sub, X_CW * rec.objectPose(frame, gi), rec_o.X_CO);
         row["add_s_cm"] = 100 * adds;
         if (adds < 0.01) ++correct;
       } else {
@@ -104,10 +113,78 @@ Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
               {"objects", objects}};
 }
 
+Json evaluateTrackedFrame(const perception::Recording& rec, std::size_t frame,
+                          const perception::TrackingResult& result,
+                          const perception::ObjectLibrary& library) {
+  Json objects = Json::array();
+  int correct = 0;
+  const Pose X_CW = rec.frames[frame].X_WC.inverse();
+  for (std::size_t k = 0; k < rec.objects.size(); ++k) {
+    const auto& g = rec.objects[k];
+    Json row{{"id", g.id}, {"tracked", false}, {"add_s_cm", nullptr}};
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& o : result.objects) {
+      if (o.id != g.id) continue;
+      const auto& model = library.model(g.id).surfacePoints();
+      Eigen::Matrix3Xd sub(3, (model.cols() + 9) / 10);
+      for (Eigen::Index i = 0; i < sub.cols(); ++i) sub.col(i) = model.col(10 * i);
+      best = std::min(best, perception::addS(sub, X_CW * rec.objectPose(frame, k), o.X_CO));
+    }
+    if (std::isfinite(best)) {
+      row["tracked"] = true;
+      row["add_s_cm"] = 100 * best;
+      correct += best < 0.01;
+    }
+    objects.push_back(row);
+  }
+  return Json{{"objects", objects}, {"poses_within_1cm_add_s", correct}};
+}
+
 namespace {
+
+using Clock = std::chrono::steady_clock;
 
 std::unique_ptr<perception::FrameSource> open(const std::string& source, const PerceiveOptions& o) {
   return perception::openFrameSource(source, o.topic, o.cloud_unit_scale);
+}
+
+Json medianAndMax(std::vector<double> ms) {
+  if (ms.empty()) return nullptr;
+  std::sort(ms.begin(), ms.end());
+  return Json{{"median", ms[ms.size() / 2]}, {"max", ms.back()}};
+}
+
+// perceiveSource with the tracker: per frame the tracker's report; a summary of the modes and times.
+Json trackSource(perception::FrameSource& src, const perception::Recording* rec,
+                 const perception::ObjectLibrary& library, const PerceiveOptions& o) {
+  perception::PerceptionOptions detection = o.pipeline;
+  detection.build_scene_map = false;  // tracking reports poses; `run` builds the map it plans with
+  perception::ObjectTracker tracker(library, detection, o.tracking);
+  Json frames = Json::array();
+  std::vector<double> tracked_ms, detected_ms;
+  for (std::size_t i = 0;; ++i) {
+    const auto t0 = Clock::now();
+    auto frame = src.next();
+    if (!frame) break;
+    const double read_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const auto result = tracker.update(*frame);
+    Json report = perception::toJson(result);
+    report["frame_index"] = i;
+    report["timestamp"] = frame->timestamp;
+    report["read_s"] = read_s;
+    if (rec && !rec->objects.empty()) report["ground_truth"] = evaluateTrackedFrame(*rec, i, result, library);
+    const double total_ms = 1000 * result.stage_seconds.back().second;
+    (result.mode == perception::TrackingResult::Mode::Tracked ? tracked_ms : detected_ms).push_back(total_ms);
+    frames.push_back(report);
+  }
+  return Json{{"source", src.describe()},
+              {"frames", frames},
+              {"tracking",
+               {{"frames", frames.size()},
+                {"detected", detected_ms.size()},
+                {"tracked", tracked_ms.size()},
+                {"tracked_ms", medianAndMax(tracked_ms)},
+                {"detected_ms", medianAndMax(detected_ms)}}}};
 }
 
 }  // namespace
@@ -118,6 +195,11 @@ Json perceiveSource(const std::string& source, const perception::ObjectLibrary& 
   // A recording's ground truth, from the recording the source already loaded.
   const auto* recording_source = dynamic_cast<const perception::RecordingSource*>(src.get());
   const perception::Recording* rec = recording_source ? &recording_source->recording() : nullptr;
+  if (o.track && (o.frame || !o.map_file.empty()))
+    throw InvalidArgument(describeMismatch("perceive --track",
+                                           "every frame of the source, no --frame or --map",
+                                           o.frame ? "--frame " + std::to_string(*o.frame) : "--map"));
+  if (o.track) return trackSource(*src, rec, library, o);
   Json frames = Json::array();
   std::size_t index = 0;
   bool map_written = false;

@@ -140,7 +140,8 @@ ObjectLibrary& ObjectLibrary::operator=(ObjectLibrary&&) noexcept = default;
 
 ObjectLibrary ObjectLibrary::build(const grasping::ObjectCatalog& catalog,
                                    const std::vector<std::string>& names_in,
-                                   const RecognitionOptions& options) {
+                                   const RecognitionOptions& options,
+                                   const std::vector<UserModel>& user_models) {
   if (!(options.voxel_size > 0) || !(options.coarse_voxel_size > 0) || !(options.feature_radius > 0))
     throw InvalidArgument(describeMismatch("RecognitionOptions", "positive voxel sizes and feature radius",
                                            std::to_string(options.voxel_size) + ", " +
@@ -149,14 +150,24 @@ ObjectLibrary ObjectLibrary::build(const grasping::ObjectCatalog& catalog,
   std::vector<std::string> names = names_in;
   if (names.empty())
     for (const auto& e : catalog.entries()) names.push_back(e.name);
+  for (const auto& u : user_models) names.push_back(u.name);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), names[i]) !=
+        names.begin() + static_cast<std::ptrdiff_t>(i))
+      throw InvalidArgument(
+          describeMismatch("ObjectLibrary::build", "each object name once",
+                           "'" + names[i] + "' twice (a --model named like a catalog object?)"));
+  const std::size_t from_catalog = names.size() - user_models.size();
   ObjectLibrary lib;
   lib.data_->options = options;
-  for (const auto& name : names) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const auto& name = names[i];
     grasping::ObjectModelOptions mo;
     mo.num_surface_samples = 12000;  // ~4 per 4 mm voxel on the largest library object
     auto e = std::make_unique<Data::Entry>();
     e->name = name;
-    e->model = std::make_shared<const grasping::ObjectModel>(catalog.loadObject(name, mo));
+    e->model = std::make_shared<const grasping::ObjectModel>(
+        i < from_catalog ? catalog.loadObject(name, mo) : loadUserModel(user_models[i - from_catalog], mo));
     const Eigen::Matrix3Xd& S = e->model->surfacePoints();
     e->cloud = downsample(toCloud(S, e->model->surfaceNormals()), options.voxel_size);
     e->full = std::make_unique<EigenCloud>(*e->cloud);

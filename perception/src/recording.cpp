@@ -81,6 +81,12 @@ Recording Recording::load(const std::filesystem::path& folder) {
       f.color = resolve(folder, fj, "color", false, fw);
       f.labels = resolve(folder, fj, "labels", false, fw);
       if (fj.contains("X_WC")) f.X_WC = poseFromJson(fj["X_WC"], fw + ".X_WC");
+      if (fj.contains("X_WO")) {
+        if (!fj["X_WO"].is_array())
+          throw FileError(describeMismatch(fw + ".X_WO", "an array of poses", fj["X_WO"].dump()));
+        for (std::size_t k = 0; k < fj["X_WO"].size(); ++k)
+          f.X_WO.push_back(poseFromJson(fj["X_WO"][k], fw + ".X_WO[" + std::to_string(k) + "]"));
+      }
       r.frames.push_back(f);
     }
     if (j.contains("ground_truth")) {
@@ -99,10 +105,21 @@ Recording Recording::load(const std::filesystem::path& folder) {
             std::make_pair(vector3FromJson(g["table"]["normal_W"], w + ".ground_truth.table.normal_W"),
                            g["table"].value("d", 0.0));
     }
+    for (std::size_t i = 0; i < r.frames.size(); ++i)
+      if (!r.frames[i].X_WO.empty() && r.frames[i].X_WO.size() != r.objects.size())
+        throw FileError(
+            describeMismatch(w + ".frames[" + std::to_string(i) + "].X_WO",
+                             "one pose per ground-truth object (" + std::to_string(r.objects.size()) + ")",
+                             std::to_string(r.frames[i].X_WO.size()) + " poses"));
   } catch (const InvalidArgument& e) {
     throw FileError(e.what());
   }
   return r;
+}
+
+Pose Recording::objectPose(std::size_t frame, std::size_t object) const {
+  const auto& poses = frames.at(frame).X_WO;
+  return poses.empty() ? objects.at(object).X_WO : poses.at(object);
 }
 
 Frame Recording::readFrame(std::size_t i) const {
@@ -146,7 +163,7 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& folder, const Came
 }
 
 void RecordingWriter::addFrame(double t, const DepthImage& depth, const ColorImage& color,
-                               const LabelImage& labels, const Pose& X_WC) {
+                               const LabelImage& labels, const Pose& X_WC, const std::vector<Pose>& X_WO) {
   if (!(t > last_t_))
     throw InvalidArgument(describeMismatch(
         "RecordingWriter::addFrame", "a timestamp after " + std::to_string(last_t_), std::to_string(t)));
@@ -165,6 +182,11 @@ void RecordingWriter::addFrame(double t, const DepthImage& depth, const ColorIma
     fj["labels"] = "labels/" + name;
   }
   fj["X_WC"] = toJson(X_WC);
+  if (!X_WO.empty()) {
+    Json poses = Json::array();
+    for (const auto& X : X_WO) poses.push_back(toJson(X));
+    fj["X_WO"] = poses;
+  }
   frames_.push_back(fj);
   last_t_ = t;
 }

@@ -78,15 +78,44 @@ SimulatedScene makeTabletopScene(const grasping::ObjectCatalog& catalog,
   return scene;
 }
 
+SimulatedScene sceneAt(const SimulatedScene& scene, const std::vector<ObjectMotion>& motions, double t) {
+  SimulatedScene out = scene;
+  for (const auto& m : motions) {
+    if (m.object >= out.objects.size())
+      throw InvalidArgument(describeMismatch("ObjectMotion::object",
+                                             "an index below " + std::to_string(out.objects.size()),
+                                             std::to_string(m.object)));
+    auto& o = out.objects[m.object];
+    const Eigen::Vector3d lo = o.mesh->vertices.rowwise().minCoeff(),
+                          hi = o.mesh->vertices.rowwise().maxCoeff();
+    Eigen::Vector3d c = o.X_WO * Eigen::Vector3d(0.5 * (lo + hi));
+    c.z() = 0;
+    Pose turn = Pose::Identity();
+    turn.linear() = Eigen::AngleAxisd(m.yaw_rate * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    turn.translation() = c - turn.linear() * c + m.velocity_W * t;
+    o.X_WO = turn * o.X_WO;
+  }
+  return out;
+}
+
 Recording writeSimulatedRecording(const std::filesystem::path& folder, const SimulatedScene& scene,
                                   const SimulatedRecordingOptions& o, Rng& rng) {
+  if (o.frames_per_view < 1)
+    throw InvalidArgument(describeMismatch("SimulatedRecordingOptions::frames_per_view", "at least 1",
+                                           std::to_string(o.frames_per_view)));
   RecordingWriter writer(folder, o.intrinsics);
   double t = 0;
   for (double az : o.azimuths) {
     const Pose X_WC = lookAtCamera(Eigen::Vector3d(0, 0, 0.05), o.distance, o.elevation, az);
-    const RenderedFrame f = renderKinect(scene, o.intrinsics, X_WC, o.noise, rng);
-    writer.addFrame(t, f.depth, f.color, f.labels, X_WC);
-    t += o.frame_period;
+    for (int k = 0; k < o.frames_per_view; ++k) {
+      const SimulatedScene now = o.motions.empty() ? scene : sceneAt(scene, o.motions, t);
+      const RenderedFrame f = renderKinect(now, o.intrinsics, X_WC, o.noise, rng);
+      std::vector<Pose> X_WO;
+      if (!o.motions.empty())
+        for (const auto& obj : now.objects) X_WO.push_back(obj.X_WO);
+      writer.addFrame(t, f.depth, f.color, f.labels, X_WC, X_WO);
+      t += o.frame_period;
+    }
   }
   std::vector<GroundTruthObject> gt;
   for (std::size_t i = 0; i < scene.objects.size(); ++i)

@@ -37,6 +37,15 @@ TEST(Cli, EveryBadFlagValueExitsTwoWithAMessageNamingItAndTheValue) {
       {"execute --object box --executor robot", {"--executor", "robot"}},
       {"execute --object box --max-trials 0", {"--max-trials", "0"}},
       {"execute --object box --cell /nonexistent/cell.json", {"/nonexistent/cell.json"}},
+      {"simulate-scene --objects box --move ball=0.1,0,0", {"--move", "'ball' is not among the objects"}},
+      {"simulate-scene --objects box --move box=0.1,abc,0", {"--move", "'abc' is not a number"}},
+      {"simulate-scene --objects box --move box=0.1,0", {"--move", "2 numbers"}},
+      {"perceive " + std::string(TIPGRASP_DATA_DIR) + "/scenes/tabletop_b --track --frame 1",
+       {"--track", "--frame 1"}},
+      {"perceive " + std::string(TIPGRASP_DATA_DIR) + "/scenes/tabletop_b --model mug",
+       {"--model", "NAME=PATH"}},
+      {"perceive " + std::string(TIPGRASP_DATA_DIR) + "/scenes/tabletop_b --model mug=/nonexistent/mug.stl",
+       {"--model mug", "/nonexistent/mug.stl"}},
   };
   for (const auto& c : calls) {
     const auto r = cli(c.args);

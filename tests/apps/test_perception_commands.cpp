@@ -60,6 +60,43 @@ TEST(PerceptionCommands, PerceiveFindsTheBundledSceneObjectsWhereTheyAre) {
   EXPECT_EQ(j["ground_truth"]["poses_within_1cm_add_s"], 4);
 }
 
+TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_track_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const auto sim =
+      cli("simulate-scene --objects cheezit,box --seed 4 --azimuths -1.57 --frames-per-view 5 "
+          "--move cheezit=0.1,0,0.5 --out " +
+          dir.string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const auto r = cli("perceive " + dir.string() + " --objects cheezit,box --track");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["tracking"]["frames"], 5);
+  EXPECT_EQ(j["tracking"]["detected"], 1);
+  EXPECT_EQ(j["tracking"]["tracked"], 4);
+  // Against the recording's own per-frame poses: X_CO_true = X_WC^-1 X_WO(frame).
+  std::ifstream in(dir / "recording.json");
+  const Json rec = Json::parse(in);
+  const auto library = apps::loadObjectLibrary({"cheezit", "box"});
+  for (std::size_t f = 0; f < 5; ++f) {
+    const auto& frame = j["frames"][f];
+    EXPECT_EQ(frame["mode"], f == 0 ? "detected" : "tracked");
+    const Pose X_CW = poseFromJson(rec["frames"][f]["X_WC"], "X_WC").inverse();
+    ASSERT_EQ(frame["objects"].size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::string id = rec["ground_truth"]["objects"][k]["id"];
+      const Pose X_CO_true = X_CW * poseFromJson(rec["frames"][f]["X_WO"][k], "X_WO");
+      for (const auto& o : frame["objects"]) {
+        if (o["id"] != id) continue;
+        const Pose X_CO = poseFromJson(o["X_CO"], "X_CO");
+        EXPECT_LT(perception::addS(library.model(id).surfacePoints().leftCols(2000), X_CO_true, X_CO), 0.01)
+            << id << " frame " << f;
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
 TEST(PerceptionCommands, PerceiveReadsCloudFilesAndReportsBadOnes) {
   const auto dir = fs::temp_directory_path() / ("tipgrasp_pcd_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -178,6 +178,9 @@ TEST(FrameIo, CorruptRecordingsAreRefusedNamingTheField) {
   j = good;
   j["frames"][0]["X_WC"][0][0] = 5.0;
   expectRefused(j, "rotation");
+  j = good;  // per-frame object poses: one per ground-truth object (here one)
+  j["frames"][0]["X_WO"] = Json::array({good["frames"][0]["X_WC"], good["frames"][0]["X_WC"]});
+  expectRefused(j, "one pose per ground-truth object (1)");
   std::ofstream(dir / "recording.json") << "{ not json";
   EXPECT_THROW(Recording::load(dir), FileError);
   fs::remove_all(dir / "recording.json");

@@ -15,7 +15,7 @@ Command addRun(CLI::App& app) {
   struct Args {
     std::string source, hand = "sdh", json_file, cloud_unit,
                         cache_dir = grasping::defaultCacheDirectory().string();
-    std::vector<std::string> library;
+    std::vector<std::string> library, models;
     std::size_t frame = 0;
     RunOptions run;
     std::string executor, cell;
@@ -29,6 +29,10 @@ Command addRun(CLI::App& app) {
   run->add_option("--hand", a->hand, "Bundled hand name or URDF path")->capture_default_str();
   run->add_option("--json", a->json_file, "Also write the result to this file");
   run->add_option("--objects", a->library, "Library objects to recognize (catalog names)")->delimiter(',');
+  run->add_option(
+      "--model", a->models,
+      "NAME=PATH[:UNIT]: also recognize this mesh (PLY, STL, OBJ) or point-cloud model (PCD) as NAME; "
+      "UNIT m (default), cm or mm (repeatable)");
   auto* frame = run->add_option("--frame", a->frame, "Frame of a multi-frame source (default 0)");
   run->add_option("--topic", a->run.perceive.topic, "ROS bag topic");
   run->add_option("--unit", a->cloud_unit, "Unit of a .pcd/.ply cloud: m, cm or mm (default m)");
@@ -53,7 +57,7 @@ Command addRun(CLI::App& app) {
       run, [a, frame] {
         if (*frame) a->run.perceive.frame = a->frame;
         if (!a->cloud_unit.empty()) a->run.perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
-        const auto library = loadObjectLibrary(a->library);
+        const auto library = loadObjectLibrary(a->library, {}, a->models);
         const learning::PlanningSession session(loadHand(a->hand), a->cache_dir);
         if (a->executor.empty()) {
           if (!a->cell.empty())

@@ -15,6 +15,7 @@
 #include "tipgrasp/perception/recording.hpp"
 #include "tipgrasp/perception/shape_completion.hpp"
 #include "tipgrasp/perception/simulated_scenes.hpp"
+#include "tipgrasp/perception/tracking.hpp"
 
 namespace tipgrasp::apps {
 
@@ -23,9 +24,11 @@ namespace tipgrasp::apps {
 /// not pen and key, thinner than the sensor's noise on a table).
 std::vector<std::string> defaultLibraryObjects();
 
-/// The recognizer's library over `names` (default objects if empty), from the bundled catalog.
+/// The recognizer's library over `names` (default objects if empty), from the bundled catalog, plus the
+/// user's models (`--model NAME=PATH[:unit]`, perception::parseUserModel).
 perception::ObjectLibrary loadObjectLibrary(const std::vector<std::string>& names,
-                                            const perception::RecognitionOptions& options = {});
+                                            const perception::RecognitionOptions& options = {},
+                                            const std::vector<std::string>& user_models = {});
 
 struct SimulateSceneOptions {
   std::vector<std::string> objects = {"rivella", "box", "ball"};
@@ -49,11 +52,18 @@ struct PerceiveOptions {
   perception::PerceptionOptions pipeline;
   /// If set, the scene map of the (first) perceived frame is written here (.bt).
   std::filesystem::path map_file;
+  /// Track recognized objects from frame to frame (perception::ObjectTracker), detecting only on the first
+  /// frame and when a track is lost.
+  bool track = false;
+  perception::TrackingOptions tracking;
 };
 
 /// Perceives the frames of `source`. One frame: the frame's report (perception::toJson) with "source" and,
 /// for recordings with ground truth, "ground_truth" (objects found vs present, cluster IoU, ADD-S per
-/// object). Several: {"source", "frames": [report, ...]}.
+/// object). Several: {"source", "frames": [report, ...]}. With options.track, each frame's report is the
+/// tracker's (perception::toJson(TrackingResult)) with "read_s" (seconds to read the frame) and, for
+/// recordings with ground truth, "ground_truth" (ADD-S per object, matched by id); several frames add
+/// "tracking": {"frames", "detected", "tracked", "tracked_ms"/"detected_ms": {"median", "max"}}.
 Json perceiveSource(const std::string& source, const perception::ObjectLibrary& library,
                     const PerceiveOptions& options);
 
@@ -61,6 +71,11 @@ Json perceiveSource(const std::string& source, const perception::ObjectLibrary& 
 /// [{"id", "label", "iou", "recognized_as", "add_s_cm"}], "all_correct"}.
 Json evaluateFrame(const perception::Recording& recording, std::size_t frame,
                    const perception::PerceptionResult& result, const perception::ObjectLibrary& library);
+
+/// Ground truth of one tracked frame: {"objects": [{"id", "tracked", "add_s_cm"}], "poses_within_1cm_add_s"}
+/// (each true object matched to the reported object of its id with the smallest ADD-S).
+Json evaluateTrackedFrame(const perception::Recording& recording, std::size_t frame,
+                          const perception::TrackingResult& result, const perception::ObjectLibrary& library);
 
 /// One frame of a source: the source (it owns a recording's ground truth), the frame and its index.
 struct SourceFrame {

@@ -30,8 +30,8 @@ bool openni2Supported();
 /// Opens `source` by what it is: a .pcd or .ply file (one frame); a folder with recording.json (a
 /// recording); a .bag file (sensor_msgs/PointCloud2 messages, `topic` or the first PointCloud2 topic);
 /// "openni2" or "openni2:<device URI>" (a live sensor). Throws FileError naming what was expected for
-/// anything else, and InvalidArgument if the build lacks the needed option. `cloud_unit_scale`: metres per unit
-/// of a .pcd/.ply file (0.001 for millimetres; recordings, bags and sensors are in metres).
+/// anything else, and InvalidArgument if the build lacks the needed option. `cloud_unit_scale`: metres per
+/// unit of a .pcd/.ply file (0.001 for millimetres; recordings, bags and sensors are in metres).
 std::unique_ptr<FrameSource> openFrameSource(const std::string& source, const std::string& topic = "",
                                              double cloud_unit_scale = 1.0);
 

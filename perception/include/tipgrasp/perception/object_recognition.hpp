@@ -11,6 +11,7 @@
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/perception/segmentation.hpp"
+#include "tipgrasp/perception/user_models.hpp"
 
 namespace tipgrasp::perception {
 
@@ -62,9 +63,11 @@ struct RecognitionOptions {
 /// concurrently with other PCL registration: PCL's sample consensus draws from std::rand, which it seeds.
 class ObjectLibrary {
  public:
-  /// Builds from the catalog objects named (all of the catalog if empty). Throws as the catalog does.
+  /// Builds from the catalog objects named (all of the catalog if empty) and the user's models
+  /// (loadUserModel). Throws as the catalog and loadUserModel do, and InvalidArgument for a name given twice.
   static ObjectLibrary build(const grasping::ObjectCatalog& catalog, const std::vector<std::string>& names,
-                             const RecognitionOptions& options = {});
+                             const RecognitionOptions& options = {},
+                             const std::vector<UserModel>& user_models = {});
   ~ObjectLibrary();
   ObjectLibrary(ObjectLibrary&&) noexcept;
   ObjectLibrary& operator=(ObjectLibrary&&) noexcept;

@@ -4,7 +4,8 @@
 ///
 ///   recording.json   {"format": "tipgrasp-recording", "version": 1, "units": "metres, depth PNGs in mm",
 ///                     "intrinsics": {...}, "frames": [{"t": s, "depth": "depth/000000.png",
-///                     "color": "color/000000.png", "labels": "labels/000000.png", "X_WC": 4x4}],
+///                     "color": "color/000000.png", "labels": "labels/000000.png", "X_WC": 4x4,
+///                     "X_WO": [4x4 per ground-truth object] (optional: objects that move)}],
 ///                     "ground_truth": {"objects": [{"id": catalog name, "label": 1.., "X_WO": 4x4}],
 ///                     "table": {"normal_W": [...], "d": ...}}}
 ///   depth/*.png      16-bit, millimetres, 0 = no return
@@ -34,6 +35,9 @@ struct RecordingFrame {
   double timestamp = 0.0;
   std::filesystem::path depth, color, labels;  ///< absolute; color and labels may be empty
   Pose X_WC = Pose::Identity();
+  /// The ground-truth objects' poses in this frame (same order as Recording::objects), or empty when they
+  /// stand still at their ground-truth X_WO.
+  std::vector<Pose> X_WO;
 };
 
 struct Recording {
@@ -47,6 +51,9 @@ struct Recording {
   /// Reads recording.json. Throws FileError naming the file and the field for a missing folder or file,
   /// malformed JSON, another format or version, timestamps out of order, or a frame file that does not exist.
   static Recording load(const std::filesystem::path& folder);
+  /// Ground-truth object `object` in W at frame `frame` (its per-frame pose if the frame has one).
+  /// Precondition: both indices in range.
+  Pose objectPose(std::size_t frame, std::size_t object) const;
   /// Reads frame i (depth + colour back-projected; X_WC and timestamp set).
   Frame readFrame(std::size_t i) const;
   /// The label image of frame i; throws FileError if the recording has none.
@@ -73,9 +80,10 @@ class RecordingWriter {
  public:
   /// Creates `folder` (and its depth/color/labels subfolders). Throws FileError if it cannot.
   RecordingWriter(const std::filesystem::path& folder, const CameraIntrinsics& intrinsics);
-  /// Appends a frame; colour and labels may be empty images. Timestamps must increase.
+  /// Appends a frame; colour and labels may be empty images. Timestamps must increase. `X_WO`: the
+  /// ground-truth objects' poses in this frame when they move (empty: they stand still).
   void addFrame(double timestamp, const DepthImage& depth, const ColorImage& color, const LabelImage& labels,
-                const Pose& X_WC);
+                const Pose& X_WC, const std::vector<Pose>& X_WO = {});
   void setGroundTruth(const std::vector<GroundTruthObject>& objects,
                       const std::optional<std::pair<Eigen::Vector3d, double>>& table_W);
   void finish();
