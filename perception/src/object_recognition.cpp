@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 
 #include "detail/point_icp.hpp"
@@ -221,9 +222,11 @@ struct Score {
 };
 
 // fitness: share of the cluster's points within `dist` of the model under X_CO (and their RMS distance);
-// coverage: share of the model's points facing the camera (n·view > 0.3) with a cluster point within 2 dist.
+// coverage: share of the model's points facing the camera (n·view > 0.3) with a cluster point within 2 dist
+// (over an even stride of at most max_model_points of them).
 Score score(const Eigen::Matrix3Xf& cluster_C, const detail::PointKdTree& cluster_kd,
-            const EigenCloud& model_O, const detail::PointKdTree& model_kd, const Pose& X_CO, double dist) {
+            const EigenCloud& model_O, const detail::PointKdTree& model_kd, const Pose& X_CO, double dist,
+            Eigen::Index max_model_points = std::numeric_limits<Eigen::Index>::max()) {
   Score s;
   const Eigen::Isometry3f X_OC = X_CO.inverse().cast<float>(), X_COf = X_CO.cast<float>();
   const float d2max = static_cast<float>(dist * dist);
@@ -240,7 +243,9 @@ Score score(const Eigen::Matrix3Xf& cluster_C, const detail::PointKdTree& cluste
   s.fitness = cluster_C.cols() ? static_cast<double>(inl) / static_cast<double>(cluster_C.cols()) : 0.0;
   s.rmse = inl > 0 ? std::sqrt(sum2 / inl) : 0.0;
   int facing = 0, covered = 0;
-  for (Eigen::Index i = 0; i < model_O.points.cols(); ++i) {
+  const Eigen::Index step =
+      std::max<Eigen::Index>(1, (model_O.points.cols() + max_model_points - 1) / max_model_points);
+  for (Eigen::Index i = 0; i < model_O.points.cols(); i += step) {
     const Eigen::Vector3f p_C = X_COf * Eigen::Vector3f(model_O.points.col(i));
     const Eigen::Vector3f n_C = X_COf.linear() * model_O.normals.col(i);
     if (n_C.dot(-p_C.normalized()) < 0.3f) continue;
@@ -281,6 +286,14 @@ TableView tableView(const Eigen::Matrix3Xd& P, const TablePlane& table) {
   return v;
 }
 
+// At most n of the columns of P, an even stride over them.
+Eigen::Matrix3Xf strided(const Eigen::Matrix3Xf& P, int n) {
+  const Eigen::Index keep = std::min<Eigen::Index>(P.cols(), std::max(n, 3));
+  Eigen::Matrix3Xf out(3, keep);
+  for (Eigen::Index k = 0; k < keep; ++k) out.col(k) = P.col(k * P.cols() / keep);
+  return out;
+}
+
 // recognize()'s steps over one cluster: pose hypotheses per library entry, ranked on coarse clouds (against
 // the full-resolution other side, so distances stay exact), the best few refined at full resolution.
 class RecognitionSearch {
@@ -297,6 +310,8 @@ class RecognitionSearch {
         cl_(std::move(cl)),
         full_(*cl_),
         coarse_(*downsample(cl_, o_.coarse_voxel_size)),
+        coarse_subset_(strided(coarse_.points, o_.hypothesis_points)),
+        full_subset_(strided(full_.points, o_.refine_points)),
         cl_kd_(full_.points),
         debug_(std::getenv("TIPGRASP_DEBUG_RECOGNITION") != nullptr) {}
 
@@ -328,16 +343,12 @@ class RecognitionSearch {
           X_TO.translation() = Eigen::Vector3d(c.x(), c.y(), -rest.min_z);
           const Eigen::Matrix4d T_OC = (v.X_CT * X_TO).inverse().matrix();
           consider(*e,
-                   detail::icpPointToPoint(coarse_.points, *e->kd, T_OC, 3 * o_.icp_distance,
-                                           o_.coarse_icp_iterations),
+                   detail::icpPointToPoint(coarse_subset_, *e->kd, T_OC, 3 * o_.icp_distance,
+                                           o_.coarse_icp_iterations, o_.icp_tolerance),
                    "rest");
         }
       }
     if (debug_) std::fprintf(stderr, "resting hypotheses: %zu in %.1f ms\n", hyps_.size(), msSince(phase));
-  }
-
-  bool anyGood() const {
-    return std::any_of(hyps_.begin(), hyps_.end(), [&](const auto& h) { return good(h); });
   }
 
   // 2. Global registration on FPFH features (PCL), seeded.
@@ -364,10 +375,10 @@ class RecognitionSearch {
         align.align(aligned);
         if (!align.hasConverged() || !align.getFinalTransformation().allFinite()) continue;
         const Eigen::Matrix4d T = align.getFinalTransformation().cast<double>();
-        consider(
-            *e,
-            detail::icpPointToPoint(coarse_.points, *e->kd, T, 2 * o_.icp_distance, o_.coarse_icp_iterations),
-            "fpfh");
+        consider(*e,
+                 detail::icpPointToPoint(coarse_subset_, *e->kd, T, 2 * o_.icp_distance,
+                                         o_.coarse_icp_iterations, o_.icp_tolerance),
+                 "fpfh");
         if (good(hyps_.back())) break;
       }
     if (debug_) std::fprintf(stderr, "FPFH hypotheses done in %.1f ms\n", msSince(phase));
@@ -376,16 +387,18 @@ class RecognitionSearch {
   // 3. Refine the best few by two-stage ICP at full resolution; keep the best into `best`. Hypotheses that
   //    pass the acceptance thresholds rank above those that do not, then by fitness × coverage (a partly
   //    hidden ball must not lose to a look-alike that fits its points but covers too little).
+  //    Hypotheses refined are used up: a later call refines those added since, keeping the best over all.
   void refineBest(Recognition& best) {
     std::sort(hyps_.begin(), hyps_.end(),
               [](const Hypothesis& a, const Hypothesis& b) { return a.s.value() > b.s.value(); });
     if (hyps_.size() > static_cast<std::size_t>(o_.refined_hypotheses))
       hyps_.resize(static_cast<std::size_t>(o_.refined_hypotheses));
-    double best_value = -1;
+    double& best_value = best_value_;
     for (const auto& h : hyps_) {
       Eigen::Matrix4d T_OC = h.T_OC;
       for (double dist : {2 * o_.icp_distance, o_.icp_distance})
-        T_OC = detail::icpPointToPoint(full_.points, *h.e->kd, T_OC, dist, o_.icp_iterations);
+        T_OC =
+            detail::icpPointToPoint(full_subset_, *h.e->kd, T_OC, dist, o_.icp_iterations, o_.icp_tolerance);
       const Pose X_CO = toPose(T_OC).inverse();
       const Score s = score(full_.points, cl_kd_, *h.e->full, *h.e->kd, X_CO, o_.fitness_distance);
       if (debug_)
@@ -402,6 +415,7 @@ class RecognitionSearch {
         best.coverage = s.coverage;
       }
     }
+    hyps_.clear();
   }
 
   Eigen::Matrix3Xd points() const { return full_.points.cast<double>(); }
@@ -409,8 +423,8 @@ class RecognitionSearch {
  private:
   void consider(const Entry& e, const Eigen::Matrix4d& T_OC, const char* how) {
     if (!T_OC.allFinite()) return;
-    const Score s =
-        score(coarse_.points, cl_kd_, *e.coarse, *e.kd, toPose(T_OC).inverse(), o_.fitness_distance);
+    const Score s = score(coarse_subset_, cl_kd_, *e.coarse, *e.kd, toPose(T_OC).inverse(),
+                          o_.fitness_distance, o_.hypothesis_points);
     if (debug_) std::fprintf(stderr, "%s %s fit %.3f cov %.3f\n", e.name.c_str(), how, s.fitness, s.coverage);
     hyps_.push_back({&e, T_OC, s});
   }
@@ -421,9 +435,11 @@ class RecognitionSearch {
   const RecognitionOptions& o_;
   CloudT::Ptr cl_;
   const EigenCloud full_, coarse_;
+  const Eigen::Matrix3Xf coarse_subset_, full_subset_;
   const detail::PointKdTree cl_kd_;
   const bool debug_;
   std::vector<Hypothesis> hyps_;
+  double best_value_ = -1;  // refineBest's best so far: fitness × coverage, + 1 if acceptable
 };
 
 }  // namespace
@@ -439,9 +455,22 @@ Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
   RecognitionSearch search(cl, library);
   const auto candidates = search.candidates(library);
   best.candidates_tried = static_cast<int>(candidates.size());
-  if (table) search.restingHypotheses(candidates, tableView(search.points(), *table));
-  if (!search.anyGood()) search.featureHypotheses(candidates);  // unless a resting pose explains the view
-  search.refineBest(best);
+  if (candidates.empty()) {  // no library object has this size: unknown, without computing features
+    best.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return best;
+  }
+  if (table) {
+    search.restingHypotheses(candidates, tableView(search.points(), *table));
+    search.refineBest(best);
+  }
+  // Global registration unless a resting pose is acceptable or explains the cluster's points (its coverage
+  // may be low: an object partly hidden by another, which global registration would not cover better).
+  const bool acceptable =
+      !best.best_candidate.empty() && best.fitness >= o.min_fitness && best.coverage >= o.min_coverage;
+  if (!acceptable && (best.best_candidate.empty() || best.fitness < o.good_fitness)) {
+    search.featureHypotheses(candidates);
+    search.refineBest(best);
+  }
   if (best.best_candidate.empty() || best.fitness < o.min_fitness || best.coverage < o.min_coverage) {
     best.id = "unknown";
     best.X_CO = Pose::Identity();

@@ -45,9 +45,11 @@ class PointKdTree {
 
 /// Point-to-point ICP: the rigid T (target ← source) minimizing the squared distances of source points to
 /// their nearest target points within max_distance, from `T`. Stops after `iterations` or when an update
-/// moves less than 1e-7 (rotation + translation norm). Too few matches (< 3): T unchanged.
+/// moves less than `tolerance` (Frobenius norm of the change of T: rotation + translation in metres). Too
+/// few matches (< 3): T unchanged.
 inline Eigen::Matrix4d icpPointToPoint(const Eigen::Matrix3Xf& source, const PointKdTree& target,
-                                       Eigen::Matrix4d T, double max_distance, int iterations) {
+                                       Eigen::Matrix4d T, double max_distance, int iterations,
+                                       double tolerance = 1e-7) {
   const float max_d2 = static_cast<float>(max_distance * max_distance);
   Eigen::Matrix3Xd src(3, source.cols()), dst(3, source.cols());
   for (int it = 0; it < iterations; ++it) {
@@ -68,7 +70,7 @@ inline Eigen::Matrix4d icpPointToPoint(const Eigen::Matrix3Xf& source, const Poi
     if (!T_new.allFinite()) break;
     const double change = (T_new - T).norm();
     T = T_new;
-    if (change < 1e-7) break;
+    if (change < tolerance) break;
   }
   return T;
 }

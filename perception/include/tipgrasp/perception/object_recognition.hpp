@@ -40,7 +40,14 @@ struct RecognitionOptions {
   /// pass; hypotheses get coarse_icp_iterations at three times the distance.
   double icp_distance = 0.008;
   int icp_iterations = 30;
-  int coarse_icp_iterations = 10;
+  int coarse_icp_iterations = 6;
+  /// ICP stops early once an update changes the pose by less than this (rotation + translation, metres).
+  double icp_tolerance = 1e-5;
+  /// Hypotheses are ranked on at most this many of the cluster's coarse points (and of the model's for
+  /// coverage), and refined by ICP on at most refine_points of its full-resolution ones (an even stride; the
+  /// final scores use all points).
+  int hypothesis_points = 150;
+  int refine_points = 1500;
   /// A cluster is recognized as an object when at least this share of its points lie within
   /// fitness_distance of the model under the estimated pose (metres).
   /// (On simulated Kinect scenes the right object scored fitness ≥ 0.98; the best wrong one, a pen taken for
@@ -104,9 +111,10 @@ struct Recognition {
 };
 
 /// Recognizes one cluster against the library. With the table plane, each candidate is first tried resting
-/// on the table on a face of its model axes (height-gated, 8 yaws, coarse ICP); FPFH global registration runs
-/// when no resting pose explains the view (objects lying tilted, no table). The best two hypotheses are
-/// refined by ICP and scored by fitness × coverage.
+/// on the table on a face of its model axes (height-gated, 8 yaws, coarse ICP), the best refined_hypotheses
+/// refined by ICP and scored by fitness × coverage; FPFH global registration runs (and its best are refined)
+/// when no refined resting pose is acceptable (min_fitness, min_coverage) or explains the cluster's points
+/// (fitness at least good_fitness, its coverage low: a partly hidden object): objects lying tilted, no table.
 Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
                       const std::optional<TablePlane>& table = std::nullopt);
 
