@@ -104,10 +104,21 @@ int main(int argc, char** argv) {
             }
           }
           const Eigen::Vector3d centre = truth_C[best].rowwise().mean();
-          plane_note =
-              " " + scene.objects[best].id + " centre off plane " +
-              std::to_string(static_cast<int>(std::lround(1000 * (n.dot(centre) + pl["d"].get<double>())))) +
-              " mm";
+          const auto& axis = g["completion"]["axis"];
+          if (axis.is_null()) {
+            plane_note = " " + scene.objects[best].id + " mirrored, centre off plane " +
+                         std::to_string(
+                             static_cast<int>(std::lround(1000 * (n.dot(centre) + pl["d"].get<double>())))) +
+                         " mm";
+          } else {  // the true centre's distance to the fitted axis
+            const Eigen::Vector3d a(axis["point"][0].get<double>(), axis["point"][1].get<double>(),
+                                    axis["point"][2].get<double>());
+            const Eigen::Vector3d u(axis["direction"][0].get<double>(), axis["direction"][1].get<double>(),
+                                    axis["direction"][2].get<double>());
+            const Eigen::Vector3d off = (centre - a) - (centre - a).dot(u) * u;
+            plane_note = " " + scene.objects[best].id + " revolved, centre off axis " +
+                         std::to_string(static_cast<int>(std::lround(1000 * off.norm()))) + " mm";
+          }
         }
       }
       std::printf(

@@ -2,8 +2,11 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -111,6 +114,92 @@ Plane bestOffset(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& scored,
   return best;
 }
 
+// A body of revolution about an axis along `up`: the axis (a point on it), the RMS of the points' distance
+// to it about their 1 cm height band's mean, and the arc the points span around it (radians).
+struct Revolution {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double rms = std::numeric_limits<double>::infinity(), arc = 0.0;
+};
+
+// Fits the axis by Gauss-Newton on r_i = |q_i − c| − r̄(band_i) over the points projected on the support
+// plane (q_i), from the algebraic (Kåsa) circle fit; band radii re-estimated each step.
+Revolution fitRevolution(const Eigen::Matrix3Xd& P, const TablePlane& table) {
+  Revolution out;
+  const Eigen::Vector3d up = table.normal.normalized(), e1 = up.unitOrthogonal(), e2 = up.cross(e1);
+  const Eigen::Index n = P.cols();
+  if (n < 20) return out;
+  Eigen::Matrix2Xd q(2, n);
+  std::vector<int> band(static_cast<std::size_t>(n));
+  int bands = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    q.col(i) = Eigen::Vector2d(e1.dot(P.col(i)), e2.dot(P.col(i)));
+    band[static_cast<std::size_t>(i)] = std::max(0, static_cast<int>(table.distance(P.col(i)) / 0.01));
+    bands = std::max(bands, band[static_cast<std::size_t>(i)] + 1);
+  }
+  // Kåsa: x² + y² + D x + E y + F = 0 in least squares.
+  Eigen::MatrixX3d A(n, 3);
+  Eigen::VectorXd b(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    A.row(i) << q(0, i), q(1, i), 1.0;
+    b(i) = -q.col(i).squaredNorm();
+  }
+  const Eigen::Vector3d def = A.colPivHouseholderQr().solve(b);
+  Eigen::Vector2d c(-0.5 * def(0), -0.5 * def(1));
+  std::vector<double> radius(static_cast<std::size_t>(bands)), count(static_cast<std::size_t>(bands));
+  auto bandRadii = [&] {
+    std::fill(radius.begin(), radius.end(), 0.0);
+    std::fill(count.begin(), count.end(), 0.0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      radius[static_cast<std::size_t>(band[static_cast<std::size_t>(i)])] += (q.col(i) - c).norm();
+      count[static_cast<std::size_t>(band[static_cast<std::size_t>(i)])] += 1;
+    }
+    for (int k = 0; k < bands; ++k)
+      if (count[static_cast<std::size_t>(k)] > 0)
+        radius[static_cast<std::size_t>(k)] /= count[static_cast<std::size_t>(k)];
+  };
+  for (int it = 0; it < 15 && c.allFinite(); ++it) {
+    bandRadii();
+    Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d Jtr = Eigen::Vector2d::Zero();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector2d d = q.col(i) - c;
+      const double len = d.norm();
+      if (len < 1e-9) continue;
+      const Eigen::Vector2d J = -d / len;
+      JtJ += J * J.transpose();
+      Jtr += J * (len - radius[static_cast<std::size_t>(band[static_cast<std::size_t>(i)])]);
+    }
+    const Eigen::Vector2d step = -JtJ.ldlt().solve(Jtr);
+    if (!step.allFinite()) break;
+    c += step;
+    if (step.norm() < 1e-6) break;
+  }
+  if (!c.allFinite()) return out;
+  bandRadii();
+  double sq = 0;
+  std::vector<double> angles;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = q.col(i) - c;
+    const double e = d.norm() - radius[static_cast<std::size_t>(band[static_cast<std::size_t>(i)])];
+    sq += e * e;
+    angles.push_back(std::atan2(d.y(), d.x()));
+  }
+  // The arc: a full turn less the widest gap between the points' angles.
+  std::sort(angles.begin(), angles.end());
+  double gap = angles.front() + 2 * std::numbers::pi - angles.back();
+  for (std::size_t k = 1; k < angles.size(); ++k) gap = std::max(gap, angles[k] - angles[k - 1]);
+  out.arc = 2 * std::numbers::pi - gap;
+  out.rms = std::sqrt(sq / static_cast<double>(n));
+  // The axis point: c on the support plane.
+  out.point = c.x() * e1 + c.y() * e2 - table.d * up;
+  return out;
+}
+
+// The rotation by `angle` about the axis through `point` along `up`, applied to p.
+Eigen::Vector3d turned(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, const Eigen::Vector3d& point) {
+  return point + R * (p - point);
+}
+
 }  // namespace
 
 void checkShapeCompletionOptions(const ShapeCompletionOptions& o) {
@@ -122,17 +211,74 @@ void checkShapeCompletionOptions(const ShapeCompletionOptions& o) {
   requireOption(o.violation_slack >= 0.0 && o.violation_slack <= 1.0,
                 "ShapeCompletionOptions.violation_slack", "in [0, 1]", o.violation_slack);
   requireOption(o.scored_points >= 10, "ShapeCompletionOptions.scored_points", ">= 10", o.scored_points);
+  requireOption(o.revolution_rms >= 0.0 && std::isfinite(o.revolution_rms),
+                "ShapeCompletionOptions.revolution_rms", "m >= 0", o.revolution_rms);
+  requireOption(o.revolution_contradicted >= 0.0 && o.revolution_contradicted <= 1.0,
+                "ShapeCompletionOptions.revolution_contradicted", "in [0, 1]", o.revolution_contradicted);
+  requireOption(o.revolution_arc >= 0.0 && o.revolution_arc <= 2 * std::numbers::pi,
+                "ShapeCompletionOptions.revolution_arc", "in [0, 2π] radians", o.revolution_arc);
 }
 
 const char* toString(CompletionMethod method) {
   switch (method) {
     case CompletionMethod::Mirrored:
       return "mirrored";
+    case CompletionMethod::Revolved:
+      return "revolved";
     case CompletionMethod::Observed:
       return "observed";
   }
   return "unknown";
 }
+
+namespace {
+
+// Completes `out` as a body of revolution when one explains the cluster (ShapeCompletionOptions) and the
+// sensor contradicts its turned points no more than revolution_contradicted or the mirror's (within
+// violation_slack); false otherwise.
+bool reviseAsRevolution(const Cluster& cluster, const TablePlane& table, const Eigen::Matrix3Xd& scored,
+                        const FreeSpace& free_space, double mirror_contradicted,
+                        const ShapeCompletionOptions& o, CompletedShape& out) {
+  // The side's points (normals within 60° of horizontal): a top face seen from above is no circle.
+  const Eigen::Vector3d vertical = table.normal.normalized();
+  Eigen::Matrix3Xd side(3, cluster.points_C.cols());
+  Eigen::Index m = 0;
+  for (Eigen::Index i = 0; i < cluster.points_C.cols(); ++i)
+    if (std::abs(cluster.normals_C.col(i).dot(vertical)) < 0.5) side.col(m++) = cluster.points_C.col(i);
+  const Revolution rev = fitRevolution(side.leftCols(m), table);
+  if (std::getenv("DBG_REV")) std::fprintf(stderr, "rev rms %.4f arc %.2f\n", rev.rms, rev.arc);
+  out.radial_rms = rev.rms;
+  out.arc = rev.arc;
+  if (!(rev.rms <= o.revolution_rms) || rev.arc < o.revolution_arc) return false;
+  const Eigen::Vector3d up = table.normal.normalized();
+  std::array<Eigen::Matrix3d, 2> R;
+  for (int k = 0; k < 2; ++k)
+    R[static_cast<std::size_t>(k)] =
+        Eigen::AngleAxisd(2 * std::numbers::pi * (k + 1) / 3.0, up).toRotationMatrix();
+  int bad = 0;
+  for (Eigen::Index i = 0; i < scored.cols(); ++i)
+    for (const auto& Rk : R)
+      bad += free_space.contradicts(turned(scored.col(i), Rk, rev.point), o.free_space_tolerance);
+  const double contradicted = static_cast<double>(bad) / static_cast<double>(2 * scored.cols());
+  if (contradicted > std::max(mirror_contradicted + o.violation_slack, o.revolution_contradicted))
+    return false;
+  const Eigen::Index n = cluster.points_C.cols();
+  out.method = CompletionMethod::Revolved;
+  out.axis_point_C = rev.point;
+  out.axis_direction_C = up;
+  out.contradicted_share = contradicted;
+  out.points_C.conservativeResize(3, 3 * n);
+  out.normals_C.conservativeResize(3, 3 * n);
+  for (int k = 0; k < 2; ++k)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      out.points_C.col((k + 1) * n + i) =
+          turned(cluster.points_C.col(i), R[static_cast<std::size_t>(k)], rev.point);
+      out.normals_C.col((k + 1) * n + i) = R[static_cast<std::size_t>(k)] * cluster.normals_C.col(i);
+    }
+  return true;
+}
+
+}  // namespace
 
 CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& table, const Frame& frame,
                                    const ShapeCompletionOptions& options) {
@@ -186,9 +332,12 @@ CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& tab
       best = p;
       facing = std::abs(p.n.dot(view));
     }
-  out.method = CompletionMethod::Mirrored;
   out.plane_normal_C = best.n;
   out.plane_d = -best.offset;
+  if (options.revolution_rms > 0 &&
+      reviseAsRevolution(cluster, table, scored, free_space, best.contradicted, options, out))
+    return finish();
+  out.method = CompletionMethod::Mirrored;
   out.contradicted_share = best.contradicted;
   const Eigen::Matrix3d reflect = Eigen::Matrix3d::Identity() - 2.0 * best.n * best.n.transpose();
   out.points_C.conservativeResize(3, 2 * n_points);
@@ -207,6 +356,12 @@ Json toJson(const CompletedShape& s) {
       {"inferred_points", s.numInferred()},
       {"plane",
        {{"normal", {s.plane_normal_C.x(), s.plane_normal_C.y(), s.plane_normal_C.z()}}, {"d", s.plane_d}}},
+      {"axis",
+       s.method == CompletionMethod::Revolved
+           ? Json{{"point", {s.axis_point_C.x(), s.axis_point_C.y(), s.axis_point_C.z()}},
+                  {"direction", {s.axis_direction_C.x(), s.axis_direction_C.y(), s.axis_direction_C.z()}}}
+           : Json(nullptr)},
+      {"revolution_fit", Json{{"radial_rms_m", s.radial_rms}, {"arc_rad", s.arc}}},
       {"contradicted_share", s.contradicted_share},
       {"planes_tried", s.planes_tried},
       {"time_s", s.time_s}};

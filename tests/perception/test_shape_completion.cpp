@@ -76,7 +76,9 @@ TEST(ShapeCompletion, MirroredShapesLieOnTheTrueSurfaceAndCoverItsUnseenSide) {
     const auto seg = segmentTabletop(s.frame);
     ASSERT_EQ(seg.status, SegmentationStatus::Ok) << name << ": " << seg.reason;
     ASSERT_FALSE(seg.clusters.empty()) << name;
-    const auto c = completeByMirroring(largest(seg), *seg.table, s.frame);
+    ShapeCompletionOptions mirror_only;
+    mirror_only.revolution_rms = 0.0;
+    const auto c = completeByMirroring(largest(seg), *seg.table, s.frame, mirror_only);
     ASSERT_EQ(c.method, CompletionMethod::Mirrored) << name;
     EXPECT_EQ(c.numInferred(), c.num_observed) << name;
     // The plane stands on the table (its normal in the table's plane) and passes near the object's axis.
@@ -96,6 +98,53 @@ TEST(ShapeCompletion, MirroredShapesLieOnTheTrueSurfaceAndCoverItsUnseenSide) {
   EXPECT_GT(coverage_sum / i, 0.8);
 }
 
+// The same fifteen scenes with the revolution alternative: the round objects (bottle, jug, ball) are bodies
+// of revolution about an axis through their true centre, the boxes and the prism are mirrored; either way the
+// inferred points lie on the true surface. A revolved point is an observed one turned about the axis: its
+// height and its distance to the axis are the observed point's.
+TEST(ShapeCompletion, RoundObjectsAreRevolvedAboutTheirAxisAndBoxesMirrored) {
+  int i = 0;
+  for (const std::string name : {"box", "cheezit", "crayola", "rivella", "jug", "glue", "box", "cheezit",
+                                 "crayola", "rivella", "jug", "glue", "toblerone", "pen", "ball"}) {
+    const auto s = test::renderScene({name}, 300 + i, -1.57 + 0.5 * (i % 3 - 1));
+    ++i;
+    const auto seg = segmentTabletop(s.frame);
+    ASSERT_EQ(seg.status, SegmentationStatus::Ok) << name;
+    const auto& cluster = largest(seg);
+    const auto c = completeByMirroring(cluster, *seg.table, s.frame);
+    const bool round = name == "rivella" || name == "jug" || name == "ball";
+    const bool flat_sided = name == "box" || name == "cheezit" || name == "crayola" || name == "toblerone";
+    if (round) {
+      ASSERT_EQ(c.method, CompletionMethod::Revolved) << name << " rms " << c.radial_rms << " arc " << c.arc;
+    }
+    if (flat_sided) {
+      EXPECT_EQ(c.method, CompletionMethod::Mirrored) << name << " rms " << c.radial_rms;
+    }
+    EXPECT_LT(score(s, c).inferred_error, 0.01) << name;
+    if (c.method != CompletionMethod::Revolved) continue;
+    EXPECT_EQ(c.numInferred(), 2 * c.num_observed) << name;
+    const Eigen::Vector3d u = c.axis_direction_C;
+    EXPECT_NEAR(u.dot(seg.table->normal.normalized()), 1.0, 1e-9);
+    const auto& so = s.scene.objects[0];
+    const Eigen::Vector3d centre_C =
+        s.X_WC.inverse() * so.X_WO *
+        (0.5 * (so.mesh->vertices.rowwise().minCoeff() + so.mesh->vertices.rowwise().maxCoeff()));
+    const Eigen::Vector3d off = (centre_C - c.axis_point_C) - (centre_C - c.axis_point_C).dot(u) * u;
+    EXPECT_LT(off.norm(), 0.005) << name;
+    auto radial = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d d = p - c.axis_point_C;
+      return (d - d.dot(u) * u).norm();
+    };
+    for (Eigen::Index k = 0; k < c.num_observed; k += 7)
+      for (int turn = 1; turn <= 2; ++turn) {
+        const Eigen::Vector3d p = c.points_C.col(k), q = c.points_C.col(turn * c.num_observed + k);
+        EXPECT_NEAR(u.dot(q - p), 0.0, 1e-9);
+        EXPECT_NEAR(radial(q), radial(p), 1e-9);
+        EXPECT_NEAR(c.normals_C.col(turn * c.num_observed + k).norm(), 1.0, 1e-9);
+      }
+  }
+}
+
 // Mirroring is a reflection: every inferred point is its observed point reflected about the plane, its
 // normal reflected with it (unit, still outward: the two sides' normals meet at the plane), and the observed
 // points are kept as they were.
@@ -105,6 +154,7 @@ TEST(ShapeCompletion, TheInferredSideIsTheObservedOneReflected) {
   ASSERT_EQ(seg.status, SegmentationStatus::Ok);
   const auto& cluster = largest(seg);
   const auto c = completeByMirroring(cluster, *seg.table, s.frame);
+  ASSERT_EQ(c.method, CompletionMethod::Mirrored);
   ASSERT_EQ(c.num_observed, cluster.points_C.cols());
   EXPECT_EQ(c.points_C.leftCols(c.num_observed), cluster.points_C);
   const Eigen::Vector3d n = c.plane_normal_C;

@@ -29,6 +29,18 @@ struct ShapeCompletionOptions {
   double violation_slack = 0.02;
   /// Points scored per plane: every k-th point of the cluster, this many at most (≥ 10). Default 600.
   int scored_points = 600;
+  /// The primitive alternative for round objects: a body of revolution about an axis perpendicular to the
+  /// support plane (a bottle, a can, a jug, a ball), the observed points turned by a third and two thirds of
+  /// a turn about it. Used instead of the mirror when the points' distance to the fitted axis varies by at
+  /// most revolution_rms (RMS within 1 cm height bands, m; default 0.0025, the Kinect's noise at 1 m is
+  /// 1.5–2 mm and a 5 cm box corner-on deviates ~5 mm), they span at least revolution_arc of a turn around
+  /// it (radians; default 1.75, 100°), and the sensor contradicts at most revolution_contradicted of the
+  /// turned points (default 0.12: an axis fitted to ±2 mm puts a few turned points just outside the
+  /// silhouette; round objects scored 1–9% on the bench's scenes) or no more than the mirrored ones (within
+  /// violation_slack). Off: revolution_rms = 0.
+  double revolution_rms = 0.0025;
+  double revolution_arc = 1.75;
+  double revolution_contradicted = 0.12;
 };
 
 /// Throws InvalidArgument naming the first field outside its range.
@@ -36,6 +48,7 @@ void checkShapeCompletionOptions(const ShapeCompletionOptions& options);
 
 enum class CompletionMethod {
   Mirrored,  ///< mirrored about the chosen plane
+  Revolved,  ///< a body of revolution about a vertical axis (a bottle, a can): the points turned about it
   Observed,  ///< not completed: the frame has no pixel grid to test free space against (an unorganized cloud
              ///< without intrinsics) and the cluster stays as seen
 };
@@ -50,7 +63,11 @@ struct CompletedShape {
   /// The symmetry plane n·p + d = 0 (camera frame; n in the support plane, pointing to the inferred side).
   Eigen::Vector3d plane_normal_C = Eigen::Vector3d::UnitX();
   double plane_d = 0.0;
-  /// Share of the scored mirrored points the sensor contradicts (it saw through them), in [0, 1].
+  /// Revolved: a point on the axis and its direction (the support plane's normal), camera frame; the RMS of
+  /// the points' distance to the axis about each height band's mean, m; the arc they span, radians.
+  Eigen::Vector3d axis_point_C = Eigen::Vector3d::Zero(), axis_direction_C = Eigen::Vector3d::UnitZ();
+  double radial_rms = 0.0, arc = 0.0;
+  /// Share of the scored inferred points the sensor contradicts (it saw through them), in [0, 1].
   double contradicted_share = 0.0;
   /// Planes scored.
   int planes_tried = 0;
@@ -61,13 +78,16 @@ struct CompletedShape {
 };
 
 /// Completes `cluster` (a segmentation cluster: points and outward normals in C) standing on `table` in
-/// `frame` (the organized frame it came from; its intrinsics, else the Kinect v1's for a 640 × 480 frame).
-/// Throws InvalidArgument for an empty cluster or bad options.
+/// `frame` (the organized frame it came from; its intrinsics, else the Kinect v1's for a 640 × 480 frame):
+/// mirrored, or revolved where a body of revolution explains it better (ShapeCompletionOptions). Throws
+/// InvalidArgument for an empty cluster or bad options.
 CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& table, const Frame& frame,
                                    const ShapeCompletionOptions& options = {});
 
-/// {"method", "observed_points", "inferred_points", "plane": {"normal", "d"} (camera frame),
-/// "contradicted_share", "planes_tried", "time_s"}
+/// {"method", "observed_points", "inferred_points", "plane": {"normal", "d"} (camera frame), "axis"
+/// (revolved:
+/// {"point", "direction", "radial_rms_m", "arc_rad"}, else null), "contradicted_share", "planes_tried",
+/// "time_s"}
 Json toJson(const CompletedShape& shape);
 
 }  // namespace tipgrasp::perception
