@@ -243,8 +243,10 @@ Score score(const Eigen::Matrix3Xf& cluster_C, const detail::PointKdTree& cluste
   s.fitness = cluster_C.cols() ? static_cast<double>(inl) / static_cast<double>(cluster_C.cols()) : 0.0;
   s.rmse = inl > 0 ? std::sqrt(sum2 / inl) : 0.0;
   int facing = 0, covered = 0;
-  const Eigen::Index step =
-      std::max<Eigen::Index>(1, (model_O.points.cols() + max_model_points - 1) / max_model_points);
+  const Eigen::Index n_model = model_O.points.cols();
+  const Eigen::Index step = max_model_points < 1 || max_model_points >= n_model
+                                ? 1
+                                : (n_model + max_model_points - 1) / max_model_points;
   for (Eigen::Index i = 0; i < model_O.points.cols(); i += step) {
     const Eigen::Vector3f p_C = X_COf * Eigen::Vector3f(model_O.points.col(i));
     const Eigen::Vector3f n_C = X_COf.linear() * model_O.normals.col(i);
