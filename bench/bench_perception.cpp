@@ -78,7 +78,7 @@ void BM_RecognitionPerObject(benchmark::State& state) {
   int n = 0;
   for (auto _ : state)
     for (const auto& c : seg.clusters) {
-      const auto r = recognize(c, setup().library, seg.table);
+      const auto r = recognize(c, setup().library, seg.table, &s.frame);
       total += r.time_s;
       ++n;
     }
@@ -129,7 +129,11 @@ void BM_PoseErrorDistribution(benchmark::State& state) {
           std::fprintf(stderr, "scene %zu: %s %s\n", i, truth.id.c_str(),
                        nearest ? ("recognized as " + nearest->recognition.id + " (best candidate " +
                                   nearest->recognition.best_candidate + ", fitness " +
-                                  std::to_string(nearest->recognition.fitness) + ")")
+                                  std::to_string(nearest->recognition.fitness) + ", seen through " +
+                                  std::to_string(nearest->recognition.seen_through) + "; at the true pose " +
+                                  std::to_string(seenThroughShare(s.frame, setup().library.model(truth.id),
+                                                                  X_CW * truth.X_WO)) +
+                                  ")")
                                      .c_str()
                                : "not segmented (no cluster near its centre)");
           continue;

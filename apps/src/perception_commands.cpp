@@ -49,6 +49,16 @@ Json simulateScene(const SimulateSceneOptions& o) {
               {"objects", objects}};
 }
 
+namespace {
+// The model points ADD-S is scored on: every 10th of the library model's surface samples.
+Eigen::Matrix3Xd scoringPoints(const perception::ObjectLibrary& library, const std::string& id) {
+  const auto& model = library.model(id).surfacePoints();
+  Eigen::Matrix3Xd sub(3, (model.cols() + 9) / 10);
+  for (Eigen::Index i = 0; i < sub.cols(); ++i) sub.col(i) = model.col(10 * i);
+  return sub;
+}
+}  // namespace
+
 Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
                    const perception::PerceptionResult& result, const perception::ObjectLibrary& library) {
   Json objects = Json::array();
@@ -91,10 +101,8 @@ Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
       row["cluster"] = best;
       row["recognized_as"] = rec_o.id;
       if (rec_o.id == g.id) {
-        const auto& model = library.model(g.id).surfacePoints();
-        Eigen::Matrix3Xd sub(3, (model.cols() + 9) / 10);
-        for (Eigen::Index i = 0; i < sub.cols(); ++i) sub.col(i) = model.col(10 * i);
-        const double adds = perception::addS(sub, X_CW * rec.objectPose(frame, gi), rec_o.X_CO);
+        const double adds =
+            perception::addS(scoringPoints(library, g.id), X_CW * rec.objectPose(frame, gi), rec_o.X_CO);
         row["add_s_cm"] = 100 * adds;
         if (adds < 0.01) ++correct;
       } else {
@@ -125,10 +133,8 @@ Json evaluateTrackedFrame(const perception::Recording& rec, std::size_t frame,
     double best = std::numeric_limits<double>::infinity();
     for (const auto& o : result.objects) {
       if (o.id != g.id) continue;
-      const auto& model = library.model(g.id).surfacePoints();
-      Eigen::Matrix3Xd sub(3, (model.cols() + 9) / 10);
-      for (Eigen::Index i = 0; i < sub.cols(); ++i) sub.col(i) = model.col(10 * i);
-      best = std::min(best, perception::addS(sub, X_CW * rec.objectPose(frame, k), o.X_CO));
+      best = std::min(
+          best, perception::addS(scoringPoints(library, g.id), X_CW * rec.objectPose(frame, k), o.X_CO));
     }
     if (std::isfinite(best)) {
       row["tracked"] = true;

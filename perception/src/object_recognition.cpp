@@ -14,6 +14,7 @@
 #include <limits>
 #include <mutex>
 
+#include "detail/free_space.hpp"
 #include "detail/point_icp.hpp"
 #include "tipgrasp/core/error.hpp"
 
@@ -296,6 +297,24 @@ Eigen::Matrix3Xf strided(const Eigen::Matrix3Xf& P, int n) {
   return out;
 }
 
+// The share of (an even stride of at most 400 of) the model's points (object frame) in view under X_CO and
+// facing the camera (n·view ≥ 0.3: a face seen edge-on images as a sliver a pose a millimetre off misses)
+// that the sensor saw through.
+template <typename Matrix>
+double seenThroughShare(const detail::FreeSpace& free_space, const Matrix& P_O, const Matrix& N_O,
+                        const Pose& X_CO, const RecognitionOptions& o) {
+  const Eigen::Index step = std::max<Eigen::Index>(1, (P_O.cols() + 399) / 400);
+  int in_view = 0, seen = 0;
+  for (Eigen::Index i = 0; i < P_O.cols(); i += step) {
+    const Eigen::Vector3d p_C = X_CO * P_O.col(i).template cast<double>();
+    const Eigen::Vector3d n_C = X_CO.linear() * N_O.col(i).template cast<double>();
+    if (n_C.dot(-p_C.normalized()) < 0.3 || !free_space.inView(p_C)) continue;
+    ++in_view;
+    seen += free_space.seenThrough(p_C, o.seen_through_distance, o.seen_through_pixels);
+  }
+  return in_view > 0 ? static_cast<double>(seen) / in_view : 0.0;
+}
+
 // recognize()'s steps over one cluster: pose hypotheses per library entry, ranked on coarse clouds (against
 // the full-resolution other side, so distances stay exact), the best few refined at full resolution.
 class RecognitionSearch {
@@ -307,7 +326,7 @@ class RecognitionSearch {
     Score s;
   };
 
-  RecognitionSearch(CloudT::Ptr cl, const ObjectLibrary& library)
+  RecognitionSearch(CloudT::Ptr cl, const ObjectLibrary& library, const Frame* frame)
       : o_(library.options()),
         cl_(std::move(cl)),
         full_(*cl_),
@@ -315,7 +334,10 @@ class RecognitionSearch {
         coarse_subset_(strided(coarse_.points, o_.hypothesis_points)),
         full_subset_(strided(full_.points, o_.refine_points)),
         cl_kd_(full_.points),
-        debug_(std::getenv("TIPGRASP_DEBUG_RECOGNITION") != nullptr) {}
+        debug_(std::getenv("TIPGRASP_DEBUG_RECOGNITION") != nullptr) {
+    if (frame)
+      if (const auto k = detail::intrinsicsOf(*frame)) free_space_.emplace(*frame, *k);
+  }
 
   // Size gate: a view never spans more than the object, and shows a fair part of it.
   std::vector<const Entry*> candidates(const ObjectLibrary& library) const {
@@ -395,32 +417,41 @@ class RecognitionSearch {
               [](const Hypothesis& a, const Hypothesis& b) { return a.s.value() > b.s.value(); });
     if (hyps_.size() > static_cast<std::size_t>(o_.refined_hypotheses))
       hyps_.resize(static_cast<std::size_t>(o_.refined_hypotheses));
-    double& best_value = best_value_;
     for (const auto& h : hyps_) {
       Eigen::Matrix4d T_OC = h.T_OC;
       for (double dist : {2 * o_.icp_distance, o_.icp_distance})
         T_OC =
             detail::icpPointToPoint(full_subset_, *h.e->kd, T_OC, dist, o_.icp_iterations, o_.icp_tolerance);
       const Pose X_CO = toPose(T_OC).inverse();
+      Recognition r;
+      r.best_candidate = h.e->name;
+      r.X_CO = X_CO;
       const Score s = score(full_.points, cl_kd_, *h.e->full, *h.e->kd, X_CO, o_.fitness_distance);
+      r.fitness = s.fitness;
+      r.rmse = s.rmse;
+      r.coverage = s.coverage;
+      r.seen_through = seenThrough(*h.e, X_CO);
       if (debug_)
-        std::fprintf(stderr, "%s refined fit %.3f cov %.3f rmse %.4f\n", h.e->name.c_str(), s.fitness,
-                     s.coverage, s.rmse);
-      const bool acceptable = s.fitness >= o_.min_fitness && s.coverage >= o_.min_coverage;
-      const double value = s.value() + (acceptable ? 1.0 : 0.0);
-      if (value > best_value) {
-        best_value = value;
-        best.best_candidate = h.e->name;
-        best.X_CO = X_CO;
-        best.fitness = s.fitness;
-        best.rmse = s.rmse;
-        best.coverage = s.coverage;
+        std::fprintf(stderr, "%s refined fit %.3f cov %.3f rmse %.4f seen through %.3f\n", h.e->name.c_str(),
+                     r.fitness, r.coverage, r.rmse, r.seen_through);
+      const double value = s.value() + (acceptable(r) ? 1.0 : 0.0);
+      if (value > best_value_) {
+        best_value_ = value;
+        r.candidates_tried = best.candidates_tried;
+        best = r;
       }
     }
     hyps_.clear();
   }
 
   Eigen::Matrix3Xd points() const { return full_.points.cast<double>(); }
+
+  // Whether a refined pose may name the cluster: it explains the points, covers the model's visible side,
+  // and the sensor did not see through the model's surface.
+  bool acceptable(const Recognition& r) const {
+    return !r.best_candidate.empty() && r.fitness >= o_.min_fitness && r.coverage >= o_.min_coverage &&
+           r.seen_through <= o_.max_seen_through;
+  }
 
  private:
   void consider(const Entry& e, const Eigen::Matrix4d& T_OC, const char* how) {
@@ -429,6 +460,9 @@ class RecognitionSearch {
                           o_.fitness_distance, o_.hypothesis_points);
     if (debug_) std::fprintf(stderr, "%s %s fit %.3f cov %.3f\n", e.name.c_str(), how, s.fitness, s.coverage);
     hyps_.push_back({&e, T_OC, s});
+  }
+  double seenThrough(const Entry& e, const Pose& X_CO) const {
+    return free_space_ ? seenThroughShare(*free_space_, e.full->points, e.full->normals, X_CO, o_) : 0.0;
   }
   bool good(const Hypothesis& h) const {
     return h.s.fitness >= o_.good_fitness && h.s.coverage >= o_.good_coverage;
@@ -440,6 +474,7 @@ class RecognitionSearch {
   const Eigen::Matrix3Xf coarse_subset_, full_subset_;
   const detail::PointKdTree cl_kd_;
   const bool debug_;
+  std::optional<detail::FreeSpace> free_space_;
   std::vector<Hypothesis> hyps_;
   double best_value_ = -1;  // refineBest's best so far: fitness × coverage, + 1 if acceptable
 };
@@ -447,14 +482,14 @@ class RecognitionSearch {
 }  // namespace
 
 Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
-                      const std::optional<TablePlane>& table) {
+                      const std::optional<TablePlane>& table, const Frame* frame) {
   const auto t0 = Clock::now();
   const auto& o = library.options();
   Recognition best;
   if (cluster.points_C.cols() < 10 || cluster.normals_C.cols() != cluster.points_C.cols()) return best;
   CloudT::Ptr cl = downsample(toCloud(cluster.points_C, cluster.normals_C), o.voxel_size);
   if (cl->size() < 10) return best;
-  RecognitionSearch search(cl, library);
+  RecognitionSearch search(cl, library, frame);
   const auto candidates = search.candidates(library);
   best.candidates_tried = static_cast<int>(candidates.size());
   if (candidates.empty()) {  // no library object has this size: unknown, without computing features
@@ -467,20 +502,26 @@ Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
   }
   // Global registration unless a resting pose is acceptable or explains the cluster's points (its coverage
   // may be low: an object partly hidden by another, which global registration would not cover better).
-  const bool acceptable =
-      !best.best_candidate.empty() && best.fitness >= o.min_fitness && best.coverage >= o.min_coverage;
-  if (!acceptable && (best.best_candidate.empty() || best.fitness < o.good_fitness)) {
+  if (!search.acceptable(best) && (best.best_candidate.empty() || best.fitness < o.good_fitness)) {
     search.featureHypotheses(candidates);
     search.refineBest(best);
   }
-  if (best.best_candidate.empty() || best.fitness < o.min_fitness || best.coverage < o.min_coverage) {
+  if (search.acceptable(best)) {
+    best.id = best.best_candidate;
+  } else {
     best.id = "unknown";
     best.X_CO = Pose::Identity();
-  } else {
-    best.id = best.best_candidate;
   }
   best.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return best;
+}
+
+double seenThroughShare(const Frame& frame, const grasping::ObjectModel& model, const Pose& X_CO,
+                        const RecognitionOptions& options) {
+  const auto k = detail::intrinsicsOf(frame);
+  if (!k) return 0.0;
+  const detail::FreeSpace free_space(frame, *k);
+  return seenThroughShare(free_space, model.surfacePoints(), model.surfaceNormals(), X_CO, options);
 }
 
 double addS(const Eigen::Matrix3Xd& model_points, const Pose& X_true, const Pose& X_est) {

@@ -21,7 +21,7 @@ PerceptionResult perceive(const Frame& frame, const ObjectLibrary* library,
     PerceivedObject o;
     o.cluster = k;
     if (library && library->size() > 0)
-      o.recognition = recognize(r.segmentation.clusters[k], *library, r.segmentation.table);
+      o.recognition = recognize(r.segmentation.clusters[k], *library, r.segmentation.table, &frame);
     r.objects.push_back(o);
   }
   r.stage_seconds.emplace_back("recognition", since(t0));
@@ -44,6 +44,7 @@ Json toJson(const PerceptionResult& r) {
                            {"X_CO", tipgrasp::toJson(rec.X_CO)},
                            {"fitness", rec.fitness},
                            {"coverage", rec.coverage},
+                           {"seen_through", rec.seen_through},
                            {"rmse_m", rec.rmse},
                            {"points", c.points_C.cols()},
                            {"pixels", c.pixels.size()},

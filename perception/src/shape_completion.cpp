@@ -11,54 +11,14 @@
 #include <numbers>
 #include <optional>
 
+#include "detail/free_space.hpp"
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::perception {
 namespace {
 
-// The free space the sensor saw: per pixel, the depth of its return (NaN where none).
-class FreeSpace {
- public:
-  FreeSpace(const Frame& frame, const CameraIntrinsics& k) : frame_(frame), k_(k) {}
-
-  // Whether the sensor contradicts a surface point at p: it saw more than `tolerance` m beyond p along p's
-  // pixel ray (that space is free), p is outside its view (an unseen side is inferred only where the sensor
-  // could not have seen it), or p's pixel and every pixel within 3 of it have no return (a hole that wide is
-  // space beyond the sensor's range). A pixel without a return next to ones with a return says nothing: the
-  // Kinect drops the pixels at depth edges, where an object's far silhouette is.
-  bool contradicts(const Eigen::Vector3d& p, double tolerance) const {
-    if (!(p.z() > 0.0)) return true;
-    const int u = static_cast<int>(std::lround(k_.fx * p.x() / p.z() + k_.cx));
-    const int v = static_cast<int>(std::lround(k_.fy * p.y() / p.z() + k_.cy));
-    if (u < 0 || v < 0 || u >= frame_.width || v >= frame_.height) return true;
-    const float z = depth(u, v);
-    if (std::isfinite(z)) return z > p.z() + tolerance;
-    constexpr int kHole = 3;
-    for (int dv = -kHole; dv <= kHole; ++dv)
-      for (int du = -kHole; du <= kHole; ++du) {
-        const int uu = u + du, vv = v + dv;
-        if (uu >= 0 && vv >= 0 && uu < frame_.width && vv < frame_.height && std::isfinite(depth(uu, vv)))
-          return false;
-      }
-    return true;
-  }
-
- private:
-  float depth(int u, int v) const {
-    return frame_.points_C(2, static_cast<Eigen::Index>(v) * frame_.width + u);
-  }
-  const Frame& frame_;
-  CameraIntrinsics k_;
-};
-
-std::optional<CameraIntrinsics> intrinsicsOf(const Frame& frame) {
-  if (!frame.organized()) return std::nullopt;
-  if (frame.intrinsics && frame.intrinsics->width == frame.width && frame.intrinsics->height == frame.height)
-    return frame.intrinsics;
-  const CameraIntrinsics kinect = CameraIntrinsics::kinectV1();
-  if (frame.width == kinect.width && frame.height == kinect.height) return kinect;
-  return std::nullopt;
-}
+using detail::FreeSpace;
+using detail::intrinsicsOf;
 
 struct Plane {
   Eigen::Vector3d n = Eigen::Vector3d::UnitX();
@@ -246,7 +206,6 @@ bool reviseAsRevolution(const Cluster& cluster, const TablePlane& table, const E
   for (Eigen::Index i = 0; i < cluster.points_C.cols(); ++i)
     if (std::abs(cluster.normals_C.col(i).dot(vertical)) < 0.5) side.col(m++) = cluster.points_C.col(i);
   const Revolution rev = fitRevolution(side.leftCols(m), table);
-  if (std::getenv("DBG_REV")) std::fprintf(stderr, "rev rms %.4f arc %.2f\n", rev.rms, rev.arc);
   out.radial_rms = rev.rms;
   out.arc = rev.arc;
   if (!(rev.rms <= o.revolution_rms) || rev.arc < o.revolution_arc) return false;

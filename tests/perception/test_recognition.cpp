@@ -122,3 +122,66 @@ TEST(Recognition, SameSeedSamePose) {
 }
 
 }  // namespace
+
+// The camera's position in the world and the horizontal axis of an object's frame that points most nearly
+// along the line of sight to it.
+int axisAlongTheView(const test::RenderedScene& s, const SimulatedObject& o) {
+  Eigen::Vector3d view = o.X_WO * o.mesh->vertices.rowwise().mean() - s.X_WC.translation();
+  view.z() = 0;
+  int best = 0;
+  double along = -1;
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d axis = o.X_WO.linear().col(a);
+    if (std::abs(axis.z()) > 0.5) continue;  // the vertical one
+    if (std::abs(axis.dot(view.normalized())) > along) {
+      along = std::abs(axis.dot(view.normalized()));
+      best = a;
+    }
+  }
+  return best;
+}
+
+TEST(Recognition, AModelWhereTheSensorSawFreeSpaceIsNotClaimed) {
+  // The box at its true pose: (almost) none of its camera-facing surface is seen through. Lifted by 3 cm
+  // its top floats above the real one and the upper part of its front over the table behind: the sensor
+  // saw beyond them.
+  auto s = test::renderScene({"box"}, 31, -1.2);
+  const auto& box = library().model("box");
+  const Pose X_CO_true = s.X_WC.inverse() * s.scene.objects[0].X_WO;
+  EXPECT_LT(seenThroughShare(s.frame, box, X_CO_true), 0.02);
+  Pose lifted = s.scene.objects[0].X_WO;
+  lifted.translation().z() += 0.03;
+  EXPECT_GT(seenThroughShare(s.frame, box, s.X_WC.inverse() * lifted), 0.2);
+  // An unorganized cloud shows no free space: nothing to contradict.
+  Frame cloud = s.frame;
+  cloud.width = static_cast<int>(cloud.numPoints());
+  cloud.height = 1;
+  EXPECT_EQ(seenThroughShare(cloud, box, s.X_WC.inverse() * lifted), 0.0);
+
+  // A box half as deep along the line of sight as the catalog's: every point the sensor sees of it lies on
+  // the catalog box's surface with its front face there and covers most of its visible side, so fitness and
+  // coverage accept it; but the catalog box's back half would stand where the sensor saw the table.
+  TriangleMesh half = *s.scene.objects[0].mesh;
+  const int a = axisAlongTheView(s, s.scene.objects[0]);
+  const double mid = half.vertices.row(a).mean();
+  half.vertices.row(a) = (half.vertices.row(a).array() - mid) * 0.5 + mid;
+  s.scene.objects[0].mesh = std::make_shared<const TriangleMesh>(half);
+  Rng rng(32);
+  s.rendered = renderKinect(s.scene, s.intrinsics, s.X_WC, {}, rng);
+  s.frame = depthToFrame(s.rendered.depth.data, s.intrinsics, s.rendered.color.data);
+  RecognitionOptions blind;  // the same options without the free-space check
+  blind.max_seen_through = 1.0;
+  const auto blind_library = ObjectLibrary::build(test::catalog(), {"box"}, blind);
+  const auto checked_library = ObjectLibrary::build(test::catalog(), {"box"});
+  PerceptionOptions po;
+  po.build_scene_map = false;
+  const auto without = perceive(s.frame, &blind_library, po), with = perceive(s.frame, &checked_library, po);
+  ASSERT_EQ(without.objects.size(), 1u);
+  ASSERT_EQ(with.objects.size(), 1u);
+  EXPECT_EQ(without.objects[0].recognition.id, "box")
+      << "fitness " << without.objects[0].recognition.fitness << " coverage "
+      << without.objects[0].recognition.coverage;
+  EXPECT_EQ(with.objects[0].recognition.id, "unknown");
+  EXPECT_GT(with.objects[0].recognition.seen_through, checked_library.options().max_seen_through);
+  EXPECT_EQ(with.objects[0].recognition.best_candidate, "box");
+}

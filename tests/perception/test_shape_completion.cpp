@@ -65,12 +65,16 @@ const Cluster& largest(const SegmentationResult& r) {
   });
 }
 
-// Fifteen seeded single-object scenes (the catalog's objects standing, three camera azimuths).
+// Fifteen seeded single-object scenes (the catalog's objects standing, three camera azimuths): scene i shows
+// kSingleObjectScenes[i], seed 300 + i, azimuth −1.57 + 0.5 (i mod 3 − 1).
+const std::vector<std::string> kSingleObjectScenes = {"box",  "cheezit", "crayola",   "rivella", "jug",
+                                                      "glue", "box",     "cheezit",   "crayola", "rivella",
+                                                      "jug",  "glue",    "toblerone", "pen",     "ball"};
+
 TEST(ShapeCompletion, MirroredShapesLieOnTheTrueSurfaceAndCoverItsUnseenSide) {
   int i = 0;
   double coverage_sum = 0.0;
-  for (const std::string name : {"box", "cheezit", "crayola", "rivella", "jug", "glue", "box", "cheezit",
-                                 "crayola", "rivella", "jug", "glue", "toblerone", "pen", "ball"}) {
+  for (const std::string& name : kSingleObjectScenes) {
     const auto s = test::renderScene({name}, 300 + i, -1.57 + 0.5 * (i % 3 - 1));
     ++i;
     const auto seg = segmentTabletop(s.frame);
@@ -104,8 +108,7 @@ TEST(ShapeCompletion, MirroredShapesLieOnTheTrueSurfaceAndCoverItsUnseenSide) {
 // height and its distance to the axis are the observed point's.
 TEST(ShapeCompletion, RoundObjectsAreRevolvedAboutTheirAxisAndBoxesMirrored) {
   int i = 0;
-  for (const std::string name : {"box", "cheezit", "crayola", "rivella", "jug", "glue", "box", "cheezit",
-                                 "crayola", "rivella", "jug", "glue", "toblerone", "pen", "ball"}) {
+  for (const std::string& name : kSingleObjectScenes) {
     const auto s = test::renderScene({name}, 300 + i, -1.57 + 0.5 * (i % 3 - 1));
     ++i;
     const auto seg = segmentTabletop(s.frame);

@@ -63,6 +63,12 @@ struct RecognitionOptions {
   /// cluster's height is within the slack of the model's height on that face.
   double size_slack = 0.015;
   double min_extent_share = 0.3;
+  /// Free space (with the cluster's frame): a pose is not accepted when the sensor saw through more than
+  /// max_seen_through of the model's points in view under it, i.e. its return there, and at every pixel
+  /// within seen_through_pixels, lies more than seen_through_distance m beyond the model's surface.
+  double max_seen_through = 0.1;
+  double seen_through_distance = 0.01;
+  int seen_through_pixels = 3;
   std::uint64_t seed = 1;
 };
 
@@ -104,6 +110,9 @@ struct Recognition {
   double rmse = 0.0;
   /// Share of the camera-facing model points the cluster covers (0..1).
   double coverage = 0.0;
+  /// Share of the model's points in view under X_CO where the sensor saw free space beyond them (0..1; 0
+  /// without the frame).
+  double seen_through = 0.0;
   /// The best candidate, also when it was not good enough (fitness, coverage and rmse are its figures).
   std::string best_candidate;
   int candidates_tried = 0;
@@ -115,8 +124,17 @@ struct Recognition {
 /// refined by ICP and scored by fitness × coverage; FPFH global registration runs (and its best are refined)
 /// when no refined resting pose is acceptable (min_fitness, min_coverage) or explains the cluster's points
 /// (fitness at least good_fitness, its coverage low: a partly hidden object): objects lying tilted, no table.
+/// With the organized frame the cluster came from, a pose whose model surface lies where the sensor saw
+/// free space (max_seen_through) is not accepted either: the cluster then stays "unknown".
 Recognition recognize(const Cluster& cluster, const ObjectLibrary& library,
-                      const std::optional<TablePlane>& table = std::nullopt);
+                      const std::optional<TablePlane>& table = std::nullopt, const Frame* frame = nullptr);
+
+/// The share of the model's surface points (an even stride of at most 400) in the frame's view under X_CO
+/// (object → camera) and facing the camera that the sensor saw through: the pixel's return, and those within
+/// options.seen_through_pixels, lie more than options.seen_through_distance m beyond the point. 0 when the
+/// frame is not organized (no free space to check against).
+double seenThroughShare(const Frame& frame, const grasping::ObjectModel& model, const Pose& X_CO,
+                        const RecognitionOptions& options = {});
 
 /// ADD-S: mean over `model_points` (object frame) of the distance from the point under X_true to the nearest
 /// model point under X_est, metres (Hinterstoisser et al. 2012; symmetric objects need no special case).
