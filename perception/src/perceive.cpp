@@ -68,6 +68,7 @@ Json toJson(const PerceptionResult& r) {
             {{"input", r.segmentation.input_points},
              {"valid", r.segmentation.valid_points},
              {"downsampled", r.segmentation.downsampled_points},
+             {"flying", r.segmentation.flying_points},
              {"table", r.segmentation.table_points_C.cols()}}},
            {"scene_map", r.scene_map ? Json{{"occupied_voxels", r.scene_map->occupiedVoxels()},
                                             {"resolution_m", r.scene_map->resolution()}}

@@ -39,6 +39,8 @@ void checkOptions(const SegmentationOptions& o) {
         describeMismatch(where, "positive iterations and 0 < min_cluster_points <= max_cluster_points",
                          std::to_string(o.plane_iterations) + ", " + std::to_string(o.min_cluster_points) +
                              ", " + std::to_string(o.max_cluster_points)));
+  if (!std::isfinite(o.flying_pixel_jump))
+    throw InvalidArgument(describeMismatch(where + ".flying_pixel_jump", "a finite number", "not finite"));
   if (!(o.crop_min.array() < o.crop_max.array()).all())
     throw InvalidArgument(
         describeMismatch(where + ".crop", "crop_min < crop_max on every axis", "an empty box"));
@@ -62,16 +64,42 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// 1. The finite points inside the crop box, with their pixel indices; counts valid points into r.
+// Whether pixel i of an organized frame is a flying pixel (SegmentationOptions::flying_pixel_jump): among its
+// 8 neighbours one is nearer and one farther than it by more than the jump (it hangs between a foreground and
+// what lies behind it; an edge pixel of either surface has a jump on one side only).
+bool isFlyingPixel(const Frame& frame, Eigen::Index i, const SegmentationOptions& o) {
+  const int u = static_cast<int>(i % frame.width), v = static_cast<int>(i / frame.width);
+  const float z = frame.points_C(2, i);
+  const float jump = static_cast<float>(o.flying_pixel_jump) * z;
+  bool nearer = false, farther = false;
+  for (int dv = -1; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) {
+      if ((du == 0 && dv == 0) || u + du < 0 || v + dv < 0 || u + du >= frame.width || v + dv >= frame.height)
+        continue;
+      const float zn = frame.points_C(2, static_cast<Eigen::Index>(v + dv) * frame.width + (u + du));
+      if (!std::isfinite(zn)) continue;
+      nearer |= zn < z - jump;
+      farther |= zn > z + jump;
+    }
+  return nearer && farther;
+}
+
+// 1. The finite points inside the crop box, with their pixel indices, flying pixels dropped; counts valid and
+//    flying points into r.
 Cloud::Ptr cropValidPoints(const Frame& frame, const SegmentationOptions& o, SegmentationResult& r,
                            std::vector<int>& pixel) {
   Cloud::Ptr cropped(new Cloud);
   cropped->reserve(frame.numPoints());
   const Eigen::Vector3f lo = o.crop_min.cast<float>(), hi = o.crop_max.cast<float>();
+  const bool filter_flying = frame.organized() && o.flying_pixel_jump > 0;
   for (Eigen::Index i = 0; i < frame.points_C.cols(); ++i) {
     const Eigen::Vector3f p = frame.points_C.col(i);
     if (!p.allFinite()) continue;
     ++r.valid_points;
+    if (filter_flying && isFlyingPixel(frame, i, o)) {
+      ++r.flying_points;
+      continue;
+    }
     if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
     cropped->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
     pixel.push_back(static_cast<int>(i));

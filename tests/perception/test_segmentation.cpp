@@ -110,6 +110,56 @@ TEST(Segmentation, NanHeavyFramesStillSegment) {
   EXPECT_EQ(big, 2u);
 }
 
+// Mixed pixels at the object's silhouette, as a real Kinect writes them: each table pixel next to the box
+// takes a depth halfway between the box's and its own. The filter drops them (and almost nothing of a clean
+// frame); without it the box's cluster carries points centimetres off its surface.
+TEST(Segmentation, FlyingPixelsAtDepthEdgesAreDropped) {
+  auto s = test::renderScene({"box"}, 8, -1.57, /*noise=*/false);
+  const auto clean = segmentTabletop(s.frame);
+  ASSERT_EQ(clean.status, SegmentationStatus::Ok);
+  EXPECT_LT(clean.flying_points, clean.valid_points / 200);
+  const int w = s.frame.width, h = s.frame.height;
+  const auto& labels = s.rendered.labels.data;
+  Frame flying = s.frame;
+  std::size_t injected = 0;
+  for (int v = 1; v + 1 < h; ++v)
+    for (int u = 1; u + 1 < w; ++u) {
+      const Eigen::Index i = static_cast<Eigen::Index>(v) * w + u;
+      if (labels[static_cast<std::size_t>(i)] != 0 || !s.frame.points_C.col(i).allFinite()) continue;
+      for (const Eigen::Index j : {i - 1, i + 1, i - w, i + w})
+        if (labels[static_cast<std::size_t>(j)] == 1 && s.frame.points_C.col(j).allFinite()) {
+          const float z = 0.5f * (s.frame.points_C(2, i) + s.frame.points_C(2, j));
+          flying.points_C.col(i) *= z / s.frame.points_C(2, i);  // along the pixel's ray
+          // Where the box stands on the table the two depths are alike and the mix stays on a surface;
+          // behind the box's silhouette the table is far, and the mix hangs in free space.
+          injected += s.frame.points_C(2, i) - s.frame.points_C(2, j) > 4 * 0.02 * z;
+          break;
+        }
+    }
+  ASSERT_GT(injected, 50u);
+  const Pose X_OC = s.scene.objects[0].X_WO.inverse() * s.X_WC;
+  const Eigen::Vector3d lo = s.scene.objects[0].mesh->vertices.rowwise().minCoeff(),
+                        hi = s.scene.objects[0].mesh->vertices.rowwise().maxCoeff();
+  // Points of the clusters farther than 1 cm outside the true box (its mesh's bounding box).
+  auto strays = [&](const SegmentationResult& r) {
+    int n = 0;
+    for (const auto& c : r.clusters)
+      for (Eigen::Index k = 0; k < c.points_C.cols(); ++k) {
+        const Eigen::Vector3d q = X_OC * c.points_C.col(k);
+        n += ((q - hi).array() > 0.01).any() || ((lo - q).array() > 0.01).any();
+      }
+    return n;
+  };
+  SegmentationOptions off;
+  off.flying_pixel_jump = 0;
+  const auto unfiltered = segmentTabletop(flying, off);
+  const auto filtered = segmentTabletop(flying);
+  ASSERT_EQ(filtered.status, SegmentationStatus::Ok);
+  EXPECT_GT(filtered.flying_points, clean.flying_points + 0.9 * injected);
+  EXPECT_GT(strays(unfiltered), 20);
+  EXPECT_LE(strays(filtered), strays(clean) + 2);
+}
+
 TEST(Segmentation, EmptyAndTablelessFramesGiveAReasonNotACrash) {
   Frame empty;
   EXPECT_EQ(segmentTabletop(empty).status, SegmentationStatus::NoValidPoints);

@@ -42,6 +42,11 @@ struct SegmentationOptions {
   double workspace_radius = 0.4;
   /// Normal estimation radius, metres.
   double normal_radius = 0.012;
+  /// Flying pixels (organized frames): a return with one of its 8 neighbours nearer and one farther than it
+  /// by more than flying_pixel_jump × its depth hangs between an object and what lies behind it (a mixed
+  /// pixel at a depth edge) and is dropped. Default 0.02 (2 cm at 1 m; a surface at 78° to the ray steps ~1
+  /// cm per pixel there); ≤ 0 keeps every return.
+  double flying_pixel_jump = 0.02;
 };
 
 /// Plane n·p + d = 0 in the camera frame, n unit and pointing toward the camera (up from the table).
@@ -72,6 +77,8 @@ struct SegmentationResult {
   Eigen::Matrix3Xd table_points_C;
   std::vector<Cluster> clusters;
   std::size_t input_points = 0, valid_points = 0, downsampled_points = 0;
+  /// Valid returns dropped as flying pixels.
+  std::size_t flying_points = 0;
   /// Seconds per stage: crop (with NaN removal), downsample, plane, cluster, normals (with the table-hull
   /// check and the full-resolution pixels).
   std::vector<std::pair<std::string, double>> stage_seconds;
