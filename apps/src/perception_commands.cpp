@@ -59,6 +59,18 @@ Eigen::Matrix3Xd scoringPoints(const perception::ObjectLibrary& library, const s
 }
 }  // namespace
 
+perception::WorkspaceBox cellWorkspace(const kinematics::Cell& cell, double height) {
+  requireOption(height > 0.0 && std::isfinite(height), "cellWorkspace height", "m > 0", height);
+  constexpr double kBelowTop = 0.03;  // m: the table top's points with the sensor's noise
+  perception::WorkspaceBox box;
+  const Pose& X_WT = cell.table.X_WBox;
+  const double top = 0.5 * cell.table.size.z();  // the top face in the table box's frame
+  box.X_WBox = X_WT * Eigen::Translation3d(0.0, 0.0, top + 0.5 * (height - kBelowTop));
+  box.size = Eigen::Vector3d(cell.table.size.x(), cell.table.size.y(), height + kBelowTop);
+  box.X_WC = cell.X_WC;
+  return box;
+}
+
 Json evaluateFrame(const perception::Recording& rec, std::size_t frame,
                    const perception::PerceptionResult& result, const perception::ObjectLibrary& library) {
   Json objects = Json::array();

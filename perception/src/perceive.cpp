@@ -69,6 +69,7 @@ Json toJson(const PerceptionResult& r) {
              {"valid", r.segmentation.valid_points},
              {"downsampled", r.segmentation.downsampled_points},
              {"flying", r.segmentation.flying_points},
+             {"outside_workspace", r.segmentation.outside_workspace_points},
              {"table", r.segmentation.table_points_C.cols()}}},
            {"scene_map", r.scene_map ? Json{{"occupied_voxels", r.scene_map->occupiedVoxels()},
                                             {"resolution_m", r.scene_map->resolution()}}

@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <optional>
 
 #include "detail/convex_hull_2d.hpp"
@@ -41,6 +42,12 @@ void checkOptions(const SegmentationOptions& o) {
                              ", " + std::to_string(o.max_cluster_points)));
   if (!std::isfinite(o.flying_pixel_jump))
     throw InvalidArgument(describeMismatch(where + ".flying_pixel_jump", "a finite number", "not finite"));
+  if (o.workspace && (!(o.workspace->size.array() > 0.0).all() || !o.workspace->size.allFinite() ||
+                      !o.workspace->X_WBox.matrix().allFinite() || !o.workspace->X_WC.matrix().allFinite()))
+    throw InvalidArgument(describeMismatch(
+        where + ".workspace", "a box of positive finite size and finite poses",
+        "size " + std::to_string(o.workspace->size.x()) + " x " + std::to_string(o.workspace->size.y()) +
+            " x " + std::to_string(o.workspace->size.z())));
   if (!(o.crop_min.array() < o.crop_max.array()).all())
     throw InvalidArgument(
         describeMismatch(where + ".crop", "crop_min < crop_max on every axis", "an empty box"));
@@ -84,18 +91,29 @@ bool isFlyingPixel(const Frame& frame, Eigen::Index i, const SegmentationOptions
   return nearer && farther;
 }
 
-// 1. The finite points inside the crop box, with their pixel indices, flying pixels dropped; counts valid and
-//    flying points into r.
+// 1. The finite points inside the crop box and the workspace box, with their pixel indices, flying pixels
+//    dropped; counts valid, outside and flying points into r.
 Cloud::Ptr cropValidPoints(const Frame& frame, const SegmentationOptions& o, SegmentationResult& r,
                            std::vector<int>& pixel) {
   Cloud::Ptr cropped(new Cloud);
   cropped->reserve(frame.numPoints());
   const Eigen::Vector3f lo = o.crop_min.cast<float>(), hi = o.crop_max.cast<float>();
   const bool filter_flying = frame.organized() && o.flying_pixel_jump > 0;
+  // The workspace box's frame seen from the camera, and its half sides.
+  Eigen::Isometry3f X_BoxC = Eigen::Isometry3f::Identity();
+  Eigen::Array3f half = Eigen::Array3f::Constant(std::numeric_limits<float>::infinity());
+  if (o.workspace) {
+    X_BoxC = (o.workspace->X_WBox.inverse() * frame.X_WC.value_or(o.workspace->X_WC)).cast<float>();
+    half = 0.5f * o.workspace->size.cast<float>().array();
+  }
   for (Eigen::Index i = 0; i < frame.points_C.cols(); ++i) {
     const Eigen::Vector3f p = frame.points_C.col(i);
     if (!p.allFinite()) continue;
     ++r.valid_points;
+    if (o.workspace && ((X_BoxC * p).array().abs() > half).any()) {
+      ++r.outside_workspace_points;
+      continue;
+    }
     if (filter_flying && isFlyingPixel(frame, i, o)) {
       ++r.flying_points;
       continue;
@@ -224,7 +242,7 @@ void keepClustersOnTable(const Eigen::Matrix3Xd& above, const std::vector<std::v
   const auto hull = detail::convexHull2d(table_2d);
   // The workspace's centre: where the optical axis (C's z) meets the plane, if in front of the camera.
   std::optional<Eigen::Vector3d> aim;
-  if (o.workspace_radius > 0.0 && std::abs(n.z()) > 1e-9 && -r.table->d / n.z() > 0.0)
+  if (!o.workspace && o.workspace_radius > 0.0 && std::abs(n.z()) > 1e-9 && -r.table->d / n.z() > 0.0)
     aim = Eigen::Vector3d(0.0, 0.0, -r.table->d / n.z());
   for (const auto& ci : cluster_indices) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -323,8 +341,11 @@ SegmentationResult segmentTabletop(const Frame& frame, const SegmentationOptions
     r.status = SegmentationStatus::NoValidPoints;
     r.reason = r.valid_points == 0 ? "the frame has no valid points (" + std::to_string(r.input_points) +
                                          " points, all NaN: no sensor return)"
-                                   : "no valid point inside the crop box (" + std::to_string(r.valid_points) +
-                                         " valid points outside it)";
+               : r.outside_workspace_points == r.valid_points
+                   ? "no valid point inside the workspace box (" + std::to_string(r.valid_points) +
+                         " valid points outside it: is the cell's camera pose right?)"
+                   : "no valid point inside the crop box (" + std::to_string(r.valid_points) +
+                         " valid points outside it)";
     return r;
   }
   t0 = Clock::now();

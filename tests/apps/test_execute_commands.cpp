@@ -232,9 +232,14 @@ TEST(ExecuteCommand, RunOnARecordingPicksEachObjectOnTheGroundTruthWorld) {
   EXPECT_EQ(j["picked"], succeeded);
   EXPECT_GE(succeeded, 1);
   EXPECT_EQ(r.code, succeeded == static_cast<int>(truth.size()) ? 0 : 1);
-  const auto no_executor = cli("run " + scene.string() + " --cell " + apps::defaultCellFile().string());
-  EXPECT_EQ(no_executor.code, 2);
-  EXPECT_NE(no_executor.err.find("--executor sim"), std::string::npos) << no_executor.err;
+  // --executor sim crops to the cell's table; so does --cell without an executor (it then only plans).
+  EXPECT_GT(j["points"]["outside_workspace"].get<int>(), 1000);
+  const auto no_executor = cli("run " + scene.string() + " --frame 0 --time-limit 0.5 --cell " +
+                               apps::defaultCellFile().string());
+  ASSERT_EQ(no_executor.code, 0) << no_executor.err;
+  const Json planned = Json::parse(no_executor.out);
+  EXPECT_EQ(planned["points"]["outside_workspace"], j["points"]["outside_workspace"]);
+  EXPECT_EQ(planned["grasps"].size(), truth.size());
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_runner.hpp"
+#include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -58,6 +59,35 @@ TEST(PerceptionCommands, PerceiveFindsTheBundledSceneObjectsWhereTheyAre) {
   }
   EXPECT_EQ(matched, 4);
   EXPECT_EQ(j["ground_truth"]["poses_within_1cm_add_s"], 4);
+}
+
+// The bundled cell's workspace is the space over its table (0.9 × 0.8 m centred at the origin, top z = 0):
+// from 3 cm below the top to 0.5 m above it. Perceiving with it keeps the scene's four objects, crops what
+// lies beyond the table; a cell file that is not there is refused.
+TEST(PerceptionCommands, PerceiveWithACellKeepsWhatStandsOverItsTable) {
+  const auto cell = kinematics::loadCell(apps::defaultCellFile());
+  const auto box = apps::cellWorkspace(cell);
+  auto inside = [&](const Eigen::Vector3d& p_W) {
+    return ((box.X_WBox.inverse() * p_W).array().abs() <= 0.5 * box.size.array()).all();
+  };
+  EXPECT_TRUE(inside({0.44, 0.39, 0.01}));
+  EXPECT_TRUE(inside({-0.44, -0.39, 0.49}));
+  EXPECT_TRUE(inside({0.0, 0.0, -0.029}));
+  EXPECT_FALSE(inside({0.46, 0.0, 0.01}));
+  EXPECT_FALSE(inside({0.0, 0.41, 0.01}));
+  EXPECT_FALSE(inside({0.0, 0.0, -0.031}));
+  EXPECT_FALSE(inside({0.0, 0.0, 0.51}));
+  EXPECT_TRUE(box.X_WC.isApprox(cell.X_WC));
+
+  const auto r =
+      cli("perceive " + scene("tabletop_b") + " --frame 1 --cell " + apps::defaultCellFile().string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_GT(j["points"]["outside_workspace"].get<int>(), 1000);
+  EXPECT_EQ(j["ground_truth"]["objects_found"], 4);
+  EXPECT_EQ(j["ground_truth"]["poses_within_1cm_add_s"], 4);
+  EXPECT_NE(cli("perceive " + scene("tabletop_b") + " --cell /nonexistent/cell.json").code, 0);
 }
 
 TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {

@@ -160,6 +160,69 @@ TEST(Segmentation, FlyingPixelsAtDepthEdgesAreDropped) {
   EXPECT_LE(strays(filtered), strays(clean) + 2);
 }
 
+// A cell's workspace box crops what stands outside it: three objects in a row along x, the box ending between
+// the second and the third. The box is in the world frame: the frame's own camera pose places it, else the
+// box's; a wrong camera pose puts every return outside and says so.
+TEST(Segmentation, TheWorkspaceBoxCropsWhatStandsOutsideIt) {
+  auto s = test::renderScene({"rivella", "box", "ball"}, 12, -1.57, /*noise=*/false);
+  const double xs[] = {-0.15, 0.0, 0.16};
+  for (int k = 0; k < 3; ++k) {
+    auto& o = s.scene.objects[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d c = o.X_WO * o.mesh->vertices.rowwise().mean();
+    o.X_WO.translation() += Eigen::Vector3d(xs[k] - c.x(), -c.y(), 0.0);
+  }
+  auto extent = [&](int k) {  // the object's x range in W
+    const auto& o = s.scene.objects[static_cast<std::size_t>(k)];
+    const Eigen::Matrix3Xd V = o.X_WO * o.mesh->vertices;
+    return std::pair{V.row(0).minCoeff(), V.row(0).maxCoeff()};
+  };
+  ASSERT_GT(extent(2).first - extent(1).second, 0.02);
+  const double cut = 0.5 * (extent(1).second + extent(2).first);
+  Rng rng(13);
+  KinectNoiseOptions quiet;
+  quiet.enabled = false;
+  s.rendered = renderKinect(s.scene, s.intrinsics, s.X_WC, quiet, rng);
+  s.frame = depthToFrame(s.rendered.depth.data, s.intrinsics, s.rendered.color.data);
+  auto centresX = [&](const SegmentationResult& r) {  // cluster centroids' x in W, big clusters only
+    std::vector<double> out;
+    for (const auto& c : r.clusters)
+      if (c.points_C.cols() >= 100)
+        out.push_back((s.X_WC * Eigen::Vector3d(c.points_C.rowwise().mean())).x());
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const auto all = segmentTabletop(s.frame);
+  ASSERT_EQ(all.status, SegmentationStatus::Ok);
+  ASSERT_EQ(centresX(all).size(), 3u);
+  EXPECT_EQ(all.outside_workspace_points, 0u);
+
+  SegmentationOptions boxed;
+  boxed.workspace = WorkspaceBox{};
+  boxed.workspace->X_WBox.translation() = Eigen::Vector3d(0.5 * (cut - 0.6), 0.0, 0.2);
+  boxed.workspace->size = Eigen::Vector3d(cut + 0.6, 0.8, 0.46);  // x from −0.6 to the cut, z from −0.03
+  boxed.workspace->X_WC = s.X_WC;
+  const auto in_box = segmentTabletop(s.frame, boxed);
+  ASSERT_EQ(in_box.status, SegmentationStatus::Ok) << in_box.reason;
+  const auto kept = centresX(in_box);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_NEAR(kept[0], xs[0], 0.03);
+  EXPECT_NEAR(kept[1], xs[1], 0.03);
+  EXPECT_GT(in_box.outside_workspace_points, 500u);
+  // The frame's own camera pose wins over the box's.
+  Frame posed = s.frame;
+  posed.X_WC = s.X_WC;
+  SegmentationOptions stale = boxed;
+  stale.workspace->X_WC = Pose::Identity();
+  EXPECT_EQ(segmentTabletop(posed, stale).clusters.size(), in_box.clusters.size());
+  // A camera pose nowhere near the truth: nothing is inside, and the reason says where to look.
+  const auto lost = segmentTabletop(s.frame, stale);
+  EXPECT_EQ(lost.status, SegmentationStatus::NoValidPoints);
+  EXPECT_NE(lost.reason.find("workspace box"), std::string::npos) << lost.reason;
+  SegmentationOptions empty = boxed;
+  empty.workspace->size.z() = 0.0;
+  EXPECT_THROW(segmentTabletop(s.frame, empty), InvalidArgument);
+}
+
 TEST(Segmentation, EmptyAndTablelessFramesGiveAReasonNotACrash) {
   Frame empty;
   EXPECT_EQ(segmentTabletop(empty).status, SegmentationStatus::NoValidPoints);

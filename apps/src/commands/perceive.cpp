@@ -9,7 +9,7 @@ namespace tipgrasp::apps::commands {
 
 Command addPerceive(CLI::App& app) {
   struct Args {
-    std::string source, json_file, map_file, cloud_unit;
+    std::string source, json_file, map_file, cloud_unit, cell;
     std::vector<std::string> library, models;
     std::size_t frame = 0;
     PerceiveOptions perceive;
@@ -32,6 +32,10 @@ Command addPerceive(CLI::App& app) {
   perceive->add_option("--topic", a->perceive.topic, "ROS bag topic (default: the first PointCloud2 topic)");
   perceive->add_option("--map", a->map_file, "Write the scene OctoMap (.bt) of the first perceived frame");
   perceive->add_option("--unit", a->cloud_unit, "Unit of a .pcd/.ply cloud: m, cm or mm (default m)");
+  perceive->add_option(
+      "--cell", a->cell,
+      "Cell file: keep only what stands over its table (the camera pose from the frames, else "
+      "the cell's); default: clusters within 0.4 m of where the camera's axis meets the table");
   perceive->add_flag(
       "--track", a->perceive.track,
       "Track recognized objects from frame to frame (ICP from the last pose); detect only on the "
@@ -44,6 +48,8 @@ Command addPerceive(CLI::App& app) {
             if (*frame) a->perceive.frame = a->frame;
             if (!a->cloud_unit.empty()) a->perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
             a->perceive.map_file = a->map_file;
+            if (!a->cell.empty())
+              a->perceive.pipeline.segmentation.workspace = cellWorkspace(kinematics::loadCell(a->cell));
             const auto library = loadObjectLibrary(a->library, {}, a->models);
             printAndWrite(formatJson(perceiveSource(a->source, library, a->perceive)), a->json_file);
             return 0;

@@ -50,32 +50,35 @@ Command addRun(CLI::App& app) {
          "Pick every recognized object with the cell's arm: sim (planned on the perceived pose, run in "
          "MuJoCo on the recording's ground truth, else on the perceived world)")
       ->check(CLI::IsMember({"sim"}));
-  run->add_option("--cell", a->cell, "With --executor: cell file (default: the bundled KR5 cell)");
+  run->add_option("--cell", a->cell,
+                  "Cell file: keep only what stands over its table; with --executor, the cell picked in "
+                  "(default: the bundled KR5 cell with --executor, else no cell)");
   run->add_option("--max-trials", a->max_trials, "With --executor: plans tried per object (>= 1)")
       ->capture_default_str();
-  return {
-      run, [a, frame] {
-        if (*frame) a->run.perceive.frame = a->frame;
-        if (!a->cloud_unit.empty()) a->run.perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
-        const auto library = loadObjectLibrary(a->library, {}, a->models);
-        const learning::PlanningSession session(loadHand(a->hand), a->cache_dir);
-        if (a->executor.empty()) {
-          if (!a->cell.empty())
-            throw InvalidArgument(describeMismatch("run --cell", "--executor sim with it", "no --executor"));
-          printAndWrite(formatJson(runSource(a->source, session, library, a->run)), a->json_file);
-          return 0;
-        }
-        if (a->max_trials < 1)
-          throw InvalidArgument(describeMismatch("--max-trials", ">= 1", std::to_string(a->max_trials)));
-        RunInCellOptions o;
-        o.run = a->run;
-        o.pick.max_trials = a->max_trials;
-        const auto cell = std::make_shared<const kinematics::Cell>(
-            kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell)));
-        const auto report = runInCell(a->source, session, library, cell, o);
-        printAndWrite(formatJson(report), a->json_file);
-        return report["picked"].get<std::size_t>() == report["picks"].size() ? 0 : 1;
-      }};
+  return {run, [a, frame] {
+            if (*frame) a->run.perceive.frame = a->frame;
+            if (!a->cloud_unit.empty()) a->run.perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
+            const auto library = loadObjectLibrary(a->library, {}, a->models);
+            const learning::PlanningSession session(loadHand(a->hand), a->cache_dir);
+            if (a->executor.empty()) {
+              if (!a->cell.empty())
+                a->run.perceive.pipeline.segmentation.workspace =
+                    cellWorkspace(kinematics::loadCell(a->cell));
+              printAndWrite(formatJson(runSource(a->source, session, library, a->run)), a->json_file);
+              return 0;
+            }
+            if (a->max_trials < 1)
+              throw InvalidArgument(describeMismatch("--max-trials", ">= 1", std::to_string(a->max_trials)));
+            RunInCellOptions o;
+            o.run = a->run;
+            o.pick.max_trials = a->max_trials;
+            const auto cell = std::make_shared<const kinematics::Cell>(
+                kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell)));
+            o.run.perceive.pipeline.segmentation.workspace = cellWorkspace(*cell);
+            const auto report = runInCell(a->source, session, library, cell, o);
+            printAndWrite(formatJson(report), a->json_file);
+            return report["picked"].get<std::size_t>() == report["picks"].size() ? 0 : 1;
+          }};
 }
 
 }  // namespace tipgrasp::apps::commands

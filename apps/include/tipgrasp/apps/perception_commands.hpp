@@ -10,6 +10,7 @@
 
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/json.hpp"
+#include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/perception/frame_source.hpp"
 #include "tipgrasp/perception/perceive.hpp"
 #include "tipgrasp/perception/recording.hpp"
@@ -57,6 +58,11 @@ struct PerceiveOptions {
   bool track = false;
   perception::TrackingOptions tracking;
 };
+
+/// The space over the cell's table where objects can stand: the table top's footprint (its sides, in the
+/// table's orientation), from 3 cm below the top to `height` m above it; with the cell's camera for frames
+/// that carry no camera pose. For SegmentationOptions::workspace.
+perception::WorkspaceBox cellWorkspace(const kinematics::Cell& cell, double height = 0.5);
 
 /// Perceives the frames of `source`. One frame: the frame's report (perception::toJson) with "source" and,
 /// for recordings with ground truth, "ground_truth" (objects found vs present, cluster IoU, ADD-S per

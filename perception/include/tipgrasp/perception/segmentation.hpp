@@ -11,6 +11,14 @@
 
 namespace tipgrasp::perception {
 
+/// A cell's workspace: a box in the world frame W (its centre frame and full side lengths, metres), and the
+/// camera's pose in W for frames that do not carry their own (Frame::X_WC).
+struct WorkspaceBox {
+  Pose X_WBox = Pose::Identity();
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  Pose X_WC = Pose::Identity();
+};
+
 struct SegmentationOptions {
   /// Crop box in the camera frame, metres (the Kinect's range along z).
   Eigen::Vector3d crop_min{-2.0, -2.0, 0.3};
@@ -40,6 +48,10 @@ struct SegmentationOptions {
   /// cluster. Default 0.4 (a camera aimed at the work area; the real Kinect frames' chairs and boxes in the
   /// background lie 0.5–0.8 m off its axis, the laptop and box 0.2 m).
   double workspace_radius = 0.4;
+  /// The cell's workspace (e.g. the space over its table: apps::cellWorkspace). With it, returns outside the
+  /// box are cropped before anything else and workspace_radius is not applied; without it (the default) the
+  /// camera-frame crop and workspace_radius bound the workspace.
+  std::optional<WorkspaceBox> workspace;
   /// Normal estimation radius, metres.
   double normal_radius = 0.012;
   /// Flying pixels (organized frames): a return with one of its 8 neighbours nearer and one farther than it
@@ -77,8 +89,8 @@ struct SegmentationResult {
   Eigen::Matrix3Xd table_points_C;
   std::vector<Cluster> clusters;
   std::size_t input_points = 0, valid_points = 0, downsampled_points = 0;
-  /// Valid returns dropped as flying pixels.
-  std::size_t flying_points = 0;
+  /// Valid returns dropped as flying pixels, and outside the workspace box.
+  std::size_t flying_points = 0, outside_workspace_points = 0;
   /// Seconds per stage: crop (with NaN removal), downsample, plane, cluster, normals (with the table-hull
   /// check and the full-resolution pixels).
   std::vector<std::pair<std::string, double>> stage_seconds;
