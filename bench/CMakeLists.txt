@@ -37,5 +37,8 @@ target_link_libraries(toblerone_rests PRIVATE tipgrasp::cli tipgrasp::learning t
 add_executable(unknown_objects unknown_objects.cpp)
 target_link_libraries(unknown_objects PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::perception tipgrasp_warnings)
 
+add_executable(unknown_picks unknown_picks.cpp)
+target_link_libraries(unknown_picks PRIVATE tipgrasp::cli tipgrasp::learning tipgrasp::perception tipgrasp::robot_io tipgrasp_warnings)
+
 add_executable(tracking tracking.cpp)
 target_link_libraries(tracking PRIVATE tipgrasp::cli tipgrasp::perception tipgrasp_warnings)

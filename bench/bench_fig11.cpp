@@ -100,24 +100,6 @@ Row armUnaware(const learning::PlanningSession& session, std::shared_ptr<const g
   return row;
 }
 
-// The last plan's refusals: "restarts N; <validation failure> N ...; <arm failure> N ...", nonzero ones.
-std::string failureCounts(const grasping::PlanStatistics& st) {
-  std::string out = "restarts " + std::to_string(st.restarts);
-  for (int k = 1; k < static_cast<int>(st.validation_failures.size()); ++k)
-    if (st.validation_failures[k])
-      out += std::string("; ") + grasping::toString(static_cast<grasping::ValidationFailure>(k)) + " " +
-             std::to_string(st.validation_failures[k]);
-  for (int k = 1; k < grasping::kNumArmCheckFailures; ++k)
-    if (st.arm_failures[k])
-      out += std::string("; ") + grasping::toString(static_cast<grasping::ArmCheckFailure>(k)) + " " +
-             std::to_string(st.arm_failures[k]);
-  for (int k = 1; k < grasping::kNumMotionStatuses; ++k)
-    if (st.motion_failures[k])
-      out += std::string("; ") + grasping::toString(static_cast<grasping::MotionStatus>(k)) + " " +
-             std::to_string(st.motion_failures[k]);
-  return out;
-}
-
 std::string csvField(std::string s) {
   std::replace(s.begin(), s.end(), ',', ';');
   std::replace(s.begin(), s.end(), '\n', ' ');
@@ -171,7 +153,8 @@ int main(int argc, char** argv) {
       const auto r = apps::pickAndPlace(session, arm, executor, object, hfts, X_WO,
                                         grasping::tableOnlyScene(X_WO), {}, pick, rng_aware);
       std::string reason = r.reason;
-      if (r.status == apps::PickStatus::NoGrasp) reason += " (" + failureCounts(r.plan.result.stats) + ")";
+      if (r.status == apps::PickStatus::NoGrasp)
+        reason += " (" + grasping::refusalCounts(r.plan.result.stats) + ")";
       for (const auto& why : r.retried)
         reason += (reason.empty() ? "retried after " : "; retried after ") + why;
       Row aware{

@@ -79,7 +79,7 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
                         const grasping::Hfts& hfts, const Pose& X_WO,
                         std::shared_ptr<const grasping::SceneObstacles> scene,
                         const std::vector<robot_io::SceneObject>& others, const PickOptions& options,
-                        Rng& rng, const std::optional<Pose>& X_WO_world) {
+                        Rng& rng, const std::optional<robot_io::SceneObject>& world_target) {
   if (!arm) throw InvalidArgument(describeMismatch("pickAndPlace", "an arm checker", "none"));
   if (options.max_trials < 1)
     throw InvalidArgument(
@@ -106,7 +106,8 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
     r.plan_s += secondsSince(start) - in_planner;
     r.motion_s += in_planner;
     if (!g.found()) {
-      r.reason = std::string("planner: ") + grasping::toString(g.status) + beyondReach(g.stats);
+      r.reason = std::string("planner: ") + grasping::toString(g.status) + beyondReach(g.stats) + " (" +
+                 grasping::refusalCounts(g.stats) + ")";
       continue;
     }
     any_grasp = true;
@@ -128,7 +129,8 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
     return r;
   }
   const auto start = std::chrono::steady_clock::now();
-  r.execution = executor.execute({{&object, X_WO_world.value_or(X_WO)}, others, &r.motion});
+  r.execution =
+      executor.execute({world_target.value_or(robot_io::SceneObject{&object, X_WO}), others, &r.motion});
   r.execute_s = secondsSince(start);
   r.status = r.execution.succeeded() ? PickStatus::Succeeded : PickStatus::Failed;
   r.reason = r.execution.succeeded()

@@ -275,18 +275,56 @@ perception::CompletedShape observedOnly(const perception::Cluster& cluster) {
   return c;
 }
 
-// Per contact (camera frame), whether the completed cloud's point nearest it is an observed one.
-Json contactsObserved(const perception::CompletedShape& shape, const std::vector<Contact>& contacts_C) {
-  Json out = Json::array();
-  for (const auto& c : contacts_C) {
-    Eigen::Index nearest = 0;
-    (shape.points_C.colwise() - c.p).colwise().squaredNorm().minCoeff(&nearest);
-    out.push_back(shape.observed(nearest));
-  }
-  return out;
+// The frame an unknown object's cloud is planned in, like a catalog model standing on the table: its
+// origin on the table under the points' centroid, z up along the table's normal, x horizontal away from the
+// camera.
+Pose tableFrameUnder(const Eigen::Matrix3Xd& points_C, const perception::TablePlane& table) {
+  const Eigen::Vector3d up = table.normal.normalized(), centroid = points_C.rowwise().mean();
+  Eigen::Vector3d away = centroid - centroid.dot(up) * up;
+  if (away.norm() < 1e-9) away = up.unitOrthogonal();  // looking straight down
+  away.normalize();
+  Pose X_CO = Pose::Identity();
+  X_CO.linear().col(0) = away;
+  X_CO.linear().col(1) = up.cross(away);
+  X_CO.linear().col(2) = up;
+  X_CO.translation() = centroid - table.distance(centroid) * up;
+  return X_CO;
 }
 
 }  // namespace
+
+PlanningTarget::PlanningTarget(const perception::PerceptionResult& perceived, std::size_t k,
+                               const perception::Frame& frame, const perception::ObjectLibrary& library,
+                               const learning::PlanningSession& session, const RunOptions& o) {
+  const auto& rec = perceived.objects.at(k).recognition;
+  if (rec.id != "unknown") {
+    library_model_ = &library.model(rec.id);
+    X_CO_ = rec.X_CO;
+    hfts_ = session.hfts(*library_model_);
+    return;
+  }
+  const auto& cluster = perceived.segmentation.clusters.at(perceived.objects[k].cluster);
+  const auto& table = perceived.segmentation.table;
+  completed_ = o.complete_shapes && table
+                   ? perception::completeByMirroring(cluster, *table, frame, o.completion)
+                   : observedOnly(cluster);
+  if (table) X_CO_ = tableFrameUnder(completed_->points_C, *table);
+  const Pose X_OC = X_CO_.inverse();
+  cloud_ = grasping::ObjectModel::fromCloud("cluster" + std::to_string(k), X_OC * completed_->points_C,
+                                            X_OC.linear() * completed_->normals_C);
+  hfts_ = grasping::Hfts::build(*cloud_);
+}
+
+Json PlanningTarget::contactsObserved(const std::vector<Contact>& contacts) const {
+  if (!completed_) return nullptr;
+  Json out = Json::array();
+  for (const auto& c : contacts) {
+    Eigen::Index nearest = 0;
+    (completed_->points_C.colwise() - X_CO_ * c.p).colwise().squaredNorm().minCoeff(&nearest);
+    out.push_back(completed_->observed(nearest));
+  }
+  return out;
+}
 
 Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& o) {
@@ -301,38 +339,24 @@ Json runSource(const std::string& source, const learning::PlanningSession& sessi
   Rng rng(o.seed);
   for (std::size_t k = 0; k < result.objects.size(); ++k) {
     const auto& rec = result.objects[k].recognition;
-    const auto& cluster = result.segmentation.clusters[k];
     Json g{{"object", k}, {"id", rec.id}};
     try {
-      std::optional<grasping::ObjectModel> cloud_model;
-      std::optional<perception::CompletedShape> completed;
-      const grasping::ObjectModel* object = nullptr;
-      Pose X_CO = Pose::Identity();
-      std::optional<grasping::Hfts> hfts;
-      if (rec.id != "unknown") {
-        object = &library.model(rec.id);
-        X_CO = rec.X_CO;
-        hfts = session.hfts(*object);
-        g["frame"] = "object: model file coordinates, metres";
+      const PlanningTarget target(result, k, sf.frame, library, session, o);
+      const grasping::ObjectModel* object = &target.model();
+      const Pose X_CO = target.X_CO();
+      if (target.unknown()) {
+        g["frame"] =
+            "object: the unknown object's table frame (origin on the table under its completed "
+            "cloud's centroid, z up, x away from the camera), metres";
+        g["completion"] = perception::toJson(*target.completed());
       } else {
-        // An object nobody modelled: its cloud completed by mirroring (or as seen), in the camera frame
-        // (X_CO = identity).
-        completed =
-            o.complete_shapes && result.segmentation.table
-                ? perception::completeByMirroring(cluster, *result.segmentation.table, sf.frame, o.completion)
-                : observedOnly(cluster);
-        cloud_model = grasping::ObjectModel::fromCloud("cluster" + std::to_string(k), completed->points_C,
-                                                       completed->normals_C);
-        object = &*cloud_model;
-        hfts = grasping::Hfts::build(*object);
-        g["frame"] = "object = camera frame (unknown object: its completed cloud)";
-        g["completion"] = perception::toJson(*completed);
+        g["frame"] = "object: model file coordinates, metres";
       }
       grasping::PlannerOptions popts = o.planner;
       if (o.scene_collisions && result.scene_map)
         popts.scene.obstacles =
             std::make_shared<grasping::SceneObstacles>(result.scene_map->obstaclesFor(k, X_CO));
-      const learning::SessionPlan plan = session.plan(*object, *hfts, popts, rng);
+      const learning::SessionPlan plan = session.plan(*object, target.hfts(), popts, rng);
       Json r = planReport(session, *object, plan, popts, o.seed);
       g["status"] = r["status"];
       g["X_CO"] = toJson(X_CO);
@@ -341,7 +365,7 @@ Json runSource(const std::string& source, const learning::PlanningSession& sessi
         Json contacts_C = Json::array();
         for (const auto& c : plan.result.contacts) contacts_C.push_back(toJson(transform(X_CO, c)));
         g["contacts_C"] = contacts_C;
-        if (completed) g["contacts_observed"] = contactsObserved(*completed, plan.result.contacts);
+        if (target.unknown()) g["contacts_observed"] = target.contactsObserved(plan.result.contacts);
       }
       g["plan"] = r;
     } catch (const Error& e) {

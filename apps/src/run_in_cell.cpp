@@ -49,13 +49,14 @@ std::vector<WorldObject> simulatedWorld(const SourceFrame& sf, const perception:
   return world;
 }
 
-// The world object of `id` whose centre is nearest the perceived one, if within `max_distance` m.
+// The world object of `id` (of any id if empty) whose centre is nearest the perceived one, if within
+// `max_distance` m.
 std::optional<std::size_t> match(const std::vector<WorldObject>& world, const std::string& id,
                                  const Eigen::Vector3d& centre_W, double max_distance) {
   std::optional<std::size_t> best;
   double best_d = max_distance;
   for (std::size_t i = 0; i < world.size(); ++i) {
-    if (world[i].id != id) continue;
+    if (!id.empty() && world[i].id != id) continue;
     const double d = (world[i].X_WO * world[i].model->centerOfMass() - centre_W).norm();
     if (d <= best_d) {
       best_d = d;
@@ -65,8 +66,9 @@ std::optional<std::size_t> match(const std::vector<WorldObject>& world, const st
   return best;
 }
 
-// The pick's entry of the report.
-Json pickJson(const PickResult& r, const Pose& X_WO, const Pose& X_WO_world, const grasping::ObjectModel& m) {
+// The pick's entry of the report: planned on `planned` at X_WO, run on `truth`.
+Json pickJson(const PickResult& r, const Pose& X_WO, const grasping::ObjectModel& planned,
+              const WorldObject& truth) {
   const auto& g = r.plan.result;
   Json plan{{"status", grasping::toString(g.status)}, {"time_s", r.plan_s}};
   if (g.found()) {
@@ -77,22 +79,127 @@ Json pickJson(const PickResult& r, const Pose& X_WO, const Pose& X_WO_world, con
     plan["X_OH"] = toJson(g.X_OH);
     plan["contacts"] = contacts;
   }
-  return Json{{"status", toString(r.status)},
-              {"reason", r.reason},
-              {"trials", r.trials},
-              {"retried", r.retried},
-              {"X_WO", toJson(X_WO)},
-              {"X_WO_world", toJson(X_WO_world)},
-              {"pose_error_m", (X_WO * m.centerOfMass() - X_WO_world * m.centerOfMass()).norm()},
-              {"plan", plan},
-              {"motion", r.motion.planned() ? Json{{"status", grasping::toString(r.motion.status)},
-                                                   {"duration_s", r.motion.duration()},
-                                                   {"level_carry", r.motion.level_carry}}
-                                            : Json{{"status", grasping::toString(r.motion.status)},
-                                                   {"reason", r.motion.reason}}},
-              {"physics", r.motion.planned() ? robot_io::toJson(r.execution) : Json(nullptr)},
-              {"time_s", {{"plan", r.plan_s}, {"motion", r.motion_s}, {"simulate", r.execute_s}}}};
+  return Json{
+      {"status", toString(r.status)},
+      {"reason", r.reason},
+      {"trials", r.trials},
+      {"retried", r.retried},
+      {"X_WO", toJson(X_WO)},
+      {"world_id", truth.id},
+      {"X_WO_world", toJson(truth.X_WO)},
+      {"pose_error_m", (X_WO * planned.centerOfMass() - truth.X_WO * truth.model->centerOfMass()).norm()},
+      {"plan", plan},
+      {"motion", r.motion.planned()
+                     ? Json{{"status", grasping::toString(r.motion.status)},
+                            {"duration_s", r.motion.duration()},
+                            {"level_carry", r.motion.level_carry}}
+                     : Json{{"status", grasping::toString(r.motion.status)}, {"reason", r.motion.reason}}},
+      {"physics", r.motion.planned() ? robot_io::toJson(r.execution) : Json(nullptr)},
+      {"time_s", {{"plan", r.plan_s}, {"motion", r.motion_s}, {"simulate", r.execute_s}}}};
 }
+
+// One perceived object picked in the world: planned on its model at the perceived pose, or on its completed
+// cloud when unknown, with the scene map; run on the world object it is matched to, which with the other
+// objects is left where the simulation put them.
+class CellPicker {
+ public:
+  CellPicker(const learning::PlanningSession& session, const perception::ObjectLibrary& library,
+             std::shared_ptr<const kinematics::Cell> cell, const SourceFrame& sf,
+             const perception::PerceptionResult& perceived, const Pose& X_WC, std::vector<WorldObject>& world,
+             const RunInCellOptions& o)
+      : session_(session),
+        library_(library),
+        arm_(std::make_shared<const grasping::ArmGraspChecker>(cell, session.hand(),
+                                                               session.planner().validator())),
+        executor_(cell, session.hand()),
+        sf_(sf),
+        perceived_(perceived),
+        X_WC_(X_WC),
+        world_(world),
+        o_(o),
+        rng_(o.run.seed),
+        ground_truth_(sf.recording && !sf.recording->objects.empty()) {
+    pick_ = o.pick;
+    pick_.planner = o.run.planner;
+  }
+
+  // Returns the pick's report entry; `succeeded` says whether the object ended in the bin.
+  Json pick(std::size_t k, bool& succeeded) {
+    succeeded = false;
+    const auto& rec = perceived_.objects[k].recognition;
+    Json entry{{"object", k}, {"id", rec.id}};
+    std::optional<PlanningTarget> target;
+    try {
+      target.emplace(perceived_, k, sf_.frame, library_, session_, o_.run);
+    } catch (const Error& e) {
+      entry["status"] = "unplannable";
+      entry["reason"] = e.what();
+      return entry;
+    }
+    if (target->unknown() && !ground_truth_) {
+      entry["status"] = "unknown_object";
+      entry["reason"] =
+          "no model of it to simulate (the simulated world is the perceived one; a recording "
+          "with ground truth runs its true object)";
+      return entry;
+    }
+    const grasping::ObjectModel& model = target->model();
+    const Pose X_WO = X_WC_ * target->X_CO();
+    const auto in_world =
+        match(world_, target->unknown() ? "" : rec.id, X_WO * model.centerOfMass(), o_.match_distance);
+    if (!in_world) {
+      entry["status"] = "not_in_world";
+      entry["reason"] = "no " + (target->unknown() ? std::string("object") : "'" + rec.id + "'") +
+                        " within " + formatValue(o_.match_distance) + " m of the perceived " +
+                        (target->unknown() ? "cloud's centre" : "pose") + " in the simulated world";
+      return entry;
+    }
+    if (target->unknown()) entry["completion"] = perception::toJson(*target->completed());
+    std::shared_ptr<const grasping::SceneObstacles> scene =
+        o_.run.scene_collisions && perceived_.scene_map
+            ? std::make_shared<const grasping::SceneObstacles>(
+                  perceived_.scene_map->obstaclesFor(k, target->X_CO()))
+            : grasping::tableOnlyScene(X_WO);
+    std::vector<robot_io::SceneObject> others;
+    std::vector<std::size_t> other_index;
+    for (std::size_t i = 0; i < world_.size(); ++i)
+      if (i != *in_world) {
+        others.push_back({world_[i].model, world_[i].X_WO});
+        other_index.push_back(i);
+      }
+    const WorldObject truth = world_[*in_world];
+    PickOptions pick = pick_;
+    if (target->unknown()) pick.motion.squeeze = o_.unknown_squeeze;
+    const auto r = pickAndPlace(session_, arm_, executor_, model, target->hfts(), X_WO, scene, others, pick,
+                                rng_, robot_io::SceneObject{truth.model, truth.X_WO});
+    // The world as the simulation left it.
+    if (!r.execution.snapshots.empty()) {
+      const auto& last = r.execution.snapshots.back().X_WO;
+      world_[*in_world].X_WO = last.at(0);
+      for (std::size_t j = 0; j < other_index.size() && j + 1 < last.size(); ++j)
+        world_[other_index[j]].X_WO = last[j + 1];
+    }
+    succeeded = r.status == PickStatus::Succeeded;
+    entry.update(pickJson(r, X_WO, model, truth));
+    if (target->unknown() && r.plan.result.found())
+      entry["contacts_observed"] = target->contactsObserved(r.plan.result.contacts);
+    return entry;
+  }
+
+ private:
+  const learning::PlanningSession& session_;
+  const perception::ObjectLibrary& library_;
+  std::shared_ptr<const grasping::ArmGraspChecker> arm_;
+  const robot_io::MujocoExecutor executor_;
+  const SourceFrame& sf_;
+  const perception::PerceptionResult& perceived_;
+  const Pose X_WC_;
+  std::vector<WorldObject>& world_;
+  const RunInCellOptions& o_;
+  PickOptions pick_;
+  Rng rng_;
+  const bool ground_truth_;  // the world is the recording's ground truth
+};
 
 }  // namespace
 
@@ -100,6 +207,7 @@ Json runInCell(const std::string& source, const learning::PlanningSession& sessi
                const perception::ObjectLibrary& library, std::shared_ptr<const kinematics::Cell> cell,
                const RunInCellOptions& o) {
   requireOption(o.match_distance > 0.0, "RunInCellOptions.match_distance", "m > 0", o.match_distance);
+  requireOption(o.unknown_squeeze >= 0.0, "RunInCellOptions.unknown_squeeze", "m >= 0", o.unknown_squeeze);
   if (!cell) throw InvalidArgument(describeMismatch("run --executor sim", "a cell", "none"));
   const auto sf = readSourceFrame(source, o.run.perceive, "run");
   perception::PerceptionOptions popt = o.run.perceive.pipeline;
@@ -114,57 +222,13 @@ Json runInCell(const std::string& source, const learning::PlanningSession& sessi
   report["frame_index"] = sf.index;
   report["world"] = sf.recording && !sf.recording->objects.empty() ? "ground_truth" : "perceived";
   report["X_WC"] = toJson(X_WC);
-  const auto arm =
-      std::make_shared<const grasping::ArmGraspChecker>(cell, session.hand(), session.planner().validator());
-  const robot_io::MujocoExecutor executor(cell, session.hand());
-  PickOptions pick = o.pick;
-  pick.planner = o.run.planner;
-  Rng rng(o.run.seed);
+  CellPicker picker(session, library, cell, sf, perceived, X_WC, world, o);
   Json picks = Json::array();
   int picked = 0;
   for (std::size_t k = 0; k < perceived.objects.size(); ++k) {
-    const auto& rec = perceived.objects[k].recognition;
-    Json entry{{"object", k}, {"id", rec.id}};
-    if (rec.id == "unknown") {
-      entry["status"] = "unknown_object";
-      entry["reason"] = "no model of the object to simulate";
-      picks.push_back(entry);
-      continue;
-    }
-    const auto& model = library.model(rec.id);
-    const Pose X_WO = X_WC * rec.X_CO;
-    const auto in_world = match(world, rec.id, X_WO * model.centerOfMass(), o.match_distance);
-    if (!in_world) {
-      entry["status"] = "not_in_world";
-      entry["reason"] = "no '" + rec.id + "' within " + formatValue(o.match_distance) +
-                        " m of the perceived pose in the simulated world";
-      picks.push_back(entry);
-      continue;
-    }
-    std::shared_ptr<const grasping::SceneObstacles> scene =
-        o.run.scene_collisions && perceived.scene_map
-            ? std::make_shared<const grasping::SceneObstacles>(perceived.scene_map->obstaclesFor(k, rec.X_CO))
-            : grasping::tableOnlyScene(X_WO);
-    std::vector<robot_io::SceneObject> others;
-    std::vector<std::size_t> other_index;
-    for (std::size_t i = 0; i < world.size(); ++i)
-      if (i != *in_world) {
-        others.push_back({world[i].model, world[i].X_WO});
-        other_index.push_back(i);
-      }
-    const Pose X_WO_world = world[*in_world].X_WO;
-    const auto r = pickAndPlace(session, arm, executor, model, session.hfts(model), X_WO, scene, others, pick,
-                                rng, X_WO_world);
-    // The world as the simulation left it.
-    if (!r.execution.snapshots.empty()) {
-      const auto& last = r.execution.snapshots.back().X_WO;
-      world[*in_world].X_WO = last.at(0);
-      for (std::size_t j = 0; j < other_index.size() && j + 1 < last.size(); ++j)
-        world[other_index[j]].X_WO = last[j + 1];
-    }
-    picked += r.status == PickStatus::Succeeded;
-    entry.update(pickJson(r, X_WO, X_WO_world, model));
-    picks.push_back(entry);
+    bool succeeded = false;
+    picks.push_back(picker.pick(k, succeeded));
+    picked += succeeded;
   }
   report["picks"] = picks;
   report["picked"] = picked;

@@ -183,22 +183,25 @@ double ArmGraspChecker::handPenetrationInCell(const Eigen::VectorXd& q_hand, con
 }
 
 // The deepest penetration of the hand at (q_hand, X_OH) into the object beyond validation's allowances (pad
-// links: fingertip_link_penetration, others: other_link_penetration), 0 if within them, for the links whose
-// eroded shapes meet the object (GraspValidator::linkMayPenetrate). A mesh object's depth is its deepest
-// surface sample inside the link (GraspValidator::linkSampleDepths): FCL's depth of a large mesh triangle,
-// measured along the centres' direction, reports several millimetres for a link that grazes a box's face
-// along the approach; a cloud's is FCL's (its octree has no large triangles).
+// links: fingertip_link_penetration, others: other_link_penetration, each plus the object's collision margin,
+// as validate() holds them), 0 if within them, for the links whose eroded shapes meet the object
+// (GraspValidator::linkMayPenetrate). The depth is the deepest surface sample inside the link
+// (GraspValidator::linkSampleDepths): for a mesh, FCL's depth of a large triangle, measured along the
+// centres' direction, reports several millimetres for a link that grazes a box's face along the approach;
+// for a cloud, FCL's octree voxels stand up to their diagonal proud of their points, so that every closing
+// finger seemed to penetrate (validate() measures a cloud by its points too).
 double ArmGraspChecker::handObjectExcess(const ObjectModel& object, const Eigen::VectorXd& q_hand,
                                          const Pose& X_OH, const ValidationOptions& v,
                                          std::string* pair) const {
   const auto may = validator_->linkMayPenetrate(object, q_hand, X_OH, v);
   if (std::find(may.begin(), may.end(), true) == may.end()) return 0.0;
-  const auto depth = object.hasMesh() ? validator_->linkSampleDepths(object, q_hand, X_OH)
-                                      : validator_->linkPenetrations(object, q_hand, X_OH);
+  const auto depth = validator_->linkSampleDepths(object, q_hand, X_OH);
   const auto& pads = validator_->fingertipLinks();
   for (std::size_t l = 0; l < depth.size(); ++l) {
     const bool pad = std::find(pads.begin(), pads.end(), static_cast<int>(l)) != pads.end();
-    if (may[l] && depth[l] > (pad ? v.fingertip_link_penetration : v.other_link_penetration)) {
+    const double allowance =
+        (pad ? v.fingertip_link_penetration : v.other_link_penetration) + object.collisionMargin();
+    if (may[l] && depth[l] > allowance) {
       if (pair) *pair = hand_->links()[l].name + " vs object";
       return depth[l];
     }
@@ -246,7 +249,9 @@ double ArmGraspChecker::motionCollision(const ObjectModel& object, const Pose& X
     if (scene)
       deepest.offer(scene->penetration(*object.collisionGeometry(), X_WO.inverse() * X_WObj), "object",
                     "scene");
-    if (deepest.depth > options_.hand_penetration) {
+    // A cloud's voxels stand up to their diagonal proud of its points (a scan resting on the table reaches
+    // into it by that much).
+    if (deepest.depth > options_.hand_penetration + std::sqrt(3.0) * object.cloudVoxelSize()) {
       depth = deepest.depth;
       found = deepest.pair;
     }

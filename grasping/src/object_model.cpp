@@ -169,6 +169,7 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   tree->updateInnerOccupancy();
   m.bvh_ = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree));
   m.collision_margin_ = 2.0 * localPlaneRms(*points, *m.surface_index_);
+  m.cloud_voxel_size_ = options.cloud_voxel_size;
   std::uint64_t h = kFnvOffsetBasis;
   h = fnv1a(points->data(), sizeof(double) * static_cast<std::size_t>(points->size()), h);
   h = fnv1a(normals->data(), sizeof(double) * static_cast<std::size_t>(normals->size()), h);

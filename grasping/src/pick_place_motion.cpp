@@ -116,19 +116,24 @@ class MotionPlanner {
     return true;
   }
 
+  // Checks the hand along `path` (arm at q_arm) likewise; `pad_squeeze` (m) adds to the fingertip links'
+  // allowance in the object (the close drives the pads that far past their contacts by design).
   bool handPathClear(const Eigen::VectorXd& q_arm, const kinematics::JointPath& path, bool carried,
-                     std::string& pair) {
+                     std::string& pair, double pad_squeeze = 0.0) {
     const int n = samples(path, handReach());
     for (int i = 0; i <= n; ++i)
-      if (collides(q_arm, path.position(path.length() * i / std::max(1, n)), carried, pair)) return false;
+      if (collides(q_arm, path.position(path.length() * i / std::max(1, n)), carried, pair, pad_squeeze))
+        return false;
     return true;
   }
 
-  bool collides(const Eigen::VectorXd& q_arm, const Eigen::VectorXd& q_hand, bool carried,
-                std::string& pair) {
+  bool collides(const Eigen::VectorXd& q_arm, const Eigen::VectorXd& q_hand, bool carried, std::string& pair,
+                double pad_squeeze = 0.0) {
     ++motion_.collision_checks;
+    ValidationOptions v = validation_;
+    v.fingertip_link_penetration += pad_squeeze;
     return checker_.motionCollision(object_, X_WO_, q_arm, q_hand,
-                                    carried ? std::optional<Pose>(X_HO_) : std::nullopt, scene_, validation_,
+                                    carried ? std::optional<Pose>(X_HO_) : std::nullopt, scene_, v,
                                     &pair) > 0.0;
   }
 
@@ -487,7 +492,8 @@ PickPlaceMotion planPickAndPlace(const ArmGraspChecker& checker, const ObjectMod
   if (!planner.armPathClear(approach, q_pre, false, pair))
     return finish(failed(std::move(m), MotionStatus::GraspNotExecutable, "collision_on_approach: " + pair));
   m.segments.push_back(armSegment("approach", approach, q_pre, arm, false, options.speed_scale));
-  if (!planner.handPathClear(check.q_grasp, kinematics::JointPath({q_pre, close}), false, pair))
+  if (!planner.handPathClear(check.q_grasp, kinematics::JointPath({q_pre, close}), false, pair,
+                             options.squeeze))
     return finish(failed(std::move(m), MotionStatus::CloseUnreachable, pair));
   m.segments.push_back(handSegment("close", check.q_grasp, q_pre, close, hand, true));
   kinematics::JointPath lift(check.lift_path);

@@ -140,4 +140,21 @@ PlanResult GraspPlanner::plan(const ObjectModel& object, const Hfts& hfts, const
   return result;
 }
 
+std::string refusalCounts(const PlanStatistics& st) {
+  std::string out = "restarts " + std::to_string(st.restarts);
+  for (std::size_t k = 1; k < st.validation_failures.size(); ++k)
+    if (st.validation_failures[k])
+      out += std::string("; ") + toString(static_cast<ValidationFailure>(k)) + " " +
+             std::to_string(st.validation_failures[k]);
+  for (std::size_t k = 1; k < st.arm_failures.size(); ++k)
+    if (st.arm_failures[k])
+      out += std::string("; ") + toString(static_cast<ArmCheckFailure>(k)) + " " +
+             std::to_string(st.arm_failures[k]);
+  for (std::size_t k = 1; k < st.motion_failures.size(); ++k)
+    if (st.motion_failures[k])
+      out += std::string("; ") + toString(static_cast<MotionStatus>(k)) + " " +
+             std::to_string(st.motion_failures[k]);
+  return out;
+}
+
 }  // namespace tipgrasp::grasping

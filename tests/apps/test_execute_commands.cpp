@@ -18,6 +18,8 @@
 #include "tipgrasp/core/json.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/learning/memory.hpp"
+#include "tipgrasp/perception/cloud_io.hpp"
+#include "tipgrasp/perception/recording.hpp"
 
 namespace {
 
@@ -234,12 +236,58 @@ TEST(ExecuteCommand, RunOnARecordingPicksEachObjectOnTheGroundTruthWorld) {
   EXPECT_EQ(r.code, succeeded == static_cast<int>(truth.size()) ? 0 : 1);
   // --executor sim crops to the cell's table; so does --cell without an executor (it then only plans).
   EXPECT_GT(j["points"]["outside_workspace"].get<int>(), 1000);
-  const auto no_executor = cli("run " + scene.string() + " --frame 0 --time-limit 0.5 --cell " +
-                               apps::defaultCellFile().string());
+  const auto no_executor =
+      cli("run " + scene.string() + " --frame 0 --time-limit 0.5 --cell " + apps::defaultCellFile().string());
   ASSERT_EQ(no_executor.code, 0) << no_executor.err;
   const Json planned = Json::parse(no_executor.out);
   EXPECT_EQ(planned["points"]["outside_workspace"], j["points"]["outside_workspace"]);
   EXPECT_EQ(planned["grasps"].size(), truth.size());
+}
+
+}  // namespace
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// run RECORDING --executor sim with a library that does not hold the recording's object: the cluster is
+// planned on its cloud completed from the one view, matched to the true object nearest the completed
+// cloud's centre, and the pick runs on the true object (recording.json's id and pose). Without ground truth
+// (a cloud file: the world is the perceived one) an unknown object has nothing to simulate and says so.
+TEST(ExecuteCommand, RunPicksAnObjectNobodyModelledOnItsCompletedCloud) {
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_unknown_pick_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const auto sim = cli("simulate-scene --objects box --seed 6 --azimuths -1.57 --out " + dir.string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const auto r = cli("run " + dir.string() + " --objects key --executor sim --max-trials 1 --time-limit 30");
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const Json j = Json::parse(r.out);
+  ASSERT_EQ(j["picks"].size(), 1u);
+  const auto& p = j["picks"][0];
+  EXPECT_EQ(p["id"], "unknown");
+  EXPECT_EQ(p["world_id"], "box");
+  const Json recording = Json::parse(std::ifstream(dir / "recording.json"));
+  const auto X_truth = poseFromJson(recording["ground_truth"]["objects"][0]["X_WO"], "X_WO");
+  EXPECT_LT((poseFromJson(p["X_WO_world"], "X_WO_world").matrix() - X_truth.matrix()).cwiseAbs().maxCoeff(),
+            1e-9);
+  // The completed cloud's centre of mass lies near the box's (its planned frame stands on the table).
+  EXPECT_LT(p["pose_error_m"].get<double>(), 0.02);
+  const auto X_WO = poseFromJson(p["X_WO"], "X_WO");
+  EXPECT_NEAR(X_WO.translation().z(), 0.0, 0.01);
+  EXPECT_NEAR(X_WO.linear().col(2).z(), 1.0, 0.01);
+  EXPECT_TRUE(p["completion"].is_object());
+  EXPECT_EQ(p["contacts_observed"].size(), 3u);
+  EXPECT_EQ(p["status"], "succeeded") << p.dump().substr(0, 600);
+  EXPECT_TRUE(p["physics"]["in_bin"].get<bool>());
+
+  const auto pcd = dir / "frame.pcd";
+  perception::writePcd(pcd, perception::Recording::load(dir).readFrame(0));
+  const auto perceived = cli("run " + pcd.string() + " --objects key --executor sim --max-trials 1");
+  ASSERT_TRUE(perceived.code == 0 || perceived.code == 1) << perceived.err;
+  const Json q = Json::parse(perceived.out);
+  EXPECT_EQ(q["world"], "perceived");
+  for (const auto& e : q["picks"]) EXPECT_EQ(e["status"], "unknown_object");
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -210,9 +210,16 @@ TEST(PerceptionCommands, RunKeepsObjectsOutsideTheLibraryAsClouds) {
   for (const auto& g : j["grasps"]) {
     EXPECT_TRUE(g.contains("status"));
     if (g["id"] != "unknown") continue;
-    ++unknown;  // the pen is not in the default library: planned on its partial cloud, camera frame
-    EXPECT_NE(g["frame"].get<std::string>().find("camera"), std::string::npos);
-    EXPECT_TRUE(poseFromJson(g["X_CO"], "X_CO").isApprox(Pose::Identity()));
+    // The pen is not in the default library: planned on its completed cloud in a frame standing on the
+    // table under it: z along the table's normal, the origin on the table plane (n·p + d = 0).
+    ++unknown;
+    EXPECT_NE(g["frame"].get<std::string>().find("table frame"), std::string::npos);
+    const Pose X_CO = poseFromJson(g["X_CO"], "X_CO");
+    const Eigen::Vector3d n(j["table"]["normal"][0].get<double>(), j["table"]["normal"][1].get<double>(),
+                            j["table"]["normal"][2].get<double>());
+    EXPECT_NEAR(X_CO.linear().col(2).dot(n), 1.0, 1e-9);
+    EXPECT_NEAR(n.dot(X_CO.translation()) + j["table"]["d"].get<double>(), 0.0, 1e-9);
+    EXPECT_LT((X_CO.linear().transpose() * X_CO.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-9);
   }
   EXPECT_EQ(unknown, 1);
 }

@@ -124,6 +124,22 @@ TEST(PickPlaceMotion, IsCollisionFreeWithinTheLimitsAndEndsOverTheBin) {
   EXPECT_GT(m.collision_checks, 100);
 }
 
+// The box's own surface samples as a cloud (the model an unknown object's completed cloud becomes): the
+// same grasp at the same place gets a motion as the mesh does. Its closing fingers and its bottom resting on
+// the table are measured by its points, as the validation measures a cloud, not by the octree voxels that
+// stand up to their diagonal proud of them.
+TEST(PickPlaceMotion, ACloudOfTheBoxSurfaceGetsTheMotionItsMeshGets) {
+  const auto p = plannedPick(0.05, -0.05, 0.4, 7);
+  ASSERT_TRUE(p.plan.found());
+  ASSERT_TRUE(motionOf(p, defaultCell()).planned());
+  PlannedPick cloud{ObjectModel::fromCloud("box_cloud", p.object.surfacePoints(), p.object.surfaceNormals()),
+                    p.X_WO, p.plan, p.validation};
+  ASSERT_FALSE(cloud.object.hasMesh());
+  ASSERT_GT(cloud.object.cloudVoxelSize(), 0.0);
+  const auto m = motionOf(cloud, defaultCell());
+  EXPECT_TRUE(m.planned()) << toString(m.status) << ": " << m.reason;
+}
+
 TEST(PickPlaceMotion, TheSameSeedGivesTheSameMotion) {
   const auto p = plannedPick(-0.1, 0.05, -0.7, 9);
   ASSERT_TRUE(p.plan.found());

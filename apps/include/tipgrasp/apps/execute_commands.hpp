@@ -79,16 +79,17 @@ struct PickResult {
 /// Picks `object` resting at X_WO in `arm`'s cell (not null) and drops it in the bin. `scene`: what the hand
 /// and the arm must not touch besides the cell's fixed boxes, in the object frame (the table's half-space,
 /// other objects; may be null). `others`: the other objects for the executor (may be empty). `rng` draws the
-/// planner's and the motion's random choices. `X_WO_world`: where the executor's world has the object when
-/// that differs from where the plan believes it is (X_WO: a perceived pose; the simulation runs the ground
-/// truth); default X_WO.
+/// planner's and the motion's random choices. `world_target`: the object as the executor's world has it
+/// when that differs from what the plan believes (a perceived pose, or an unknown object planned on its
+/// completed cloud, while the simulation runs the ground truth: the true model at its true pose; it must
+/// outlive the call); default `object` at X_WO.
 PickResult pickAndPlace(const learning::PlanningSession& session,
                         std::shared_ptr<const grasping::ArmGraspChecker> arm,
                         const robot_io::Executor& executor, const grasping::ObjectModel& object,
                         const grasping::Hfts& hfts, const Pose& X_WO,
                         std::shared_ptr<const grasping::SceneObstacles> scene,
                         const std::vector<robot_io::SceneObject>& others, const PickOptions& options,
-                        Rng& rng, const std::optional<Pose>& X_WO_world = std::nullopt);
+                        Rng& rng, const std::optional<robot_io::SceneObject>& world_target = std::nullopt);
 
 /// One pick in a cell as the commands run it: the object at `x_y_yaw` (x, y, yaw in W; see
 /// placementOnTable) or, without it, at seededPlacement(object, cell, placement_seed); the table as the only

@@ -108,6 +108,39 @@ struct RunOptions {
   perception::ShapeCompletionOptions completion;
 };
 
+/// What a grasp on a perceived object is planned on: a library object's model at its perceived pose
+/// (X_CO), or an unknown cluster's cloud completed by perception::completeByMirroring (as seen without
+/// RunOptions::complete_shapes) in a table frame as a catalog model stands: origin on the table under the
+/// cloud's centroid, z up along the table's normal, x horizontal away from the camera (X_CO; the camera
+/// frame itself when no table was found).
+class PlanningTarget {
+ public:
+  /// Object `k` of `perceived` (from `frame`). Throws as ObjectModel::fromCloud does for a cluster too small
+  /// to plan on.
+  PlanningTarget(const perception::PerceptionResult& perceived, std::size_t k, const perception::Frame& frame,
+                 const perception::ObjectLibrary& library, const learning::PlanningSession& session,
+                 const RunOptions& options);
+  PlanningTarget(const PlanningTarget&) = delete;
+  PlanningTarget& operator=(const PlanningTarget&) = delete;
+
+  bool unknown() const { return cloud_.has_value(); }
+  const grasping::ObjectModel& model() const { return cloud_ ? *cloud_ : *library_model_; }
+  const grasping::Hfts& hfts() const { return *hfts_; }
+  /// The model's frame in the camera frame.
+  const Pose& X_CO() const { return X_CO_; }
+  /// Unknown objects: the completion (else null).
+  const perception::CompletedShape* completed() const { return completed_ ? &*completed_ : nullptr; }
+  /// Unknown objects: per contact (object frame), whether it lies on an observed point; else null.
+  Json contactsObserved(const std::vector<Contact>& contacts) const;
+
+ private:
+  const grasping::ObjectModel* library_model_ = nullptr;
+  std::optional<perception::CompletedShape> completed_;
+  std::optional<grasping::ObjectModel> cloud_;
+  std::optional<grasping::Hfts> hfts_;
+  Pose X_CO_ = Pose::Identity();
+};
+
 /// Perceives the first frame of `source` (or options.perceive.frame), then plans a grasp on every object:
 /// library objects on their model placed at X_CO, unknown clusters on their cloud completed by mirroring
 /// ("completion", and per contact whether it is on an observed point: "contacts_observed"); the scene map

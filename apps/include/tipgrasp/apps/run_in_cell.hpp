@@ -4,9 +4,12 @@
 /// voxels) in the collision checks, the pick-and-place run in MuJoCo on the world as it really is.
 ///
 /// The simulated world: a recording's ground truth (each object's catalog model at its true pose) when the
-/// source has one, else the perceived objects at their perceived poses. A perceived object is matched to
-/// the ground-truth object of its id nearest it (its centre within RunInCellOptions::match_distance);
-/// objects moved by earlier picks stay where the simulation left them (in the bin, or wherever they fell).
+/// source has one, else the recognized objects at their perceived poses. A recognized object is matched to
+/// the ground-truth object of its id nearest it (its centre within RunInCellOptions::match_distance); an
+/// unknown one, planned on its cloud completed from the one view (PlanningTarget), to the ground-truth
+/// object of any id nearest the completed cloud's centre (within the same distance), whose true model the
+/// simulation then runs. Objects moved by earlier picks stay where the simulation left them (in the bin, or
+/// wherever they fell).
 /// Frames: W the cell's world (the recordings' world: table top z = 0, z up), C the camera. Units: metres,
 /// radians, seconds.
 
@@ -28,14 +31,22 @@ struct RunInCellOptions {
   /// Largest distance between a perceived object's centre and the ground-truth object's it is matched to,
   /// m (> 0). Default 0.05.
   double match_distance = 0.05;
+  /// The close's squeeze (grasping::MotionOptions::squeeze) for an object planned on its completed cloud,
+  /// m (≥ 0): its contacts lie up to ~1 cm off the true surface, and a fingertip whose target stops short of
+  /// the surface holds nothing (the fingers' torque limit stops them where the surface is nearer). Default
+  /// 0.004.
+  double unknown_squeeze = 0.004;
 };
 
 /// Runs the frame of `source` (RunOptions::perceive.frame, default the first) in `cell`. The camera pose is
 /// the frame's (recordings) or else the cell's X_WC. Returns the perception report with "world"
 /// ("ground_truth" or "perceived"), "picks": per perceived object {"object", "id", "status" (a
-/// PickStatus, or "unknown_object" / "not_in_world" when nothing was run), "reason", "trials", "X_WO"
-/// (perceived), "X_WO_world", "pose_error_m", "plan" {status, q1, X_OH, contacts}, "motion" {status,
-/// duration_s}, "physics", "time_s"}, and "picked": how many ended in the bin. Throws InvalidArgument for a
+/// PickStatus, or "unknown_object" (an unknown object in a perceived world) / "not_in_world" /
+/// "unplannable" when nothing was run), "reason", "trials", "X_WO" (perceived; an unknown object's table
+/// frame, PlanningTarget), "world_id", "X_WO_world", "pose_error_m" (planned
+/// centre of mass to the true one), "plan" {status, q1, X_OH, contacts}, "motion" {status, duration_s},
+/// "physics", "time_s"; unknown objects also "completion" and "contacts_observed"}, and "picked": how many
+/// ended in the bin. Throws InvalidArgument for a
 /// missing frame or a bad option.
 Json runInCell(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, std::shared_ptr<const kinematics::Cell> cell,

@@ -117,7 +117,8 @@ class ArmGraspChecker {
   /// cell's fixed boxes, the scene and (object on the table) the object, beyond arm_penetration; hand links
   /// against the fixed boxes and the scene beyond hand_penetration, and (object on the table) the object
   /// beyond `validation`'s link allowances; a carried object (X_HO_carried: the object frame in H) against
-  /// the fixed boxes and the scene beyond hand_penetration. `pair` gets "<link> vs <obstacle>".
+  /// the fixed boxes and the scene beyond hand_penetration (a cloud's beyond it plus its voxels' diagonal,
+  /// ObjectModel::cloudVoxelSize). `pair` gets "<link> vs <obstacle>".
   double motionCollision(const ObjectModel& object, const Pose& X_WO, const Eigen::VectorXd& q_arm,
                          const Eigen::VectorXd& q_hand, const std::optional<Pose>& X_HO_carried,
                          const SceneObstacles* scene, const ValidationOptions& validation,

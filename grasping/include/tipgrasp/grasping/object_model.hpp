@@ -100,6 +100,9 @@ class ObjectModel {
   /// nearest samples, over at most 2 000 samples). The validation adds it to the links' penetration
   /// allowances.
   double collisionMargin() const { return collision_margin_; }
+  /// Clouds: the voxel size of the OctoMap that stands in for the surface in collision checks (its voxels
+  /// stand up to their diagonal proud of the points), metres; 0 for meshes.
+  double cloudVoxelSize() const { return cloud_voxel_size_; }
   /// 3 × N surface points and unit outward normals, object frame.
   const Eigen::Matrix3Xd& surfacePoints() const { return *points_; }
   const Eigen::Matrix3Xd& surfaceNormals() const { return *normals_; }
@@ -128,7 +131,7 @@ class ObjectModel {
   Eigen::Vector3d com_ = Eigen::Vector3d::Zero(), bbox_min_ = Eigen::Vector3d::Zero(),
                   bbox_max_ = Eigen::Vector3d::Zero();
   double max_radius_ = 0.0;
-  double collision_margin_ = 0.0;
+  double collision_margin_ = 0.0, cloud_voxel_size_ = 0.0;
   std::optional<double> mass_;
   bool rests_flat_ = false;
   std::shared_ptr<const Eigen::Matrix3Xd> points_, normals_;

@@ -185,6 +185,10 @@ struct PlanStatistics {
   double motion_time_s = 0.0;
 };
 
+/// The plan's refusals in words, nonzero counts only: "restarts N; <validation failure> N ...; <arm check
+/// failure> N ...; <motion status> N ..." (toString of each reason).
+std::string refusalCounts(const PlanStatistics& stats);
+
 struct PlanResult {
   PlanStatus status = PlanStatus::RestartLimitReached;
   bool found() const { return status == PlanStatus::Found; }
