@@ -21,24 +21,15 @@
 #include "tipgrasp/learning/planning_session.hpp"
 #include "tipgrasp/perception/recording.hpp"
 #include "tipgrasp/perception/simulated_scenes.hpp"
+#include "unknown_scenes.hpp"
 
 using namespace tipgrasp;
 
 int main(int argc, char** argv) {
-  int scenes = 8;
-  bool complete = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--no-completion")
-      complete = false;
-    else
-      scenes = std::atoi(argv[i]);
-  }
+  bool as_seen = false;
+  const int scenes = bench::parseSceneArguments(argc, argv, "--no-completion", as_seen);
+  const bool complete = !as_seen;
   const auto catalog = grasping::ObjectCatalog::load(apps::catalogPath());
-  const std::vector<std::vector<std::string>> sets = {{"box", "jug", "cheezit"},
-                                                      {"rivella", "crayola", "glue"},
-                                                      {"toblerone", "box", "ball"},
-                                                      {"jug", "glue", "crayola", "rivella"}};
   const learning::PlanningSession session(apps::loadHand("sdh"), grasping::defaultCacheDirectory());
   // A library of one object that none of the scenes holds: every cluster is unknown.
   const auto library = apps::loadObjectLibrary({"key"}, {});
@@ -49,13 +40,9 @@ int main(int argc, char** argv) {
   int clusters = 0, found = 0, on_surface = 0;
   double plan_s = 0.0, completion_s = 0.0;
   for (int k = 0; k < scenes; ++k) {
-    const auto& names = sets[static_cast<std::size_t>(k) % sets.size()];
-    Rng rng(500 + static_cast<std::uint64_t>(k));
-    const auto scene = perception::makeTabletopScene(catalog, names, {}, rng);
-    perception::SimulatedRecordingOptions ro;
-    ro.azimuths = {-1.57 + 0.35 * (k % 3 - 1)};
-    std::filesystem::remove_all(dir);
-    const auto rec = perception::writeSimulatedRecording(dir, scene, ro, rng);
+    const auto [scene, rec] = bench::writeUnknownScene(catalog, k, dir);
+    const auto& names =
+        bench::kUnknownSceneSets[static_cast<std::size_t>(k) % bench::kUnknownSceneSets.size()];
     const Json report = apps::runSource(dir.string(), session, library, run);
     // The true surfaces in the camera frame.
     std::vector<Eigen::Matrix3Xd> truth_C;

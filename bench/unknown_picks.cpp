@@ -27,6 +27,7 @@
 #include "tipgrasp/learning/planning_session.hpp"
 #include "tipgrasp/perception/simulated_scenes.hpp"
 #include "tipgrasp/robot_io/mujoco_executor.hpp"
+#include "unknown_scenes.hpp"
 
 using namespace tipgrasp;
 
@@ -53,20 +54,10 @@ void count(Tally& t, const std::string& status, const std::string& outcome, cons
 }  // namespace
 
 int main(int argc, char** argv) {
-  int scenes = 8;
-  bool ideal = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--no-ideal")
-      ideal = false;
-    else
-      scenes = std::atoi(argv[i]);
-  }
+  bool no_ideal = false;
+  const int scenes = bench::parseSceneArguments(argc, argv, "--no-ideal", no_ideal);
+  const bool ideal = !no_ideal;
   const auto catalog = grasping::ObjectCatalog::load(apps::catalogPath());
-  const std::vector<std::vector<std::string>> sets = {{"box", "jug", "cheezit"},
-                                                      {"rivella", "crayola", "glue"},
-                                                      {"toblerone", "box", "ball"},
-                                                      {"jug", "glue", "crayola", "rivella"}};
   const auto cell = std::make_shared<const kinematics::Cell>(kinematics::loadCell(apps::defaultCellFile()));
   const learning::PlanningSession session(kinematics::HandModel::fromUrdfFile(cell->hand_urdf),
                                           grasping::defaultCacheDirectory());
@@ -83,13 +74,7 @@ int main(int argc, char** argv) {
   const auto dir = std::filesystem::temp_directory_path() / "tipgrasp_unknown_picks";
   std::map<std::string, Tally> tally;
   for (int k = 0; k < scenes; ++k) {
-    const auto& names = sets[static_cast<std::size_t>(k) % sets.size()];
-    Rng rng(500 + static_cast<std::uint64_t>(k));
-    const auto scene = perception::makeTabletopScene(catalog, names, {}, rng);
-    perception::SimulatedRecordingOptions ro;
-    ro.azimuths = {-1.57 + 0.35 * (k % 3 - 1)};
-    std::filesystem::remove_all(dir);
-    perception::writeSimulatedRecording(dir, scene, ro, rng);
+    const auto scene = bench::writeUnknownScene(catalog, k, dir).scene;
     o.run.seed = 1 + static_cast<std::uint64_t>(k);
     const Json report = apps::runInCell(dir.string(), session, library, cell, o);
     for (const auto& p : report["picks"]) {
