@@ -128,19 +128,19 @@ class CellPicker {
     succeeded = false;
     const auto& rec = perceived_.objects[k].recognition;
     Json entry{{"object", k}, {"id", rec.id}};
+    if (rec.id == "unknown" && !ground_truth_) {
+      entry["status"] = "unknown_object";
+      entry["reason"] =
+          "no model of it to simulate (the simulated world is the perceived one; a recording "
+          "with ground truth runs its true object)";
+      return entry;
+    }
     std::optional<PlanningTarget> target;
     try {
       target.emplace(perceived_, k, sf_.frame, library_, session_, o_.run);
     } catch (const Error& e) {
       entry["status"] = "unplannable";
       entry["reason"] = e.what();
-      return entry;
-    }
-    if (target->unknown() && !ground_truth_) {
-      entry["status"] = "unknown_object";
-      entry["reason"] =
-          "no model of it to simulate (the simulated world is the perceived one; a recording "
-          "with ground truth runs its true object)";
       return entry;
     }
     const grasping::ObjectModel& model = target->model();

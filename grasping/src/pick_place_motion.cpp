@@ -130,11 +130,12 @@ class MotionPlanner {
   bool collides(const Eigen::VectorXd& q_arm, const Eigen::VectorXd& q_hand, bool carried, std::string& pair,
                 double pad_squeeze = 0.0) {
     ++motion_.collision_checks;
-    ValidationOptions v = validation_;
-    v.fingertip_link_penetration += pad_squeeze;
-    return checker_.motionCollision(object_, X_WO_, q_arm, q_hand,
-                                    carried ? std::optional<Pose>(X_HO_) : std::nullopt, scene_, v,
-                                    &pair) > 0.0;
+    const std::optional<Pose> X_HO = carried ? std::optional<Pose>(X_HO_) : std::nullopt;
+    if (pad_squeeze <= 0.0)
+      return checker_.motionCollision(object_, X_WO_, q_arm, q_hand, X_HO, scene_, validation_, &pair) > 0.0;
+    ValidationOptions squeezed = validation_;  // only the close's checks copy the options
+    squeezed.fingertip_link_penetration += pad_squeeze;
+    return checker_.motionCollision(object_, X_WO_, q_arm, q_hand, X_HO, scene_, squeezed, &pair) > 0.0;
   }
 
   // A collision-free joint path from q_a to q_b (hand at q_hand): straight, else through vias. Null with
