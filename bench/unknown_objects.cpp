@@ -92,7 +92,21 @@ int main(int argc, char** argv) {
           }
           const Eigen::Vector3d centre = truth_C[best].rowwise().mean();
           const auto& axis = g["completion"]["axis"];
-          if (axis.is_null()) {
+          const auto& box = g["completion"]["box_fit"];
+          if (g["completion"]["method"] == "box") {  // the true centre's horizontal distance to the box's
+            const Eigen::Vector3d b(box["bottom_center"][0].get<double>(),
+                                    box["bottom_center"][1].get<double>(),
+                                    box["bottom_center"][2].get<double>());
+            const Eigen::Vector3d up(box["axes"][2][0].get<double>(), box["axes"][2][1].get<double>(),
+                                     box["axes"][2][2].get<double>());
+            const Eigen::Vector3d off = (centre - b) - (centre - b).dot(up) * up;
+            char note[160];
+            std::snprintf(note, sizeof note, " %s box %.0f x %.0f x %.0f mm, centre off %.0f mm",
+                          scene.objects[best].id.c_str(), 1000 * box["size_m"][0].get<double>(),
+                          1000 * box["size_m"][1].get<double>(), 1000 * box["size_m"][2].get<double>(),
+                          1000 * off.norm());
+            plane_note = note;
+          } else if (axis.is_null()) {
             plane_note = " " + scene.objects[best].id + " mirrored, centre off plane " +
                          std::to_string(
                              static_cast<int>(std::lround(1000 * (n.dot(centre) + pl["d"].get<double>())))) +

@@ -16,7 +16,7 @@ find_package(nanoflann REQUIRED)
 set(_sources
   src/camera.cpp src/cloud_io.cpp src/rgbd_io.cpp src/recording.cpp src/frame_source.cpp
   src/simulated_kinect.cpp src/simulated_scenes.cpp src/segmentation.cpp src/object_recognition.cpp
-  src/scene_map.cpp src/perceive.cpp src/shape_completion.cpp src/tracking.cpp
+  src/scene_map.cpp src/perceive.cpp src/shape_completion.cpp src/box_fit.cpp src/tracking.cpp
   src/user_models.cpp)
 if(TIPGRASP_WITH_OPENNI2)
   list(APPEND _sources src/openni2_source.cpp)

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <optional>
 
+#include "detail/box_fit.hpp"
 #include "detail/free_space.hpp"
 #include "tipgrasp/core/error.hpp"
 
@@ -177,6 +178,16 @@ void checkShapeCompletionOptions(const ShapeCompletionOptions& o) {
                 "ShapeCompletionOptions.revolution_contradicted", "in [0, 1]", o.revolution_contradicted);
   requireOption(o.revolution_arc >= 0.0 && o.revolution_arc <= 2 * std::numbers::pi,
                 "ShapeCompletionOptions.revolution_arc", "in [0, 2π] radians", o.revolution_arc);
+  requireOption(o.box_rms >= 0.0 && std::isfinite(o.box_rms), "ShapeCompletionOptions.box_rms", "m >= 0",
+                o.box_rms);
+  requireOption(o.box_top_coverage >= 0.0 && o.box_top_coverage <= 1.0,
+                "ShapeCompletionOptions.box_top_coverage", "in [0, 1]", o.box_top_coverage);
+  requireOption(o.box_contradicted >= 0.0 && o.box_contradicted <= 1.0,
+                "ShapeCompletionOptions.box_contradicted", "in [0, 1]", o.box_contradicted);
+  requireOption(o.box_sample_spacing > 0.0 && std::isfinite(o.box_sample_spacing),
+                "ShapeCompletionOptions.box_sample_spacing", "m > 0", o.box_sample_spacing);
+  requireOption(o.box_clearance > 0.0 && std::isfinite(o.box_clearance),
+                "ShapeCompletionOptions.box_clearance", "m > 0", o.box_clearance);
 }
 
 const char* toString(CompletionMethod method) {
@@ -185,6 +196,8 @@ const char* toString(CompletionMethod method) {
       return "mirrored";
     case CompletionMethod::Revolved:
       return "revolved";
+    case CompletionMethod::Box:
+      return "box";
     case CompletionMethod::Observed:
       return "observed";
   }
@@ -234,6 +247,33 @@ bool reviseAsRevolution(const Cluster& cluster, const TablePlane& table, const E
           turned(cluster.points_C.col(i), R[static_cast<std::size_t>(k)], rev.point);
       out.normals_C.col((k + 1) * n + i) = R[static_cast<std::size_t>(k)] * cluster.normals_C.col(i);
     }
+  return true;
+}
+
+// Completes `out` as a box when one explains the cluster (ShapeCompletionOptions: its surface within
+// box_rms of the points, its top seen) and the sensor contradicts its unseen faces' samples no more than
+// box_contradicted or the mirror's (within violation_slack); false otherwise.
+bool reviseAsBox(const Cluster& cluster, const TablePlane& table, const FreeSpace& free_space,
+                 double mirror_contradicted, const ShapeCompletionOptions& o, CompletedShape& out) {
+  out.box = detail::fitBox(cluster.points_C, cluster.normals_C, table);
+  if (!out.box.valid || !(out.box.rms <= o.box_rms) || out.box.top_coverage < o.box_top_coverage)
+    return false;
+  Eigen::Matrix3Xd points(3, 0), normals(3, 0);
+  detail::sampleUnseenBoxSurface(out.box, o.box_sample_spacing, cluster.points_C, o.box_clearance, points,
+                                 normals);
+  int bad = 0, scored = 0;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, points.cols() / o.scored_points);
+  for (Eigen::Index i = 0; i < points.cols(); i += stride, ++scored)
+    bad += free_space.contradicts(points.col(i), o.free_space_tolerance);
+  const double contradicted = scored > 0 ? static_cast<double>(bad) / scored : 0.0;
+  if (contradicted > std::max(mirror_contradicted + o.violation_slack, o.box_contradicted)) return false;
+  const Eigen::Index n = cluster.points_C.cols();
+  out.method = CompletionMethod::Box;
+  out.contradicted_share = contradicted;
+  out.points_C.conservativeResize(3, n + points.cols());
+  out.normals_C.conservativeResize(3, n + points.cols());
+  out.points_C.rightCols(points.cols()) = points;
+  out.normals_C.rightCols(points.cols()) = normals;
   return true;
 }
 
@@ -296,6 +336,8 @@ CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& tab
   if (options.revolution_rms > 0 &&
       reviseAsRevolution(cluster, table, scored, free_space, best.contradicted, options, out))
     return finish();
+  if (options.box_rms > 0 && reviseAsBox(cluster, table, free_space, best.contradicted, options, out))
+    return finish();
   out.method = CompletionMethod::Mirrored;
   out.contradicted_share = best.contradicted;
   const Eigen::Matrix3d reflect = Eigen::Matrix3d::Identity() - 2.0 * best.n * best.n.transpose();
@@ -321,6 +363,15 @@ Json toJson(const CompletedShape& s) {
                   {"direction", {s.axis_direction_C.x(), s.axis_direction_C.y(), s.axis_direction_C.z()}}}
            : Json(nullptr)},
       {"revolution_fit", Json{{"radial_rms_m", s.radial_rms}, {"arc_rad", s.arc}}},
+      {"box_fit", s.box.valid ? Json{{"axes",
+                                      {tipgrasp::toJson(Eigen::Vector3d(s.box.axes_C.col(0))),
+                                       tipgrasp::toJson(Eigen::Vector3d(s.box.axes_C.col(1))),
+                                       tipgrasp::toJson(Eigen::Vector3d(s.box.axes_C.col(2)))}},
+                                     {"bottom_center", tipgrasp::toJson(s.box.bottom_center_C)},
+                                     {"size_m", tipgrasp::toJson(s.box.size)},
+                                     {"rms_m", s.box.rms},
+                                     {"top_coverage", s.box.top_coverage}}
+                              : Json(nullptr)},
       {"contradicted_share", s.contradicted_share},
       {"planes_tried", s.planes_tried},
       {"time_s", s.time_s}};

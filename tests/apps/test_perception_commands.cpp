@@ -202,6 +202,50 @@ TEST(PerceptionCommands, RunPlansOnPerceivedObjectsInBothFrames) {
   EXPECT_GE(found, 2);  // of rivella, box, ball
 }
 
+// The real Kinect frames (tests/data/real): the cardboard box, nobody's model, is completed as a box and
+// grasped in both, every contact within 1 cm of the fitted box's surface (its faces, the bottom excepted)
+// and the hand above the floor.
+TEST(PerceptionCommands, RunGraspsTheRealBoxInBothRealFrames) {
+  for (const std::string name : {"frame_20121214T142256.068683.pcd", "frame_20121214T142256.332395.pcd"}) {
+    const auto r = cli("run " + std::string(TIPGRASP_TEST_DATA_DIR) + "/real/" + name + " --seed 1");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Json j = Json::parse(r.out);
+    const Eigen::Vector3d up(j["table"]["normal"][0].get<double>(), j["table"]["normal"][1].get<double>(),
+                             j["table"]["normal"][2].get<double>());
+    const double d = j["table"]["d"].get<double>();
+    int boxes = 0;
+    for (const auto& g : j["grasps"]) {
+      EXPECT_EQ(g["id"], "unknown") << name;
+      if (!g.contains("completion") || g["completion"]["method"] != "box") continue;
+      ++boxes;
+      ASSERT_EQ(g["status"], "found") << name << ": " << g["plan"]["stats"].dump();
+      const auto& box = g["completion"]["box_fit"];
+      Eigen::Matrix3d axes;
+      for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 3; ++i) axes(i, k) = box["axes"][k][i].get<double>();
+      const Eigen::Vector3d bottom(box["bottom_center"][0].get<double>(),
+                                   box["bottom_center"][1].get<double>(),
+                                   box["bottom_center"][2].get<double>());
+      const Eigen::Vector3d half(0.5 * box["size_m"][0].get<double>(), 0.5 * box["size_m"][1].get<double>(),
+                                 0.5 * box["size_m"][2].get<double>());
+      ASSERT_EQ(g["contacts_C"].size(), 3u);
+      for (const auto& c : g["contacts_C"]) {
+        const Contact c_C = contactFromJson(c, "contact");
+        const Eigen::Vector3d p = axes.transpose() * (c_C.p - bottom) - Eigen::Vector3d(0, 0, half.z());
+        const Eigen::Vector3d outside = (p.cwiseAbs() - half).cwiseMax(0.0);
+        const double to_surface =
+            outside.squaredNorm() > 0
+                ? outside.norm()
+                : std::min({half.x() - std::abs(p.x()), half.y() - std::abs(p.y()), half.z() - p.z()});
+        EXPECT_LT(to_surface, 0.01) << name;
+      }
+      const Pose X_CH = poseFromJson(g["X_CH"], "X_CH");
+      EXPECT_GT(up.dot(X_CH.translation()) + d, 0.0) << name;
+    }
+    EXPECT_EQ(boxes, 1) << name;
+  }
+}
+
 TEST(PerceptionCommands, RunKeepsObjectsOutsideTheLibraryAsClouds) {
   const auto r = cli("run " + scene("tabletop_c") + " --time-limit 0.5 --seed 2");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -2,15 +2,18 @@
 // closed laptop on its edge, a small cardboard box, chairs and boxes in the background; no catalog object):
 // the floor is found as the support plane (checked against the raw frame: the points within 2 cm of it),
 // the background beyond the workspace is cropped, the laptop and the box remain, and no cluster is claimed as
-// a catalog object.
+// a catalog object. The box is completed as a box, the same in both frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "perception_test_support.hpp"
 #include "tipgrasp/perception/cloud_io.hpp"
 #include "tipgrasp/perception/perceive.hpp"
+#include "tipgrasp/perception/shape_completion.hpp"
 
 namespace {
 
@@ -20,6 +23,7 @@ using namespace tipgrasp::perception;
 TEST(RealFrames, TheFloorTheLaptopAndTheBoxAndNoCatalogObject) {
   const auto library = ObjectLibrary::build(
       test::catalog(), {"rivella", "box", "jug", "ball", "glue", "crayola", "cheezit", "toblerone"});
+  std::vector<Eigen::Vector3d> box_sizes;  // sorted horizontal edges, then height, m
   for (const std::string name : {"frame_20121214T142256.068683.pcd", "frame_20121214T142256.332395.pcd"}) {
     const Frame frame = readCloudFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/real/" + name);
     ASSERT_TRUE(frame.organized()) << name;
@@ -50,6 +54,25 @@ TEST(RealFrames, TheFloorTheLaptopAndTheBoxAndNoCatalogObject) {
       EXPECT_GT(across, 0.1) << name;
       EXPECT_LT(across, 0.4) << name;
     }
+    // The cardboard box is completed as a box (its faces within 4 mm of the points, its top seen): one
+    // cluster of the two, the same box in both frames of the still scene.
+    int boxes = 0;
+    for (const auto& o : r.objects) {
+      const auto c = completeByMirroring(r.segmentation.clusters[o.cluster], plane, frame);
+      if (c.method != CompletionMethod::Box) continue;
+      ++boxes;
+      Eigen::Vector3d size = c.box.size;
+      std::sort(size.data(), size.data() + 2);
+      box_sizes.push_back(size);
+      EXPECT_LT(c.box.rms, 0.004) << name;
+    }
+    EXPECT_EQ(boxes, 1) << name;
+  }
+  ASSERT_EQ(box_sizes.size(), 2u);
+  EXPECT_LT((box_sizes[0] - box_sizes[1]).cwiseAbs().maxCoeff(), 0.01);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(box_sizes[0](k), 0.05) << k;
+    EXPECT_LT(box_sizes[0](k), 0.3) << k;
   }
 }
 

@@ -82,6 +82,7 @@ TEST(ShapeCompletion, MirroredShapesLieOnTheTrueSurfaceAndCoverItsUnseenSide) {
     ASSERT_FALSE(seg.clusters.empty()) << name;
     ShapeCompletionOptions mirror_only;
     mirror_only.revolution_rms = 0.0;
+    mirror_only.box_rms = 0.0;
     const auto c = completeByMirroring(largest(seg), *seg.table, s.frame, mirror_only);
     ASSERT_EQ(c.method, CompletionMethod::Mirrored) << name;
     EXPECT_EQ(c.numInferred(), c.num_observed) << name;
@@ -102,11 +103,12 @@ TEST(ShapeCompletion, MirroredShapesLieOnTheTrueSurfaceAndCoverItsUnseenSide) {
   EXPECT_GT(coverage_sum / i, 0.8);
 }
 
-// The same fifteen scenes with the revolution alternative: the round objects (bottle, jug, ball) are bodies
-// of revolution about an axis through their true centre, the boxes and the prism are mirrored; either way the
-// inferred points lie on the true surface. A revolved point is an observed one turned about the axis: its
-// height and its distance to the axis are the observed point's.
-TEST(ShapeCompletion, RoundObjectsAreRevolvedAboutTheirAxisAndBoxesMirrored) {
+// The same fifteen scenes with the primitive alternatives: the round objects (bottle, jug, ball) are bodies
+// of revolution about an axis through their true centre, the boxes are boxes (the cereal box may be
+// mirrored), the prism is mirrored; either way the inferred points lie on the true surface. A revolved point
+// is an observed one turned about the axis: its height and its distance to the axis are the observed
+// point's.
+TEST(ShapeCompletion, RoundObjectsAreRevolvedBoxesFittedAndThePrismMirrored) {
   int i = 0;
   for (const std::string& name : kSingleObjectScenes) {
     const auto s = test::renderScene({name}, 300 + i, -1.57 + 0.5 * (i % 3 - 1));
@@ -120,8 +122,15 @@ TEST(ShapeCompletion, RoundObjectsAreRevolvedAboutTheirAxisAndBoxesMirrored) {
     if (round) {
       ASSERT_EQ(c.method, CompletionMethod::Revolved) << name << " rms " << c.radial_rms << " arc " << c.arc;
     }
+    if (name == "box" || name == "crayola") {
+      EXPECT_EQ(c.method, CompletionMethod::Box)
+          << name << " rms " << c.box.rms << " top " << c.box.top_coverage;
+    }
+    if (name == "toblerone") {
+      EXPECT_EQ(c.method, CompletionMethod::Mirrored) << name;  // a prism is no box
+    }
     if (flat_sided) {
-      EXPECT_EQ(c.method, CompletionMethod::Mirrored) << name << " rms " << c.radial_rms;
+      EXPECT_NE(c.method, CompletionMethod::Revolved) << name << " rms " << c.radial_rms;
     }
     EXPECT_LT(score(s, c).inferred_error, 0.01) << name;
     if (c.method != CompletionMethod::Revolved) continue;
@@ -148,6 +157,53 @@ TEST(ShapeCompletion, RoundObjectsAreRevolvedAboutTheirAxisAndBoxesMirrored) {
   }
 }
 
+// A box completion against the simulator's truth: the fitted box's edge lengths are the true object's
+// extents along the fitted axes (within 1.5 cm: the scanned cereal box bulges, 7.2 cm deep at its widest and
+// 6.6 cm at its top, and a face is placed at its points' median), its bottom
+// on the table; every inferred point lies on the box's surface with its face's outward normal, and farther
+// than the clearance from every observed point (the box fills only what the sensor did not show).
+TEST(ShapeCompletion, ABoxCompletionHasTheTrueExtentsAndFillsOnlyTheUnseenFaces) {
+  int boxes = 0;
+  for (int i = 0; i < static_cast<int>(kSingleObjectScenes.size()); ++i) {
+    const std::string& name = kSingleObjectScenes[static_cast<std::size_t>(i)];
+    if (name != "box" && name != "crayola" && name != "cheezit") continue;
+    const auto s = test::renderScene({name}, 300 + i, -1.57 + 0.5 * (i % 3 - 1));
+    const auto seg = segmentTabletop(s.frame);
+    ASSERT_EQ(seg.status, SegmentationStatus::Ok) << name;
+    const auto& cluster = largest(seg);
+    const ShapeCompletionOptions o;
+    const auto c = completeByMirroring(cluster, *seg.table, s.frame, o);
+    if (c.method != CompletionMethod::Box) continue;
+    ++boxes;
+    const auto& box = c.box;
+    EXPECT_NEAR(seg.table->distance(box.bottom_center_C), 0.0, 1e-9) << name;
+    EXPECT_NEAR(box.axes_C.col(2).dot(seg.table->normal.normalized()), 1.0, 1e-9) << name;
+    EXPECT_LT((box.axes_C.transpose() * box.axes_C - Eigen::Matrix3d::Identity()).norm(), 1e-9) << name;
+    // The true mesh's extent along each fitted axis (camera frame).
+    const auto& so = s.scene.objects[0];
+    const Eigen::Matrix3Xd true_C = (s.X_WC.inverse() * so.X_WO) * so.mesh->vertices;
+    const Eigen::Matrix3Xd along = box.axes_C.transpose() * true_C;
+    const Eigen::Vector3d extent = along.rowwise().maxCoeff() - along.rowwise().minCoeff();
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(box.size(k), extent(k), 0.015) << name << " axis " << k;
+    const Eigen::Vector3d half = 0.5 * box.size;
+    for (Eigen::Index j = c.num_observed; j < c.points_C.cols(); ++j) {
+      const Eigen::Vector3d p_B = box.axes_C.transpose() * (c.points_C.col(j) - box.bottom_center_C) -
+                                  Eigen::Vector3d(0, 0, half.z());
+      const Eigen::Vector3d n_B = box.axes_C.transpose() * c.normals_C.col(j);
+      int k = 0;
+      n_B.cwiseAbs().maxCoeff(&k);
+      ASSERT_NEAR(std::abs(n_B(k)), 1.0, 1e-9) << name;             // a face's normal
+      ASSERT_NEAR(p_B(k) * n_B(k), half(k), 1e-9) << name;          // on that face
+      ASSERT_LE((p_B.cwiseAbs() - half).maxCoeff(), 1e-9) << name;  // within its edges
+      ASSERT_GT(n_B(2), -0.5) << name;                              // never the bottom
+      ASSERT_GE((cluster.points_C.colwise() - c.points_C.col(j)).colwise().norm().minCoeff(), o.box_clearance)
+          << name;
+    }
+    EXPECT_LT(score(s, c).inferred_error, 0.005) << name;
+  }
+  EXPECT_GE(boxes, 5);  // of the six box scenes
+}
+
 // Mirroring is a reflection: every inferred point is its observed point reflected about the plane, its
 // normal reflected with it (unit, still outward: the two sides' normals meet at the plane), and the observed
 // points are kept as they were.
@@ -156,7 +212,9 @@ TEST(ShapeCompletion, TheInferredSideIsTheObservedOneReflected) {
   const auto seg = segmentTabletop(s.frame);
   ASSERT_EQ(seg.status, SegmentationStatus::Ok);
   const auto& cluster = largest(seg);
-  const auto c = completeByMirroring(cluster, *seg.table, s.frame);
+  ShapeCompletionOptions mirror_only;
+  mirror_only.box_rms = 0.0;
+  const auto c = completeByMirroring(cluster, *seg.table, s.frame, mirror_only);
   ASSERT_EQ(c.method, CompletionMethod::Mirrored);
   ASSERT_EQ(c.num_observed, cluster.points_C.cols());
   EXPECT_EQ(c.points_C.leftCols(c.num_observed), cluster.points_C);

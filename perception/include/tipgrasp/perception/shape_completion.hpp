@@ -7,6 +7,7 @@
 /// Frames: C the camera's optical frame (x right, y down, z forward), metres. The camera is at C's origin.
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 
 #include "tipgrasp/core/json.hpp"
@@ -41,6 +42,21 @@ struct ShapeCompletionOptions {
   double revolution_rms = 0.0025;
   double revolution_arc = 1.75;
   double revolution_contradicted = 0.12;
+  /// The primitive alternative for boxes (a carton, a book on its side): a box standing on the support
+  /// plane, its edges along the side faces' normals, its extents the points' (fitBox), its unseen faces
+  /// sampled box_sample_spacing apart where no observed point lies within box_clearance. Used instead of the
+  /// mirror when the points lie within box_rms of its surface (RMS with the worst 5% left out, m; default
+  /// 0.004: the Kinect's noise at 1 m is 1.5–2 mm per face, rounded edges add to it), the sensor saw at
+  /// least box_top_coverage of its top face (default 0.75: the top's extent is the box's unseen depth; a
+  /// prism's triangle fills half of its box), and it contradicts at most box_contradicted of the unseen
+  /// faces' samples (default 0.1) or no more than the mirrored points (within violation_slack). Tried after
+  /// the revolution. Off: box_rms = 0.
+  double box_rms = 0.004;
+  double box_top_coverage = 0.75;
+  double box_contradicted = 0.1;
+  /// m, > 0. Defaults 0.004 (the segmentation's voxel) and 0.006.
+  double box_sample_spacing = 0.004;
+  double box_clearance = 0.006;
 };
 
 /// Throws InvalidArgument naming the first field outside its range.
@@ -49,10 +65,27 @@ void checkShapeCompletionOptions(const ShapeCompletionOptions& options);
 enum class CompletionMethod {
   Mirrored,  ///< mirrored about the chosen plane
   Revolved,  ///< a body of revolution about a vertical axis (a bottle, a can): the points turned about it
+  Box,       ///< a box standing on the support plane: its faces sampled where the sensor did not see them
   Observed,  ///< not completed: the frame has no pixel grid to test free space against (an unorganized cloud
              ///< without intrinsics) and the cluster stays as seen
 };
 const char* toString(CompletionMethod method);
+
+/// A box standing on the support plane, camera frame: its axes (columns: two horizontal edge directions and
+/// the support plane's up), the centre of its bottom face on the plane, and its edge lengths along those
+/// axes, m.
+struct BoxFit {
+  Eigen::Matrix3d axes_C = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d bottom_center_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  /// RMS distance of the observed points to the box's surface (its bottom excepted), the worst 5% left
+  /// out, m.
+  double rms = std::numeric_limits<double>::infinity();
+  /// Share of the top face's 1 cm cells holding an observed point of the top, in [0, 1].
+  double top_coverage = 0.0;
+  /// False when no box was fitted (too few points, or another method was chosen before it was tried).
+  bool valid = false;
+};
 
 struct CompletedShape {
   CompletionMethod method = CompletionMethod::Observed;
@@ -67,6 +100,8 @@ struct CompletedShape {
   /// the points' distance to the axis about each height band's mean, m; the arc they span, radians.
   Eigen::Vector3d axis_point_C = Eigen::Vector3d::Zero(), axis_direction_C = Eigen::Vector3d::UnitZ();
   double radial_rms = 0.0, arc = 0.0;
+  /// The box fitted to the points (used when method is Box).
+  BoxFit box;
   /// Share of the scored inferred points the sensor contradicts (it saw through them), in [0, 1].
   double contradicted_share = 0.0;
   /// Planes scored.
@@ -79,15 +114,16 @@ struct CompletedShape {
 
 /// Completes `cluster` (a segmentation cluster: points and outward normals in C) standing on `table` in
 /// `frame` (the organized frame it came from; its intrinsics, else the Kinect v1's for a 640 × 480 frame):
-/// mirrored, or revolved where a body of revolution explains it better (ShapeCompletionOptions). Throws
+/// mirrored, or revolved or a box where a body of revolution or a box explains it better
+/// (ShapeCompletionOptions). Throws
 /// InvalidArgument for an empty cluster or bad options.
 CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& table, const Frame& frame,
                                    const ShapeCompletionOptions& options = {});
 
-/// {"method", "observed_points", "inferred_points", "plane": {"normal", "d"} (camera frame), "axis"
-/// (revolved:
-/// {"point", "direction", "radial_rms_m", "arc_rad"}, else null), "contradicted_share", "planes_tried",
-/// "time_s"}
+/// {"method", "observed_points", "inferred_points", "plane": {"normal", "d"}, "axis" (revolved: {"point",
+/// "direction"}, else null), "revolution_fit": {"radial_rms_m", "arc_rad"}, "box_fit" ({"axes",
+/// "bottom_center", "size_m", "rms_m", "top_coverage"} when fitted, else null), "contradicted_share",
+/// "planes_tried", "time_s"}; camera frame.
 Json toJson(const CompletedShape& shape);
 
 }  // namespace tipgrasp::perception
