@@ -5,7 +5,8 @@
 // poses, 5 000 samples each). Prints per cluster and in total: found within the plan budget, every contact
 // within 1 cm of the true surface, plan time, completion time.
 //
-// usage: unknown_objects [SCENES=8] [--no-completion]   (env TIME_LIMIT, default 1 s)
+// usage: unknown_objects [SCENES=8] [--no-completion]   (env TIME_LIMIT, default 1 s; INFERRED_PENALTY, the
+// planner's default 0.05; SEED, default 1)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,8 +37,11 @@ int main(int argc, char** argv) {
   apps::RunOptions run;
   run.complete_shapes = complete;
   if (const char* t = std::getenv("TIME_LIMIT")) run.planner.termination.time_limit = std::atof(t);
+  if (const char* p = std::getenv("INFERRED_PENALTY"))
+    run.planner.search.inferred_contact_penalty = std::atof(p);
+  if (const char* s = std::getenv("SEED")) run.seed = std::strtoull(s, nullptr, 10);
   const auto dir = std::filesystem::temp_directory_path() / "tipgrasp_unknown_objects";
-  int clusters = 0, found = 0, on_surface = 0;
+  int clusters = 0, found = 0, on_surface = 0, contacts = 0, observed_contacts = 0;
   double plan_s = 0.0, completion_s = 0.0;
   for (int k = 0; k < scenes; ++k) {
     const auto [scene, rec] = bench::writeUnknownScene(catalog, k, dir);
@@ -59,6 +63,11 @@ int main(int argc, char** argv) {
       std::string per_contact;
       if (status == "found") {
         ++found;
+        if (g.contains("contacts_observed"))
+          for (const auto& seen : g["contacts_observed"]) {
+            ++contacts;
+            observed_contacts += seen.get<bool>();
+          }
         plan_s += g["plan"]["time_s"].get<double>();
         for (const auto& c : g["contacts_C"]) {
           const Eigen::Vector3d p(c["p"][0].get<double>(), c["p"][1].get<double>(), c["p"][2].get<double>());
@@ -132,9 +141,9 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "%s: %d clusters, grasp found %d (%.0f%%), every contact within 1 cm of the true surface %d "
-      "(%.0f%%); mean plan %.0f ms, mean completion %.1f ms\n",
+      "(%.0f%%); contacts on observed points %d of %d; mean plan %.0f ms, mean completion %.1f ms\n",
       complete ? "completed" : "as seen", clusters, found, 100.0 * found / clusters, on_surface,
-      100.0 * on_surface / clusters, found ? 1000 * plan_s / found : 0.0,
+      100.0 * on_surface / clusters, observed_contacts, contacts, found ? 1000 * plan_s / found : 0.0,
       clusters ? 1000 * completion_s / clusters : 0.0);
   std::filesystem::remove_all(dir);
   return 0;

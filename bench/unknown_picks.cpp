@@ -8,7 +8,8 @@
 // Prints per object and mode: status, the physics outcome, why; in total per mode: grasps with a planned
 // motion, lifted (the object left the table in the hand: in the bin, or lost only in the carry), in the bin.
 //
-// usage: unknown_picks [SCENES=8] [--no-ideal]   (env TIME_LIMIT, default 1 s; MAX_TRIALS, default 3)
+// usage: unknown_picks [SCENES=8] [--no-ideal]   (env TIME_LIMIT, default 1 s; MAX_TRIALS, default 3;
+// INFERRED_PENALTY, the planner's default; SEED: scene k planned with SEED + k, default 1)
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -69,13 +70,17 @@ int main(int argc, char** argv) {
   if (const char* t = std::getenv("TIME_LIMIT")) o.run.planner.termination.time_limit = std::atof(t);
   if (const char* t = std::getenv("MAX_TRIALS")) o.pick.max_trials = std::atoi(t);
   if (const char* t = std::getenv("SQUEEZE")) o.unknown_squeeze = std::atof(t);
+  if (const char* t = std::getenv("INFERRED_PENALTY"))
+    o.run.planner.search.inferred_contact_penalty = std::atof(t);
+  std::uint64_t base_seed = 1;  // scene k is planned with seed base_seed + k
+  if (const char* t = std::getenv("SEED")) base_seed = std::strtoull(t, nullptr, 10);
   apps::PickOptions pick = o.pick;
   pick.planner = o.run.planner;
   const auto dir = std::filesystem::temp_directory_path() / "tipgrasp_unknown_picks";
   std::map<std::string, Tally> tally;
   for (int k = 0; k < scenes; ++k) {
     const auto scene = bench::writeUnknownScene(catalog, k, dir).scene;
-    o.run.seed = 1 + static_cast<std::uint64_t>(k);
+    o.run.seed = base_seed + static_cast<std::uint64_t>(k);
     const Json report = apps::runInCell(dir.string(), session, library, cell, o);
     for (const auto& p : report["picks"]) {
       const std::string status = p["status"], outcome = p.contains("physics") && p["physics"].is_object()

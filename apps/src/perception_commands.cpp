@@ -310,8 +310,12 @@ PlanningTarget::PlanningTarget(const perception::PerceptionResult& perceived, st
                    : observedOnly(cluster);
   if (table) X_CO_ = tableFrameUnder(completed_->points_C, *table);
   const Pose X_OC = X_CO_.inverse();
+  grasping::ObjectModelOptions cloud_options;
+  cloud_options.observed.resize(static_cast<std::size_t>(completed_->points_C.cols()));
+  for (Eigen::Index i = 0; i < completed_->points_C.cols(); ++i)
+    cloud_options.observed[static_cast<std::size_t>(i)] = completed_->observed(i);
   cloud_ = grasping::ObjectModel::fromCloud("cluster" + std::to_string(k), X_OC * completed_->points_C,
-                                            X_OC.linear() * completed_->normals_C);
+                                            X_OC.linear() * completed_->normals_C, cloud_options);
   hfts_ = grasping::Hfts::build(*cloud_);
 }
 
@@ -326,8 +330,134 @@ Json PlanningTarget::contactsObserved(const std::vector<Contact>& contacts) cons
   return out;
 }
 
+PlannedObject planPerceivedObject(const perception::PerceptionResult& result, std::size_t k,
+                                  const perception::Frame& frame, const learning::PlanningSession& session,
+                                  const perception::ObjectLibrary& library, const RunOptions& o, Rng& rng) {
+  const auto& rec = result.objects.at(k).recognition;
+  PlannedObject out;
+  Json& g = out.report;
+  g = Json{{"object", k}, {"id", rec.id}};
+  try {
+    const PlanningTarget target(result, k, frame, library, session, o);
+    const grasping::ObjectModel* object = &target.model();
+    const Pose X_CO = target.X_CO();
+    if (target.unknown()) {
+      g["frame"] =
+          "object: the unknown object's table frame (origin on the table under its completed "
+          "cloud's centroid, z up, x away from the camera), metres";
+      g["completion"] = perception::toJson(*target.completed());
+    } else {
+      g["frame"] = "object: model file coordinates, metres";
+    }
+    grasping::PlannerOptions popts = o.planner;
+    if (o.scene_collisions && result.scene_map)
+      popts.scene.obstacles =
+          std::make_shared<grasping::SceneObstacles>(result.scene_map->obstaclesFor(k, X_CO));
+    const learning::SessionPlan plan = session.plan(*object, target.hfts(), popts, rng);
+    Json r = planReport(session, *object, plan, popts, o.seed);
+    g["status"] = r["status"];
+    g["X_CO"] = toJson(X_CO);
+    if (plan.result.found()) {
+      out.X_OH = plan.result.X_OH;
+      g["X_CH"] = toJson(Pose(X_CO * plan.result.X_OH));
+      Json contacts_C = Json::array();
+      for (const auto& c : plan.result.contacts) contacts_C.push_back(toJson(transform(X_CO, c)));
+      g["contacts_C"] = contacts_C;
+      if (target.unknown()) g["contacts_observed"] = target.contactsObserved(plan.result.contacts);
+    }
+    g["plan"] = r;
+  } catch (const Error& e) {
+    g["status"] = "unplannable";
+    g["reason"] = e.what();
+  }
+  return out;
+}
+
+namespace {
+
+// A tracked frame's grasps: each tracked object's grasp from the last detection, moved with its pose. The
+// tracker keeps the detection's library objects in their order, so the i-th tracked object is the i-th
+// library object of the detection.
+Json followGrasps(const perception::TrackingResult& tracked, const std::vector<PlannedObject>& planned,
+                  std::size_t planned_at) {
+  Json grasps = Json::array();
+  for (std::size_t i = 0; i < tracked.objects.size() && i < planned.size(); ++i) {
+    const auto& t = tracked.objects[i];
+    Json g{{"object", i},
+           {"id", t.id},
+           {"status", planned[i].report["status"]},
+           {"X_CO", toJson(t.X_CO)},
+           {"planned_at_frame", planned_at}};
+    if (planned[i].X_OH) g["X_CH"] = toJson(Pose(t.X_CO * *planned[i].X_OH));
+    grasps.push_back(g);
+  }
+  return grasps;
+}
+
+}  // namespace
+
+Json runTrackedSource(const std::string& source, const learning::PlanningSession& session,
+                      const perception::ObjectLibrary& library, const RunOptions& o) {
+  if (o.perceive.frame)
+    throw InvalidArgument(describeMismatch("run --track", "every frame of the source, no --frame",
+                                           "--frame " + std::to_string(*o.perceive.frame)));
+  auto src = open(source, o.perceive);
+  const auto* recording_source = dynamic_cast<const perception::RecordingSource*>(src.get());
+  const perception::Recording* rec = recording_source ? &recording_source->recording() : nullptr;
+  perception::PerceptionOptions detection = o.perceive.pipeline;
+  detection.build_scene_map = true;  // the plans on detection frames check the scene
+  perception::ObjectTracker tracker(library, detection, o.perceive.tracking);
+  Rng rng(o.seed);
+  std::vector<PlannedObject> planned;  // the last detection's library objects, in the tracker's order
+  std::size_t planned_at = 0;
+  Json frames = Json::array();
+  std::vector<double> tracked_ms, detected_ms, plan_ms;
+  for (std::size_t i = 0;; ++i) {
+    const auto t0 = Clock::now();
+    auto frame = src->next();
+    if (!frame) break;
+    const double read_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const auto result = tracker.update(*frame);
+    Json report = perception::toJson(result);
+    report["frame_index"] = i;
+    report["timestamp"] = frame->timestamp;
+    report["read_s"] = read_s;
+    if (result.mode == perception::TrackingResult::Mode::Detected) {
+      const auto p0 = Clock::now();
+      Json grasps = Json::array();
+      planned.clear();
+      planned_at = i;
+      for (std::size_t k = 0; k < result.detection->objects.size(); ++k) {
+        auto g = planPerceivedObject(*result.detection, k, *frame, session, library, o, rng);
+        grasps.push_back(g.report);
+        if (result.detection->objects[k].recognition.id != "unknown") planned.push_back(std::move(g));
+      }
+      report["grasps"] = grasps;
+      report["plan_s"] = std::chrono::duration<double>(Clock::now() - p0).count();
+      plan_ms.push_back(1000 * report["plan_s"].get<double>());
+      detected_ms.push_back(1000 * result.stage_seconds.back().second);
+    } else {
+      report["grasps"] = followGrasps(result, planned, planned_at);
+      tracked_ms.push_back(1000 * result.stage_seconds.back().second);
+    }
+    if (rec && !rec->objects.empty()) report["ground_truth"] = evaluateTrackedFrame(*rec, i, result, library);
+    frames.push_back(report);
+  }
+  return Json{{"source", src->describe()},
+              {"frames", frames},
+              {"scene_collisions", o.scene_collisions},
+              {"tracking",
+               {{"frames", frames.size()},
+                {"detected", detected_ms.size()},
+                {"tracked", tracked_ms.size()},
+                {"tracked_ms", medianAndMax(tracked_ms)},
+                {"detected_ms", medianAndMax(detected_ms)},
+                {"plan_ms", medianAndMax(plan_ms)}}}};
+}
+
 Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& o) {
+  if (o.perceive.track) return runTrackedSource(source, session, library, o);
   const auto sf = readSourceFrame(source, o.perceive, "run");
   perception::PerceptionOptions popt = o.perceive.pipeline;
   popt.build_scene_map = true;
@@ -337,43 +467,8 @@ Json runSource(const std::string& source, const learning::PlanningSession& sessi
   report["frame_index"] = sf.index;
   Json grasps = Json::array();
   Rng rng(o.seed);
-  for (std::size_t k = 0; k < result.objects.size(); ++k) {
-    const auto& rec = result.objects[k].recognition;
-    Json g{{"object", k}, {"id", rec.id}};
-    try {
-      const PlanningTarget target(result, k, sf.frame, library, session, o);
-      const grasping::ObjectModel* object = &target.model();
-      const Pose X_CO = target.X_CO();
-      if (target.unknown()) {
-        g["frame"] =
-            "object: the unknown object's table frame (origin on the table under its completed "
-            "cloud's centroid, z up, x away from the camera), metres";
-        g["completion"] = perception::toJson(*target.completed());
-      } else {
-        g["frame"] = "object: model file coordinates, metres";
-      }
-      grasping::PlannerOptions popts = o.planner;
-      if (o.scene_collisions && result.scene_map)
-        popts.scene.obstacles =
-            std::make_shared<grasping::SceneObstacles>(result.scene_map->obstaclesFor(k, X_CO));
-      const learning::SessionPlan plan = session.plan(*object, target.hfts(), popts, rng);
-      Json r = planReport(session, *object, plan, popts, o.seed);
-      g["status"] = r["status"];
-      g["X_CO"] = toJson(X_CO);
-      if (plan.result.found()) {
-        g["X_CH"] = toJson(Pose(X_CO * plan.result.X_OH));
-        Json contacts_C = Json::array();
-        for (const auto& c : plan.result.contacts) contacts_C.push_back(toJson(transform(X_CO, c)));
-        g["contacts_C"] = contacts_C;
-        if (target.unknown()) g["contacts_observed"] = target.contactsObserved(plan.result.contacts);
-      }
-      g["plan"] = r;
-    } catch (const Error& e) {
-      g["status"] = "unplannable";
-      g["reason"] = e.what();
-    }
-    grasps.push_back(g);
-  }
+  for (std::size_t k = 0; k < result.objects.size(); ++k)
+    grasps.push_back(planPerceivedObject(result, k, sf.frame, session, library, o, rng).report);
   report["grasps"] = grasps;
   report["scene_collisions"] = o.scene_collisions;
   return report;

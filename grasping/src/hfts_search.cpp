@@ -66,7 +66,22 @@ HftsSearch::HftsSearch(const kinematics::HandModel& hand, const ReachabilityHeur
       t0_(Clock::now()),
       contacts_(static_cast<std::size_t>(f_)),
       pool_(options.q1_bounds.pool),
-      screen_data_(hand) {}
+      screen_data_(hand) {
+  if (object.numInferredSamples() == 0 || !(options.search.inferred_contact_penalty > 0.0)) return;
+  // Inferred samples per node from prefix sums over the point order (a node's points are a contiguous range).
+  const auto& order = hfts.pointOrder();
+  std::vector<int> inferred_before(order.size() + 1, 0);
+  for (std::size_t i = 0; i < order.size(); ++i)
+    inferred_before[i + 1] = inferred_before[i] + !object.surfaceSampleObserved(order[i]);
+  for (const auto& node : hfts.nodes()) {
+    const int count = node.point_end - node.point_begin;
+    node_inferred_share_.push_back(
+        count > 0 ? static_cast<double>(inferred_before[static_cast<std::size_t>(node.point_end)] -
+                                        inferred_before[static_cast<std::size_t>(node.point_begin)]) /
+                        count
+                  : 0.0);
+  }
+}
 
 bool HftsSearch::timeLeft() const {
   return seconds(t0_, Clock::now()) < o_.termination.time_limit;
@@ -230,6 +245,17 @@ Contact HftsSearch::contactAt(int node, bool leaf) const {
               : Contact{nd.p, nd.n};
 }
 
+// Γ's penalty for `tuple`'s contacts on inferred surface: the medoid sample's flag at the leaves, the node's
+// inferred share above them, times SearchOptions::inferred_contact_penalty.
+double HftsSearch::inferredPenalty(const std::vector<int>& tuple, bool leaf) const {
+  if (node_inferred_share_.empty()) return 0.0;
+  double inferred = 0.0;
+  for (const int node : tuple)
+    inferred += leaf ? !object_.surfaceSampleObserved(hfts_.nodes()[static_cast<std::size_t>(node)].medoid)
+                     : node_inferred_share_[static_cast<std::size_t>(node)];
+  return o_.search.inferred_contact_penalty * inferred;
+}
+
 // The heuristic on the fingertip contacts in contacts_, timed and counted.
 ReachabilityEstimate HftsSearch::reachabilityOfContacts() {
   const auto a = Clock::now();
@@ -252,13 +278,14 @@ TupleEvaluation HftsSearch::evaluateContactTuple(const std::vector<int>& tuple, 
     contacts_[i] = contactAt(tuple[i], leaf);
     if (table_ && table_->normal.dot(contacts_[i].p) + table_->d < o_.scene.table_contact_clearance) return e;
   }
+  e.inferred_penalty = inferredPenalty(tuple, leaf);
   if (o_.search.alpha != 0.0 || leaf || !quality_) {
     auto est = reachabilityOfContacts();
     e.reach = est.score;
     e.q = std::move(est.q);
   }
   if (!quality_) {
-    e.gamma = e.reach;
+    e.gamma = e.reach - e.inferred_penalty;
     return e;
   }
   evaluateQuality(e, threshold, incumbent_weakest);
@@ -272,6 +299,7 @@ TupleEvaluation HftsSearch::evaluateContactTuple(const std::vector<int>& tuple, 
 void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
                                  const std::vector<Wrench>& incumbent_weakest) {
   const auto a = Clock::now();
+  const double rest = o_.search.alpha * e.reach - e.inferred_penalty;  // Γ − Q1
   const auto W = contactWrenches(contacts_, object_.centerOfMass(), o_.search.quality);
   double q1_bound = q1UpperBound(W), best_direction_bound = std::numeric_limits<double>::infinity();
   Wrench best_direction = Wrench::Zero();
@@ -288,12 +316,12 @@ void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
     }
   }
   q1_bound = std::min(q1_bound, std::max(0.0, best_direction_bound));
-  if (o_.q1_bounds.ray && threshold > kNoThreshold && q1_bound + o_.search.alpha * e.reach > threshold &&
+  if (o_.q1_bounds.ray && threshold > kNoThreshold && q1_bound + rest > threshold &&
       best_direction.squaredNorm() > 0) {
     const auto ray = q1UpperBoundAlong(W, best_direction);
     ++st_->q1_bound_rays;
     if (ray.outside) {  // not force closure: Q1 = 0 exactly
-      e.gamma = o_.search.alpha * e.reach;
+      e.gamma = rest;
       st_->q1_time_s += seconds(a, Clock::now());
       return;
     }
@@ -302,7 +330,7 @@ void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
       pool_.add(ray.direction);
     }
   }
-  const double bound = q1_bound + o_.search.alpha * e.reach;
+  const double bound = q1_bound + rest;
   if (bound <= threshold) {
     e.gamma = bound;
     e.pruned = true;
@@ -313,7 +341,7 @@ void HftsSearch::evaluateQuality(TupleEvaluation& e, double threshold,
     e.q1 = q.q1;
     e.weakest = q.weakest_directions;
     for (const auto& u : q.weakest_directions) pool_.add(u);
-    e.gamma = q.q1 + o_.search.alpha * e.reach;
+    e.gamma = q.q1 + rest;
   }
   st_->q1_time_s += seconds(a, Clock::now());
 }
@@ -370,7 +398,7 @@ void HftsSearch::assignFingertips(std::vector<int>& tuple, TupleEvaluation& e, b
     if (perm == searched) continue;
     for (int i = 0; i < f_; ++i) contacts_[i] = contactAt(perm[i], leaf);
     auto est = reachabilityOfContacts();
-    const double g = quality_ ? e.q1 + o_.search.alpha * est.score : est.score;
+    const double g = (quality_ ? e.q1 + o_.search.alpha * est.score : est.score) - e.inferred_penalty;
     if (!(g > e.gamma)) continue;
     TupleEvaluation better = e;
     better.gamma = g;

@@ -104,9 +104,14 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   const double scale = options.unit_scale * options.extra_scale;
   if (!(scale > 0))
     throw InvalidArgument(describeMismatch(where, "a positive unit scale", std::to_string(scale)));
+  if (!options.observed.empty() && options.observed.size() != static_cast<std::size_t>(points_in.cols()))
+    throw InvalidArgument(describeMismatch(
+        where, "one observed flag per point (or none)",
+        std::to_string(points_in.cols()) + " points, " + std::to_string(options.observed.size()) + " flags"));
   ObjectModel m;
   m.name_ = name;
   std::vector<Eigen::Vector3d> pts, nrm;
+  std::vector<char> seen;
   for (Eigen::Index i = 0; i < points_in.cols(); ++i) {
     if (!points_in.col(i).allFinite()) {
       ++m.repair_.invalid_points_removed;
@@ -120,6 +125,7 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
                                              n.allFinite() ? "a zero normal" : "NaN or inf in its normal"));
     pts.push_back(scale * points_in.col(i));
     nrm.push_back(n / len);
+    seen.push_back(options.observed.empty() || options.observed[static_cast<std::size_t>(i)]);
   }
   if (pts.empty())
     throw ModelError(describeMismatch(where, "at least one point with finite coordinates",
@@ -148,10 +154,14 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   for (std::size_t i = 0; i < n; ++i) std::swap(idx[i], idx[i + rng.uniformIndex(idx.size() - i)]);
   auto points = std::make_shared<Eigen::Matrix3Xd>(3, static_cast<Eigen::Index>(n));
   auto normals = std::make_shared<Eigen::Matrix3Xd>(3, static_cast<Eigen::Index>(n));
+  auto observed = std::make_shared<std::vector<char>>(n);
   for (std::size_t i = 0; i < n; ++i) {
     points->col(static_cast<Eigen::Index>(i)) = pts[idx[i]];
     normals->col(static_cast<Eigen::Index>(i)) = nrm[idx[i]];
+    (*observed)[i] = seen[idx[i]];
+    m.num_inferred_ += !seen[idx[i]];
   }
+  if (m.num_inferred_ > 0) m.observed_ = observed;
   m.points_ = points;
   m.normals_ = normals;
   m.surface_index_ = std::make_shared<const detail::SurfaceIndex>(m.points_);
@@ -416,6 +426,7 @@ Json ObjectModel::describe() const {
               {"max_radius_m", max_radius_},
               {"triangles", mesh_->numTriangles()},
               {"surface_samples", points_->cols()},
+              {"inferred_samples", num_inferred_},
               {"repair",
                {{"unreferenced_vertices_removed", repair_.unreferenced_vertices_removed},
                 {"degenerate_triangles_removed", repair_.degenerate_triangles_removed},

@@ -37,6 +37,7 @@ Json toJson(const PlannerOptions& o) {
                 {"min_candidate_gamma", finiteOrNull(s.min_candidate_gamma)},
                 {"abandon_below_min_gamma_margin", finiteOrNull(s.abandon_below_min_gamma_margin)},
                 {"restart_memory_probability", s.restart_memory_probability},
+                {"inferred_contact_penalty", s.inferred_contact_penalty},
                 {"quality", toJson(s.quality)}}},
               {"termination",
                {{"time_limit_s", o.termination.time_limit},
@@ -78,6 +79,9 @@ void checkPlannerOptions(const PlannerOptions& o) {
   requireOption(s.restart_memory_probability >= 0.0 && s.restart_memory_probability <= 1.0,
                 "PlannerOptions.search.restart_memory_probability", "a probability in [0, 1]",
                 s.restart_memory_probability);
+  requireOption(s.inferred_contact_penalty >= 0.0 && std::isfinite(s.inferred_contact_penalty),
+                "PlannerOptions.search.inferred_contact_penalty", "a finite value >= 0",
+                s.inferred_contact_penalty);
   requireOption(t.time_limit > 0.0, "PlannerOptions.termination.time_limit", "seconds > 0", t.time_limit);
   requireOption(t.max_restarts >= 0, "PlannerOptions.termination.max_restarts", ">= 0 (0: time only)",
                 t.max_restarts);

@@ -5,8 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "cli_runner.hpp"
@@ -124,6 +126,66 @@ TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {
       }
     }
   }
+  fs::remove_all(dir);
+}
+
+// `run --track` on a recording whose cereal box slides and turns: grasps are planned on the detection frame
+// and move with their objects on the tracked ones. Invariant: X_CH(f) = X_CO(f)·X_OH with X_OH of the
+// detection's plan. Ground truth: the hand in the true object frame stays where it was planned (within 1.5
+// cm and 5°: the tracker's poses are within 1 cm ADD-S). A track over every frame refuses --frame, and a
+// pick (--executor) runs on one frame.
+TEST(PerceptionCommands, RunTrackMovesEachGraspWithItsObject) {
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_run_track_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const auto sim =
+      cli("simulate-scene --objects cheezit,box --seed 4 --azimuths -1.57 --frames-per-view 5 "
+          "--move cheezit=0.1,0,0.5 --out " +
+          dir.string());
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const auto r = cli("run " + dir.string() + " --objects cheezit,box --track --seed 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["tracking"]["frames"], 5);
+  EXPECT_EQ(j["tracking"]["detected"], 1);
+  EXPECT_FALSE(j["tracking"]["plan_ms"].is_null());
+  std::ifstream in(dir / "recording.json");
+  const Json rec = Json::parse(in);
+  auto trueX_CO = [&](std::size_t f, const std::string& id) {
+    for (std::size_t k = 0; k < rec["ground_truth"]["objects"].size(); ++k)
+      if (rec["ground_truth"]["objects"][k]["id"] == id)
+        return Pose(poseFromJson(rec["frames"][f]["X_WC"], "X_WC").inverse() *
+                    poseFromJson(rec["frames"][f]["X_WO"][k], "X_WO"));
+    ADD_FAILURE() << id;
+    return Pose::Identity();
+  };
+  const auto& first = j["frames"][0];
+  ASSERT_EQ(first["mode"], "detected");
+  std::map<std::string, Pose> X_OH, X_TH;  // planned hand in the model frame and in the true object frame
+  for (const auto& g : first["grasps"]) {
+    if (g["status"] != "found") continue;
+    X_OH[g["id"]] = poseFromJson(g["plan"]["X_OH"], "X_OH");
+    X_TH[g["id"]] = trueX_CO(0, g["id"]).inverse() * poseFromJson(g["X_CH"], "X_CH");
+  }
+  ASSERT_EQ(X_OH.size(), 2u) << first["grasps"].dump();
+  int followed = 0;
+  for (std::size_t f = 1; f < 5; ++f) {
+    const auto& frame = j["frames"][f];
+    if (frame["mode"] != "tracked") continue;
+    for (const auto& g : frame["grasps"]) {
+      ASSERT_EQ(g["planned_at_frame"], 0);
+      const Pose X_CO = poseFromJson(g["X_CO"], "X_CO"), X_CH = poseFromJson(g["X_CH"], "X_CH");
+      EXPECT_TRUE(X_CH.isApprox(X_CO * X_OH.at(g["id"]), 1e-9));
+      const Pose X_TH_now = trueX_CO(f, g["id"]).inverse() * X_CH;
+      const Pose& X_TH_planned = X_TH.at(g["id"]);
+      EXPECT_LT((X_TH_now.translation() - X_TH_planned.translation()).norm(), 0.015) << g["id"] << " " << f;
+      EXPECT_LT(Eigen::AngleAxisd(X_TH_now.linear().transpose() * X_TH_planned.linear()).angle(), 0.087)
+          << g["id"] << " " << f;
+      ++followed;
+    }
+  }
+  EXPECT_GE(followed, 6);  // of 8: two objects on four frames
+  EXPECT_EQ(cli("run " + dir.string() + " --track --frame 1").code, 2);
+  EXPECT_EQ(cli("run " + dir.string() + " --track --executor sim").code, 2);
   fs::remove_all(dir);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -126,6 +127,70 @@ TEST(ObjectCloud, PlannerFindsValidatedGraspsOnACloud) {
   double deepest = 0;
   for (double d : depth) deepest = std::max(deepest, d);
   EXPECT_GT(deepest, 0.0);
+}
+
+// A box cloud whose +x half is flagged as inferred (as shape completion marks the unseen back): the flags
+// follow the samples through the subsampling and a list of the wrong length is refused; with no penalty the
+// flags change no plan (the same contacts, seed by seed); with one, the planner puts more of its contacts on
+// seen points (over twelve seeded plans), every grasp still validated.
+TEST(ObjectCloud, ThePlannerPrefersContactsOnObservedPoints) {
+  ObjectModelOptions mo;
+  mo.num_surface_samples = 6000;
+  const auto mesh = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.08, 0.06, 0.1)), mo);
+  const Eigen::Matrix3Xd& P = mesh.surfacePoints();
+  ObjectModelOptions flagged;
+  flagged.num_surface_samples = 4000;  // a seeded subset of the 6 000 points
+  for (Eigen::Index i = 0; i < P.cols(); ++i) flagged.observed.push_back(P(0, i) <= 0.0);
+  const auto cloud = ObjectModel::fromCloud("half_seen", P, mesh.surfaceNormals(), flagged);
+  ObjectModelOptions unflagged_options;
+  unflagged_options.num_surface_samples = 4000;
+  const auto unflagged = ObjectModel::fromCloud("half_seen", P, mesh.surfaceNormals(), unflagged_options);
+  Eigen::Index inferred = 0;
+  for (Eigen::Index i = 0; i < cloud.surfacePoints().cols(); ++i) {
+    EXPECT_EQ(cloud.surfaceSampleObserved(i), cloud.surfacePoints()(0, i) <= 0.0);
+    inferred += !cloud.surfaceSampleObserved(i);
+  }
+  EXPECT_EQ(cloud.numInferredSamples(), inferred);
+  EXPECT_GT(inferred, 1000);
+  EXPECT_EQ(unflagged.numInferredSamples(), 0);
+  ObjectModelOptions short_list = flagged;
+  short_list.observed.pop_back();
+  EXPECT_THROW(ObjectModel::fromCloud("short", P, mesh.surfaceNormals(), short_list), InvalidArgument);
+
+  const auto hand =
+      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
+  const kinematics::SelfCollisionChecker checker(hand);
+  const auto kd = learning::KdTreeHeuristic::build(hand, checker, {20000, 1, 10.0});
+  const GraspPlanner planner(hand, checker, *kd);
+  const auto hfts = Hfts::build(cloud);
+  auto observedContacts = [&](const PlanResult& r) {
+    int seen = 0;
+    for (const auto& c : r.contacts) seen += cloud.surfaceSampleObserved(cloud.nearestSurfaceSample(c.p));
+    return seen;
+  };
+  PlannerOptions o;
+  o.termination.time_limit = 30;
+  o.termination.max_restarts = 200;
+  int seen_without = 0, seen_with = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    o.search.inferred_contact_penalty = 0.0;
+    Rng a(seed), b(seed);
+    const auto without = planner.plan(cloud, hfts, o, a);
+    const auto same = planner.plan(unflagged, Hfts::build(unflagged), o, b);
+    ASSERT_TRUE(without.found()) << seed;
+    ASSERT_EQ(without.contacts.size(), same.contacts.size()) << seed;
+    for (std::size_t i = 0; i < without.contacts.size(); ++i)
+      EXPECT_EQ(without.contacts[i].p, same.contacts[i].p) << seed;
+    seen_without += observedContacts(without);
+    o.search.inferred_contact_penalty = 0.3;
+    Rng c(seed);
+    const auto with = planner.plan(cloud, hfts, o, c);
+    ASSERT_TRUE(with.found()) << seed;
+    EXPECT_LE(with.epsilon, o.validation.max_position_error);
+    seen_with += observedContacts(with);
+  }
+  std::printf("observed contacts of 36: without the penalty %d, with it %d\n", seen_without, seen_with);
+  EXPECT_GE(seen_with, seen_without + 6);
 }
 
 }  // namespace

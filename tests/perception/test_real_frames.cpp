@@ -1,5 +1,5 @@
 // Two real Kinect frames (tests/data/real: PCL's grabber test sequence, BSD-3-Clause; a carpeted floor, a
-// closed laptop on its edge, a small cardboard box, chairs and boxes in the background; no catalog object):
+// laptop seen from behind its open lid, a small cardboard box, chairs and boxes in the background; no catalog object):
 // the floor is found as the support plane (checked against the raw frame: the points within 2 cm of it),
 // the background beyond the workspace is cropped, the laptop and the box remain, and no cluster is claimed as
 // a catalog object. The box is completed as a box, the same in both frames.

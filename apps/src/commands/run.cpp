@@ -39,6 +39,13 @@ Command addRun(CLI::App& app) {
   run->add_option("--seed", a->run.seed, "Seed of the planner")->capture_default_str();
   run->add_option("--time-limit", a->run.planner.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
+  run->add_flag("--track", a->run.perceive.track,
+                "Every frame of the source: track the recognized objects (ICP from the last pose), plan "
+                "grasps when objects are detected, move each grasp with its object on tracked frames");
+  run->add_option("--inferred-penalty", a->run.planner.search.inferred_contact_penalty,
+                  "Unknown objects: the planner's penalty per contact on surface the completion inferred, "
+                  "in units of grasp quality (0: none)")
+      ->capture_default_str();
   run->add_flag("!--no-scene-collisions", a->run.scene_collisions,
                 "Ignore the table and the other objects when validating grasps");
   run->add_flag("!--no-completion", a->run.complete_shapes,
@@ -67,6 +74,9 @@ Command addRun(CLI::App& app) {
               printAndWrite(formatJson(runSource(a->source, session, library, a->run)), a->json_file);
               return 0;
             }
+            if (a->run.perceive.track)
+              throw InvalidArgument(describeMismatch(
+                  "run --track", "no --executor (a pick runs on one frame)", "--executor " + a->executor));
             if (a->max_trials < 1)
               throw InvalidArgument(describeMismatch("--max-trials", ">= 1", std::to_string(a->max_trials)));
             RunInCellOptions o;

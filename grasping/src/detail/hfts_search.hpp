@@ -37,6 +37,8 @@ class BoundDirections {
 struct TupleEvaluation {
   double gamma = -std::numeric_limits<double>::infinity();
   double q1 = 0, reach = 0;
+  /// Γ's penalty for contacts on inferred surface (SearchOptions::inferred_contact_penalty), Γ's units.
+  double inferred_penalty = 0;
   /// Θ_γ, the heuristic's configuration for the tuple (empty when the heuristic was not asked).
   Eigen::VectorXd q;
   /// gamma is only an upper bound (Q1 not computed): it could not beat the incumbent.
@@ -81,6 +83,7 @@ class HftsSearch {
 
   // Evaluating tuples.
   Contact contactAt(int node, bool leaf) const;
+  double inferredPenalty(const std::vector<int>& tuple, bool leaf) const;
   ReachabilityEstimate reachabilityOfContacts();
   TupleEvaluation evaluateContactTuple(const std::vector<int>& tuple, bool leaf, double threshold,
                                        const std::vector<Wrench>& incumbent_weakest);
@@ -120,6 +123,8 @@ class HftsSearch {
   /// unique across levels, so a tuple's key names its level too).
   std::unordered_map<std::uint64_t, TupleEvaluation> memo_;
   kinematics::HandData screen_data_;
+  /// Per HFTS node, the share of its samples shape completion inferred (empty: none, or no penalty).
+  std::vector<double> node_inferred_share_;
 };
 
 }  // namespace tipgrasp::grasping::detail

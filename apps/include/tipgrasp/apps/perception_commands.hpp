@@ -141,12 +141,39 @@ class PlanningTarget {
   Pose X_CO_ = Pose::Identity();
 };
 
+/// A grasp planned on one perceived object: the entry of runSource's "grasps", and the hand pose in the
+/// object frame when a grasp was found.
+struct PlannedObject {
+  Json report;
+  std::optional<Pose> X_OH;
+};
+
+/// Plans a grasp on object `k` of `result` (perceived in `frame`) as runSource does; errors of the object
+/// (a cluster too small to plan on) are reported as status "unplannable" with a "reason".
+PlannedObject planPerceivedObject(const perception::PerceptionResult& result, std::size_t k,
+                                  const perception::Frame& frame, const learning::PlanningSession& session,
+                                  const perception::ObjectLibrary& library, const RunOptions& options,
+                                  Rng& rng);
+
+/// `run --track` (options.perceive.track): every frame of `source` through the tracker
+/// (perception::ObjectTracker). On a detection frame a grasp is planned on every object, as runSource does
+/// (with the scene map); on a tracked frame each library object's grasp moves with it: X_CH = X_CO(t)·X_OH,
+/// X_OH planned at the last detection (unknown clusters are not tracked: their grasps are in the detection
+/// frames only). Returns {"source", "frames": [the tracker's report with "frame_index", "read_s", "grasps"
+/// (detection frames: runSource's entries; tracked frames: per tracked object {"object", "id", "status",
+/// "X_CO", "X_CH" (found only), "planned_at_frame"}), "plan_s" (detection frames), and for recordings with
+/// ground truth "ground_truth" (as perceive --track)], "tracking": {"frames", "detected", "tracked",
+/// "tracked_ms", "detected_ms", "plan_ms": {"median", "max"}}}. Throws InvalidArgument with
+/// options.perceive.frame set (a track runs over every frame).
+Json runTrackedSource(const std::string& source, const learning::PlanningSession& session,
+                      const perception::ObjectLibrary& library, const RunOptions& options);
+
 /// Perceives the first frame of `source` (or options.perceive.frame), then plans a grasp on every object:
 /// library objects on their model placed at X_CO, unknown clusters on their cloud completed by mirroring
 /// ("completion", and per contact whether it is on an observed point: "contacts_observed"); the scene map
 /// (table and the other objects) is in the validation. Returns the perception report with a "grasps" array:
 /// per object {"object", "id", "status", object frame (contacts, q, X_OH, ...), camera frame ("X_CH",
-/// "contacts_C")}.
+/// "contacts_C")}. With options.perceive.track: runTrackedSource.
 Json runSource(const std::string& source, const learning::PlanningSession& session,
                const perception::ObjectLibrary& library, const RunOptions& options);
 

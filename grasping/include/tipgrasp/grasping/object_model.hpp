@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tipgrasp/core/json.hpp"
 #include "tipgrasp/core/rng.hpp"
@@ -57,6 +58,10 @@ struct ObjectModelOptions {
   /// The object's mass, kg (finite, > 0), where it is known (physics uses it; without it, a density times
   /// the volume). Does not change the model's content hash. Default: unknown.
   std::optional<double> mass;
+  /// Clouds: per input point, whether a sensor saw it (true) or shape completion inferred it (false); the
+  /// planner can prefer contacts on seen points (SearchOptions::inferred_contact_penalty). Empty (default):
+  /// every point seen. Not part of the content hash (it changes no sample).
+  std::vector<bool> observed;
   /// How the object rests on a table (grasping::restingPoseOnTable): lying on its largest face (true; a bar,
   /// a book) or standing on the end of its longest axis (false; a bottle, a cereal box). Default false.
   bool rests_flat = false;
@@ -71,7 +76,8 @@ class ObjectModel {
   /// Builds from a point cloud with unit outward normals (3 × N each, file units), e.g. a segmented object
   /// seen by a depth camera. Points with NaN/inf coordinates are dropped and counted (a Kinect writes them
   /// for missing returns); a non-finite or zero normal at a valid point is refused with InvalidArgument. The
-  /// surface samples are the points (a seeded random subset if there are more than num_surface_samples);
+  /// surface samples are the points (a seeded random subset if there are more than num_surface_samples),
+  /// each keeping its options.observed flag (a flag list of another length is refused with InvalidArgument);
   /// collisions are checked against an OctoMap of the points. There is no mesh.
   static ObjectModel fromCloud(const std::string& name, const Eigen::Matrix3Xd& points,
                                const Eigen::Matrix3Xd& normals, const ObjectModelOptions& options = {});
@@ -106,6 +112,12 @@ class ObjectModel {
   /// 3 × N surface points and unit outward normals, object frame.
   const Eigen::Matrix3Xd& surfacePoints() const { return *points_; }
   const Eigen::Matrix3Xd& surfaceNormals() const { return *normals_; }
+  /// Whether surface sample i was seen by a sensor (false: inferred by shape completion; meshes: true).
+  bool surfaceSampleObserved(Eigen::Index i) const {
+    return observed_ ? (*observed_)[static_cast<std::size_t>(i)] != 0 : true;
+  }
+  /// Surface samples inferred by shape completion (0 for meshes and clouds seen whole).
+  Eigen::Index numInferredSamples() const { return num_inferred_; }
   const MeshRepairReport& repairReport() const { return repair_; }
   /// FNV-1a of the mesh (after scaling), the com and the sampling options: keys on-disk caches.
   std::uint64_t contentHash() const { return hash_; }
@@ -121,7 +133,8 @@ class ObjectModel {
                               const std::function<double(const Eigen::Vector3d&)>& depth,
                               double stop_above = std::numeric_limits<double>::infinity()) const;
 
-  /// {"name", "size_m", "com", "surface_samples", "repair": {...}}
+  /// {"name", "size_m", "com", "max_radius_m", "triangles", "surface_samples", "inferred_samples",
+  /// "repair": {...}}
   Json describe() const;
 
  private:
@@ -135,6 +148,8 @@ class ObjectModel {
   std::optional<double> mass_;
   bool rests_flat_ = false;
   std::shared_ptr<const Eigen::Matrix3Xd> points_, normals_;
+  std::shared_ptr<const std::vector<char>> observed_;  ///< per sample; null: every sample seen
+  Eigen::Index num_inferred_ = 0;
   MeshRepairReport repair_;
   std::uint64_t hash_ = 0;
   std::shared_ptr<fcl::CollisionGeometry<double>> bvh_;

@@ -68,6 +68,11 @@ struct SearchOptions {
   /// With a RestartMemory passed to plan(): probability in [0, 1] that a restart starts its level-0 climb at
   /// a tuple the memory recorded for the object instead of at random. Default 0.5.
   double restart_memory_probability = 0.5;
+  /// Γ's penalty per fingertip contact on surface that shape completion inferred rather than a sensor saw
+  /// (ObjectModel::surfaceSampleObserved): Γ −= this × the inferred share of the contact's node's samples
+  /// (the sample itself at the leaves), so that of two grasps alike the one on seen points wins (Γ's units,
+  /// ≥ 0; no effect on objects seen whole). Default 0.05.
+  double inferred_contact_penalty = 0.05;
   /// Q1 while searching: μ = 1, 4 pyramid edges (the validation and every reported Q1 use 8).
   GraspQualityOptions quality{1.0, 4};
 };
