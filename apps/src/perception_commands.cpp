@@ -172,6 +172,29 @@ Json medianAndMax(std::vector<double> ms) {
   return Json{{"median", ms[ms.size() / 2]}, {"max", ms.back()}};
 }
 
+// One frame read from a source and put through the tracker, with the tracker's report ("frame_index",
+// "timestamp", "read_s": seconds to read it).
+struct TrackedFrame {
+  TrackedFrame(perception::Frame f, perception::ObjectTracker& tracker)
+      : frame(std::move(f)), result(tracker.update(frame)), report(perception::toJson(result)) {}
+  perception::Frame frame;
+  perception::TrackingResult result;
+  Json report;
+};
+std::optional<TrackedFrame> nextTrackedFrame(perception::FrameSource& src, perception::ObjectTracker& tracker,
+                                             std::size_t index) {
+  const auto t0 = Clock::now();
+  auto frame = src.next();
+  if (!frame) return std::nullopt;
+  const double read_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::optional<TrackedFrame> out;
+  out.emplace(std::move(*frame), tracker);
+  out->report["frame_index"] = index;
+  out->report["timestamp"] = out->frame.timestamp;
+  out->report["read_s"] = read_s;
+  return out;
+}
+
 // perceiveSource with the tracker: per frame the tracker's report; a summary of the modes and times.
 Json trackSource(perception::FrameSource& src, const perception::Recording* rec,
                  const perception::ObjectLibrary& library, const PerceiveOptions& o) {
@@ -181,15 +204,10 @@ Json trackSource(perception::FrameSource& src, const perception::Recording* rec,
   Json frames = Json::array();
   std::vector<double> tracked_ms, detected_ms;
   for (std::size_t i = 0;; ++i) {
-    const auto t0 = Clock::now();
-    auto frame = src.next();
-    if (!frame) break;
-    const double read_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    const auto result = tracker.update(*frame);
-    Json report = perception::toJson(result);
-    report["frame_index"] = i;
-    report["timestamp"] = frame->timestamp;
-    report["read_s"] = read_s;
+    auto tracked = nextTrackedFrame(src, tracker, i);
+    if (!tracked) break;
+    const auto& result = tracked->result;
+    Json& report = tracked->report;
     if (rec && !rec->objects.empty()) report["ground_truth"] = evaluateTrackedFrame(*rec, i, result, library);
     const double total_ms = 1000 * result.stage_seconds.back().second;
     (result.mode == perception::TrackingResult::Mode::Tracked ? tracked_ms : detected_ms).push_back(total_ms);
@@ -413,15 +431,11 @@ Json runTrackedSource(const std::string& source, const learning::PlanningSession
   Json frames = Json::array();
   std::vector<double> tracked_ms, detected_ms, plan_ms;
   for (std::size_t i = 0;; ++i) {
-    const auto t0 = Clock::now();
-    auto frame = src->next();
-    if (!frame) break;
-    const double read_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    const auto result = tracker.update(*frame);
-    Json report = perception::toJson(result);
-    report["frame_index"] = i;
-    report["timestamp"] = frame->timestamp;
-    report["read_s"] = read_s;
+    auto tracked = nextTrackedFrame(*src, tracker, i);
+    if (!tracked) break;
+    const auto& result = tracked->result;
+    const auto* frame = &tracked->frame;
+    Json& report = tracked->report;
     if (result.mode == perception::TrackingResult::Mode::Detected) {
       const auto p0 = Clock::now();
       Json grasps = Json::array();

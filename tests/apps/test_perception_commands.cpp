@@ -92,23 +92,29 @@ TEST(PerceptionCommands, PerceiveWithACellKeepsWhatStandsOverItsTable) {
   EXPECT_NE(cli("perceive " + scene("tabletop_b") + " --cell /nonexistent/cell.json").code, 0);
 }
 
-TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {
-  const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_track_" + std::to_string(::getpid()));
+// A five-frame recording of a cereal box sliding (0.1 m/s) and turning (0.5 rad/s) past a still box, in
+// `dir` (emptied first); its recording.json.
+Json simulateMovingRecording(const fs::path& dir) {
   fs::remove_all(dir);
   const auto sim =
       cli("simulate-scene --objects cheezit,box --seed 4 --azimuths -1.57 --frames-per-view 5 "
           "--move cheezit=0.1,0,0.5 --out " +
           dir.string());
-  ASSERT_EQ(sim.code, 0) << sim.err;
+  EXPECT_EQ(sim.code, 0) << sim.err;
+  std::ifstream in(dir / "recording.json");
+  return Json::parse(in);
+}
+
+TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_track_" + std::to_string(::getpid()));
+  // Against the recording's own per-frame poses: X_CO_true = X_WC^-1 X_WO(frame).
+  const Json rec = simulateMovingRecording(dir);
   const auto r = cli("perceive " + dir.string() + " --objects cheezit,box --track");
   ASSERT_EQ(r.code, 0) << r.err;
   const Json j = Json::parse(r.out);
   EXPECT_EQ(j["tracking"]["frames"], 5);
   EXPECT_EQ(j["tracking"]["detected"], 1);
   EXPECT_EQ(j["tracking"]["tracked"], 4);
-  // Against the recording's own per-frame poses: X_CO_true = X_WC^-1 X_WO(frame).
-  std::ifstream in(dir / "recording.json");
-  const Json rec = Json::parse(in);
   const auto library = apps::loadObjectLibrary({"cheezit", "box"});
   for (std::size_t f = 0; f < 5; ++f) {
     const auto& frame = j["frames"][f];
@@ -136,20 +142,13 @@ TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {
 // pick (--executor) runs on one frame.
 TEST(PerceptionCommands, RunTrackMovesEachGraspWithItsObject) {
   const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_run_track_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  const auto sim =
-      cli("simulate-scene --objects cheezit,box --seed 4 --azimuths -1.57 --frames-per-view 5 "
-          "--move cheezit=0.1,0,0.5 --out " +
-          dir.string());
-  ASSERT_EQ(sim.code, 0) << sim.err;
+  const Json rec = simulateMovingRecording(dir);
   const auto r = cli("run " + dir.string() + " --objects cheezit,box --track --seed 3");
   ASSERT_EQ(r.code, 0) << r.err;
   const Json j = Json::parse(r.out);
   EXPECT_EQ(j["tracking"]["frames"], 5);
   EXPECT_EQ(j["tracking"]["detected"], 1);
   EXPECT_FALSE(j["tracking"]["plan_ms"].is_null());
-  std::ifstream in(dir / "recording.json");
-  const Json rec = Json::parse(in);
   auto trueX_CO = [&](std::size_t f, const std::string& id) {
     for (std::size_t k = 0; k < rec["ground_truth"]["objects"].size(); ++k)
       if (rec["ground_truth"]["objects"][k]["id"] == id)
