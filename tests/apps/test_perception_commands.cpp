@@ -143,7 +143,7 @@ TEST(PerceptionCommands, PerceiveTracksAnObjectMovingThroughARecording) {
 TEST(PerceptionCommands, RunTrackMovesEachGraspWithItsObject) {
   const auto dir = fs::temp_directory_path() / ("tipgrasp_cli_run_track_" + std::to_string(::getpid()));
   const Json rec = simulateMovingRecording(dir);
-  const auto r = cli("run " + dir.string() + " --objects cheezit,box --track --seed 3");
+  const auto r = cli("run " + dir.string() + " --objects cheezit,box --track --seed 3 --time-limit 20");
   ASSERT_EQ(r.code, 0) << r.err;
   const Json j = Json::parse(r.out);
   EXPECT_EQ(j["tracking"]["frames"], 5);
@@ -268,7 +268,9 @@ TEST(PerceptionCommands, RunPlansOnPerceivedObjectsInBothFrames) {
 // and the hand above the floor.
 TEST(PerceptionCommands, RunGraspsTheRealBoxInBothRealFrames) {
   for (const std::string name : {"frame_20121214T142256.068683.pcd", "frame_20121214T142256.332395.pcd"}) {
-    const auto r = cli("run " + std::string(TIPGRASP_TEST_DATA_DIR) + "/real/" + name + " --seed 1");
+    // A budget far above the plans' 0.02–0.5 s, so that a loaded or sanitized build is not refused by time.
+    const auto r =
+        cli("run " + std::string(TIPGRASP_TEST_DATA_DIR) + "/real/" + name + " --seed 1 --time-limit 20");
     ASSERT_EQ(r.code, 0) << r.err;
     const Json j = Json::parse(r.out);
     const Eigen::Vector3d up(j["table"]["normal"][0].get<double>(), j["table"]["normal"][1].get<double>(),
