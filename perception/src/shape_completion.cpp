@@ -45,14 +45,22 @@ double contradictedShare(const Eigen::Matrix3Xd& scored, const Plane& plane, con
 
 // The best plane of one orientation n (in the support plane, its horizontal part pointing away from the
 // camera): offsets from the middle of the points' extent along n outwards, no deeper than the cluster is
-// wide across n (an unseen side the free space does not bound stays plausible).
-Plane bestOffset(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& scored, const Eigen::Vector3d& n,
-                 const Eigen::Vector3d& up, const FreeSpace& free_space, const ShapeCompletionOptions& o,
-                 int& tried) {
+// wide across n (an unseen side the free space does not bound stays plausible). Of the planes within the
+// slack of the least contradicted share, the deepest; but for a thin object (its seen top, `top`, spans
+// along n less than thin_top_ratio of the cluster's width across n: a plate, a book or a lid standing) the
+// shallowest, as deep as its top.
+Plane bestOffset(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& top, const Eigen::Matrix3Xd& scored,
+                 const Eigen::Vector3d& n, const Eigen::Vector3d& up, const FreeSpace& free_space,
+                 const ShapeCompletionOptions& o, int& tried) {
   const Eigen::Vector3d across = up.cross(n).normalized();
   const Eigen::VectorXd s = n.transpose() * points, w = across.transpose() * points;
   const double s_min = s.minCoeff(), s_max = s.maxCoeff();
   const double width = w.maxCoeff() - w.minCoeff();
+  bool thin = false;
+  if (top.cols() >= 30) {
+    const Eigen::VectorXd t = n.transpose() * top;
+    thin = t.maxCoeff() - t.minCoeff() < o.thin_top_ratio * width;
+  }
   const double o_first = 0.5 * (s_min + s_max);
   const double o_last = std::max(o_first, s_min + std::max(width, s_max - s_min));
   std::vector<Plane> planes;
@@ -68,9 +76,10 @@ Plane bestOffset(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& scored,
   double least = 1.0;
   for (const auto& p : planes) least = std::min(least, p.contradicted);
   Plane best = planes.front();
-  best.depth = -1.0;
+  best.depth = thin ? std::numeric_limits<double>::infinity() : -1.0;
   for (const auto& p : planes)
-    if (p.contradicted <= least + o.violation_slack && p.depth > best.depth) best = p;
+    if (p.contradicted <= least + o.violation_slack && (thin ? p.depth < best.depth : p.depth > best.depth))
+      best = p;
   best.contradicted = least;  // the orientation's score: its least contradicted share
   return best;
 }
@@ -171,6 +180,8 @@ void checkShapeCompletionOptions(const ShapeCompletionOptions& o) {
                 "ShapeCompletionOptions.free_space_tolerance", "m > 0", o.free_space_tolerance);
   requireOption(o.violation_slack >= 0.0 && o.violation_slack <= 1.0,
                 "ShapeCompletionOptions.violation_slack", "in [0, 1]", o.violation_slack);
+  requireOption(o.thin_top_ratio >= 0.0 && o.thin_top_ratio <= 1.0, "ShapeCompletionOptions.thin_top_ratio",
+                "in [0, 1]", o.thin_top_ratio);
   requireOption(o.scored_points >= 10, "ShapeCompletionOptions.scored_points", ">= 10", o.scored_points);
   requireOption(o.revolution_rms >= 0.0 && std::isfinite(o.revolution_rms),
                 "ShapeCompletionOptions.revolution_rms", "m >= 0", o.revolution_rms);
@@ -310,6 +321,13 @@ CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& tab
   Eigen::Matrix3Xd scored(3, (n_points + stride - 1) / stride);
   for (Eigen::Index i = 0, k = 0; i < n_points; i += stride, ++k) scored.col(k) = cluster.points_C.col(i);
 
+  // The seen top: points whose normal is within 37° of up.
+  Eigen::Matrix3Xd top(3, n_points);
+  Eigen::Index n_top = 0;
+  for (Eigen::Index i = 0; i < n_points; ++i)
+    if (cluster.normals_C.col(i).dot(up) > 0.8) top.col(n_top++) = cluster.points_C.col(i);
+  top.conservativeResize(3, n_top);
+
   const FreeSpace free_space(frame, *intrinsics);
   std::vector<Plane> per_orientation;
   double least = std::numeric_limits<double>::infinity();
@@ -318,7 +336,7 @@ CompletedShape completeByMirroring(const Cluster& cluster, const TablePlane& tab
     const double theta = -0.5 * std::numbers::pi + std::numbers::pi * (k + 0.5) / options.orientations;
     const Eigen::Vector3d n = std::cos(theta) * view + std::sin(theta) * side;
     per_orientation.push_back(
-        bestOffset(cluster.points_C, scored, n, up, free_space, options, out.planes_tried));
+        bestOffset(cluster.points_C, top, scored, n, up, free_space, options, out.planes_tried));
     least = std::min(least, per_orientation.back().contradicted);
   }
   // Of the orientations within the slack of the least contradicted share, the one facing the camera most

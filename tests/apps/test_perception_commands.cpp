@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -16,7 +18,12 @@
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/primitive_shapes.hpp"
+#include "tipgrasp/kinematics/forward_kinematics.hpp"
+#include "tipgrasp/learning/planning_session.hpp"
 #include "tipgrasp/perception/cloud_io.hpp"
+#include "tipgrasp/perception/simulated_scenes.hpp"
 
 namespace {
 
@@ -307,6 +314,76 @@ TEST(PerceptionCommands, RunGraspsTheRealBoxInBothRealFrames) {
     }
     EXPECT_EQ(boxes, 1) << name;
   }
+}
+
+// The widest opening of the SDH between its thumb and a finger with the pads facing each other (each pad's
+// normal within 60° of the other pad, the two normals opposed), over 20 000 seeded configurations, m.
+double sdhSpan() {
+  const auto hand = apps::loadHand("sdh");
+  kinematics::HandData data(hand);
+  Rng rng(11);
+  double span = 0.0;
+  for (int s = 0; s < 20000; ++s) {
+    Eigen::VectorXd q(hand.numActuated());
+    for (int i = 0; i < hand.numActuated(); ++i)
+      q(i) = hand.lowerLimits()(i) + rng.uniform01() * (hand.upperLimits()(i) - hand.lowerLimits()(i));
+    const auto tips = kinematics::fingertipContacts(hand, q, data);
+    for (std::size_t f : {0u, 2u}) {
+      const Eigen::Vector3d d = tips[f].p - tips[1].p;
+      if (d.norm() < 1e-6) continue;
+      const Eigen::Vector3d u = d.normalized();
+      if (tips[1].n.dot(u) > 0.5 && tips[f].n.dot(-u) > 0.5) span = std::max(span, d.norm());
+    }
+  }
+  return span;
+}
+
+// An object larger than the hand's span is grasped at a part that fits: a 36 cm tray (a disk 2 cm thick)
+// standing on its rim, nobody's model, is grasped across its thickness near the rim, every contact within 1
+// cm of its true surface (the cylinder about its mesh frame's z axis). Fails if the mirror completes it
+// deeper than its seen top (the deepest plane puts its back 4.6 cm behind its front, contacts 3.6 cm off).
+TEST(PerceptionCommands, RunGraspsAnObjectLargerThanTheHandsSpanAtAPartThatFits) {
+  const double span = sdhSpan(), radius = 0.18, half_thickness = 0.01;
+  std::printf("SDH span (pads facing): %.3f m, the tray %.2f m\n", span, 2 * radius);
+  ASSERT_LT(span, 2 * radius);
+  perception::SimulatedScene scene;
+  perception::SimulatedObject tray;
+  tray.id = "tray";
+  tray.mesh = std::make_shared<TriangleMesh>(grasping::makeFrustum(radius, radius, 2 * half_thickness, 96));
+  tray.X_WO =
+      Pose(Eigen::Translation3d(0, 0, radius) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+  scene.objects.push_back(tray);
+  const auto dir = fs::temp_directory_path() / ("tipgrasp_tray_" + std::to_string(::getpid()));
+  const learning::PlanningSession session(apps::loadHand("sdh"), grasping::defaultCacheDirectory());
+  const auto library = apps::loadObjectLibrary({"rivella"});
+  apps::RunOptions o;
+  o.planner.termination.time_limit =
+      30;  // far above the plans' times: a sanitized build is not refused by time
+  int grasped = 0;
+  for (const std::uint64_t seed : {1u, 2u}) {
+    fs::remove_all(dir);
+    Rng rng(seed);
+    perception::SimulatedRecordingOptions ro;
+    ro.azimuths = {-1.57 + 0.3 * static_cast<double>(seed)};
+    const auto rec = perception::writeSimulatedRecording(dir, scene, ro, rng);
+    const Json j = apps::runSource(dir.string(), session, library, o);
+    ASSERT_EQ(j["grasps"].size(), 1u) << seed;
+    const auto& g = j["grasps"][0];
+    EXPECT_EQ(g["id"], "unknown");
+    if (g["status"] != "found") continue;
+    ++grasped;
+    const Pose X_OC = tray.X_WO.inverse() * rec.frames[0].X_WC;
+    for (const auto& c : g["contacts_C"]) {
+      const Eigen::Vector3d p = X_OC * contactFromJson(c, "contact").p;
+      const double radial = std::hypot(p.x(), p.y()) - radius, axial = std::abs(p.z()) - half_thickness;
+      const double to_surface = (radial > 0 || axial > 0)
+                                    ? std::hypot(std::max(radial, 0.0), std::max(axial, 0.0))
+                                    : std::min(-radial, -axial);
+      EXPECT_LT(to_surface, 0.01) << seed << " " << p.transpose() << " " << g["completion"].dump();
+    }
+  }
+  EXPECT_EQ(grasped, 2);
+  fs::remove_all(dir);
 }
 
 TEST(PerceptionCommands, RunKeepsObjectsOutsideTheLibraryAsClouds) {

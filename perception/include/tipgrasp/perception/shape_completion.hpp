@@ -28,6 +28,11 @@ struct ShapeCompletionOptions {
   /// Of the planes whose share of contradicted points is within this of the least, the one that makes the
   /// object deepest (its unseen side farthest from the camera) is chosen, in [0, 1]. Default 0.02.
   double violation_slack = 0.02;
+  /// ... except for a thin object standing (a plate, a book, a laptop lid): where the seen top (normals
+  /// within 37° of up, 30 points or more) spans along the plane's normal less than this share of the
+  /// cluster's width across it, the shallowest such plane is chosen (the object as deep as its top), in
+  /// [0, 1]. Default 0.3; 0: always the deepest.
+  double thin_top_ratio = 0.3;
   /// Points scored per plane: every k-th point of the cluster, this many at most (≥ 10). Default 600.
   int scored_points = 600;
   /// The primitive alternative for round objects: a body of revolution about an axis perpendicular to the
