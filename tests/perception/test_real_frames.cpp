@@ -1,8 +1,8 @@
 // Two real Kinect frames (tests/data/real: PCL's grabber test sequence, BSD-3-Clause; a carpeted floor, a
-// laptop seen from behind its open lid, a small cardboard box, chairs and boxes in the background; no catalog object):
-// the floor is found as the support plane (checked against the raw frame: the points within 2 cm of it),
-// the background beyond the workspace is cropped, the laptop and the box remain, and no cluster is claimed as
-// a catalog object. The box is completed as a box, the same in both frames.
+// laptop seen from behind its open lid, a small cardboard box, chairs and boxes in the background; no catalog
+// object): the floor is found as the support plane (checked against the raw frame: the points within 2 cm of
+// it), the background beyond the workspace is cropped, the laptop and the box remain, and no cluster is
+// claimed as a catalog object. The box is completed as a box, the same in both frames.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,6 +28,11 @@ TEST(RealFrames, TheFloorTheLaptopAndTheBoxAndNoCatalogObject) {
     const Frame frame = readCloudFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/real/" + name);
     ASSERT_TRUE(frame.organized()) << name;
     EXPECT_LT(frame.numValid(), frame.numPoints()) << name;  // a real Kinect frame has holes
+    // Its colours are kept for later steps: one RGB triple per pixel, not all black.
+    ASSERT_EQ(frame.rgb.size(), 3 * static_cast<std::size_t>(frame.numPoints())) << name;
+    EXPECT_GT(std::count_if(frame.rgb.begin(), frame.rgb.end(), [](std::uint8_t c) { return c > 0; }),
+              static_cast<std::ptrdiff_t>(frame.rgb.size() / 2))
+        << name;
     PerceptionOptions options;
     options.build_scene_map = false;
     const auto r = perceive(frame, &library, options);
