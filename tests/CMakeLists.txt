@@ -101,3 +101,8 @@ tipgrasp_add_test(test_robot_io
   SOURCES robot_io/test_mujoco_executor.cpp
   LIBS tipgrasp::robot_io tipgrasp::learning mujoco::mujoco)
 target_include_directories(test_robot_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/grasping)
+
+# The hardware drivers against their emulators over pseudo-terminals and loopback sockets the tests create.
+tipgrasp_add_test(test_drivers
+  SOURCES robot_io/test_sdh_protocol.cpp robot_io/test_sdh_hand.cpp
+  LIBS tipgrasp::robot_io Threads::Threads)
