@@ -3,10 +3,14 @@
 # (docs/design.md).
 find_package(mujoco 2.2 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(tinyxml2 REQUIRED)  # RSI's XML packets (Debian's libtinyxml2-dev, also urdfdom's parser)
 add_library(tipgrasp_robot_io
   src/drivers.cpp
   src/mjcf_scene.cpp
   src/mujoco_executor.cpp
+  src/rsi_arm.cpp
+  src/rsi_protocol.cpp
+  src/rsi_simulator.cpp
   src/sdh_emulator.cpp
   src/sdh_emulator_server.cpp
   src/sdh_hand.cpp
@@ -15,7 +19,7 @@ add_library(tipgrasp_robot_io
 add_library(tipgrasp::robot_io ALIAS tipgrasp_robot_io)
 target_include_directories(tipgrasp_robot_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_robot_io PUBLIC tipgrasp::core tipgrasp::kinematics tipgrasp::grasping Threads::Threads
-                      PRIVATE mujoco::mujoco tipgrasp_warnings)
+                      PRIVATE mujoco::mujoco tinyxml2::tinyxml2 tipgrasp_warnings)
 # GCC 12 at -O3 warns -Wrestrict inside std::string's operator+(const char*, string&&), a false positive
 # (GCC bug 105329) that the drivers' message building trips; off for this library only.
 target_compile_options(tipgrasp_robot_io PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
@@ -23,3 +27,6 @@ target_compile_options(tipgrasp_robot_io PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-r
 # The emulators as their own executables (docs/hardware.md).
 add_executable(tipgrasp-sdh-emulator tools/sdh_emulator_main.cpp)
 target_link_libraries(tipgrasp-sdh-emulator PRIVATE tipgrasp::robot_io tipgrasp_warnings)
+add_executable(tipgrasp-rsi-simulator tools/rsi_simulator_main.cpp)
+target_link_libraries(tipgrasp-rsi-simulator PRIVATE tipgrasp::robot_io tipgrasp_warnings)
+target_compile_definitions(tipgrasp-rsi-simulator PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")

@@ -12,8 +12,8 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   # Tests only: forward kinematics against a second implementation (Orocos KDL via kdl_parser).
   liborocos-kdl-dev libkdl-parser-dev
-  # Simulated execution (robot_io): MuJoCo 2.2.2.
-  libmujoco-dev
+  # Simulated execution (robot_io): MuJoCo 2.2.2. KUKA RSI's XML packets: tinyxml2 (urdfdom's parser too).
+  libmujoco-dev libtinyxml2-dev
   # Reference values (Debian's own Python, /usr/bin/python3); scikit-learn for bench/compare_sklearn.py.
   python3-numpy python3-scipy python3-sklearn
 )

@@ -23,7 +23,7 @@ enum class DriverStatus {
   OverTemperature,   ///< a motor above its temperature limit (the hand)
   Stalled,           ///< an axis that should move did not arrive within the timeout
   LimitViolation,    ///< a target or a speed beyond the joint or velocity limits: refused, nothing sent
-  EmergencyStopped,  ///< the emergency stop was taken
+  EmergencyStopped,  ///< a stop or the emergency stop ended the call
   NotConnected,      ///< the driver has no live link (never connected, or stopped after a fault)
 };
 /// "ok", "link_lost", "protocol_error", "device_error", "over_temperature", "stalled", "limit_violation",
@@ -96,7 +96,8 @@ class ArmDriver {
   /// joint limits, a speed beyond the velocity limits, or the trajectory starts away from the arm.
   virtual DriverResult follow(const kinematics::JointTrajectory& trajectory, double timeout_s) = 0;
   virtual DriverResult readState(ArmState& state) = 0;
-  /// Holds the arm where it is commanded now (the setpoint stops changing at the next cycle).
+  /// Holds the arm where it is commanded now (the setpoint stops changing at the next cycle); a follow()
+  /// under way returns EmergencyStopped. Callable from any thread.
   virtual DriverResult stop() = 0;
   /// The first fault the loop saw since connect() (Ok if none): a lost link, a malformed packet.
   virtual DriverResult health() = 0;
