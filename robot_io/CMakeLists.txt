@@ -6,6 +6,8 @@ find_package(Threads REQUIRED)
 find_package(tinyxml2 REQUIRED)  # RSI's XML packets (Debian's libtinyxml2-dev, also urdfdom's parser)
 add_library(tipgrasp_robot_io
   src/drivers.cpp
+  src/executor.cpp
+  src/hardware_executor.cpp
   src/mjcf_scene.cpp
   src/mujoco_executor.cpp
   src/rsi_arm.cpp

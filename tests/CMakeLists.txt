@@ -105,4 +105,5 @@ target_include_directories(test_robot_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gra
 # The hardware drivers against their emulators over pseudo-terminals and loopback sockets the tests create.
 tipgrasp_add_test(test_drivers
   SOURCES robot_io/test_sdh_protocol.cpp robot_io/test_sdh_hand.cpp robot_io/test_rsi.cpp
+          robot_io/test_hardware_executor.cpp
   LIBS tipgrasp::robot_io Threads::Threads)

@@ -134,34 +134,6 @@ class Simulation {
 
 }  // namespace
 
-const char* toString(ExecutionOutcome o) {
-  switch (o) {
-    case ExecutionOutcome::Succeeded:
-      return "succeeded";
-    case ExecutionOutcome::Unreachable:
-      return "unreachable";
-    case ExecutionOutcome::TippedBeforeContact:
-      return "tipped_before_contact";
-    case ExecutionOutcome::Slipped:
-      return "slipped";
-    case ExecutionOutcome::NotInBin:
-      return "not_in_bin";
-  }
-  return "unknown";
-}
-
-Json toJson(const ExecutionResult& r) {
-  return Json{{"outcome", toString(r.outcome)},
-              {"reason", r.reason},
-              {"lift_slip_m", r.lift_slip},
-              {"carry_slip_m", r.carry_slip},
-              {"push_before_contact_m", r.push_before_contact},
-              {"in_bin", r.in_bin},
-              {"final_pose", tipgrasp::toJson(r.X_WO_final)},
-              {"executed_s", r.executed_s},
-              {"wall_s", r.wall_s}};
-}
-
 void checkPhysicsOptions(const PhysicsOptions& o) {
   requireOption(o.timestep > 0.0, "PhysicsOptions.timestep", "s > 0", o.timestep);
   requireOption(o.friction >= 0.0, "PhysicsOptions.friction", ">= 0", o.friction);

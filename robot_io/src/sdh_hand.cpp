@@ -302,10 +302,10 @@ void SdhHand::failDisabled(const std::vector<double>& states) {
       throw Fault{DriverStatus::OverTemperature, "axes " + axes + " disabled; motor " + std::to_string(k) +
                                                      " at " + formatValue(t[k]) + " C (limit " +
                                                      formatValue(options_.max_temperature_c) + " C)"};
-  throw Fault{DriverStatus::DeviceError, "axes " + axes + " disabled during a move"};
+  throw Fault{DriverStatus::DeviceError, "axes " + axes + " disabled (powered off)"};
 }
 
-DriverResult SdhHand::waitForMotion(double timeout_s) {
+DriverResult SdhHand::waitForMotion(double timeout_s, const std::function<bool()>& keep_going) {
   if (!connected_) return {DriverStatus::NotConnected, describe() + ": not connected"};
   return guarded([&] {
     const auto t0 = Clock::now();
@@ -335,17 +335,18 @@ DriverResult SdhHand::waitForMotion(double timeout_s) {
                             formatValue(options_.max_temperature_c) + " C); stopped"};
           }
       }
+      if (keep_going && !keep_going())
+        throw Fault{DriverStatus::EmergencyStopped, "the wait for axes " + still + " was abandoned"};
       if (since(t0) >= timeout_s) {
         const auto pos = axisCommand("pos", std::nullopt);
         const auto target = axisCommand("p", std::nullopt);
-        exchangeAscii(sdh::formatQuery("stop"), "stop", 0);
         std::string where;
         for (int k = 0; k < sdh::kNumAxes; ++k)
           if (sdh::isMoving(*sdh::axisStateFromValue(states[k])))
             where += " axis " + std::to_string(k) + " at " + degrees(pos[k]) + " deg (target " +
                      degrees(target[k]) + ")";
-        throw Fault{DriverStatus::Stalled, "axes " + still + " still moving after " + formatValue(timeout_s) +
-                                               " s:" + where + "; stopped"};
+        throw Fault{DriverStatus::Stalled,
+                    "axes " + still + " still moving after " + formatValue(timeout_s) + " s:" + where};
       }
       std::this_thread::sleep_for(std::chrono::duration<double>(options_.poll_period_s));
     }
@@ -376,6 +377,20 @@ DriverResult SdhHand::readState(HandState& state, bool with_temperatures) {
     if (with_temperatures) {
       const auto t = temperatures();
       state.temperatures = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
+    }
+  });
+}
+
+DriverResult SdhHand::checkHealth() {
+  if (!connected_) return {DriverStatus::NotConnected, describe() + ": not connected"};
+  return guarded([&] {
+    const auto states = axisCommand("state", std::nullopt);
+    for (int k = 0; k < sdh::kNumAxes; ++k) {
+      const auto s = sdh::axisStateFromValue(states[k]);
+      if (!s)
+        throw Fault{DriverStatus::ProtocolError,
+                    "axis " + std::to_string(k) + " state " + formatValue(states[k])};
+      if (*s == sdh::AxisState::Disabled) failDisabled(states);
     }
   });
 }

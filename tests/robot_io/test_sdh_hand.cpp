@@ -7,13 +7,14 @@
 #include <chrono>
 #include <thread>
 
-#include "tipgrasp/robot_io/sdh_emulator.hpp"
+#include "emulated_devices.hpp"
 #include "tipgrasp/robot_io/sdh_hand.hpp"
 
 namespace {
 
 using namespace tipgrasp;
 using namespace tipgrasp::robot_io;
+using tipgrasp::robot_io::test::EmulatedHand;
 using Clock = std::chrono::steady_clock;
 constexpr double kDeg = M_PI / 180.0;
 
@@ -26,44 +27,6 @@ const kinematics::HandModel& sdhModel() {
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-// An emulated hand served by a thread, on a pseudo-terminal or a TCP port of 127.0.0.1.
-class EmulatedHand {
- public:
-  EmulatedHand(bool tcp, SdhEmulatorOptions options = {}) : emulator_(std::move(options)) {
-    if (tcp) {
-      listener_ = std::make_unique<TcpListener>("127.0.0.1", 0);
-      port_ = listener_->address();
-      thread_ = std::thread([this] {
-        std::unique_ptr<ByteStream> link;
-        while (!link && !stop_) link = listener_->accept(0.01);
-        if (link) why_ = serveSdh(emulator_, *link, stop_, true);
-      });
-    } else {
-      pty_ = std::make_unique<PseudoTerminal>();
-      port_ = "serial:" + pty_->slavePath();
-      master_ = pty_->takeMaster();
-      thread_ = std::thread([this] { why_ = serveSdh(emulator_, *master_, stop_, false); });
-    }
-  }
-  ~EmulatedHand() { finish(); }
-  /// Stops serving; the emulator may be inspected from then on.
-  const SdhEmulator& finish() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-    return emulator_;
-  }
-  const std::string& port() const { return port_; }
-
- private:
-  SdhEmulator emulator_;
-  std::unique_ptr<TcpListener> listener_;
-  std::unique_ptr<PseudoTerminal> pty_;
-  std::unique_ptr<ByteStream> master_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-  std::string port_, why_;
-};
 
 std::unique_ptr<SdhHand> connectHand(const std::string& port, SdhHandOptions options = {}) {
   auto hand = std::make_unique<SdhHand>(openStream(parsePortSpec(port, "test"), 1.0), sdhModel(), options);
@@ -163,7 +126,8 @@ TEST(SdhHand, AMoveWithoutPowerSaysTheAxesAreDisabled) {
   ASSERT_TRUE(hand->move(someTarget(), halfSpeed()).ok());
   const auto r = hand->waitForMotion(1.0);
   EXPECT_EQ(r.status, DriverStatus::DeviceError);
-  EXPECT_NE(r.message.find("disabled"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("disabled (powered off)"), std::string::npos) << r.message;
+  EXPECT_EQ(hand->checkHealth().status, DriverStatus::DeviceError);
 }
 
 struct FaultCase {

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -59,9 +60,14 @@ class HandDriver {
   /// LimitViolation, and nothing moves, if a target is outside the joint limits or a speed above the
   /// velocity limits. Returns once the move has started.
   virtual DriverResult move(const Eigen::VectorXd& q_target, const Eigen::VectorXd& speed) = 0;
-  /// Waits until no axis moves, at most `timeout_s`; Stalled names the axes still moving then.
-  virtual DriverResult waitForMotion(double timeout_s) = 0;
+  /// Waits until no axis moves, at most `timeout_s`; Stalled names the axes still moving then (their
+  /// targets stay: a hand closed on an object keeps pushing; the caller decides to stop). Between polls it
+  /// asks `keep_going` (if given) and returns EmergencyStopped at once when it says no.
+  virtual DriverResult waitForMotion(double timeout_s, const std::function<bool()>& keep_going = {}) = 0;
   virtual DriverResult readState(HandState& state, bool with_temperatures) = 0;
+  /// One cheap check that the hand still answers and every axis is powered (while it holds a grasp):
+  /// DeviceError or OverTemperature naming the axes that lost power.
+  virtual DriverResult checkHealth() = 0;
   /// Stops every axis where it is.
   virtual DriverResult stop() = 0;
   /// Powers every axis off, then sets the targets to the actual angles (a later power-on does not jump).
@@ -77,6 +83,14 @@ struct ArmState {
   std::uint64_t cycles = 0;   ///< packets answered since connect()
   std::uint64_t late = 0;     ///< packets answered after the cycle (or not at all)
   bool running = false;       ///< the interface is answering the controller
+};
+
+/// What one ArmDriver::follow() saw: the controller's actual angles against the trajectory.
+struct FollowTrace {
+  int cycles = 0;
+  /// The largest |actual − trajectory(t)| over the joints and the cycles, rad; the actual angle of the
+  /// packet after a reply is compared with the sample that reply sent.
+  double max_tracking_error = 0.0;
 };
 
 /// An arm's driver that streams joint positions at the controller's cycle. Implementations keep their
@@ -101,6 +115,8 @@ class ArmDriver {
   virtual DriverResult stop() = 0;
   /// The first fault the loop saw since connect() (Ok if none): a lost link, a malformed packet.
   virtual DriverResult health() = 0;
+  /// The last follow()'s trace.
+  virtual FollowTrace lastTrace() const = 0;
 };
 
 }  // namespace tipgrasp::robot_io

@@ -4,6 +4,7 @@
 /// metres, radians, seconds.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "tipgrasp/core/types.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/pick_place_motion.hpp"
+#include "tipgrasp/robot_io/drivers.hpp"
 
 namespace tipgrasp::robot_io {
 
@@ -20,8 +22,18 @@ enum class ExecutionOutcome {
   TippedBeforeContact,  ///< the object moved before the fingers had closed on it
   Slipped,              ///< the object left the hand during the lift or the carry
   NotInBin,             ///< released, but not inside the bin when it came to rest
+  /// On hardware: the motion ran to its end and the fingers closed on something (the bin is not
+  /// observed). Counts as succeeded().
+  Completed,
+  /// On hardware: the fingers closed to their targets without meeting the object; the motion stopped
+  /// after the close.
+  NothingGrasped,
+  /// On hardware: a device failed or its link was lost (ExecutionResult::hardware says which and how);
+  /// both devices were stopped.
+  DeviceFault,
 };
-/// "succeeded", "unreachable", "tipped_before_contact", "slipped", "not_in_bin".
+/// "succeeded", "unreachable", "tipped_before_contact", "slipped", "not_in_bin", "completed",
+/// "nothing_grasped", "device_fault".
 const char* toString(ExecutionOutcome outcome);
 
 /// One object of the scene the executor runs in, resting at X_WO.
@@ -50,9 +62,27 @@ struct ExecutionSnapshot {
   std::vector<Pose> X_WO;
 };
 
+/// What a hardware execution saw of its devices.
+struct HardwareReport {
+  /// The failed device, "hand" or "arm", and its driver's status; "" and Ok when none failed.
+  std::string device;
+  DriverStatus status = DriverStatus::Ok;
+  /// The segment during which it failed ("" before the first, "connect").
+  std::string segment;
+  /// After the close: an axis stopped against something (blocked, or short of its target).
+  bool grasp_detected = false;
+  /// The largest |actual − commanded| arm angle over the arm's segments, rad, and the cycles streamed.
+  double max_tracking_error = 0.0;
+  long arm_cycles = 0;
+  /// From the fault's detection until both devices were told to stop, s.
+  double stop_s = 0.0;
+};
+
 struct ExecutionResult {
   ExecutionOutcome outcome = ExecutionOutcome::Unreachable;
-  bool succeeded() const { return outcome == ExecutionOutcome::Succeeded; }
+  bool succeeded() const {
+    return outcome == ExecutionOutcome::Succeeded || outcome == ExecutionOutcome::Completed;
+  }
   std::string reason;
   /// Largest displacement of the object's centre of mass in the hand frame during the lift and during the
   /// carry to the bin, from where it was when the fingers had closed, m.
@@ -67,11 +97,13 @@ struct ExecutionResult {
   double executed_s = 0.0, wall_s = 0.0;
   /// The key instants: the start, each segment's end and the end (for scene files of what happened).
   std::vector<ExecutionSnapshot> snapshots;
+  /// Set by the hardware executor.
+  std::optional<HardwareReport> hardware;
 };
 
 Json toJson(const ExecutionResult& result);
 
-/// Runs motions. Implementations: MujocoExecutor (simulated); hardware drivers follow.
+/// Runs motions. Implementations: MujocoExecutor (simulated), HardwareExecutor (the drivers).
 class Executor {
  public:
   virtual ~Executor() = default;

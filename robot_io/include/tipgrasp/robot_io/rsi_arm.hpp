@@ -42,14 +42,6 @@ struct RsiArmOptions {
 /// Throws InvalidArgument naming the first field outside its range.
 void checkRsiArmOptions(const RsiArmOptions& options);
 
-/// What one follow() saw: the controller's actual angles against the trajectory at the same instants.
-struct FollowTrace {
-  int cycles = 0;
-  /// The largest |actual − trajectory(t)| over the joints and the cycles, rad; the actual angle of the
-  /// packet after a reply is compared with the sample that reply sent.
-  double max_tracking_error = 0.0;
-};
-
 class RsiArm : public ArmDriver {
  public:
   /// Takes the bound socket; `arm` (6 joints) must outlive the driver. Throws InvalidArgument for another
@@ -66,8 +58,7 @@ class RsiArm : public ArmDriver {
   DriverResult stop() override;
   DriverResult health() override;
 
-  /// The last follow()'s trace.
-  FollowTrace lastTrace() const;
+  FollowTrace lastTrace() const override;
   /// Each reply's latency, from the packet's arrival to the reply's send, s (since connect()).
   std::vector<double> replyLatencies() const;
   /// Ends the loop: the controller gets no more replies (its late counter stops RSI).

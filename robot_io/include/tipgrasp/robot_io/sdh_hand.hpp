@@ -63,8 +63,9 @@ class SdhHand : public HandDriver {
   std::string describe() const override;
   int numAxes() const override { return sdh::kNumAxes; }
   DriverResult move(const Eigen::VectorXd& q_target, const Eigen::VectorXd& speed) override;
-  DriverResult waitForMotion(double timeout_s) override;
+  DriverResult waitForMotion(double timeout_s, const std::function<bool()>& keep_going = {}) override;
   DriverResult readState(HandState& state, bool with_temperatures) override;
+  DriverResult checkHealth() override;
   DriverResult stop() override;
   DriverResult emergencyStop() override;
   DriverResult setPower(bool on) override;
