@@ -46,12 +46,14 @@ tipgrasp_add_test(test_kinematics
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
           apps/test_evolve_commands.cpp apps/test_plots.cpp apps/test_perception_commands.cpp apps/test_cli.cpp apps/test_readme.cpp apps/test_evolve_config.cpp
-          apps/test_execute_commands.cpp
+          apps/test_execute_commands.cpp apps/test_hardware_commands.cpp
   LIBS tipgrasp::cli tipgrasp::perception opencv_imgcodecs opencv_core)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(test_apps SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-add_dependencies(test_apps tipgrasp)
-target_compile_definitions(test_apps PRIVATE TIPGRASP_CLI="$<TARGET_FILE:tipgrasp>")
+add_dependencies(test_apps tipgrasp tipgrasp-sdh-emulator tipgrasp-rsi-simulator)
+target_compile_definitions(test_apps PRIVATE TIPGRASP_CLI="$<TARGET_FILE:tipgrasp>"
+  TIPGRASP_SDH_EMULATOR="$<TARGET_FILE:tipgrasp-sdh-emulator>"
+  TIPGRASP_RSI_SIMULATOR="$<TARGET_FILE:tipgrasp-rsi-simulator>")
 
 # Forward kinematics against a second implementation: Orocos KDL through kdl_parser (ROS-flavoured CMake config:
 # kept in its own folder so its add_definitions do not leak; C++17 as ROS headers need).

@@ -142,14 +142,14 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
 CellPick pickInCell(const learning::PlanningSession& session, std::shared_ptr<const kinematics::Cell> cell,
                     const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                     const std::optional<Eigen::VectorXd>& x_y_yaw, std::uint64_t placement_seed,
-                    const PickOptions& options, Rng& rng) {
+                    const PickOptions& options, Rng& rng, const robot_io::Executor* executor) {
   CellPick out;
   out.X_WO = x_y_yaw ? placementOnTable(object, *cell, *x_y_yaw, "--pose")
                      : seededPlacement(object, *cell, placement_seed);
   const auto arm =
       std::make_shared<const grasping::ArmGraspChecker>(cell, session.hand(), session.planner().validator());
-  const robot_io::MujocoExecutor executor(cell, session.hand());
-  out.result = pickAndPlace(session, arm, executor, object, hfts, out.X_WO,
+  const robot_io::MujocoExecutor sim(cell, session.hand());
+  out.result = pickAndPlace(session, arm, executor ? *executor : sim, object, hfts, out.X_WO,
                             grasping::tableOnlyScene(out.X_WO), {}, options, rng);
   return out;
 }

@@ -16,17 +16,11 @@ int run(int argc, char** argv) {
   CLI::App app{"tipgrasp: fingertip grasp planning for multi-fingered hands (SI units: metres, radians)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
-  const std::vector<Command> commands = {addFk(app),
-                                         addHand(app),
-                                         addQuality(app),
-                                         addPlan(app),
-                                         addDemo(app),
-                                         addEvolve(app),
-                                         addCompareEvolutions(app),
-                                         addSimulateScene(app),
-                                         addPerceive(app),
-                                         addRun(app),
-                                         addExecute(app)};
+  const std::vector<Command> commands = {
+      addFk(app),       addHand(app),   addQuality(app),           addPlan(app),
+      addDemo(app),     addEvolve(app), addCompareEvolutions(app), addSimulateScene(app),
+      addPerceive(app), addRun(app),    addExecute(app),           addHandCheck(app),
+      addArmCheck(app)};
   if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say that a subcommand is required
     std::string known;
     bool found = false;

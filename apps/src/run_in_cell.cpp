@@ -145,6 +145,7 @@ class CellPicker {
     }
     const grasping::ObjectModel& model = target->model();
     const Pose X_WO = X_WC_ * target->X_CO();
+    if (o_.executor) return pickReal(entry, k, *target, X_WO, succeeded);
     const auto in_world =
         match(world_, target->unknown() ? "" : rec.id, X_WO * model.centerOfMass(), o_.match_distance);
     if (!in_world) {
@@ -187,6 +188,24 @@ class CellPicker {
   }
 
  private:
+  // The pick on the real devices: planned and run at the perceived pose, nothing simulated.
+  Json pickReal(Json entry, std::size_t k, const PlanningTarget& target, const Pose& X_WO, bool& succeeded) {
+    std::shared_ptr<const grasping::SceneObstacles> scene =
+        o_.run.scene_collisions && perceived_.scene_map
+            ? std::make_shared<const grasping::SceneObstacles>(
+                  perceived_.scene_map->obstaclesFor(k, target.X_CO()))
+            : grasping::tableOnlyScene(X_WO);
+    PickOptions pick = pick_;
+    if (target.unknown()) pick.motion.squeeze = o_.unknown_squeeze;
+    const auto r = pickAndPlace(session_, arm_, *o_.executor, target.model(), target.hfts(), X_WO, scene, {},
+                                pick, rng_);
+    succeeded = r.status == PickStatus::Succeeded;
+    entry.update(
+        pickJson(r, X_WO, target.model(), WorldObject{target.model().name(), &target.model(), X_WO}));
+    if (target.unknown()) entry["completion"] = perception::toJson(*target.completed());
+    return entry;
+  }
+
   const learning::PlanningSession& session_;
   const perception::ObjectLibrary& library_;
   std::shared_ptr<const grasping::ArmGraspChecker> arm_;
@@ -220,7 +239,9 @@ Json runInCell(const std::string& source, const learning::PlanningSession& sessi
   Json report = perception::toJson(perceived);
   report["source"] = sf.source->describe();
   report["frame_index"] = sf.index;
-  report["world"] = sf.recording && !sf.recording->objects.empty() ? "ground_truth" : "perceived";
+  report["world"] = o.executor                                       ? "real"
+                    : sf.recording && !sf.recording->objects.empty() ? "ground_truth"
+                                                                     : "perceived";
   report["X_WC"] = toJson(X_WC);
   CellPicker picker(session, library, cell, sf, perceived, X_WC, world, o);
   Json picks = Json::array();
@@ -229,6 +250,11 @@ Json runInCell(const std::string& source, const learning::PlanningSession& sessi
     bool succeeded = false;
     picks.push_back(picker.pick(k, succeeded));
     picked += succeeded;
+    const Json& physics = picks.back().contains("physics") ? picks.back()["physics"] : Json(nullptr);
+    if (o.executor && physics.is_object() && physics.value("outcome", "") == "device_fault") {
+      report["stopped"] = physics.value("reason", "");  // no more picks after a device fault
+      break;
+    }
   }
   report["picks"] = picks;
   report["picked"] = picked;

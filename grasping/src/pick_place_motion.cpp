@@ -535,6 +535,7 @@ Json toJson(const PickPlaceMotion& m) {
               {"collision_checks", m.collision_checks},
               {"vias_tried", m.vias_tried},
               {"level_carry", m.level_carry},
+              {"q_hand_grasp", tipgrasp::toJson(m.q_hand_grasp)},
               {"time_s", m.time_s}};
 }
 

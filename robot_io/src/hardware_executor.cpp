@@ -1,5 +1,6 @@
 #include "tipgrasp/robot_io/hardware_executor.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -32,6 +33,8 @@ void checkHardwareOptions(const HardwareOptions& o) {
                 "HardwareOptions.hand_start_speed_scale", "in (0, 1]", o.hand_start_speed_scale);
   requireOption(o.arm_start_tolerance_rad > 0.0, "HardwareOptions.arm_start_tolerance_rad", "> 0 rad",
                 o.arm_start_tolerance_rad);
+  requireOption(o.return_speed_scale >= 0.0 && o.return_speed_scale <= 1.0,
+                "HardwareOptions.return_speed_scale", "in [0, 1]", o.return_speed_scale);
 }
 
 Json toJson(const HardwareOptions& o) {
@@ -40,7 +43,8 @@ Json toJson(const HardwareOptions& o) {
               {"hand_watch_period_s", o.hand_watch_period_s},
               {"grasp_detect_rad", o.grasp_detect_rad},
               {"hand_start_speed_scale", o.hand_start_speed_scale},
-              {"arm_start_tolerance_rad", o.arm_start_tolerance_rad}};
+              {"arm_start_tolerance_rad", o.arm_start_tolerance_rad},
+              {"return_speed_scale", o.return_speed_scale}};
 }
 
 HardwareExecutor::HardwareExecutor(std::shared_ptr<const kinematics::Cell> cell,
@@ -164,9 +168,17 @@ struct HardwareExecutor::Run {
     return true;
   }
 
-  /// Checks the arm is at the motion's start and brings the hand to it.
+  /// Checks the arm is at the motion's start and every arm segment within the arm driver's limits, and
+  /// brings the hand to the start.
   bool start() {
     const auto& first = request.motion->segments.front();
+    for (const auto& seg : request.motion->segments)
+      if (moves(seg.arm))
+        if (const auto why = ex.arm_->refuses(seg.arm)) {
+          segment = seg.name;
+          return fail("arm", {DriverStatus::LimitViolation, ex.arm_->describe() + ": segment " + seg.name +
+                                                                ": " + *why + "; nothing moved"});
+        }
     ArmState a;
     const auto r = ex.arm_->readState(a);
     if (!r.ok()) return fail("arm", r);
@@ -206,8 +218,28 @@ struct HardwareExecutor::Run {
       snapshot(seg.name);
     }
     in_hand = false;
+    if (!returnHome()) return;
     result.outcome = ExecutionOutcome::Completed;
     snapshot("end");
+  }
+
+  /// The arm's segments in reverse, each path run backwards: from the bin back to the motion's start.
+  bool returnHome() {
+    const double scale = ex.options_.return_speed_scale;
+    if (scale <= 0.0) return true;
+    segment = "return";
+    const auto& arm = *ex.cell_->arm;
+    const auto& segments = request.motion->segments;
+    for (auto it = segments.rbegin(); it != segments.rend(); ++it) {
+      if (!moves(it->arm)) continue;
+      auto waypoints = it->arm.path().waypoints();
+      std::reverse(waypoints.begin(), waypoints.end());
+      const kinematics::JointTrajectory back(kinematics::JointPath(waypoints), scale * arm.velocityLimits(),
+                                             scale * scale * arm.accelerationLimits());
+      if (!runArm(back)) return false;
+    }
+    snapshot("return");
+    return true;
   }
 };
 

@@ -220,13 +220,15 @@ void RsiArm::loop() {
   changed_.notify_all();
 }
 
-std::optional<std::string> RsiArm::checkTrajectory(const kinematics::JointTrajectory& tr) const {
+std::optional<std::string> RsiArm::checkTrajectory(const kinematics::JointTrajectory& tr,
+                                                   bool from_command) const {
   if (tr.path().numJoints() != rsi::kNumAxes)
     return "a trajectory of " + std::to_string(tr.path().numJoints()) + " joints, expected 6";
+  if (start_rad_.size() != rsi::kNumAxes) return "no start pose yet (not connected)";
   const Eigen::VectorXd gap = (tr.position(0.0) - q_command_).cwiseAbs();
-  if (gap.maxCoeff() > options_.start_tolerance_rad)
+  if (from_command && gap.maxCoeff() > options_.start_tolerance_rad)
     return "the trajectory starts " + degrees(gap.maxCoeff()) + " deg away from where the arm is commanded";
-  Eigen::VectorXd previous = q_command_;
+  Eigen::VectorXd previous = from_command ? q_command_ : tr.position(0.0);
   const long n = static_cast<long>(std::ceil(tr.duration() / options_.cycle_s));
   for (long i = 1; i <= n; ++i) {
     const Eigen::VectorXd q = tr.position(std::min(static_cast<double>(i) * options_.cycle_s, tr.duration()));
@@ -250,7 +252,7 @@ DriverResult RsiArm::follow(const kinematics::JointTrajectory& trajectory, doubl
   std::unique_lock<std::mutex> lock(mutex_);
   if (!fault_.ok()) return fault_;
   if (!connected_ || !running_) return {DriverStatus::NotConnected, describe() + ": not connected"};
-  if (const auto why = checkTrajectory(trajectory))
+  if (const auto why = checkTrajectory(trajectory, true))
     return {DriverStatus::LimitViolation, describe() + ": " + *why + "; nothing moved"};
   hold_ = false;  // a stop() without a fault holds until the next trajectory
   trajectory_ = trajectory;
@@ -277,6 +279,11 @@ DriverResult RsiArm::follow(const kinematics::JointTrajectory& trajectory, doubl
                 " deg from the trajectory's end " + formatValue(timeout_s) + " s after it; held"};
   }
   return DriverResult::success();
+}
+
+std::optional<std::string> RsiArm::refuses(const kinematics::JointTrajectory& trajectory) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return checkTrajectory(trajectory, false);
 }
 
 DriverResult RsiArm::readState(ArmState& state) {

@@ -133,8 +133,9 @@ std::string RsiSimulator::runCycles(const std::atomic<bool>& stop) {
     const double deadline =
         std::chrono::duration<double>(at(t0, elapsed + options_.cycle_s).time_since_epoch()).count();
     RsiCycle cycle{elapsed, ipoc, actual, awaitReply(ipoc, deadline, reply)};
+    answered_once_ |= cycle.answered;
     if (!cycle.answered) {
-      ++late_;
+      if (answered_once_ || !options_.wait_for_pc) ++late_;
     } else {
       for (int a = 0; a < rsi::kNumAxes; ++a) {
         if (std::abs(reply.correction[a]) > options_.monitor_deg) {

@@ -20,13 +20,17 @@ void onSignal(int) {
 
 const char* kUsage =
     "usage: tipgrasp-rsi-simulator --pc HOST:PORT [--cycle S] [--kr-c2] [--start A1,..,A6] [--arm URDF]\n"
-    "                              [--fault SPEC]... [--late-limit N] [--empty-first] [--duration S]\n"
+    "                              [--fault SPEC]... [--late-limit N] [--empty-first] [--wait-for-pc]\n"
+    "                              [--monitor DEG]\n"
+    "                              [--duration S]\n"
     "                              [--record FILE]\n"
     "  --pc HOST:PORT  where the PC side listens (a loopback address in tests)\n"
     "  --cycle S       0.004 (IPO_FAST, default) or 0.012 (IPO); --kr-c2: IPOC +1 per cycle\n"
     "  --start ...     the pose at RSI's start, deg (0,-90,90,0,90,0)\n"
     "  --arm URDF      the arm whose velocity limits the corrections obey (the bundled KR5)\n"
     "  --fault SPEC    drop, garble or missing, with :after=S (s after RSI's start)\n"
+    "  --wait-for-pc   count late replies only once the PC has answered once\n"
+    "  --monitor DEG   the correction monitor (AXISCORRMON), deg (90)\n"
     "  --record FILE   t,ipoc,answered,A1..A6 of every cycle\n";
 
 tipgrasp::robot_io::rsi::AxisDegrees parseAxes(const std::string& text) {
@@ -85,6 +89,10 @@ int main(int argc, char** argv) {
         o.late_limit = std::stoi(value());
       else if (k == "--empty-first")
         o.empty_first = true;
+      else if (k == "--monitor")
+        o.monitor_deg = std::stod(value());
+      else if (k == "--wait-for-pc")
+        o.wait_for_pc = true;
       else if (k == "--duration")
         o.duration_s = std::stod(value());
       else if (k == "--record")

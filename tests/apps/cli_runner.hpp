@@ -17,11 +17,13 @@ struct CliResult {
   std::string out, err;
 };
 
-inline CliResult cli(const std::string& args) {
+/// `timeout_s` > 0: killed after that long (exit code 124), so that a hang fails the test.
+inline CliResult cli(const std::string& args, int timeout_s = 0) {
   const auto dir = std::filesystem::temp_directory_path() / ("tipgrasp_cli_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const std::string cmd = std::string(TIPGRASP_CLI) + " " + args + " > " + (dir / "out").string() + " 2> " +
-                          (dir / "err").string();
+  const std::string limit = timeout_s > 0 ? "timeout -k 5 " + std::to_string(timeout_s) + " " : "";
+  const std::string cmd = limit + std::string(TIPGRASP_CLI) + " " + args + " > " + (dir / "out").string() +
+                          " 2> " + (dir / "err").string();
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -171,9 +171,9 @@ TEST(HardwareExecutor, RunsThePickAndPlaceOnTheEmulatedDevicesAsPlanned) {
   EXPECT_TRUE(o.result.succeeded());
   ASSERT_TRUE(o.result.hardware);
   EXPECT_TRUE(o.result.hardware->grasp_detected);
-  // The controller applied the arm's trajectories: its last angles are the motion's end, and every cycle
-  // the PC answered in time tracked the samples (6-digit packets).
-  const auto end = motion().segments.back().arm.position(0.0);
+  // The controller applied the arm's trajectories: its last angles are the motion's start (the arm went
+  // back the way it came), and every cycle the PC answered in time tracked the samples (6-digit packets).
+  const auto end = motion().segments.front().arm.position(0.0);
   Eigen::VectorXd last(6);
   for (int k = 0; k < 6; ++k) last[k] = o.cycles.back().actual[k] * kDeg;
   EXPECT_LT((last - end).cwiseAbs().maxCoeff(), 1e-5);
@@ -188,7 +188,7 @@ TEST(HardwareExecutor, RunsThePickAndPlaceOnTheEmulatedDevicesAsPlanned) {
   std::vector<std::string> names;
   for (const auto& s : o.result.snapshots) names.push_back(s.name);
   EXPECT_EQ(names, (std::vector<std::string>{"start", "preshape", "to_pregrasp", "approach", "close", "lift",
-                                             "to_bin", "release", "end"}));
+                                             "to_bin", "release", "return", "end"}));
 }
 
 TEST(HardwareExecutor, ACloseThatMeetsNothingStopsAfterTheClose) {

@@ -4,7 +4,10 @@
 // Bad input throws a tipgrasp::Error, which main() reports with exit code 2.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <string>
+
+#include "tipgrasp/apps/hardware_commands.hpp"
 
 namespace tipgrasp::apps::commands {
 
@@ -24,6 +27,21 @@ Command addSimulateScene(CLI::App& app);
 Command addPerceive(CLI::App& app);
 Command addRun(CLI::App& app);
 Command addExecute(CLI::App& app);
+Command addHandCheck(CLI::App& app);
+Command addArmCheck(CLI::App& app);
+
+/// --hand-port, --arm-port, --arm-cycle, --hand-binary, --connect-timeout (commands/hardware.cpp).
+void addHardwareOptions(CLI::App& cmd, HardwarePorts& ports);
+/// Throws InvalidArgument for a port the command needs and was not given, or bad driver options.
+void requireHardwarePorts(const HardwarePorts& ports, const std::string& what, bool hand, bool arm);
+/// --executor hardware: both devices connected and the executor over them (`what` names the command in
+/// messages).
+struct HardwareRig {
+  std::unique_ptr<HardwareDevices> devices;
+  std::unique_ptr<robot_io::HardwareExecutor> executor;
+};
+HardwareRig connectHardware(const HardwarePorts& ports, const std::string& what,
+                            const kinematics::HandModel& hand, std::shared_ptr<const kinematics::Cell> cell);
 
 /// Prints `text` and, unless `file` is empty, writes it there too (FileError if it cannot).
 void printAndWrite(const std::string& text, const std::string& file);

@@ -6,6 +6,7 @@
 #include "command.hpp"
 #include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/hardware_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
@@ -18,6 +19,7 @@ Command addExecute(CLI::App& app) {
     std::string cache_dir = grasping::defaultCacheDirectory().string();
     std::uint64_t seed = 1;
     PickOptions pick;
+    HardwarePorts ports;
     bool alpha_given = false, record = false;
     learning::HeuristicChoice heuristic;
   };
@@ -41,9 +43,13 @@ Command addExecute(CLI::App& app) {
   cmd->add_option("--memory", a->heuristic.memory, "Memory database (made by tipgrasp evolve)");
   cmd->add_flag("--record", a->record,
                 "Store the grasp in --memory as an experience if it succeeded in physics (with its outcome)");
-  cmd->add_option("--executor", a->executor, "Where the motion runs: sim (MuJoCo)")
-      ->check(CLI::IsMember({"sim"}))
+  cmd->add_option(
+         "--executor", a->executor,
+         "Where the motion runs: sim (MuJoCo) or hardware (the SDH and the KR5 over RSI: --hand-port, "
+         "--arm-port, --pose; docs/hardware.md)")
+      ->check(CLI::IsMember({"sim", "hardware"}))
       ->capture_default_str();
+  addHardwareOptions(*cmd, a->ports);
   cmd->add_option("--time-limit", a->pick.planner.termination.time_limit, "Budget per plan, seconds")
       ->capture_default_str();
   cmd->add_option("--max-trials", a->pick.max_trials, "Plans tried until one has a motion (>= 1)")
@@ -77,7 +83,14 @@ Command addExecute(CLI::App& app) {
             loadHand(a->hand.empty() ? cell->hand_urdf.string() : a->hand), a->cache_dir, a->heuristic);
         if (!a->alpha_given) a->pick.planner.search.alpha = learning::defaultAlpha(a->heuristic.kind);
         Rng rng(a->seed);
-        const auto [X_WO, r] = pickInCell(session, cell, obj, session.hfts(obj), pose, a->seed, a->pick, rng);
+        if (a->executor == "hardware" && !pose)
+          throw InvalidArgument(describeMismatch("execute --executor hardware",
+                                                 "--pose x,y,yaw (where the object really is)", "none"));
+        const auto rig = a->executor == "hardware"
+                             ? connectHardware(a->ports, "execute --executor hardware", session.hand(), cell)
+                             : HardwareRig{};
+        const auto [X_WO, r] = pickInCell(session, cell, obj, session.hfts(obj), pose, a->seed, a->pick, rng,
+                                          rig.executor.get());
         auto report = pickReport(session, obj, X_WO, r, a->pick, a->seed);
         if (a->record)
           report["recorded_experience"] =
@@ -93,6 +106,10 @@ Command addExecute(CLI::App& app) {
           report["frames"] = files;
         }
         printAndWrite(formatJson(report), a->json_file);
+        if (r.execution.outcome == robot_io::ExecutionOutcome::DeviceFault) {
+          std::cerr << "tipgrasp execute: stopped: " << r.execution.reason << "\n";
+          return 3;
+        }
         return r.status == PickStatus::Succeeded ? 0 : 1;
       }};
 }

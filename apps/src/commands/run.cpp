@@ -1,8 +1,10 @@
 // `tipgrasp run`: perceive a frame and plan a grasp on every object, the scene map in the collision check.
+#include <iostream>
 #include <memory>
 
 #include "command.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
+#include "tipgrasp/apps/hardware_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/apps/run_in_cell.hpp"
 #include "tipgrasp/core/error.hpp"
@@ -20,6 +22,7 @@ Command addRun(CLI::App& app) {
     RunOptions run;
     std::string executor, cell;
     int max_trials = 3;
+    HardwarePorts ports;
   };
   auto a = std::make_shared<Args>();
   auto* run = app.add_subcommand(
@@ -55,8 +58,10 @@ Command addRun(CLI::App& app) {
   run->add_option(
          "--executor", a->executor,
          "Pick every recognized object with the cell's arm: sim (planned on the perceived pose, run in "
-         "MuJoCo on the recording's ground truth, else on the perceived world)")
-      ->check(CLI::IsMember({"sim"}));
+         "MuJoCo on the recording's ground truth, else on the perceived world) or hardware (the real cell: "
+         "--hand-port, --arm-port; docs/hardware.md)")
+      ->check(CLI::IsMember({"sim", "hardware"}));
+  addHardwareOptions(*run, a->ports);
   run->add_option("--cell", a->cell,
                   "Cell file: keep only what stands over its table; with --executor, the cell picked in "
                   "(default: the bundled KR5 cell with --executor, else no cell)");
@@ -85,8 +90,16 @@ Command addRun(CLI::App& app) {
             const auto cell = std::make_shared<const kinematics::Cell>(
                 kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell)));
             o.run.perceive.pipeline.segmentation.workspace = cellWorkspace(*cell);
+            const auto rig = a->executor == "hardware"
+                                 ? connectHardware(a->ports, "run --executor hardware", session.hand(), cell)
+                                 : HardwareRig{};
+            o.executor = rig.executor.get();
             const auto report = runInCell(a->source, session, library, cell, o);
             printAndWrite(formatJson(report), a->json_file);
+            if (report.contains("stopped")) {
+              std::cerr << "tipgrasp run: stopped: " << report["stopped"].get<std::string>() << "\n";
+              return 3;
+            }
             return report["picked"].get<std::size_t>() == report["picks"].size() ? 0 : 1;
           }};
 }

@@ -93,8 +93,9 @@ PickResult pickAndPlace(const learning::PlanningSession& session,
 
 /// One pick in a cell as the commands run it: the object at `x_y_yaw` (x, y, yaw in W; see
 /// placementOnTable) or, without it, at seededPlacement(object, cell, placement_seed); the table as the only
-/// obstacle; the arm checked with the session's hand and validator; the motion run in MuJoCo
-/// (robot_io::MujocoExecutor); the planner's and the motion's random choices from `rng`.
+/// obstacle; the arm checked with the session's hand and validator; the motion run by `executor`, or in
+/// MuJoCo (robot_io::MujocoExecutor) when it is null; the planner's and the motion's random choices from
+/// `rng`.
 struct CellPick {
   Pose X_WO = Pose::Identity();
   PickResult result;
@@ -102,7 +103,7 @@ struct CellPick {
 CellPick pickInCell(const learning::PlanningSession& session, std::shared_ptr<const kinematics::Cell> cell,
                     const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                     const std::optional<Eigen::VectorXd>& x_y_yaw, std::uint64_t placement_seed,
-                    const PickOptions& options, Rng& rng);
+                    const PickOptions& options, Rng& rng, const robot_io::Executor* executor = nullptr);
 
 /// The JSON of `tipgrasp execute` (docs/cli.md "execute"): status, reason, trials, plan (planReport),
 /// q_arm, motion {status, duration_s, waypoints, segments}, physics (the executor's result), time_s {plan,

@@ -36,6 +36,11 @@ struct RunInCellOptions {
   /// the surface holds nothing (the fingers' torque limit stops them where the surface is nearer). Default
   /// 0.004.
   double unknown_squeeze = 0.004;
+  /// Runs the picks on this executor (the hardware: HardwareExecutor) instead of MuJoCo; then the world is
+  /// the real one (report "world": "real"): no simulated world is built or matched, and every object that
+  /// plans is picked at its perceived pose; a device fault ends the run (report "stopped": its reason).
+  /// Null (the default): MuJoCo.
+  const robot_io::Executor* executor = nullptr;
 };
 
 /// Runs the frame of `source` (RunOptions::perceive.frame, default the first) in `cell`. The camera pose is

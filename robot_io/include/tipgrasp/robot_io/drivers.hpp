@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,9 @@ class ArmDriver {
   /// its end, at most duration + `timeout_s`. LimitViolation, and nothing moves, if a sample is beyond the
   /// joint limits, a speed beyond the velocity limits, or the trajectory starts away from the arm.
   virtual DriverResult follow(const kinematics::JointTrajectory& trajectory, double timeout_s) = 0;
+  /// Why follow() would refuse `trajectory` wherever it starts (joint, velocity or correction limits), or
+  /// null: for checking a whole motion before any of it moves.
+  virtual std::optional<std::string> refuses(const kinematics::JointTrajectory& trajectory) const = 0;
   virtual DriverResult readState(ArmState& state) = 0;
   /// Holds the arm where it is commanded now (the setpoint stops changing at the next cycle); a follow()
   /// under way returns EmergencyStopped. Callable from any thread.

@@ -31,6 +31,11 @@ struct HardwareOptions {
   double hand_start_speed_scale = 0.3;
   /// The arm must be within this of the motion's first configuration, rad (> 0). Default 0.002.
   double arm_start_tolerance_rad = 0.002;
+  /// After the release the arm goes back to the motion's start (home) the way it came, the arm's segments
+  /// reversed (the same collision-checked paths, the object gone), so that the next motion can start;
+  /// at this share of its velocity limits (and its square of the acceleration limits), (0, 1]. 0 leaves
+  /// it over the bin. Default 0.5.
+  double return_speed_scale = 0.5;
 };
 
 /// Throws InvalidArgument naming the first field outside its range.

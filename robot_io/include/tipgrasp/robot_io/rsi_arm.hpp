@@ -54,6 +54,7 @@ class RsiArm : public ArmDriver {
   double cycleTime() const override { return options_.cycle_s; }
   DriverResult connect(double timeout_s) override;
   DriverResult follow(const kinematics::JointTrajectory& trajectory, double timeout_s) override;
+  std::optional<std::string> refuses(const kinematics::JointTrajectory& trajectory) const override;
   DriverResult readState(ArmState& state) override;
   DriverResult stop() override;
   DriverResult health() override;
@@ -69,7 +70,9 @@ class RsiArm : public ArmDriver {
   bool receivePacket(char* buf, std::size_t capacity, rsi::RobotState& state, bool& skip);
   Eigen::VectorXd nextCommand(const rsi::RobotState& state);
   void fault(DriverStatus status, const std::string& message);
-  std::optional<std::string> checkTrajectory(const kinematics::JointTrajectory& trajectory) const;
+  /// The limits check (mutex_ held); with `from_command`, also that it starts at the command.
+  std::optional<std::string> checkTrajectory(const kinematics::JointTrajectory& trajectory,
+                                             bool from_command) const;
 
   std::unique_ptr<UdpSocket> socket_;
   const kinematics::ArmModel* arm_;

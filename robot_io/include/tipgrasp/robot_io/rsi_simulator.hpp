@@ -43,6 +43,9 @@ struct RsiSimulatorOptions {
   int late_limit = 100;
   /// RSI stops on a correction beyond this, deg (AXISCORRMON). Default 90.
   double monitor_deg = 90.0;
+  /// Count late replies only once the PC has answered once (a KRL program that switches RSI's corrections
+  /// on when the PC is up); else from the first packet, as a running RSI does. Default off.
+  bool wait_for_pc = false;
   /// Send an empty <Rob> before the first state (older RSI versions do). Default off.
   bool empty_first = false;
   std::vector<RsiFault> faults;
@@ -82,6 +85,7 @@ class RsiSimulator {
   RsiSimulatorOptions options_;
   std::vector<RsiCycle> cycles_;
   long late_ = 0, wrong_ipoc_ = 0, malformed_ = 0;
+  bool answered_once_ = false;
 };
 
 }  // namespace tipgrasp::robot_io
