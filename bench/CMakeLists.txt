@@ -42,3 +42,11 @@ target_link_libraries(unknown_picks PRIVATE tipgrasp::cli tipgrasp::learning tip
 
 add_executable(tracking tracking.cpp)
 target_link_libraries(tracking PRIVATE tipgrasp::cli tipgrasp::perception tipgrasp_warnings)
+
+add_executable(rsi_latency rsi_latency.cpp)
+target_link_libraries(rsi_latency PRIVATE tipgrasp::cli tipgrasp::robot_io tipgrasp_warnings)
+target_compile_definitions(rsi_latency PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
+
+add_executable(fault_stops fault_stops.cpp)
+target_link_libraries(fault_stops PRIVATE tipgrasp::robot_io tipgrasp_warnings)
+target_compile_definitions(fault_stops PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")

@@ -251,7 +251,8 @@ Json runInCell(const std::string& source, const learning::PlanningSession& sessi
     picks.push_back(picker.pick(k, succeeded));
     picked += succeeded;
     const Json& physics = picks.back().contains("physics") ? picks.back()["physics"] : Json(nullptr);
-    if (o.executor && physics.is_object() && physics.value("outcome", "") == "device_fault") {
+    const std::string outcome = physics.is_object() ? physics.value("outcome", "") : "";
+    if (o.executor && (outcome == "device_fault" || outcome == "emergency_stopped")) {
       report["stopped"] = physics.value("reason", "");  // no more picks after a device fault
       break;
     }

@@ -20,6 +20,8 @@ const char* toString(ExecutionOutcome o) {
       return "nothing_grasped";
     case ExecutionOutcome::DeviceFault:
       return "device_fault";
+    case ExecutionOutcome::EmergencyStopped:
+      return "emergency_stopped";
   }
   return "unknown";
 }
@@ -42,6 +44,7 @@ Json toJson(const ExecutionResult& r) {
                          {"grasp_detected", h.grasp_detected},
                          {"max_tracking_error_deg", h.max_tracking_error * 180.0 / M_PI},
                          {"arm_cycles", h.arm_cycles},
+                         {"fault_s", h.fault_s},
                          {"stop_s", h.stop_s}};
   }
   return j;

@@ -28,6 +28,7 @@ void checkHardwareOptions(const HardwareOptions& o) {
   requireOption(o.arm_margin_s > 0.0, "HardwareOptions.arm_margin_s", "> 0 s", o.arm_margin_s);
   requireOption(o.hand_watch_period_s > 0.0, "HardwareOptions.hand_watch_period_s", "> 0 s",
                 o.hand_watch_period_s);
+  requireOption(o.hand_stall_s > 0.0, "HardwareOptions.hand_stall_s", "> 0 s", o.hand_stall_s);
   requireOption(o.grasp_detect_rad > 0.0, "HardwareOptions.grasp_detect_rad", "> 0 rad", o.grasp_detect_rad);
   requireOption(o.hand_start_speed_scale > 0.0 && o.hand_start_speed_scale <= 1.0,
                 "HardwareOptions.hand_start_speed_scale", "in (0, 1]", o.hand_start_speed_scale);
@@ -41,6 +42,7 @@ Json toJson(const HardwareOptions& o) {
   return Json{{"hand_margin_s", o.hand_margin_s},
               {"arm_margin_s", o.arm_margin_s},
               {"hand_watch_period_s", o.hand_watch_period_s},
+              {"hand_stall_s", o.hand_stall_s},
               {"grasp_detect_rad", o.grasp_detect_rad},
               {"hand_start_speed_scale", o.hand_start_speed_scale},
               {"arm_start_tolerance_rad", o.arm_start_tolerance_rad},
@@ -90,11 +92,29 @@ struct HardwareExecutor::Run {
     result.snapshots.push_back({name, since(t0), q_arm, q_hand, poses});
   }
 
+  bool emergencyRequested() const { return ex.emergency_.load(); }
+
+  /// The emergency path: the arm holds, the hand's axes power off.
+  bool emergency(Clock::time_point detected = Clock::now()) {
+    ex.arm_->stop();
+    ex.hand_->emergencyStop();
+    report.stop_s = std::chrono::duration<double>(Clock::now() - detected).count();
+    report.fault_s = std::chrono::duration<double>(detected - t0).count();
+    report.device = "operator";
+    report.status = DriverStatus::EmergencyStopped;
+    report.segment = segment;
+    result.outcome = ExecutionOutcome::EmergencyStopped;
+    result.reason = "emergency stop during " + segment + ": the arm holds, the hand's axes are off";
+    snapshot("stopped");
+    return false;
+  }
+
   /// Stops both devices (the arm first) after `device` failed with `r`, detected at `detected`.
   bool fail(const std::string& device, const DriverResult& r, Clock::time_point detected = Clock::now()) {
     ex.arm_->stop();
     if (device != "hand" || r.status != DriverStatus::LinkLost) ex.hand_->stop();
     report.stop_s = std::chrono::duration<double>(Clock::now() - detected).count();
+    report.fault_s = std::chrono::duration<double>(detected - t0).count();
     report.device = device;
     report.status = r.status;
     report.segment = segment;
@@ -117,6 +137,12 @@ struct HardwareExecutor::Run {
     while (!done) {
       std::this_thread::sleep_for(std::chrono::duration<double>(ex.options_.hand_watch_period_s));
       if (done) break;
+      if (emergencyRequested()) {
+        detected = Clock::now();
+        ex.arm_->stop();
+        follower.join();
+        return emergency(detected);
+      }
       const auto r = ex.hand_->checkHealth();
       if (!r.ok()) {
         detected = Clock::now();
@@ -149,10 +175,14 @@ struct HardwareExecutor::Run {
     const auto m = ex.hand_->move(target, speed);
     if (!m.ok()) return fail("hand", m);
     DriverResult arm_fault;
-    const auto w = ex.hand_->waitForMotion(duration + ex.options_.hand_margin_s, [&] {
-      arm_fault = ex.arm_->health();
-      return arm_fault.ok();
-    });
+    const auto w = ex.hand_->waitForMotion(
+        duration + ex.options_.hand_margin_s,
+        [&] {
+          arm_fault = ex.arm_->health();
+          return arm_fault.ok() && !emergencyRequested();
+        },
+        close ? 0.0 : ex.options_.hand_stall_s);
+    if (emergencyRequested()) return emergency();
     if (!arm_fault.ok()) return fail("arm", arm_fault);
     HandState h;
     if (close && (w.ok() || w.status == DriverStatus::Stalled)) {
@@ -204,6 +234,10 @@ struct HardwareExecutor::Run {
     const auto& segments = request.motion->segments;
     for (const auto& seg : segments) {
       segment = seg.name;
+      if (emergencyRequested()) {
+        emergency();
+        return;
+      }
       in_hand = seg.object_in_hand;
       const bool close = seg.name == "close";
       if (moves(seg.hand) && !runHand(seg.hand, close)) return;

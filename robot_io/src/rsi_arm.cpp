@@ -1,11 +1,9 @@
 #include "tipgrasp/robot_io/rsi_arm.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-
 #include <chrono>
 #include <cmath>
 
+#include "detail/realtime.hpp"
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::robot_io {
@@ -24,12 +22,6 @@ std::string degrees(double rad) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", rad * kDegPerRad);
   return buf;
-}
-
-void requestRealtime() {
-  sched_param p{};
-  p.sched_priority = 80;
-  pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);  // refused without CAP_SYS_NICE: then as is
 }
 
 }  // namespace
@@ -73,6 +65,7 @@ void RsiArm::fault(DriverStatus status, const std::string& message) {
   // mutex_ held by the caller
   if (fault_.ok()) fault_ = {status, describe() + ": " + message};
   hold_ = true;
+  changed_.notify_all();  // a follow() under way returns at once
 }
 
 DriverResult RsiArm::connect(double timeout_s) {
@@ -80,7 +73,10 @@ DriverResult RsiArm::connect(double timeout_s) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (connected_) return DriverResult::success();
   }
-  if (!thread_.joinable()) thread_ = std::thread([this] { loop(); });
+  if (!thread_.joinable()) {
+    latencies_.reserve(1u << 16);
+    thread_ = std::thread([this] { loop(); });
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
                     [&] { return connected_ || !fault_.ok(); });
@@ -115,6 +111,19 @@ bool RsiArm::receivePacket(char* buf, std::size_t capacity, rsi::RobotState& sta
     }
     skip = !connected;
     return false;
+  }
+  // Packets queued behind this one (the loop fell behind, or the controller ran before the PC): answer
+  // only the newest; a stale IPOC's reply would count as late anyway.
+  while (true) {
+    std::size_t more = 0;
+    try {
+      more = socket_->receive(buf, capacity - 1, 0.0);
+    } catch (const LinkError&) {
+      more = 0;
+    }
+    if (more == 0) break;
+    n = more;
+    ++stale_;
   }
   if (!connected && static_cast<int>(n) < options_.first_packet_min_bytes) {
     skip = true;
@@ -173,7 +182,7 @@ Eigen::VectorXd RsiArm::nextCommand(const rsi::RobotState& state) {
 }
 
 void RsiArm::loop() {
-  if (options_.realtime_priority) requestRealtime();
+  if (options_.realtime_priority) realtime_ = detail::requestRealtimePriority(80);
   std::vector<char> buf(4096);
   while (!quit_) {
     rsi::RobotState state;
@@ -221,14 +230,17 @@ void RsiArm::loop() {
 }
 
 std::optional<std::string> RsiArm::checkTrajectory(const kinematics::JointTrajectory& tr,
-                                                   bool from_command) const {
+                                                   const Eigen::VectorXd& start,
+                                                   const std::optional<Eigen::VectorXd>& command) const {
   if (tr.path().numJoints() != rsi::kNumAxes)
     return "a trajectory of " + std::to_string(tr.path().numJoints()) + " joints, expected 6";
-  if (start_rad_.size() != rsi::kNumAxes) return "no start pose yet (not connected)";
-  const Eigen::VectorXd gap = (tr.position(0.0) - q_command_).cwiseAbs();
-  if (from_command && gap.maxCoeff() > options_.start_tolerance_rad)
-    return "the trajectory starts " + degrees(gap.maxCoeff()) + " deg away from where the arm is commanded";
-  Eigen::VectorXd previous = from_command ? q_command_ : tr.position(0.0);
+  if (start.size() != rsi::kNumAxes) return "no start pose yet (not connected)";
+  if (command) {
+    const double gap = (tr.position(0.0) - *command).cwiseAbs().maxCoeff();
+    if (gap > options_.start_tolerance_rad)
+      return "the trajectory starts " + degrees(gap) + " deg away from where the arm is commanded";
+  }
+  Eigen::VectorXd previous = command ? *command : tr.position(0.0);
   const long n = static_cast<long>(std::ceil(tr.duration() / options_.cycle_s));
   for (long i = 1; i <= n; ++i) {
     const Eigen::VectorXd q = tr.position(std::min(static_cast<double>(i) * options_.cycle_s, tr.duration()));
@@ -239,7 +251,7 @@ std::optional<std::string> RsiArm::checkTrajectory(const kinematics::JointTrajec
         return at + degrees(q[k]) + " deg beyond its joint limits";
       if (std::abs(q[k] - previous[k]) > arm_->velocityLimits()[k] * options_.cycle_s * (1.0 + 1e-6) + 1e-12)
         return at + "faster than its " + degrees(arm_->velocityLimits()[k]) + " deg/s";
-      if (std::abs(q[k] - start_rad_[k]) * kDegPerRad > options_.correction_limit_deg)
+      if (std::abs(q[k] - start[k]) * kDegPerRad > options_.correction_limit_deg)
         return at + "a correction beyond " + formatValue(options_.correction_limit_deg) +
                " deg of the start pose";
     }
@@ -252,10 +264,16 @@ DriverResult RsiArm::follow(const kinematics::JointTrajectory& trajectory, doubl
   std::unique_lock<std::mutex> lock(mutex_);
   if (!fault_.ok()) return fault_;
   if (!connected_ || !running_) return {DriverStatus::NotConnected, describe() + ": not connected"};
-  if (const auto why = checkTrajectory(trajectory, true))
+  // No trajectory is active: the command holds while the check runs unlocked.
+  const Eigen::VectorXd start = start_rad_, command = q_command_;
+  lock.unlock();
+  if (const auto why = checkTrajectory(trajectory, start, command))
     return {DriverStatus::LimitViolation, describe() + ": " + *why + "; nothing moved"};
+  std::optional<kinematics::JointTrajectory> copy(trajectory);  // allocated before the lock
+  lock.lock();
+  if (!fault_.ok()) return fault_;
   hold_ = false;  // a stop() without a fault holds until the next trajectory
-  trajectory_ = trajectory;
+  trajectory_ = std::move(copy);
   sample_ = 0;
   end_sent_at_ = -1;
   trace_ = {};
@@ -282,8 +300,12 @@ DriverResult RsiArm::follow(const kinematics::JointTrajectory& trajectory, doubl
 }
 
 std::optional<std::string> RsiArm::refuses(const kinematics::JointTrajectory& trajectory) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return checkTrajectory(trajectory, false);
+  Eigen::VectorXd start;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    start = start_rad_;
+  }
+  return checkTrajectory(trajectory, start, std::nullopt);
 }
 
 DriverResult RsiArm::readState(ArmState& state) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <thread>
 
+#include "detail/realtime.hpp"
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::robot_io {
@@ -116,6 +117,7 @@ std::string RsiSimulator::run(const std::atomic<bool>& stop) {
 }
 
 std::string RsiSimulator::runCycles(const std::atomic<bool>& stop) {
+  if (options_.realtime_priority) detail::requestRealtimePriority(90);
   const auto t0 = Clock::now();
   if (options_.empty_first) socket_->send("<Rob></Rob>");
   rsi::AxisDegrees actual = options_.start;
@@ -128,11 +130,13 @@ std::string RsiSimulator::runCycles(const std::atomic<bool>& stop) {
     for (const auto& f : options_.faults)
       if (f.kind == RsiFault::Kind::Drop && elapsed >= f.after_s) return "dropped";
     std::this_thread::sleep_until(at(t0, elapsed));
+    const auto sent = Clock::now();
     sendState(elapsed, {actual, actual, late_, ipoc});
     rsi::SensorCorrection reply;
     const double deadline =
         std::chrono::duration<double>(at(t0, elapsed + options_.cycle_s).time_since_epoch()).count();
     RsiCycle cycle{elapsed, ipoc, actual, awaitReply(ipoc, deadline, reply)};
+    if (cycle.answered) cycle.reply_s = std::chrono::duration<double>(Clock::now() - sent).count();
     answered_once_ |= cycle.answered;
     if (!cycle.answered) {
       if (answered_once_ || !options_.wait_for_pc) ++late_;

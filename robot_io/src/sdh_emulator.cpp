@@ -145,6 +145,7 @@ void SdhEmulator::advance(double dt) {
     const double start = f.move == 0 ? 0.0 : move_times_[static_cast<std::size_t>(f.move - 1)];
     if (time_ < start + f.after_s) continue;
     fault_active_[i] = true;
+    fault_onsets_.push_back(time_);
     switch (f.kind) {
       case SdhFault::Kind::Stall:
         stalled_[f.axis] = true;

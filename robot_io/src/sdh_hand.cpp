@@ -305,11 +305,16 @@ void SdhHand::failDisabled(const std::vector<double>& states) {
   throw Fault{DriverStatus::DeviceError, "axes " + axes + " disabled (powered off)"};
 }
 
-DriverResult SdhHand::waitForMotion(double timeout_s, const std::function<bool()>& keep_going) {
+DriverResult SdhHand::waitForMotion(double timeout_s, const std::function<bool()>& keep_going,
+                                    double stall_after_s) {
   if (!connected_) return {DriverStatus::NotConnected, describe() + ": not connected"};
   return guarded([&] {
     const auto t0 = Clock::now();
     auto last_temperature = t0;
+    // Stall detection: where each axis was when it last moved more than kStillDeg, and when.
+    constexpr double kStillDeg = 0.05;
+    std::vector<double> seen;
+    std::vector<Clock::time_point> moved_at(sdh::kNumAxes, t0);
     while (true) {
       const auto states = axisCommand("state", std::nullopt);
       bool moving = false, disabled = false;
@@ -324,6 +329,7 @@ DriverResult SdhHand::waitForMotion(double timeout_s, const std::function<bool()
       }
       if (disabled) failDisabled(states);
       if (!moving) return;
+      if (stall_after_s > 0.0) checkStall(states, stall_after_s, kStillDeg, seen, moved_at);
       if (since(last_temperature) >= options_.temperature_period_s) {
         last_temperature = Clock::now();
         const auto t = temperatures();
@@ -351,6 +357,24 @@ DriverResult SdhHand::waitForMotion(double timeout_s, const std::function<bool()
       std::this_thread::sleep_for(std::chrono::duration<double>(options_.poll_period_s));
     }
   });
+}
+
+void SdhHand::checkStall(const std::vector<double>& states, double stall_after_s, double still_deg,
+                         std::vector<double>& seen, std::vector<Clock::time_point>& moved_at) {
+  const auto pos = axisCommand("pos", std::nullopt);
+  const auto now = Clock::now();
+  if (seen.empty()) seen = pos;
+  for (int k = 0; k < sdh::kNumAxes; ++k) {
+    if (std::abs(pos[k] - seen[k]) > still_deg || !sdh::isMoving(*sdh::axisStateFromValue(states[k]))) {
+      seen[k] = pos[k];
+      moved_at[k] = now;
+    } else if (std::chrono::duration<double>(now - moved_at[k]).count() > stall_after_s) {
+      const auto target = axisCommand("p", std::nullopt);
+      throw Fault{DriverStatus::Stalled, "axis " + std::to_string(k) + " has not moved for " +
+                                             formatValue(stall_after_s) + " s at " + degrees(pos[k]) +
+                                             " deg (target " + degrees(target[k]) + ")"};
+    }
+  }
 }
 
 DriverResult SdhHand::readState(HandState& state, bool with_temperatures) {

@@ -69,17 +69,20 @@ class Daemon {
     return l;
   }
   /// SIGTERM, then what it printed until it exited.
-  std::string stop() {
-    if (pid_ <= 0) return "";
-    ::kill(pid_, SIGTERM);
+  std::string stop() { return signal(SIGTERM).second; }
+  /// Sends `sig`, then its exit code (-1 if a signal ended it) and what it printed until it exited.
+  std::pair<int, std::string> signal(int sig) {
+    if (pid_ <= 0) return {-1, ""};
+    ::kill(pid_, sig);
     std::string rest = buffer_;
     char buf[512];
     ssize_t n = 0;
     while ((n = ::read(out_, buf, sizeof buf)) > 0) rest.append(buf, static_cast<std::size_t>(n));
-    ::waitpid(pid_, nullptr, 0);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
     ::close(out_);
     pid_ = -1;
-    return rest;
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, rest};
   }
 
  private:
@@ -191,19 +194,19 @@ TEST(HardwareCommands, ExecuteOnTheEmulatedDevicesRunsTheSimulatedRunsMotion) {
   std::filesystem::remove(record);
 }
 
-TEST(HardwareCommands, AFaultOfEitherDeviceStopsTheCommandWithItsNameAndExitCode3) {
+TEST(HardwareCommands, AFaultOfEitherDeviceStopsTheCommandWithItsNameAndExitCode4) {
   const Json& sim = simulatedRun();
   {
     auto d = startDevices(blocksAtTheGrasp(sim), {"drop:move=2,after=0.05"});
     const auto r = cli("execute " + kBox + hardwareArgs(d));
-    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_EQ(r.code, 4) << r.err;
     EXPECT_NE(r.err.find("tipgrasp execute: stopped: hand link_lost during close"), std::string::npos)
         << r.err;
   }
   {
     auto d = startDevices(blocksAtTheGrasp(sim), {}, {"drop:after=2.0"});
     const auto r = cli("execute " + kBox + hardwareArgs(d));
-    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_EQ(r.code, 4) << r.err;
     EXPECT_NE(r.err.find("tipgrasp execute: stopped: arm link_lost"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("no packet from the controller"), std::string::npos) << r.err;
   }
@@ -215,6 +218,35 @@ TEST(HardwareCommands, AFaultOfEitherDeviceStopsTheCommandWithItsNameAndExitCode
       "execute --object box --executor hardware --hand-port tcp://127.0.0.1:1 --arm-port udp://127.0.0.1:9");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--pose x,y,yaw"), std::string::npos) << r.err;
+}
+
+TEST(HardwareCommands, CtrlCIsTheEmergencyStop) {
+  auto d = startDevices(blocksAtTheGrasp(simulatedRun()));
+  std::vector<std::string> args{TIPGRASP_CLI,
+                                "execute",
+                                "--object",
+                                "box",
+                                "--pose",
+                                "0.05,-0.05,0.4",
+                                "--seed",
+                                "3",
+                                "--time-limit",
+                                "30",
+                                "--executor",
+                                "hardware",
+                                "--hand-port",
+                                d.hand_port,
+                                "--arm-port",
+                                d.arm_port,
+                                "--arm-correction-limit",
+                                "180"};
+  Daemon command(args);
+  std::this_thread::sleep_for(std::chrono::seconds(6));  // planned, connected, moving
+  const auto [code, out] = command.signal(SIGINT);
+  EXPECT_EQ(code, 4);
+  const Json j = Json::parse(out);
+  EXPECT_EQ(j.at("physics").at("outcome"), "emergency_stopped") << out.substr(0, 1000);
+  EXPECT_EQ(j.at("physics").at("hardware").at("status"), "emergency_stopped");
 }
 
 TEST(HardwareCommands, HandCheckAndArmCheckReadTheDevicesAndMoveThemALittle) {

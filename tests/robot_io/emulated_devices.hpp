@@ -15,7 +15,8 @@ namespace tipgrasp::robot_io::test {
 // An emulated hand served by a thread, on a pseudo-terminal or a TCP port of 127.0.0.1.
 class EmulatedHand {
  public:
-  EmulatedHand(bool tcp, SdhEmulatorOptions options = {}) : emulator_(std::move(options)) {
+  EmulatedHand(bool tcp, SdhEmulatorOptions options = {})
+      : emulator_(std::move(options)), started_(std::chrono::steady_clock::now()) {
     if (tcp) {
       listener_ = std::make_unique<TcpListener>("127.0.0.1", 0);
       port_ = listener_->address();
@@ -39,9 +40,12 @@ class EmulatedHand {
     return emulator_;
   }
   const std::string& port() const { return port_; }
+  /// When serving began: the emulator's time 0, about.
+  std::chrono::steady_clock::time_point started() const { return started_; }
 
  private:
   SdhEmulator emulator_;
+  std::chrono::steady_clock::time_point started_;
   std::unique_ptr<TcpListener> listener_;
   std::unique_ptr<PseudoTerminal> pty_;
   std::unique_ptr<ByteStream> master_;

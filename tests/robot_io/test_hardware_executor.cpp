@@ -10,6 +10,8 @@
 #include <map>
 
 #include "emulated_devices.hpp"
+#include "hardware_run.hpp"
+#include "short_motion.hpp"
 #include "tipgrasp/kinematics/cell.hpp"
 #include "tipgrasp/robot_io/hardware_executor.hpp"
 #include "tipgrasp/robot_io/rsi_arm.hpp"
@@ -34,106 +36,9 @@ const kinematics::HandModel& sdhModel() {
   return hand;
 }
 
-Eigen::VectorXd degrees(std::initializer_list<double> d) {
-  Eigen::VectorXd q(static_cast<Eigen::Index>(d.size()));
-  Eigen::Index i = 0;
-  for (const double x : d) q[i++] = x * kDeg;
-  return q;
-}
-
-// The fingers' pre-shape and close (SDH axes, deg); the distal axes 2, 4, 6 meet the "object" at 25 deg.
-const Eigen::VectorXd kPreshape = degrees({10, -10, 15, -10, 15, -10, 15});
-const Eigen::VectorXd kClose = degrees({10, 0, 30, 0, 30, 0, 30});
-
-// A pick-and-place of seven segments, the arm's around its home pose.
-grasping::PickPlaceMotion shortMotion() {
-  const auto& arm = *cell()->arm;
-  const Eigen::VectorXd a0 = arm.homeConfiguration();
-  const Eigen::VectorXd a1 = a0 + degrees({15, 6, -6, 12, 9, -18});
-  const Eigen::VectorXd a2 = a1 + degrees({0, 5, -4, 0, 3, 0});
-  const Eigen::VectorXd a3 = a0 + degrees({-18, 3, -3, -12, 6, 18});
-  auto armMove = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
-    return kinematics::JointTrajectory(kinematics::JointPath({from, to}), 0.5 * arm.velocityLimits(),
-                                       0.25 * arm.accelerationLimits());
-  };
-  auto handMove = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
-    return kinematics::JointTrajectory(kinematics::JointPath({from, to}), sdhModel().velocityLimits(),
-                                       sdhModel().accelerationLimits());
-  };
-  using kinematics::JointTrajectory;
-  grasping::PickPlaceMotion m;
-  m.status = grasping::MotionStatus::Planned;
-  const Eigen::VectorXd open = sdhModel().openConfiguration();
-  auto hold = [](const Eigen::VectorXd& q, const JointTrajectory& other) {
-    return JointTrajectory::hold(q, other.duration());
-  };
-  auto add = [&](const char* name, JointTrajectory arm_tr, JointTrajectory hand_tr, bool in_hand) {
-    m.segments.push_back({name, std::move(arm_tr), std::move(hand_tr), in_hand});
-  };
-  auto h = handMove(open, kPreshape);
-  add("preshape", hold(a0, h), h, false);
-  auto a = armMove(a0, a1);
-  add("to_pregrasp", a, hold(kPreshape, a), false);
-  a = armMove(a1, a2);
-  add("approach", a, hold(kPreshape, a), false);
-  h = handMove(kPreshape, kClose);
-  add("close", hold(a2, h), h, false);
-  a = armMove(a2, a1);
-  add("lift", a, hold(kClose, a), true);
-  a = armMove(a1, a3);
-  add("to_bin", a, hold(kClose, a), true);
-  h = handMove(kClose, kPreshape);
-  add("release", hold(a3, h), h, false);
-  m.q_hand_grasp = kClose;
-  m.q_hand_close = kClose;
-  m.q_hand_release = kPreshape;
-  return m;
-}
-
 const grasping::PickPlaceMotion& motion() {
-  static const auto m = shortMotion();
+  static const auto m = shortPickAndPlace(*cell(), sdhModel());
   return m;
-}
-
-struct Outcome {
-  ExecutionResult result;
-  double wall_s = 0.0;
-  std::vector<RsiCycle> cycles;  ///< the controller's record
-  SdhEmulator hand;              ///< the emulated hand at the end
-  std::string controller_why;
-  double offset_s = 0.0;  ///< from the controller's start to the execution's
-};
-
-// One execution on freshly started emulated devices.
-Outcome runOnEmulators(const SdhEmulatorOptions& hand_options, const RsiSimulatorOptions& arm_options) {
-  auto pc = std::make_unique<UdpSocket>("127.0.0.1", 0);
-  RsiSimulatorOptions so = arm_options;
-  for (int k = 0; k < 6; ++k) so.max_speed[k] = cell()->arm->velocityLimits()[k] / kDeg;
-  EmulatedController controller(pc->port(), so);
-  EmulatedHand emulated(false, hand_options);
-  RsiArm arm(std::move(pc), *cell()->arm);
-  SdhHand hand(openStream(parsePortSpec(emulated.port(), "test"), 1.0), sdhModel());
-  EXPECT_TRUE(hand.connect().ok());
-  EXPECT_TRUE(hand.setPower(true).ok());
-  const auto c = arm.connect(2.0);
-  EXPECT_TRUE(c.ok()) << c.message;
-  HardwareExecutor executor(cell(), sdhModel(), hand, arm);
-  ExecutionRequest request;
-  request.motion = &motion();
-  const auto t0 = Clock::now();
-  Outcome out{executor.execute(request),
-              0.0,
-              {},
-              SdhEmulator(),
-              "",
-              std::chrono::duration<double>(t0 - controller.started()).count()};
-  out.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::this_thread::sleep_for(std::chrono::milliseconds(80));  // cycles after the end: the arm holds
-  arm.disconnect();
-  out.controller_why = controller.why();
-  out.cycles = controller.finish().cycles();
-  out.hand = emulated.finish();
-  return out;
 }
 
 SdhEmulatorOptions blockedAtTheObject() {
@@ -159,7 +64,8 @@ std::map<std::string, double> segmentStarts(const ExecutionResult& r) {
 }
 
 const Outcome& cleanRun() {
-  static const Outcome o = runOnEmulators(blockedAtTheObject(), {});
+  static const Outcome o = runOnEmulators(*cell(), sdhModel(), motion(), blockedAtTheObject(), {});
+  EXPECT_EQ(o.setup_error, "");
   return o;
 }
 
@@ -192,11 +98,24 @@ TEST(HardwareExecutor, RunsThePickAndPlaceOnTheEmulatedDevicesAsPlanned) {
 }
 
 TEST(HardwareExecutor, ACloseThatMeetsNothingStopsAfterTheClose) {
-  const auto o = runOnEmulators({}, {});
+  const auto o = runOnEmulators(*cell(), sdhModel(), motion(), {}, {});
   EXPECT_EQ(o.result.outcome, ExecutionOutcome::NothingGrasped) << o.result.reason;
   EXPECT_FALSE(o.result.succeeded());
   EXPECT_EQ(o.result.snapshots.back().name, "stopped");
   EXPECT_TRUE(heldAtTheEnd(o.cycles, 10));
+}
+
+TEST(HardwareExecutor, TheEmergencyStopHoldsTheArmAndPowersTheHandOff) {
+  const auto starts = segmentStarts(cleanRun().result);
+  const double in_pregrasp = starts.at("to_pregrasp") + 0.2;
+  const auto o = runOnEmulators(*cell(), sdhModel(), motion(), blockedAtTheObject(), {}, in_pregrasp);
+  EXPECT_EQ(o.result.outcome, ExecutionOutcome::EmergencyStopped) << o.result.reason;
+  ASSERT_TRUE(o.result.hardware);
+  EXPECT_EQ(o.result.hardware->segment, "to_pregrasp");
+  EXPECT_EQ(o.result.hardware->status, DriverStatus::EmergencyStopped);
+  EXPECT_LT(o.wall_s, in_pregrasp + 1.0);
+  EXPECT_TRUE(heldAtTheEnd(o.cycles, 10));
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(o.hand.axisState(k), sdh::AxisState::Disabled) << k;
 }
 
 struct FaultCase {
@@ -205,6 +124,7 @@ struct FaultCase {
 
 void expectStoppedByFault(const Outcome& o, const std::string& device, const std::string& phase) {
   SCOPED_TRACE(o.result.reason);
+  EXPECT_EQ(o.setup_error, "");
   if (o.result.hardware)
     std::printf("  %-5s fault in %-11s -> %s %s during %s, stopped in %.1f ms, run %.2f s\n", device.c_str(),
                 phase.c_str(), o.result.hardware->device.c_str(), toString(o.result.hardware->status),
@@ -243,7 +163,7 @@ TEST(HardwareExecutor, EachHandFaultInEachPhaseStopsBothDevicesAndSaysWhich) {
       SCOPED_TRACE(spec);
       SdhEmulatorOptions ho = blockedAtTheObject();
       ho.faults.push_back(parseSdhFault(spec));
-      expectStoppedByFault(runOnEmulators(ho, {}), "hand", phase);
+      expectStoppedByFault(runOnEmulators(*cell(), sdhModel(), motion(), ho, {}), "hand", phase);
     }
 }
 
@@ -257,7 +177,8 @@ TEST(HardwareExecutor, EachArmFaultInEachPhaseStopsBothDevicesAndSaysWhich) {
       SCOPED_TRACE(spec);
       RsiSimulatorOptions ao;
       ao.faults.push_back(parseRsiFault(spec));
-      expectStoppedByFault(runOnEmulators(blockedAtTheObject(), ao), "arm", phase);
+      expectStoppedByFault(runOnEmulators(*cell(), sdhModel(), motion(), blockedAtTheObject(), ao), "arm",
+                           phase);
     }
 }
 

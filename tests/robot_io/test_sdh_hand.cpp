@@ -144,7 +144,7 @@ TEST(SdhHand, EachInjectedFaultEndsTheWaitWithItsNamedStatus) {
       {"drop:after=0.05", false, DriverStatus::LinkLost, "no reply"},
       {"garble:after=0.05", false, DriverStatus::ProtocolError, "garbled reply"},
       {"over_temperature:after=0.05", true, DriverStatus::OverTemperature, "C (limit 70 C)"},
-      {"slow:delay=0.3,after=0.05", true, DriverStatus::LinkLost, "within 0.04 s"},
+      {"slow:delay=0.3,after=0.05", true, DriverStatus::LinkLost, "within 0.03 s"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(std::string(c.fault) + (c.tcp ? " tcp" : " pty"));
@@ -167,6 +167,19 @@ TEST(SdhHand, EachInjectedFaultEndsTheWaitWithItsNamedStatus) {
       EXPECT_EQ(again.status, DriverStatus::NotConnected);  // at once, no second time-out
     }
   }
+}
+
+TEST(SdhHand, AnAxisThatStopsShortOfItsTargetIsStalledAtOnceWhenAskedTo) {
+  SdhEmulatorOptions o;
+  o.faults.push_back(parseSdhFault("stall:axis=4,after=0.1"));
+  EmulatedHand emulated(false, o);
+  auto hand = connectHand(emulated.port());
+  ASSERT_TRUE(hand->move(someTarget(), halfSpeed()).ok());
+  const auto t0 = Clock::now();
+  const auto r = hand->waitForMotion(5.0, {}, 0.04);
+  EXPECT_EQ(r.status, DriverStatus::Stalled) << r.message;
+  EXPECT_NE(r.message.find("axis 4 has not moved for 0.04 s"), std::string::npos) << r.message;
+  EXPECT_LT(since(t0), 2.0);  // long before the 5 s time-out
 }
 
 TEST(SdhHand, RepliesSlowerThanTheFirmwareButWithinTheTimeoutAreFine) {

@@ -36,12 +36,20 @@ void addHardwareOptions(CLI::App& cmd, HardwarePorts& ports);
 void requireHardwarePorts(const HardwarePorts& ports, const std::string& what, bool hand, bool arm);
 /// --executor hardware: both devices connected and the executor over them (`what` names the command in
 /// messages).
+/// While it holds an executor, SIGINT and SIGTERM request its emergency stop.
 struct HardwareRig {
+  HardwareRig() = default;
+  HardwareRig(HardwareRig&&) = default;
+  ~HardwareRig();  ///< the signals' default action again
   std::unique_ptr<HardwareDevices> devices;
   std::unique_ptr<robot_io::HardwareExecutor> executor;
 };
 HardwareRig connectHardware(const HardwarePorts& ports, const std::string& what,
                             const kinematics::HandModel& hand, std::shared_ptr<const kinematics::Cell> cell);
+
+/// 4 after printing "tipgrasp <command>: stopped: <reason>" to stderr when a device fault or the emergency
+/// stop ended `execution`; else 0.
+int stoppedExitCode(const robot_io::ExecutionResult& execution, const std::string& command);
 
 /// Prints `text` and, unless `file` is empty, writes it there too (FileError if it cannot).
 void printAndWrite(const std::string& text, const std::string& file);

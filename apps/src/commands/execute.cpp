@@ -106,10 +106,7 @@ Command addExecute(CLI::App& app) {
           report["frames"] = files;
         }
         printAndWrite(formatJson(report), a->json_file);
-        if (r.execution.outcome == robot_io::ExecutionOutcome::DeviceFault) {
-          std::cerr << "tipgrasp execute: stopped: " << r.execution.reason << "\n";
-          return 3;
-        }
+        if (const int stopped = stoppedExitCode(r.execution, "execute")) return stopped;
         return r.status == PickStatus::Succeeded ? 0 : 1;
       }};
 }

@@ -1,5 +1,8 @@
 // The hardware options of `execute` and `run` (--hand-port, --arm-port, ...), and the bring-up commands
 // `tipgrasp hand-check` and `tipgrasp arm-check` (docs/hardware.md).
+#include <signal.h>
+
+#include <atomic>
 #include <iostream>
 #include <memory>
 
@@ -40,6 +43,24 @@ void requireHardwarePorts(const HardwarePorts& ports, const std::string& what, b
   robot_io::checkRsiArmOptions(ports.arm);
 }
 
+namespace {
+
+std::atomic<const robot_io::HardwareExecutor*> g_executor{nullptr};
+
+void emergencyStopOnSignal(int) {
+  if (const auto* ex = g_executor.load()) ex->requestEmergencyStop();
+}
+
+}  // namespace
+
+HardwareRig::~HardwareRig() {
+  const robot_io::HardwareExecutor* mine = executor.get();
+  if (mine && g_executor.compare_exchange_strong(mine, nullptr)) {
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+  }
+}
+
 HardwareRig connectHardware(const HardwarePorts& ports, const std::string& what,
                             const kinematics::HandModel& hand, std::shared_ptr<const kinematics::Cell> cell) {
   requireHardwarePorts(ports, what, true, true);
@@ -47,8 +68,37 @@ HardwareRig connectHardware(const HardwarePorts& ports, const std::string& what,
   rig.devices = std::make_unique<HardwareDevices>(ports, &hand, cell->arm.get());
   rig.executor =
       std::make_unique<robot_io::HardwareExecutor>(cell, hand, rig.devices->hand(), rig.devices->arm());
+  // Ctrl-C (SIGINT) or SIGTERM from now on is the emergency stop: the arm holds, the hand powers off, the
+  // command ends with exit code 4.
+  g_executor = rig.executor.get();
+  struct sigaction action {};
+  action.sa_handler = emergencyStopOnSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
   return rig;
 }
+
+int stoppedExitCode(const robot_io::ExecutionResult& execution, const std::string& command) {
+  if (execution.outcome != robot_io::ExecutionOutcome::DeviceFault &&
+      execution.outcome != robot_io::ExecutionOutcome::EmergencyStopped)
+    return 0;
+  std::cerr << "tipgrasp " << command << ": stopped: " << execution.reason << "\n";
+  return 4;
+}
+
+namespace {
+
+// Prints a check's report; 0 if it passed, else 4 with its reason on stderr.
+int printCheck(const Json& report, const std::string& command) {
+  std::cout << formatJson(report) << "\n";
+  if (report.at("status") == "ok") return 0;
+  std::cerr << "tipgrasp " << command << ": " << report.at("reason").get<std::string>() << "\n";
+  return 4;
+}
+
+}  // namespace
 
 Command addHandCheck(CLI::App& app) {
   struct Args {
@@ -69,10 +119,7 @@ Command addHandCheck(CLI::App& app) {
             requireOption(a->degrees > 0.0 && a->degrees <= 30.0, "hand-check --degrees", "in (0, 30]",
                           a->degrees);
             const auto report = handCheck(a->ports, loadHand(a->hand), a->axis, a->degrees);
-            std::cout << formatJson(report) << "\n";
-            if (report.at("status") == "ok") return 0;
-            std::cerr << "tipgrasp hand-check: " << report.at("reason").get<std::string>() << "\n";
-            return 3;
+            return printCheck(report, "hand-check");
           }};
 }
 
@@ -97,10 +144,7 @@ Command addArmCheck(CLI::App& app) {
             const auto cell =
                 kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell));
             const auto report = armCheck(a->ports, *cell.arm, a->joint, a->degrees);
-            std::cout << formatJson(report) << "\n";
-            if (report.at("status") == "ok") return 0;
-            std::cerr << "tipgrasp arm-check: " << report.at("reason").get<std::string>() << "\n";
-            return 3;
+            return printCheck(report, "arm-check");
           }};
 }
 

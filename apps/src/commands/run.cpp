@@ -98,7 +98,7 @@ Command addRun(CLI::App& app) {
             printAndWrite(formatJson(report), a->json_file);
             if (report.contains("stopped")) {
               std::cerr << "tipgrasp run: stopped: " << report["stopped"].get<std::string>() << "\n";
-              return 3;
+              return 4;
             }
             return report["picked"].get<std::size_t>() == report["picks"].size() ? 0 : 1;
           }};

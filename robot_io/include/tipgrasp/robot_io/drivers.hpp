@@ -63,8 +63,11 @@ class HandDriver {
   virtual DriverResult move(const Eigen::VectorXd& q_target, const Eigen::VectorXd& speed) = 0;
   /// Waits until no axis moves, at most `timeout_s`; Stalled names the axes still moving then (their
   /// targets stay: a hand closed on an object keeps pushing; the caller decides to stop). Between polls it
-  /// asks `keep_going` (if given) and returns EmergencyStopped at once when it says no.
-  virtual DriverResult waitForMotion(double timeout_s, const std::function<bool()>& keep_going = {}) = 0;
+  /// asks `keep_going` (if given) and returns EmergencyStopped at once when it says no. With
+  /// `stall_after_s` > 0, an axis still positioning that has not moved for that long is Stalled at once
+  /// (something in its way; not for a close, whose axes rest on the object).
+  virtual DriverResult waitForMotion(double timeout_s, const std::function<bool()>& keep_going = {},
+                                     double stall_after_s = 0.0) = 0;
   virtual DriverResult readState(HandState& state, bool with_temperatures) = 0;
   /// One cheap check that the hand still answers and every axis is powered (while it holds a grasp):
   /// DeviceError or OverTemperature naming the axes that lost power.

@@ -31,9 +31,12 @@ enum class ExecutionOutcome {
   /// On hardware: a device failed or its link was lost (ExecutionResult::hardware says which and how);
   /// both devices were stopped.
   DeviceFault,
+  /// On hardware: the emergency stop was requested (HardwareExecutor::requestEmergencyStop, Ctrl-C in the
+  /// commands): the arm held, the hand's axes powered off.
+  EmergencyStopped,
 };
 /// "succeeded", "unreachable", "tipped_before_contact", "slipped", "not_in_bin", "completed",
-/// "nothing_grasped", "device_fault".
+/// "nothing_grasped", "device_fault", "emergency_stopped".
 const char* toString(ExecutionOutcome outcome);
 
 /// One object of the scene the executor runs in, resting at X_WO.
@@ -74,7 +77,9 @@ struct HardwareReport {
   /// The largest |actual − commanded| arm angle over the arm's segments, rad, and the cycles streamed.
   double max_tracking_error = 0.0;
   long arm_cycles = 0;
-  /// From the fault's detection until both devices were told to stop, s.
+  /// When the fault was detected, s since the execution's start (0 without a fault), and from then until
+  /// both devices were told to stop, s.
+  double fault_s = 0.0;
   double stop_s = 0.0;
 };
 

@@ -7,6 +7,7 @@
 ///
 /// Frames: W the world, O the object, H the hand's root. Units: metres, radians, seconds.
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 
@@ -21,8 +22,11 @@ struct HardwareOptions {
   double hand_margin_s = 1.0;
   /// An arm segment may end this long after its trajectory before it is a stall, s (> 0). Default 1.0.
   double arm_margin_s = 1.0;
-  /// The hand is read this often while the arm moves, s (> 0). Default 0.02.
-  double hand_watch_period_s = 0.02;
+  /// The hand is read this often while the arm moves, s (> 0). Default 0.01.
+  double hand_watch_period_s = 0.01;
+  /// Outside the close, a hand axis still positioning that has not moved for this long is stalled, s (> 0).
+  /// Default 0.03 (with the 5 ms polls, a stall is reported within 40 ms; bench/results/2026-12-24-fault-stops).
+  double hand_stall_s = 0.03;
   /// After the close, an axis this far short of its target (or blocked) met the object, rad (> 0).
   /// Default 0.5° (0.00873 rad).
   double grasp_detect_rad = 0.5 * M_PI / 180.0;
@@ -50,6 +54,11 @@ class HardwareExecutor : public Executor {
                    HandDriver& hand, ArmDriver& arm, const HardwareOptions& options = {});
   std::string name() const override { return "hardware"; }
   ExecutionResult execute(const ExecutionRequest& request) const override;
+  /// The emergency stop: the execution under way holds the arm at its next cycle and powers the hand's
+  /// axes off, ending EmergencyStopped; later ones end so at once until clearEmergencyStop().
+  /// Async-signal-safe (one atomic store): callable from a signal handler or another thread.
+  void requestEmergencyStop() const { emergency_.store(true); }
+  void clearEmergencyStop() const { emergency_.store(false); }
 
  private:
   struct Run;
@@ -59,6 +68,7 @@ class HardwareExecutor : public Executor {
   ArmDriver* arm_;
   HardwareOptions options_;
   mutable std::mutex mutex_;
+  mutable std::atomic<bool> emergency_{false};
 };
 
 }  // namespace tipgrasp::robot_io

@@ -64,21 +64,28 @@ class RsiArm : public ArmDriver {
   std::vector<double> replyLatencies() const;
   /// Ends the loop: the controller gets no more replies (its late counter stops RSI).
   void disconnect();
+  /// Packets skipped because a newer one was already queued behind them.
+  std::uint64_t stalePackets() const { return stale_; }
+  /// The loop thread got SCHED_FIFO (RsiArmOptions::realtime_priority).
+  bool realtimeGranted() const { return realtime_; }
 
  private:
   void loop();
   bool receivePacket(char* buf, std::size_t capacity, rsi::RobotState& state, bool& skip);
   Eigen::VectorXd nextCommand(const rsi::RobotState& state);
   void fault(DriverStatus status, const std::string& message);
-  /// The limits check (mutex_ held); with `from_command`, also that it starts at the command.
+  /// The limits check against the start pose `start` (rad); with `command` (rad), also that it starts
+  /// there. Called without mutex_: sampling a long trajectory must not delay the loop's replies.
   std::optional<std::string> checkTrajectory(const kinematics::JointTrajectory& trajectory,
-                                             bool from_command) const;
+                                             const Eigen::VectorXd& start,
+                                             const std::optional<Eigen::VectorXd>& command) const;
 
   std::unique_ptr<UdpSocket> socket_;
   const kinematics::ArmModel* arm_;
   RsiArmOptions options_;
   std::thread thread_;
-  std::atomic<bool> quit_{false}, hold_{false};
+  std::atomic<bool> quit_{false}, hold_{false}, realtime_{false};
+  std::atomic<std::uint64_t> stale_{0};
 
   mutable std::mutex mutex_;
   std::condition_variable changed_;

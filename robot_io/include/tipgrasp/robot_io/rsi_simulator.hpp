@@ -51,6 +51,9 @@ struct RsiSimulatorOptions {
   std::vector<RsiFault> faults;
   /// Stop after this long, s (0: until stopped). Default 0.
   double duration_s = 0.0;
+  /// Run the cycle loop with SCHED_FIFO priority 90 if the OS grants it (a controller's cycle is hard real
+  /// time; the simulator's own lateness would count against the PC). Default on.
+  bool realtime_priority = true;
 };
 
 /// One cycle as the controller saw it.
@@ -59,6 +62,7 @@ struct RsiCycle {
   std::uint64_t ipoc = 0;
   rsi::AxisDegrees actual{};  ///< after this cycle's correction
   bool answered = false;      ///< the reply came in time with this cycle's IPOC
+  double reply_s = -1.0;      ///< from sending the state to the reply's arrival, s (-1: none in time)
 };
 
 class RsiSimulator {

@@ -79,6 +79,8 @@ class SdhEmulator {
   /// Commands answered, `m` commands received.
   int commandsAnswered() const { return answered_; }
   int movesStarted() const { return moves_; }
+  /// When each fault began, s of the emulator's time (as advance() counts it), in the order they began.
+  const std::vector<double>& faultOnsets() const { return fault_onsets_; }
   const SdhEmulatorOptions& options() const { return options_; }
 
   /// The joint limits (deg) and the firmware's default velocity and acceleration limits.
@@ -103,6 +105,7 @@ class SdhEmulator {
   double move_started_ = 0.0;
   std::vector<double> move_times_;  ///< start time of each `m`
   std::vector<bool> fault_active_;
+  std::vector<double> fault_onsets_;
   bool dropped_ = false, garbling_ = false, hot_ = false;
   double delay_ = 0.0;
   int controller_ = 0, profile_ = 0;

@@ -4,8 +4,10 @@
 /// move-and-wait by polling `state`, the firmware's `E<n>` errors as named statuses, retries of garbled
 /// replies (docs/hardware.md). Joint values in the hand model's actuated order (SDH axis k is q[k]), rad.
 
+#include <chrono>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tipgrasp/kinematics/hand_model.hpp"
 #include "tipgrasp/robot_io/drivers.hpp"
@@ -15,10 +17,10 @@
 namespace tipgrasp::robot_io {
 
 struct SdhHandOptions {
-  /// Silence for this long after a command is a lost link, s (> 0). Default 0.04: the longest reply (9
+  /// Silence for this long after a command is a lost link, s (> 0). Default 0.03: the longest reply (9
   /// temperatures) takes 6 ms at 115200 baud; the vendor library also retries silence, this driver does
   /// not (a hand fault must stop the arm within 50 ms).
-  double reply_timeout_s = 0.04;
+  double reply_timeout_s = 0.03;
   /// Retries of an exchange whose reply is garbled (does not parse, answers another command, a CRC
   /// error E33), draining stray bytes first, as the vendor library does (≥ 0). Default 3.
   int retries = 3;
@@ -63,7 +65,8 @@ class SdhHand : public HandDriver {
   std::string describe() const override;
   int numAxes() const override { return sdh::kNumAxes; }
   DriverResult move(const Eigen::VectorXd& q_target, const Eigen::VectorXd& speed) override;
-  DriverResult waitForMotion(double timeout_s, const std::function<bool()>& keep_going = {}) override;
+  DriverResult waitForMotion(double timeout_s, const std::function<bool()>& keep_going = {},
+                             double stall_after_s = 0.0) override;
   DriverResult readState(HandState& state, bool with_temperatures) override;
   DriverResult checkHealth() override;
   DriverResult stop() override;
@@ -89,6 +92,10 @@ class SdhHand : public HandDriver {
   void checkTarget(const Eigen::VectorXd& q_target, const Eigen::VectorXd& speed) const;
   std::vector<double> temperatures();
   [[noreturn]] void failDisabled(const std::vector<double>& states);
+  /// Throws Stalled for an axis still positioning that has not moved more than `still_deg` for
+  /// `stall_after_s`; `seen` and `moved_at` carry each axis's last moving position and its time.
+  void checkStall(const std::vector<double>& states, double stall_after_s, double still_deg,
+                  std::vector<double>& seen, std::vector<std::chrono::steady_clock::time_point>& moved_at);
 
   std::unique_ptr<ByteStream> link_;
   const kinematics::HandModel* hand_;
