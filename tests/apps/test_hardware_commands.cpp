@@ -220,6 +220,25 @@ TEST(HardwareCommands, AFaultOfEitherDeviceStopsTheCommandWithItsNameAndExitCode
   EXPECT_NE(r.err.find("--pose x,y,yaw"), std::string::npos) << r.err;
 }
 
+// `run --executor hardware` on a recording: the real world (no simulated one is matched), a pick per object
+// that plans; a hand fault in the first close ends the run, exit 4, naming the hand.
+TEST(HardwareCommands, RunPicksThePerceivedObjectsOnTheDevicesAndStopsAtTheFirstFault) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tipgrasp_hwrun_" + std::to_string(::getpid()));
+  auto r = cli("simulate-scene --objects box,rivella --azimuths -1.57 --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto d = startDevices({}, {"drop:move=2,after=0.05"});
+  r = cli("run " + dir.string() + " --time-limit 30" + hardwareArgs(d));
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("tipgrasp run: stopped: hand link_lost during close"), std::string::npos) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j.at("world"), "real");
+  ASSERT_GE(j.at("picks").size(), 1u);
+  EXPECT_EQ(j.at("picks").back().at("physics").at("outcome"), "device_fault");
+  EXPECT_EQ(j.at("picks").back().at("physics").at("hardware").at("device"), "hand");
+  EXPECT_NE(j.at("stopped").get<std::string>().find("hand link_lost"), std::string::npos);
+}
+
 TEST(HardwareCommands, CtrlCIsTheEmergencyStop) {
   auto d = startDevices(blocksAtTheGrasp(simulatedRun()));
   std::vector<std::string> args{TIPGRASP_CLI,
