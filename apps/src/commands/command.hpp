@@ -34,6 +34,9 @@ Command addArmCheck(CLI::App& app);
 void addHardwareOptions(CLI::App& cmd, HardwarePorts& ports);
 /// Throws InvalidArgument for a port the command needs and was not given, or bad driver options.
 void requireHardwarePorts(const HardwarePorts& ports, const std::string& what, bool hand, bool arm);
+/// SIGINT and SIGTERM from now on request the emergency stop of the hardware executor connectHardware()
+/// makes (before it exists: as soon as it does). The hardware commands call it first thing.
+void installEmergencyStopSignals();
 /// --executor hardware: both devices connected and the executor over them (`what` names the command in
 /// messages).
 /// While it holds an executor, SIGINT and SIGTERM request its emergency stop.

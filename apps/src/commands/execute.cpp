@@ -68,6 +68,7 @@ Command addExecute(CLI::App& app) {
       ->capture_default_str();
   return {
       cmd, [a] {
+        if (a->executor == "hardware") installEmergencyStopSignals();
         if (a->record && a->heuristic.memory.empty())
           throw InvalidArgument(
               describeMismatch("execute --record", "a memory database (--memory DB)", "none"));

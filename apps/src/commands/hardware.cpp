@@ -46,12 +46,23 @@ void requireHardwarePorts(const HardwarePorts& ports, const std::string& what, b
 namespace {
 
 std::atomic<const robot_io::HardwareExecutor*> g_executor{nullptr};
+std::atomic<bool> g_signalled{false};  // SIGINT or SIGTERM came (before or after the executor existed)
 
 void emergencyStopOnSignal(int) {
+  g_signalled = true;
   if (const auto* ex = g_executor.load()) ex->requestEmergencyStop();
 }
 
 }  // namespace
+
+void installEmergencyStopSignals() {
+  struct sigaction action {};
+  action.sa_handler = emergencyStopOnSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 HardwareRig::~HardwareRig() {
   const robot_io::HardwareExecutor* mine = executor.get();
@@ -68,15 +79,13 @@ HardwareRig connectHardware(const HardwarePorts& ports, const std::string& what,
   rig.devices = std::make_unique<HardwareDevices>(ports, &hand, cell->arm.get());
   rig.executor =
       std::make_unique<robot_io::HardwareExecutor>(cell, hand, rig.devices->hand(), rig.devices->arm());
-  // Ctrl-C (SIGINT) or SIGTERM from now on is the emergency stop: the arm holds, the hand powers off, the
-  // command ends with exit code 4.
+  // Ctrl-C (SIGINT) or SIGTERM is the emergency stop: the arm holds, the hand powers off, the command ends
+  // with exit code 4; one that came before the devices were connected stops the motion before it starts.
+  installEmergencyStopSignals();
   g_executor = rig.executor.get();
-  struct sigaction action {};
-  action.sa_handler = emergencyStopOnSignal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESTART;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  if (g_signalled) rig.executor->requestEmergencyStop();
+  std::cerr << "tipgrasp " << what.substr(0, what.find(' '))
+            << ": hand and arm connected; Ctrl-C is the emergency stop\n";
   return rig;
 }
 

@@ -68,6 +68,7 @@ Command addRun(CLI::App& app) {
   run->add_option("--max-trials", a->max_trials, "With --executor: plans tried per object (>= 1)")
       ->capture_default_str();
   return {run, [a, frame] {
+            if (a->executor == "hardware") installEmergencyStopSignals();
             if (*frame) a->run.perceive.frame = a->frame;
             if (!a->cloud_unit.empty()) a->run.perceive.cloud_unit_scale = grasping::unitScale(a->cloud_unit);
             const auto library = loadObjectLibrary(a->library, {}, a->models);
