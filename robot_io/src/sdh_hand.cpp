@@ -317,15 +317,12 @@ DriverResult SdhHand::waitForMotion(double timeout_s, const std::function<bool()
     std::vector<Clock::time_point> moved_at(sdh::kNumAxes, t0);
     while (true) {
       const auto states = axisCommand("state", std::nullopt);
+      const auto axes = axisStates(states);
       bool moving = false, disabled = false;
       std::string still;
       for (int k = 0; k < sdh::kNumAxes; ++k) {
-        const auto s = sdh::axisStateFromValue(states[k]);
-        if (!s)
-          throw Fault{DriverStatus::ProtocolError,
-                      "axis " + std::to_string(k) + " state " + formatValue(states[k])};
-        if (sdh::isMoving(*s)) moving = true, still += (still.empty() ? "" : ", ") + std::to_string(k);
-        if (*s == sdh::AxisState::Disabled) disabled = true;
+        if (sdh::isMoving(axes[k])) moving = true, still += (still.empty() ? "" : ", ") + std::to_string(k);
+        if (axes[k] == sdh::AxisState::Disabled) disabled = true;
       }
       if (disabled) failDisabled(states);
       if (!moving) return;
@@ -387,15 +384,13 @@ DriverResult SdhHand::readState(HandState& state, bool with_temperatures) {
     state.qd.resize(sdh::kNumAxes);
     state.moving.assign(sdh::kNumAxes, false);
     state.blocked.assign(sdh::kNumAxes, false);
+    const auto axes = axisStates(states);
     for (int k = 0; k < sdh::kNumAxes; ++k) {
       state.q[k] = pos[k] / kDegPerRad;
       state.qd[k] = vel[k] / kDegPerRad;
-      const auto s = sdh::axisStateFromValue(states[k]);
-      if (!s)
-        throw Fault{DriverStatus::ProtocolError,
-                    "axis " + std::to_string(k) + " state " + formatValue(states[k])};
-      state.moving[k] = sdh::isMoving(*s);
-      state.blocked[k] = *s == sdh::AxisState::BlockedForward || *s == sdh::AxisState::BlockedBackward;
+      state.moving[k] = sdh::isMoving(axes[k]);
+      state.blocked[k] =
+          axes[k] == sdh::AxisState::BlockedForward || axes[k] == sdh::AxisState::BlockedBackward;
     }
     state.temperatures.resize(0);
     if (with_temperatures) {
@@ -405,17 +400,24 @@ DriverResult SdhHand::readState(HandState& state, bool with_temperatures) {
   });
 }
 
+std::vector<sdh::AxisState> SdhHand::axisStates(const std::vector<double>& values) {
+  std::vector<sdh::AxisState> out;
+  for (int k = 0; k < sdh::kNumAxes; ++k) {
+    const auto s = sdh::axisStateFromValue(values[k]);
+    if (!s)
+      throw Fault{DriverStatus::ProtocolError,
+                  "axis " + std::to_string(k) + " state " + formatValue(values[k])};
+    out.push_back(*s);
+  }
+  return out;
+}
+
 DriverResult SdhHand::checkHealth() {
   if (!connected_) return {DriverStatus::NotConnected, describe() + ": not connected"};
   return guarded([&] {
     const auto states = axisCommand("state", std::nullopt);
-    for (int k = 0; k < sdh::kNumAxes; ++k) {
-      const auto s = sdh::axisStateFromValue(states[k]);
-      if (!s)
-        throw Fault{DriverStatus::ProtocolError,
-                    "axis " + std::to_string(k) + " state " + formatValue(states[k])};
-      if (*s == sdh::AxisState::Disabled) failDisabled(states);
-    }
+    for (const auto a : axisStates(states))
+      if (a == sdh::AxisState::Disabled) failDisabled(states);
   });
 }
 

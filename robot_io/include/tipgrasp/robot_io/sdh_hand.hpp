@@ -92,6 +92,8 @@ class SdhHand : public HandDriver {
   void checkTarget(const Eigen::VectorXd& q_target, const Eigen::VectorXd& speed) const;
   std::vector<double> temperatures();
   [[noreturn]] void failDisabled(const std::vector<double>& states);
+  /// The 7 values of `state` as axis states; ProtocolError naming the first that is none.
+  static std::vector<sdh::AxisState> axisStates(const std::vector<double>& values);
   /// Throws Stalled for an axis still positioning that has not moved more than `still_deg` for
   /// `stall_after_s`; `seen` and `moved_at` carry each axis's last moving position and its time.
   void checkStall(const std::vector<double>& states, double stall_after_s, double still_deg,
