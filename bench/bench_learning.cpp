@@ -120,7 +120,8 @@ void BM_GmmFit(benchmark::State& state) {
 BENCHMARK(BM_GmmFit)->Arg(4)->Arg(8)->Iterations(1)->Unit(benchmark::kSecond);
 
 // The forest on codes -> configurations: trained on 80% of the manifold, the configuration error (mean
-// ‖Θ_γ − Θ‖, rad) on the other 20%, the same split written for scikit-learn's RandomForestRegressor.
+// ‖Θ_γ − Θ‖, rad) on the other 20%, the same split written for scikit-learn's RandomForestRegressor (the
+// figures of the last run, 16384, are what compare_sklearn.py reads: run the default alone for its).
 void BM_ForestTraining(benchmark::State& state) {
   auto& s = setup();
   const Eigen::MatrixXd codes = graspCodesOf(s.hand, s.manifold, 10.0);
@@ -129,7 +130,9 @@ void BM_ForestTraining(benchmark::State& state) {
   for (auto _ : state) {
     Rng rng(4);
     const auto t = Clock::now();
-    const auto f = RegressionForest::train(codes.leftCols(ntr), s.manifold.leftCols(ntr), {}, rng);
+    RegressionForestOptions o;
+    o.split_samples = static_cast<int>(state.range(0));
+    const auto f = RegressionForest::train(codes.leftCols(ntr), s.manifold.leftCols(ntr), o, rng);
     const double secs = since(t);
     double err = 0;
     for (Eigen::Index i = ntr; i < n; ++i) err += (f->predict(codes.col(i)).mean - s.manifold.col(i)).norm();
@@ -140,7 +143,8 @@ void BM_ForestTraining(benchmark::State& state) {
         << Json{{"seconds", secs}, {"config_error_rad", err}, {"train", ntr}, {"test", n - ntr}}.dump();
   }
 }
-BENCHMARK(BM_ForestTraining)->Iterations(1)->Unit(benchmark::kSecond);
+// Arg: split_samples (4096 the default; 0: every split chosen on all of a node's samples).
+BENCHMARK(BM_ForestTraining)->Arg(4096)->Arg(0)->Arg(16384)->Iterations(1)->Unit(benchmark::kSecond);
 
 void BM_HeuristicQuery(benchmark::State& state) {
   auto& s = setup();

@@ -18,7 +18,10 @@ namespace {
 
 using grasping::detail::BinaryReader;
 using grasping::detail::BinaryWriter;
-constexpr char kMagic[8] = {'T', 'G', 'R', 'F', 'O', 'R', '0', '1'};
+// 02 stores split_samples after the noise floor; 01 (forests trained before it existed, on all of a node's
+// samples) is read with split_samples 0.
+constexpr char kMagic[8] = {'T', 'G', 'R', 'F', 'O', 'R', '0', '2'};
+constexpr char kMagic01[8] = {'T', 'G', 'R', 'F', 'O', 'R', '0', '1'};
 const double kLog2Pi = std::log(2.0 * std::numbers::pi);
 
 // The leaf's terms derived from its L (made or loaded): log det L, L⁻¹ and tr Σ.
@@ -57,15 +60,77 @@ LinearFit fitLinear(const Eigen::MatrixXd& M, const Shapes& s, double lambda) {
   return f;
 }
 
-// ½ log det of the residual covariance (the node entropy up to constants); +inf if degenerate.
-double entropy(const Eigen::MatrixXd& M, const Shapes& s, double lambda, double floor) {
-  const LinearFit f = fitLinear(M, s, lambda);
-  if (f.n < 1) return std::numeric_limits<double>::infinity();
-  Eigen::MatrixXd S = f.scatter / f.n;
-  S.diagonal().array() += floor;
-  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+// The split search's node entropy, from the packed lower triangle of M (T = P(P+1)/2 entries, row by row):
+// ½ log det of (C − B A⁻¹ Bᵀ)/n + floor·I, A = A0 + λI. That matrix is the ridge fit's residual covariance
+// plus λ W Wᵀ/n (its penalty, ~λ/n of it: 1e-4 of a unit weight per sample), and it is the Schur complement
+// in one Cholesky of the whole P × P matrix (λ added on A's diagonal, n·floor on C's): ½ log det is the sum
+// of the log-diagonal of the factor's last d rows less (d/2) log n. One factorization of the P × P matrix
+// instead of fitLinear's solves (bench/results/2026-12-24-forest-speed). +inf if degenerate.
+template <int kP>
+double packedEntropyOf(const double* packed, const Shapes& s, double lambda, double floor) {
+  const int P = kP > 0 ? kP : s.P(), q = s.D + 1;
+  const double n = packed[s.D * (s.D + 1) / 2 + s.D];  // M(D, D): the sample count
+  if (n < 1) return std::numeric_limits<double>::infinity();
+  constexpr int kSize = kP > 0 ? kP : Eigen::Dynamic;
+  Eigen::Matrix<double, kSize, kSize> M(P, P);
+  for (int r = 0, t = 0; r < P; ++r)
+    for (int c = 0; c <= r; ++c) M(r, c) = packed[t++];
+  for (int i = 0; i < q; ++i) M(i, i) += lambda;
+  for (int i = q; i < P; ++i) M(i, i) += n * floor;
+  const Eigen::LLT<decltype(M), Eigen::Lower> llt(M);
   if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
-  return Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
+  double h = 0.0;
+  for (int i = q; i < P; ++i) h += std::log(llt.matrixLLT()(i, i));
+  return h - 0.5 * s.d * std::log(n);
+}
+
+double packedEntropy(const double* packed, const Shapes& s, double lambda, double floor) {
+  if (s.P() == 14) return packedEntropyOf<14>(packed, s, lambda, floor);
+  if (s.P() == 15) return packedEntropyOf<15>(packed, s, lambda, floor);
+  return packedEntropyOf<0>(packed, s, lambda, floor);
+}
+
+// The bins a node's split search reads (see TreeBuilder::binStatistics): P = D + 1 + d rows of the sample
+// matrix, nb bins per candidate feature, and per feature its input dimension and sorted thresholds.
+struct BinLayout {
+  int P, nb, nf;
+  const int* features;
+  const double* const* thresholds;
+  const int* threshold_counts;
+};
+
+// For every sample (a column of Z, P rows): its z zᵀ's lower triangle packed into `outer`, added to the bin
+// it falls in for each feature (bin = number of thresholds ≤ x) in `sums` (nf · nb · T), and counted in
+// `counts`. Raw arrays and no Eigen, so that it can be compiled for AVX2 beside the baseline x86-64 build
+// (whose Eigen alignment every other function keeps) and chosen at run time on CPUs that have it: the
+// adds are most of a forest's training time (bench/results/2026-12-24-forest-speed).
+__attribute__((target_clones("avx2", "default"))) void accumulateBins(const double* Z, const int* samples,
+                                                                      std::size_t count, const BinLayout& l,
+                                                                      double* __restrict outer,
+                                                                      double* __restrict sums,
+                                                                      int* __restrict counts) {
+  const int P = l.P, T = P * (P + 1) / 2;
+  for (std::size_t s = 0; s < count; ++s) {
+    const double* z = Z + static_cast<std::ptrdiff_t>(samples[s]) * P;
+    if (s + 8 < count) {  // the samples are scattered over Z: fetch ahead
+      const double* ahead = Z + static_cast<std::ptrdiff_t>(samples[s + 8]) * P;
+      __builtin_prefetch(ahead);
+      __builtin_prefetch(ahead + P - 1);
+    }
+    for (int r = 0, t = 0; r < P; ++r)
+      for (int c = 0; c <= r; ++c) outer[t++] = z[r] * z[c];
+    for (int k = 0; k < l.nf; ++k) {
+      const double x = z[l.features[k]];
+      const double* thr = l.thresholds[k];
+      int bin = 0;  // counted without branches: the comparisons' outcomes are data, not a pattern
+      for (int j = 0; j < l.threshold_counts[k]; ++j) bin += thr[j] <= x ? 1 : 0;
+      const std::size_t at =
+          static_cast<std::size_t>(k) * static_cast<std::size_t>(l.nb) + static_cast<std::size_t>(bin);
+      ++counts[at];
+      double* __restrict sum = sums + at * static_cast<std::size_t>(T);
+      for (int t = 0; t < T; ++t) sum[t] += outer[t];
+    }
+  }
 }
 
 class TreeBuilder {
@@ -109,68 +174,103 @@ class TreeBuilder {
     return static_cast<int>(tree_.nodes.size()) - 1;
   }
 
-  int grow(int b, int e, int depth) {
-    const int n = e - b;
-    if (depth >= o_.max_depth || n < o_.min_samples_split || n < 2 * o_.min_samples_leaf)
-      return makeLeaf(b, e);
-    // Candidate dimensions.
-    std::vector<int> features(static_cast<std::size_t>(s_.D));
-    for (int k = 0; k < s_.D; ++k) features[static_cast<std::size_t>(k)] = k;
+  // The features a node tries (a partial Fisher–Yates of all input dimensions) and, per feature, its sorted
+  // distinct thresholds drawn from the node's samples, in the generator's order.
+  void drawCandidates(int b, int n) {
+    features_.resize(static_cast<std::size_t>(s_.D));
+    for (int k = 0; k < s_.D; ++k) features_[static_cast<std::size_t>(k)] = k;
     const int nf = o_.features_per_split > 0 ? std::min(o_.features_per_split, s_.D) : s_.D;
-    for (int k = 0; k < nf; ++k)  // partial Fisher–Yates
+    for (int k = 0; k < nf; ++k)
       std::swap(
-          features[static_cast<std::size_t>(k)],
-          features[static_cast<std::size_t>(k) + rng_.uniformIndex(static_cast<std::uint64_t>(s_.D - k))]);
-    const Eigen::MatrixXd M_all = stats(b, e);
-    const double h_parent = entropy(M_all, s_, o_.prior_precision, o_.noise_floor);
-    double best_gain = 0;
-    int best_feature = -1;
-    double best_threshold = 0;
-    Eigen::MatrixXd G;
+          features_[static_cast<std::size_t>(k)],
+          features_[static_cast<std::size_t>(k) + rng_.uniformIndex(static_cast<std::uint64_t>(s_.D - k))]);
+    features_.resize(static_cast<std::size_t>(nf));
+    thresholds_.resize(static_cast<std::size_t>(nf));
     for (int k = 0; k < nf; ++k) {
-      const int f = features[static_cast<std::size_t>(k)];
-      std::vector<double> thr;
+      auto& thr = thresholds_[static_cast<std::size_t>(k)];
+      thr.clear();
+      const int f = features_[static_cast<std::size_t>(k)];
       for (int t = 0; t < o_.thresholds_per_feature; ++t)
         thr.push_back(
             Z_(f, idx_[static_cast<std::size_t>(b) + rng_.uniformIndex(static_cast<std::uint64_t>(n))]));
       std::sort(thr.begin(), thr.end());
       thr.erase(std::unique(thr.begin(), thr.end()), thr.end());
-      const int nb = static_cast<int>(thr.size()) + 1;
-      // Bin every sample (bin = number of thresholds <= x), gather each bin's columns, one product per bin.
-      std::vector<int> bin(static_cast<std::size_t>(n)), count(static_cast<std::size_t>(nb), 0);
-      for (int i = 0; i < n; ++i) {
-        const double x = Z_(f, idx_[static_cast<std::size_t>(b + i)]);
-        bin[static_cast<std::size_t>(i)] =
-            static_cast<int>(std::upper_bound(thr.begin(), thr.end(), x) - thr.begin());
-        ++count[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])];
-      }
-      std::vector<int> start(static_cast<std::size_t>(nb) + 1, 0);
-      for (int j = 0; j < nb; ++j)
-        start[static_cast<std::size_t>(j) + 1] =
-            start[static_cast<std::size_t>(j)] + count[static_cast<std::size_t>(j)];
-      G.resize(s_.P(), n);
-      std::vector<int> fill(start.begin(), start.end() - 1);
-      for (int i = 0; i < n; ++i)
-        G.col(fill[static_cast<std::size_t>(bin[static_cast<std::size_t>(i)])]++) =
-            Z_.col(idx_[static_cast<std::size_t>(b + i)]);
-      Eigen::MatrixXd left = Eigen::MatrixXd::Zero(s_.P(), s_.P());
+    }
+  }
+
+  // One pass over the node's samples: each sample's z zᵀ (its lower triangle, packed) is added to the bin it
+  // falls in for every candidate feature (bin = number of thresholds ≤ x), and counted there. The bins'
+  // sums are then all a split needs: the samples left of threshold t are bins 0..t. P = D + 1 + d is fixed
+  // at compile time for the SDH's forests (R: 14, R*: 15), so that the inner loops unroll and vectorize.
+  void binStatistics() {
+    const int P = s_.P(), T = P * (P + 1) / 2, nb = o_.thresholds_per_feature + 1;
+    const std::size_t nf = features_.size();
+    bin_sums_.assign(nf * static_cast<std::size_t>(nb * T), 0.0);
+    bin_counts_.assign(nf * static_cast<std::size_t>(nb), 0);
+    outer_.resize(static_cast<std::size_t>(T));
+    threshold_ptrs_.clear();
+    threshold_counts_.clear();
+    for (const auto& thr : thresholds_) {
+      threshold_ptrs_.push_back(thr.data());
+      threshold_counts_.push_back(static_cast<int>(thr.size()));
+    }
+    const BinLayout layout{
+        P, nb, static_cast<int>(nf), features_.data(), threshold_ptrs_.data(), threshold_counts_.data()};
+    accumulateBins(Z_.data(), split_set_.data(), split_set_.size(), layout, outer_.data(), bin_sums_.data(),
+                   bin_counts_.data());
+  }
+
+  // The samples a node chooses its split on: all of [b, e), or split_samples of them drawn with replacement.
+  void drawSplitSet(int b, int n) {
+    split_set_.clear();
+    if (o_.split_samples > 0 && n > o_.split_samples) {
+      for (int i = 0; i < o_.split_samples; ++i)
+        split_set_.push_back(
+            idx_[static_cast<std::size_t>(b) + rng_.uniformIndex(static_cast<std::uint64_t>(n))]);
+    } else {
+      split_set_.assign(idx_.begin() + b, idx_.begin() + b + n);
+    }
+  }
+
+  int grow(int b, int e, int depth) {
+    if (depth >= o_.max_depth || e - b < o_.min_samples_split || e - b < 2 * o_.min_samples_leaf)
+      return makeLeaf(b, e);
+    drawCandidates(b, e - b);
+    drawSplitSet(b, e - b);
+    binStatistics();
+    const int n = static_cast<int>(split_set_.size());
+    const int P = s_.P(), T = P * (P + 1) / 2, nb = o_.thresholds_per_feature + 1;
+    // The node's own statistics: all bins of the first feature.
+    std::vector<double> total(static_cast<std::size_t>(T), 0.0), left(static_cast<std::size_t>(T)),
+        right(static_cast<std::size_t>(T));
+    for (int j = 0; j < nb; ++j)
+      for (int t = 0; t < T; ++t)
+        total[static_cast<std::size_t>(t)] += bin_sums_[static_cast<std::size_t>(j * T + t)];
+    const double h_parent = packedEntropy(total.data(), s_, o_.prior_precision, o_.noise_floor);
+    double best_gain = 0;
+    int best_feature = -1;
+    double best_threshold = 0;
+    for (std::size_t k = 0; k < features_.size(); ++k) {
+      const auto& thr = thresholds_[k];
+      std::fill(left.begin(), left.end(), 0.0);
       int n_left = 0;
-      for (int t = 0; t + 1 < nb; ++t) {  // threshold t: bins 0..t go left
-        const int c = count[static_cast<std::size_t>(t)];
-        if (c > 0) {
-          const auto cols = G.middleCols(start[static_cast<std::size_t>(t)], c);
-          left.noalias() += cols * cols.transpose();
-        }
-        n_left += c;
+      for (std::size_t t = 0; t < thr.size(); ++t) {  // threshold t: bins 0..t go left
+        const std::size_t bin = k * static_cast<std::size_t>(nb) + t;
+        const double* sum = bin_sums_.data() + bin * static_cast<std::size_t>(T);
+        for (int u = 0; u < T; ++u) left[static_cast<std::size_t>(u)] += sum[u];
+        n_left += bin_counts_[bin];
         const int n_right = n - n_left;
         if (n_left < o_.min_samples_leaf || n_right < o_.min_samples_leaf) continue;
-        const double hl = entropy(left, s_, o_.prior_precision, o_.noise_floor);
-        const double hr = entropy(M_all - left, s_, o_.prior_precision, o_.noise_floor);
+        for (int u = 0; u < T; ++u)
+          right[static_cast<std::size_t>(u)] =
+              total[static_cast<std::size_t>(u)] - left[static_cast<std::size_t>(u)];
+        const double hl = packedEntropy(left.data(), s_, o_.prior_precision, o_.noise_floor);
+        const double hr = packedEntropy(right.data(), s_, o_.prior_precision, o_.noise_floor);
         const double gain = h_parent - (n_left * hl + n_right * hr) / n;
         if (std::isfinite(gain) && gain > best_gain) {
           best_gain = gain;
-          best_feature = f;
-          best_threshold = thr[static_cast<std::size_t>(t)];
+          best_feature = features_[k];
+          best_threshold = thr[t];
         }
       }
     }
@@ -178,6 +278,9 @@ class TreeBuilder {
     const auto mid_it = std::partition(idx_.begin() + b, idx_.begin() + e,
                                        [&](int i) { return Z_(best_feature, i) < best_threshold; });
     const int mid = static_cast<int>(mid_it - idx_.begin());
+    // A split chosen on a subset may leave fewer than min_samples_leaf of all samples on a side (rarely):
+    // then no split.
+    if (mid - b < o_.min_samples_leaf || e - mid < o_.min_samples_leaf) return makeLeaf(b, e);
     const int self = static_cast<int>(tree_.nodes.size());
     tree_.nodes.push_back({best_feature, best_threshold, -1, -1, -1});
     const int l = grow(b, mid, depth + 1);
@@ -193,6 +296,14 @@ class TreeBuilder {
   Rng rng_;
   std::vector<int> idx_;
   RegressionForest::Tree tree_;
+  // A node's scratch (reused down the tree): candidate features and thresholds, per (feature, bin) the
+  // packed sums of z zᵀ and the counts, one sample's packed z zᵀ.
+  std::vector<int> features_, split_set_;
+  std::vector<std::vector<double>> thresholds_;
+  std::vector<double> bin_sums_, outer_;
+  std::vector<int> bin_counts_;
+  std::vector<const double*> threshold_ptrs_;
+  std::vector<int> threshold_counts_;
 };
 
 void putMatrix(BinaryWriter& w, const Eigen::MatrixXd& m) {
@@ -217,6 +328,7 @@ Json toJson(const RegressionForestOptions& o) {
               {"min_samples_leaf", o.min_samples_leaf},
               {"features_per_split", o.features_per_split},
               {"thresholds_per_feature", o.thresholds_per_feature},
+              {"split_samples", o.split_samples},
               {"bootstrap", o.bootstrap},
               {"prior_precision", o.prior_precision},
               {"noise_floor", o.noise_floor}};
@@ -235,9 +347,12 @@ std::shared_ptr<const RegressionForest> RegressionForest::train(const Eigen::Mat
         describeMismatch("RegressionForest::train", "finite samples", "NaN or infinite values"));
   if (o.num_trees < 1 || o.max_depth < 0 || o.min_samples_split < 2 || o.min_samples_leaf < 1 ||
       o.thresholds_per_feature < 1 || o.features_per_split < 0 || !(o.prior_precision > 0) ||
-      !(o.noise_floor > 0))
-    throw InvalidArgument(describeMismatch("RegressionForestOptions",
-                                           "positive counts, λ > 0, noise floor > 0", toJson(o).dump()));
+      !(o.noise_floor > 0) || o.split_samples < 0 ||
+      (o.split_samples > 0 && o.split_samples < 2 * o.min_samples_leaf))
+    throw InvalidArgument(
+        describeMismatch("RegressionForestOptions",
+                         "positive counts, split_samples 0 or ≥ 2 min_samples_leaf, λ > 0, noise floor > 0",
+                         toJson(o).dump()));
   if (X.cols() < o.min_samples_split)
     throw InvalidArgument(
         describeMismatch("RegressionForest::train",
@@ -392,6 +507,7 @@ std::vector<char> RegressionForest::serialize() const {
   w.putBytes(header, sizeof(header));
   w.put(options_.prior_precision);
   w.put(options_.noise_floor);
+  w.put(static_cast<std::int32_t>(options_.split_samples));
   for (const auto& t : trees_) {
     w.put(static_cast<std::uint32_t>(t.nodes.size()));
     for (const auto& n : t.nodes) {
@@ -421,13 +537,18 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
   };
   if (!rd.ok()) throw fail("a checksum mismatch (corrupt or truncated)");
   char magic[sizeof(kMagic)];
-  if (!rd.getBytes(magic, sizeof(magic)) || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
+  if (!rd.getBytes(magic, sizeof(magic)) ||
+      (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0 && std::memcmp(magic, kMagic01, sizeof(kMagic)) != 0))
     throw fail("another format");
+  const bool v01 = std::memcmp(magic, kMagic01, sizeof(kMagic)) == 0;
   std::int32_t h[9];
   std::shared_ptr<RegressionForest> f(new RegressionForest());
   auto& o = f->options_;
-  if (!rd.getBytes(h, sizeof(h)) || !rd.get(o.prior_precision) || !rd.get(o.noise_floor))
+  std::int32_t split_samples = 0;
+  if (!rd.getBytes(h, sizeof(h)) || !rd.get(o.prior_precision) || !rd.get(o.noise_floor) ||
+      (!v01 && !rd.get(split_samples)))
     throw fail("a short header");
+  o.split_samples = split_samples;
   f->input_dim_ = h[0];
   f->output_dim_ = h[1];
   o.num_trees = h[2];

@@ -1,13 +1,17 @@
 // Regression forest: recovers a known piecewise-linear map, calibrated predictive intervals, uncertainty that
 // grows away from the data, determinism, save/load, corrupt bytes and bad input.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/learning/regression_forest.hpp"
 
 using namespace tipgrasp;
@@ -193,6 +197,89 @@ TEST(RegressionForest, SameSeedSameForestAndSaveLoadRoundTrip) {
   EXPECT_EQ(loaded->numLeaves(), fa->numLeaves());
 }
 
+// The trees train in parallel, each from a seed drawn before any starts: one thread or all give the same
+// forest, byte for byte.
+TEST(RegressionForest, OneThreadOrAllTrainTheSameForest) {
+  PiecewiseLinear truth;
+  Rng rng(21);
+  Eigen::MatrixXd X, Y;
+  truth.sample(6000, rng, X, Y);
+  RegressionForestOptions o;
+  o.split_samples = 1000;  // the subsets drawn too
+  Rng a(22), b(22);
+  const auto all = RegressionForest::train(X, Y, o, a);
+  std::vector<char> one;
+  {
+    tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+    one = RegressionForest::train(X, Y, o, b)->serialize();
+  }
+  EXPECT_EQ(all->serialize(), one);
+}
+
+// Choosing a large node's split on a random subset of its samples (split_samples) costs no accuracy beyond
+// the forest's own randomness: on 20 000 samples of the piecewise-linear map, over three seeds, the held-out
+// RMS error with subsets of 2000 differs from the error with every sample by less than two forests trained
+// on every sample with different seeds differ (plus 2%), and all are below the noise σ.
+TEST(RegressionForest, SplitsChosenOnSubsetsPredictAsWell) {
+  PiecewiseLinear truth;
+  double full = 0, other = 0, subset = 0;
+  for (std::uint64_t seed : {31u, 32u, 33u}) {
+    Rng rng(seed);
+    Eigen::MatrixXd X, Y, Xt, Yt;
+    truth.sample(20000, rng, X, Y);
+    truth.sample(2000, rng, Xt, Yt);
+    RegressionForestOptions all, sub;
+    all.split_samples = 0;
+    sub.split_samples = 2000;
+    Rng ta(seed + 100), tb(seed + 100), tc(seed + 200);
+    const auto fa = RegressionForest::train(X, Y, all, ta);
+    const auto fb = RegressionForest::train(X, Y, sub, tb);
+    const auto fc = RegressionForest::train(X, Y, all, tc);
+    for (Eigen::Index i = 0; i < Xt.cols(); ++i) {
+      const Eigen::VectorXd truth_y = truth.f(Xt.col(i));
+      full += (fa->predict(Xt.col(i)).mean - truth_y).squaredNorm();
+      subset += (fb->predict(Xt.col(i)).mean - truth_y).squaredNorm();
+      other += (fc->predict(Xt.col(i)).mean - truth_y).squaredNorm();
+    }
+  }
+  const double n = 3 * 2000 * truth.out;
+  const double rms_full = std::sqrt(full / n), rms_subset = std::sqrt(subset / n),
+               rms_other = std::sqrt(other / n);
+  std::printf("held-out RMS: all samples %.5f (another seed %.5f), subsets %.5f\n", rms_full, rms_other,
+              rms_subset);
+  EXPECT_LT(std::abs(rms_subset - rms_full), std::abs(rms_other - rms_full) + 0.02 * rms_full);
+  EXPECT_LT(rms_full, truth.sigma);
+  EXPECT_LT(rms_subset, truth.sigma);
+}
+
+// A forest saved before split_samples existed (format 01: no such field) still loads, as trained on all
+// samples, and predicts as it did.
+TEST(RegressionForest, FormatOneStillLoads) {
+  PiecewiseLinear truth;
+  Rng rng(41);
+  Eigen::MatrixXd X, Y;
+  truth.sample(800, rng, X, Y);
+  Rng t(42);
+  const auto f = RegressionForest::train(X, Y, {}, t);
+  auto bytes = f->serialize();
+  // 02 → 01: the magic's last digit, the 4 bytes of split_samples after the header (8 + 9·4 + 2·8), and
+  // the checksum (fnv1a of the rest).
+  bytes[7] = '1';
+  const std::size_t at = 8 + 9 * 4 + 2 * 8;
+  bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+              bytes.begin() + static_cast<std::ptrdiff_t>(at) + 4);
+  bytes.resize(bytes.size() - 8);
+  const std::uint64_t sum = fnv1a(bytes.data(), bytes.size());
+  bytes.resize(bytes.size() + 8);
+  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  const auto old = RegressionForest::deserialize(bytes);
+  EXPECT_EQ(old->options().split_samples, 0);
+  for (double x0 : {0.2, 0.7}) {
+    const Eigen::Vector2d x(x0, 0.4);
+    EXPECT_EQ(old->predict(x).mean, f->predict(x).mean);
+  }
+}
+
 TEST(RegressionForest, CorruptBytesAndBadInputAreRefused) {
   PiecewiseLinear truth;
   Rng rng(10);
@@ -216,4 +303,7 @@ TEST(RegressionForest, CorruptBytesAndBadInputAreRefused) {
   Xn(0, 3) = std::nan("");
   EXPECT_THROW(RegressionForest::train(Xn, Y, {}, t), InvalidArgument);
   EXPECT_THROW(RegressionForest::train(X.leftCols(5), Y.leftCols(5), {}, t), InvalidArgument);
+  RegressionForestOptions tiny_subsets;
+  tiny_subsets.split_samples = 15;  // < 2 min_samples_leaf
+  EXPECT_THROW(RegressionForest::train(X, Y, tiny_subsets, t), InvalidArgument);
 }

@@ -6,7 +6,7 @@
 /// - Each tree is grown on a bootstrap sample; a node tries `features_per_split` random input dimensions with
 ///   `thresholds_per_feature` thresholds drawn from its samples, and keeps the split of largest information
 ///   gain for continuous outputs: H(S) = ½ log det Σ_S, Σ_S the residual covariance of the linear model
-///   fitted on S.
+///   fitted on S (on at most `split_samples` of a large node's samples).
 /// - A leaf holds Bayesian linear regression y ~ N(W φ, Σ), φ = [x; 1], with a Gaussian prior of precision λ
 ///   on W: W = Σ y φᵀ (Σ φ φᵀ + λ I)⁻¹, and the predictive covariance Σ (1 + φᵀ (Σ φ φᵀ + λ I)⁻¹ φ), which
 ///   grows away from the leaf's data.
@@ -39,6 +39,10 @@ struct RegressionForestOptions {
   int features_per_split = 0;
   /// Thresholds tried per dimension, drawn from the node's samples.
   int thresholds_per_feature = 12;
+  /// A node with more samples than this chooses its split on this many of them, drawn with replacement
+  /// (0: on all); the split then partitions all of them. ≥ 2 · min_samples_leaf when not 0. Default 4096: the
+  /// top levels' splits as good, at a third of the training time (bench/results/INDEX.md, issue 31).
+  int split_samples = 4096;
   /// Each tree trains on N samples drawn with replacement (false: all samples).
   bool bootstrap = true;
   /// λ, the prior precision of the leaves' regression weights (in units of 1/x²).
