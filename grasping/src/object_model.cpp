@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -177,7 +178,9 @@ ObjectModel ObjectModel::fromCloud(const std::string& name, const Eigen::Matrix3
   for (const auto& p : pts)
     tree->updateNode(octomap::point3d(float(p.x()), float(p.y()), float(p.z())), true);
   tree->updateInnerOccupancy();
-  m.bvh_ = std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree));
+  std::promise<std::shared_ptr<fcl::CollisionGeometryd>> octree;
+  octree.set_value(std::make_shared<fcl::OcTreed>(std::shared_ptr<const octomap::OcTree>(tree)));
+  m.bvh_ = octree.get_future().share();
   m.collision_margin_ = 2.0 * localPlaneRms(*points, *m.surface_index_);
   m.cloud_voxel_size_ = options.cloud_voxel_size;
   std::uint64_t h = kFnvOffsetBasis;
@@ -383,6 +386,12 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   out->triangles.resize(3, static_cast<Eigen::Index>(soup.tris.size()));
   for (std::size_t t = 0; t < soup.tris.size(); ++t)
     out->triangles.col(static_cast<Eigen::Index>(t)) = soup.tris[t];
+  // The BVH (FCL's OBB tree: ~60 ms for a 29 000-triangle scan) builds on its own thread while the samples,
+  // their index and, in a caller, the heuristic and the search proceed; the first collision query waits
+  // for it (bench/results/2026-12-24-cli-startup).
+  m.bvh_ = std::async(std::launch::async, [mesh = std::shared_ptr<const TriangleMesh>(out)] {
+             return kinematics::makeFclMesh(*mesh);
+           }).share();
   m.com_ = options.com ? *options.com : centreOfMass(soup, m.repair_.watertight, centroid);
   m.mass_ = checkedMass(name, options.mass);
   m.rests_flat_ = options.rests_flat;
@@ -397,7 +406,6 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   m.bbox_max_ = hi;
   m.max_radius_ = 0;
   for (const auto& v : soup.verts) m.max_radius_ = std::max(m.max_radius_, (v - m.com_).norm());
-  m.bvh_ = kinematics::makeFclMesh(*out);
   std::uint64_t h = kFnvOffsetBasis;
   h = fnv1a(out->vertices.data(), sizeof(double) * static_cast<std::size_t>(out->vertices.size()), h);
   h = fnv1a(out->triangles.data(), sizeof(int) * static_cast<std::size_t>(out->triangles.size()), h);

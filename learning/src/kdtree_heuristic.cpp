@@ -13,7 +13,10 @@
 namespace tipgrasp::learning {
 namespace {
 
-constexpr char kMagic[8] = {'T', 'G', 'K', 'D', 'T', 'R', '0', '1'};
+// 02: the nanoflann index is stored after the samples, and the file's checksum is wordChecksum (01: samples
+// only, the index rebuilt on load; fnv1a).
+constexpr char kMagic[8] = {'T', 'G', 'K', 'D', 'T', 'R', '0', '2'};
+constexpr std::size_t kLeafMaxSize = 12;
 
 using CodeColumns = tipgrasp::detail::MatrixColumns<Eigen::MatrixXd>;
 
@@ -33,10 +36,60 @@ std::uint64_t cacheKey(const kinematics::HandModel& hand, const KdTreeHeuristicO
 struct KdTreeHeuristic::Index {
   CodeColumns data;
   Tree tree;
-  Index(const Eigen::MatrixXd& codes)
+  // Built over `codes` (the constructor of nanoflann's index skips its own build: it would build twice).
+  explicit Index(const Eigen::MatrixXd& codes)
       : data{&codes},
-        tree(static_cast<int>(codes.rows()), data, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
+        tree(static_cast<int>(codes.rows()), data,
+             nanoflann::KDTreeSingleIndexAdaptorParams(
+                 kLeafMaxSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {
     tree.buildIndex();
+  }
+  // Loaded from bytes saveIndex() wrote over the same codes; throws if they do not describe a sound index
+  // over them (every leaf range and split dimension in bounds, every sample in exactly one place).
+  Index(const Eigen::MatrixXd& codes, const std::string& bytes)
+      : data{&codes},
+        tree(static_cast<int>(codes.rows()), data,
+             nanoflann::KDTreeSingleIndexAdaptorParams(
+                 kLeafMaxSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)) {
+    std::istringstream in(bytes);
+    tree.loadIndex(in);
+    if (!in || in.peek() != std::char_traits<char>::eof() || !sound())
+      throw std::runtime_error("a stored kd-tree index that does not match its samples");
+  }
+  std::string bytes() {
+    std::ostringstream out;
+    tree.saveIndex(out);
+    return out.str();
+  }
+
+ private:
+  bool sound() const {
+    const auto n = static_cast<std::size_t>(data.m->cols());
+    if (tree.m_size != n || tree.dim != static_cast<int>(data.m->rows()) || tree.vAcc.size() != n ||
+        tree.root_node == nullptr)
+      return false;
+    std::vector<char> seen(n, 0);
+    for (const auto i : tree.vAcc) {
+      if (i >= n || seen[i]) return false;
+      seen[i] = 1;
+    }
+    std::size_t covered = 0;
+    std::vector<const Tree::Node*> stack{tree.root_node};
+    while (!stack.empty()) {
+      const auto* node = stack.back();
+      stack.pop_back();
+      if ((node->child1 == nullptr) != (node->child2 == nullptr)) return false;
+      if (node->child1 == nullptr) {
+        const auto& lr = node->node_type.lr;
+        if (lr.left > lr.right || lr.right > n) return false;
+        covered += lr.right - lr.left;
+      } else {
+        if (node->node_type.sub.divfeat < 0 || node->node_type.sub.divfeat >= tree.dim) return false;
+        stack.push_back(node->child1);
+        stack.push_back(node->child2);
+      }
+    }
+    return covered == n;
   }
 };
 
@@ -84,7 +137,7 @@ std::shared_ptr<const KdTreeHeuristic> KdTreeHeuristic::loadOrBuild(
   name << "kdtree-" << std::hex << key << ".bin";
   const auto file = cache_dir / name.str();
   {
-    grasping::detail::BinaryReader r(file);
+    grasping::detail::BinaryReader r(file, grasping::detail::Checksum::Words);
     char magic[8];
     std::uint64_t k = 0, rows_q = 0, rows_c = 0, cols = 0;
     if (r.getBytes(magic, 8) && std::memcmp(magic, kMagic, 8) == 0 && r.get(k) && k == key && r.get(rows_q) &&
@@ -95,17 +148,26 @@ std::shared_ptr<const KdTreeHeuristic> KdTreeHeuristic::loadOrBuild(
       h->options_ = options;
       h->configurations_.resize(static_cast<Eigen::Index>(rows_q), static_cast<Eigen::Index>(cols));
       h->codes_.resize(static_cast<Eigen::Index>(rows_c), static_cast<Eigen::Index>(cols));
+      std::uint64_t index_size = 0;
+      std::string index_bytes;
       if (r.getBytes(h->configurations_.data(), sizeof(double) * rows_q * cols) &&
-          r.getBytes(h->codes_.data(), sizeof(double) * rows_c * cols) && r.atEnd()) {
-        h->buildIndex();
-        if (loaded) *loaded = true;
-        return h;
+          r.getBytes(h->codes_.data(), sizeof(double) * rows_c * cols) && r.get(index_size) &&
+          index_size < (std::uint64_t{1} << 40)) {
+        index_bytes.resize(index_size);
+        if (r.getBytes(index_bytes.data(), index_size) && r.atEnd()) {
+          try {
+            h->index_ = std::make_unique<Index>(h->codes_, index_bytes);
+            if (loaded) *loaded = true;
+            return h;
+          } catch (const std::runtime_error&) {  // rebuilt and rewritten below
+          }
+        }
       }
     }
   }
   if (loaded) *loaded = false;
   auto h = build(hand, checker, options);
-  grasping::detail::BinaryWriter w;
+  grasping::detail::BinaryWriter w(grasping::detail::Checksum::Words);
   w.putBytes(kMagic, 8);
   w.put(key);
   w.put(static_cast<std::uint64_t>(h->configurations_.rows()));
@@ -113,6 +175,9 @@ std::shared_ptr<const KdTreeHeuristic> KdTreeHeuristic::loadOrBuild(
   w.put(static_cast<std::uint64_t>(h->codes_.cols()));
   w.putBytes(h->configurations_.data(), sizeof(double) * static_cast<std::size_t>(h->configurations_.size()));
   w.putBytes(h->codes_.data(), sizeof(double) * static_cast<std::size_t>(h->codes_.size()));
+  const std::string index = h->index_->bytes();
+  w.put(static_cast<std::uint64_t>(index.size()));
+  w.putBytes(index.data(), index.size());
   w.commit(file);
   return h;
 }

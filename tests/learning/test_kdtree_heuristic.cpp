@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/detail/binary_io.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
@@ -83,6 +85,55 @@ TEST(KdTreeHeuristic, CacheIsKeyedByTheHandsContent) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) std::filesystem::resize_file(e.path(), 100);
   KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
   EXPECT_FALSE(loaded);
+  std::filesystem::remove_all(dir);
+}
+
+// The cache stores nanoflann's index with the samples: the loaded index answers as brute force does, and a
+// stored index that does not fit its samples (a sample index repeated, checksum made to match) is rebuilt.
+TEST(KdTreeHeuristic, StoredIndexAnswersAsBruteForceAndAStaleOneIsRebuilt) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tipgrasp_kdi_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const KdTreeHeuristicOptions o{2000, 7, 10.0};
+  bool loaded = false;
+  KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
+  const auto h = KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
+  ASSERT_TRUE(loaded);
+  Rng rng(11);
+  kinematics::HandData d(hand().model);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(hand().model, rng);
+    const GraspCode code =
+        computeGraspCode(kinematics::fingertipContacts(hand().model, q, d), h->codeOptions());
+    Eigen::Index best;
+    const double d2 = (h->codes().colwise() - code.values).colwise().squaredNorm().minCoeff(&best);
+    const auto e = h->evaluate(code);
+    EXPECT_NEAR(e.score, -std::sqrt(d2), 1e-12);
+    EXPECT_EQ(e.q, Eigen::VectorXd(h->configurations().col(best)));
+  }
+  // The index follows the samples and codes: its vAcc (N sample indices, after its size) starts right after
+  // the root's bounding box; repeat its first entry and make the checksum fit again.
+  std::filesystem::path file;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) file = e.path();
+  std::ifstream in(file, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  const std::size_t rows_q = 7, rows_c = 6, n = o.num_samples;
+  const std::size_t index_at = 8 + 4 * 8 + 8 * (rows_q + rows_c) * n + 8;  // magic, key+sizes, data, size
+  // nanoflann's saveIndex: m_size (8), dim (4), the bounding box (a size, 8, and dim intervals of 16), the
+  // leaf size (8), then vAcc (a size, 8, and the indices).
+  const std::size_t vacc_at = index_at + 8 + 4 + 8 + 16 * rows_c + 8 + 8;
+  std::uint64_t first = 0, second = 0;
+  std::memcpy(&first, bytes.data() + vacc_at, 8);
+  std::memcpy(&second, bytes.data() + vacc_at + 8, 8);
+  ASSERT_LT(first, n);
+  ASSERT_LT(second, n);
+  std::memcpy(bytes.data() + vacc_at + 8, &first, 8);
+  const std::uint64_t sum = grasping::detail::wordChecksum(bytes.data(), bytes.size() - 8);
+  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  std::ofstream(file, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const auto rebuilt = KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
+  EXPECT_FALSE(loaded);
+  EXPECT_EQ(rebuilt->codes(), h->codes());
   std::filesystem::remove_all(dir);
 }
 

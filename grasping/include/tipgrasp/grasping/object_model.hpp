@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <future>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -121,8 +122,9 @@ class ObjectModel {
   const MeshRepairReport& repairReport() const { return repair_; }
   /// FNV-1a of the mesh (after scaling), the com and the sampling options: keys on-disk caches.
   std::uint64_t contentHash() const { return hash_; }
-  /// The object's collision geometry (FCL BVH over the mesh), object frame.
-  const std::shared_ptr<fcl::CollisionGeometry<double>>& collisionGeometry() const { return bvh_; }
+  /// The object's collision geometry (FCL BVH over the mesh, an OcTree over a cloud), object frame. A mesh's
+  /// BVH is built on its own thread from the load on; the first call waits for it. Thread-safe.
+  const std::shared_ptr<fcl::CollisionGeometry<double>>& collisionGeometry() const { return bvh_.get(); }
 
   /// Column of surfacePoints() nearest p_O (object frame, metres); exact (kd-tree, ~1 µs). Thread-safe.
   Eigen::Index nearestSurfaceSample(const Eigen::Vector3d& p_O) const;
@@ -152,7 +154,7 @@ class ObjectModel {
   Eigen::Index num_inferred_ = 0;
   MeshRepairReport repair_;
   std::uint64_t hash_ = 0;
-  std::shared_ptr<fcl::CollisionGeometry<double>> bvh_;
+  std::shared_future<std::shared_ptr<fcl::CollisionGeometry<double>>> bvh_;
   std::shared_ptr<const detail::SurfaceIndex> surface_index_;
 };
 
