@@ -10,7 +10,8 @@ add_library(tipgrasp_learning
   src/memory.cpp
   src/dreaming.cpp
   src/rstar_planner.cpp
-  src/planning_session.cpp)
+  src/planning_session.cpp
+  src/many_grasps.cpp)
 add_library(tipgrasp::learning ALIAS tipgrasp_learning)
 target_include_directories(tipgrasp_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_learning

@@ -14,6 +14,8 @@ PACKAGES=(
   liborocos-kdl-dev libkdl-parser-dev
   # Simulated execution (robot_io): MuJoCo 2.2.2. KUKA RSI's XML packets: tinyxml2 (urdfdom's parser too).
   libmujoco-dev libtinyxml2-dev
+  # The grasp service (tipgrasp serve): HTTP/1.1 with cpp-httplib.
+  libcpp-httplib-dev
   # Reference values (Debian's own Python, /usr/bin/python3); scikit-learn for bench/compare_sklearn.py.
   python3-numpy python3-scipy python3-sklearn
 )

@@ -46,14 +46,18 @@ tipgrasp_add_test(test_kinematics
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp
           apps/test_evolve_commands.cpp apps/test_plots.cpp apps/test_perception_commands.cpp apps/test_cli.cpp apps/test_readme.cpp apps/test_evolve_config.cpp
-          apps/test_execute_commands.cpp apps/test_hardware_commands.cpp
-  LIBS tipgrasp::cli tipgrasp::perception opencv_imgcodecs opencv_core)
+          apps/test_execute_commands.cpp apps/test_hardware_commands.cpp apps/test_service.cpp
+  LIBS tipgrasp::service tipgrasp::cli tipgrasp::perception opencv_imgcodecs opencv_core)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(test_apps PRIVATE PkgConfig::HTTPLIB)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(test_apps SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-add_dependencies(test_apps tipgrasp tipgrasp-sdh-emulator tipgrasp-rsi-simulator)
+add_dependencies(test_apps tipgrasp tipgrasp-cell tipgrasp-sdh-emulator tipgrasp-rsi-simulator service_client)
 target_compile_definitions(test_apps PRIVATE TIPGRASP_CLI="$<TARGET_FILE:tipgrasp>"
   TIPGRASP_SDH_EMULATOR="$<TARGET_FILE:tipgrasp-sdh-emulator>"
-  TIPGRASP_RSI_SIMULATOR="$<TARGET_FILE:tipgrasp-rsi-simulator>")
+  TIPGRASP_RSI_SIMULATOR="$<TARGET_FILE:tipgrasp-rsi-simulator>"
+  TIPGRASP_SERVICE_CLIENT="$<TARGET_FILE:service_client>")
 
 # Forward kinematics against a second implementation: Orocos KDL through kdl_parser (ROS-flavoured CMake config:
 # kept in its own folder so its add_definitions do not leak; C++17 as ROS headers need).
@@ -71,6 +75,7 @@ tipgrasp_add_test(test_grasping
 
 tipgrasp_add_test(test_learning
   SOURCES learning/test_kdtree_heuristic.cpp learning/test_gaussian_mixture.cpp learning/test_regression_forest.cpp learning/test_forest_heuristic.cpp learning/test_memory.cpp learning/test_dreaming.cpp
+          learning/test_many_grasps.cpp
   LIBS tipgrasp::learning TBB::tbb SQLite::SQLite3)
 add_executable(memory_crash_child learning/memory_crash_child.cpp)
 target_link_libraries(memory_crash_child PRIVATE tipgrasp::learning tipgrasp_warnings)

@@ -137,6 +137,31 @@ Json planReport(const learning::PlanningSession& session, const grasping::Object
   return out;
 }
 
+Json manyGraspsReport(const learning::PlanningSession& session, const grasping::ObjectModel& object,
+                      const learning::ManyGrasps& many, const learning::ManyGraspsOptions& o,
+                      const grasping::PlannerOptions& options, std::uint64_t seed) {
+  Json grasps = Json::array();
+  for (const auto& g : many.grasps) {
+    Json one = planReport(session, object, g.plan, options, g.seed);
+    one["seed"] = g.seed;
+    one["objective"] = g.objective;
+    grasps.push_back(std::move(one));
+  }
+  return Json{{"status", learning::toString(many.status)},
+              {"hand", session.hand().name()},
+              {"object", object.name()},
+              {"requested", o.grasps},
+              {"grasps", std::move(grasps)},
+              {"plans", many.plans},
+              {"not_found", many.not_found},
+              {"duplicates", many.duplicates},
+              {"contact_tolerance_m", o.contact_tolerance},
+              {"time_limit_reached", many.time_limit_reached},
+              {"time_s", many.time_s},
+              {"threads", many.threads},
+              {"seed", seed}};
+}
+
 learning::Experience experienceOf(const grasping::ObjectModel& object, const grasping::PlanResult& plan,
                                   int generation) {
   if (!plan.found() || plan.contacts.empty())

@@ -111,13 +111,14 @@ RStarPlannerOptions PlanningSession::rstarOptions(const grasping::PlannerOptions
 
 SessionPlan PlanningSession::plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                                   const grasping::PlannerOptions& options, Rng& rng,
-                                  grasping::RestartMemory* memory) const {
+                                  grasping::RestartMemory* memory, bool use_coverage) const {
   if (!rstar_planner_) {
     SessionPlan out;
     out.result = planner_->plan(object, hfts, options, rng, memory);
     return out;
   }
-  return rstar_planner_->plan(object, hfts, rstarOptions(options), rng, &rstar_coverage_, memory);
+  return rstar_planner_->plan(object, hfts, rstarOptions(options), rng,
+                              use_coverage ? &rstar_coverage_ : nullptr, memory);
 }
 
 grasping::Hfts PlanningSession::hfts(const grasping::ObjectModel& object) const {

@@ -2,12 +2,15 @@
 // One tipgrasp command: each file of this folder adds its subcommand to the CLI11 app and returns what runs
 // it once the command line is parsed (the exit code: 0 done, 1 an expected failure such as no grasp found).
 // Bad input throws a tipgrasp::Error, which main() reports with exit code 2.
+//
+// Two executables share these files (docs/design.md "Executables"): `tipgrasp` runs the planning commands
+// (fk, hand, quality, plan) without loading perception's or the executors' libraries, and hands every other
+// command to `tipgrasp-cell`, which runs them all.
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
 #include <string>
-
-#include "tipgrasp/apps/hardware_commands.hpp"
+#include <vector>
 
 namespace tipgrasp::apps::commands {
 
@@ -16,45 +19,28 @@ struct Command {
   std::function<int()> run;
 };
 
+/// Thrown by a command of `tipgrasp` that needs what only `tipgrasp-cell` links (plan --executor): main()
+/// then runs the same command line in `tipgrasp-cell`.
+struct NeedsCellExecutable {};
+
+struct PlanArgs;
+/// plan --executor: plans with the arm and runs the pick (tipgrasp-cell's planAndExecute); null in
+/// `tipgrasp`.
+using PlanExecution = int (*)(const PlanArgs&);
+
 Command addFk(CLI::App& app);
 Command addHand(CLI::App& app);
 Command addQuality(CLI::App& app);
-Command addPlan(CLI::App& app);
-Command addDemo(CLI::App& app);
-Command addEvolve(CLI::App& app);
-Command addCompareEvolutions(CLI::App& app);
-Command addSimulateScene(CLI::App& app);
-Command addPerceive(CLI::App& app);
-Command addRun(CLI::App& app);
-Command addExecute(CLI::App& app);
-Command addHandCheck(CLI::App& app);
-Command addArmCheck(CLI::App& app);
-
-/// --hand-port, --arm-port, --arm-cycle, --hand-binary, --connect-timeout (commands/hardware.cpp).
-void addHardwareOptions(CLI::App& cmd, HardwarePorts& ports);
-/// Throws InvalidArgument for a port the command needs and was not given, or bad driver options.
-void requireHardwarePorts(const HardwarePorts& ports, const std::string& what, bool hand, bool arm);
-/// SIGINT and SIGTERM from now on request the emergency stop of the hardware executor connectHardware()
-/// makes (before it exists: as soon as it does). The hardware commands call it first thing.
-void installEmergencyStopSignals();
-/// --executor hardware: both devices connected and the executor over them (`what` names the command in
-/// messages).
-/// While it holds an executor, SIGINT and SIGTERM request its emergency stop.
-struct HardwareRig {
-  HardwareRig() = default;
-  HardwareRig(HardwareRig&&) = default;
-  ~HardwareRig();  ///< the signals' default action again
-  std::unique_ptr<HardwareDevices> devices;
-  std::unique_ptr<robot_io::HardwareExecutor> executor;
-};
-HardwareRig connectHardware(const HardwarePorts& ports, const std::string& what,
-                            const kinematics::HandModel& hand, std::shared_ptr<const kinematics::Cell> cell);
-
-/// 4 after printing "tipgrasp <command>: stopped: <reason>" to stderr when a device fault or the emergency
-/// stop ended `execution`; else 0.
-int stoppedExitCode(const robot_io::ExecutionResult& execution, const std::string& command);
+Command addPlan(CLI::App& app, PlanExecution execute);
 
 /// Prints `text` and, unless `file` is empty, writes it there too (FileError if it cannot).
 void printAndWrite(const std::string& text, const std::string& file);
+
+/// Runs the command line over the commands `add` registers. With `delegate_others`, a first argument that
+/// names none of them (another command, --help, nothing) and a NeedsCellExecutable from a command run the
+/// whole command line in the `tipgrasp-cell` next to this executable instead (exec: same process, same exit
+/// code). Exit codes: 0 done, 1 an expected failure, 2 bad input, 3 an internal error.
+int runCommandLine(int argc, char** argv, const std::function<std::vector<Command>(CLI::App&)>& add,
+                   bool delegate_others);
 
 }  // namespace tipgrasp::apps::commands

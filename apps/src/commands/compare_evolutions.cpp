@@ -2,7 +2,7 @@
 #include <iostream>
 #include <memory>
 
-#include "command.hpp"
+#include "cell_commands.hpp"
 #include "tipgrasp/apps/evolve_commands.hpp"
 
 namespace tipgrasp::apps::commands {

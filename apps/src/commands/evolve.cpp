@@ -4,7 +4,7 @@
 #include <iostream>
 #include <memory>
 
-#include "command.hpp"
+#include "cell_commands.hpp"
 #include "tipgrasp/apps/evolve_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/learning/planning_session.hpp"

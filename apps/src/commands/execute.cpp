@@ -3,7 +3,7 @@
 #include <memory>
 #include <optional>
 
-#include "command.hpp"
+#include "cell_commands.hpp"
 #include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/hardware_commands.hpp"

@@ -6,7 +6,7 @@
 #include <iostream>
 #include <memory>
 
-#include "command.hpp"
+#include "cell_commands.hpp"
 #include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/hardware_commands.hpp"

@@ -1,7 +1,7 @@
 // `tipgrasp perceive`: segment a tabletop frame, recognize library objects, build the scene map.
 #include <memory>
 
-#include "command.hpp"
+#include "cell_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 

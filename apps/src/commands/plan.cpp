@@ -4,53 +4,37 @@
 #include <optional>
 
 #include "command.hpp"
-#include "tipgrasp/apps/execute_commands.hpp"
+#include "plan_args.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/scene_export.hpp"
-#include "tipgrasp/kinematics/cell.hpp"
 
 namespace tipgrasp::apps::commands {
 namespace {
 
-struct PlanArgs {
-  std::string hand = "sdh", object, unit, json_file, scene_file, executor, cell, pose;
-  std::string cache_dir = grasping::defaultCacheDirectory().string();
-  std::uint64_t seed = 1;
-  grasping::PlannerOptions planner;
-  bool alpha_given = false, record = false;
-  learning::HeuristicChoice heuristic;
-};
-
-// plan --executor sim: the plan as execute makes it (arm and motion in the loop), run in MuJoCo; the plan's
-// report with the run's beside it ("execution"); recorded only if it succeeded. Exit 0 for a success.
-int planAndExecute(const PlanArgs& a, const learning::PlanningSession& session,
-                   const grasping::ObjectModel& obj, Rng& rng) {
-  const auto cell = std::make_shared<const kinematics::Cell>(
-      kinematics::loadCell(a.cell.empty() ? defaultCellFile() : std::filesystem::path(a.cell)));
-  std::optional<Eigen::VectorXd> pose;
-  if (!a.pose.empty()) pose = parseNumberList(a.pose, "--pose");
-  PickOptions pick;
-  pick.planner = a.planner;
-  const auto [X_WO, r] = pickInCell(session, cell, obj, session.hfts(obj), pose, a.seed, pick, rng);
-  auto execution = pickReport(session, obj, X_WO, r, pick, a.seed);
-  Json report = execution["plan"];
-  execution.erase("plan");
-  report["execution"] = execution;
-  if (a.record)
-    report["recorded_experience"] =
-        r.status == PickStatus::Succeeded
-            ? Json(recordExperience(a.heuristic.memory, session.hand(), obj, r.plan.result,
-                                    robot_io::toString(r.execution.outcome)))
-            : Json(nullptr);
+// plan --grasps N: the distinct grasps as manyGraspsReport prints them; --record stores each, --scene shows
+// the best. Exit 0 with at least one grasp, 1 with none.
+int planMany(const PlanArgs& a, const learning::PlanningSession& session, const grasping::ObjectModel& obj) {
+  const auto many = learning::planManyGrasps(session, obj, session.hfts(obj), a.planner, a.seed, a.many);
+  auto report = manyGraspsReport(session, obj, many, a.many, a.planner, a.seed);
+  if (a.record) {
+    Json ids = Json::array();
+    for (const auto& g : many.grasps)
+      ids.push_back(recordExperience(a.heuristic.memory, session.hand(), obj, g.plan.result));
+    report["recorded_experiences"] = ids;
+  }
   printAndWrite(formatJson(report), a.json_file);
-  return r.status == PickStatus::Succeeded ? 0 : 1;
+  if (!a.scene_file.empty() && !many.grasps.empty()) {
+    const auto& best = many.grasps.front().plan.result;
+    grasping::writeGraspScenePly(a.scene_file, obj, session.hand(), best.q, best.X_OH, best.contacts);
+  }
+  return many.grasps.empty() ? 1 : 0;
 }
 
 }  // namespace
 
-Command addPlan(CLI::App& app) {
+Command addPlan(CLI::App& app, PlanExecution execute) {
   auto a = std::make_shared<PlanArgs>();
   auto* plan =
       app.add_subcommand("plan", "Plan one fingertip grasp on an object (JSON; object frame, metres)");
@@ -89,23 +73,41 @@ Command addPlan(CLI::App& app) {
   plan->add_option("--pose", a->pose,
                    "With --executor: x,y,yaw of the object on the table in W (m, m, rad; default: drawn by "
                    "--seed)");
+  plan->add_option_function<std::size_t>(
+      "--grasps",
+      [a](std::size_t n) {
+        a->many.grasps = n;
+        a->many_given = true;
+      },
+      "Plan N distinct grasps on all cores (seeds derived from --seed; the same grasps whatever the number "
+      "of "
+      "threads), best objective first: {\"grasps\": [...], ...} (docs/cli.md)");
+  plan->add_option("--threads", a->many.threads, "With --grasps: threads (0: all cores)")
+      ->capture_default_str();
   plan->add_option("--json", a->json_file, "Also write the result to this file");
   plan->add_option("--scene", a->scene_file, "Write a PLY scene (object, hand, contacts) of a found grasp");
   plan->add_option("--cache", a->cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
   return {
-      plan, [a] {
-        const auto obj =
-            loadObjectArgument(a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit));
+      plan, [a, execute] {
         if (a->record && a->heuristic.memory.empty())
           throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory DB)", "none"));
-        const learning::PlanningSession session(loadHand(a->hand), a->cache_dir, a->heuristic);
-        if (!a->alpha_given) a->planner.search.alpha = learning::defaultAlpha(a->heuristic.kind);
         if (a->executor.empty() && (!a->cell.empty() || !a->pose.empty()))
           throw InvalidArgument(
               describeMismatch("plan --cell/--pose", "--executor sim with them", "no --executor"));
+        if (!a->alpha_given) a->planner.search.alpha = learning::defaultAlpha(a->heuristic.kind);
+        if (a->many_given && !a->executor.empty())
+          throw InvalidArgument(describeMismatch("plan --grasps", "no --executor (one pick at a time)",
+                                                 "--executor " + a->executor));
+        if (!a->executor.empty()) {
+          if (execute == nullptr) throw NeedsCellExecutable{};
+          return execute(*a);
+        }
+        const auto obj =
+            loadObjectArgument(a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit));
+        const learning::PlanningSession session(loadHand(a->hand), a->cache_dir, a->heuristic);
+        if (a->many_given) return planMany(*a, session, obj);
         Rng rng(a->seed);
-        if (!a->executor.empty()) return planAndExecute(*a, session, obj, rng);
         const auto plan_result = session.plan(obj, session.hfts(obj), a->planner, rng);
         const auto& result = plan_result.result;
         auto report = planReport(session, obj, plan_result, a->planner, a->seed);

@@ -5,7 +5,7 @@
 #include <memory>
 #include <sstream>
 
-#include "command.hpp"
+#include "cell_commands.hpp"
 #include "tipgrasp/apps/perception_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 

@@ -17,6 +17,7 @@
 #include "tipgrasp/kinematics/self_collision.hpp"
 #include "tipgrasp/learning/forest_heuristic.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
+#include "tipgrasp/learning/many_grasps.hpp"
 #include "tipgrasp/learning/memory.hpp"
 #include "tipgrasp/learning/planning_session.hpp"
 #include "tipgrasp/learning/rstar_planner.hpp"
@@ -35,6 +36,13 @@ grasping::ObjectModel loadObjectArgument(const std::string& object, const std::o
 Json planReport(const learning::PlanningSession& session, const grasping::ObjectModel& object,
                 const learning::SessionPlan& plan, const grasping::PlannerOptions& options,
                 std::uint64_t seed);
+
+/// The JSON of many grasps (docs/cli.md "plan --grasps"): status, requested, grasps (each as planReport
+/// prints one, with its "seed" and "objective"), plans, not_found, duplicates, time_limit_reached, time_s,
+/// threads, seed.
+Json manyGraspsReport(const learning::PlanningSession& session, const grasping::ObjectModel& object,
+                      const learning::ManyGrasps& grasps, const learning::ManyGraspsOptions& many,
+                      const grasping::PlannerOptions& options, std::uint64_t seed);
 
 /// A found grasp as an experience of `object` (paper Sec. III-B: Θ_E the planned configuration, r the
 /// distance from the centre of mass to the contacts' centroid, metres), made by `generation`'s heuristic.

@@ -76,10 +76,11 @@ class PlanningSession {
   /// Plans one grasp with the session's heuristic. R*: rstarOptions(options), with the fallback to R, and
   /// objects R* is not expected to cover go straight to R (options.termination.time_limit is the whole
   /// budget). With `memory` (the caller's workspace), restarts may start where earlier plans' successful
-  /// ones did.
+  /// ones did. With `use_coverage` false, R* sessions neither consult nor update the coverage record (a plan
+  /// that depends on nothing but its arguments).
   SessionPlan plan(const grasping::ObjectModel& object, const grasping::Hfts& hfts,
                    const grasping::PlannerOptions& options, Rng& rng,
-                   grasping::RestartMemory* memory = nullptr) const;
+                   grasping::RestartMemory* memory = nullptr, bool use_coverage = true) const;
 
  private:
   void makePlanners();
