@@ -28,22 +28,27 @@ const Hand& hand() {
   return h;
 }
 
+// 200 queries with the codes of fresh random configurations: the heuristic's answer is the nearest stored
+// code by brute force (its configuration, and minus its distance as the score).
+void expectAnswersAsBruteForce(const KdTreeHeuristic& h, std::uint64_t seed) {
+  Rng rng(seed);
+  kinematics::HandData d(hand().model);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(hand().model, rng);
+    const GraspCode code =
+        computeGraspCode(kinematics::fingertipContacts(hand().model, q, d), h.codeOptions());
+    Eigen::Index best;
+    const double d2 = (h.codes().colwise() - code.values).colwise().squaredNorm().minCoeff(&best);
+    const auto est = h.evaluate(code);
+    EXPECT_NEAR(est.score, -std::sqrt(d2), 1e-12);
+    EXPECT_EQ(est.q, Eigen::VectorXd(h.configurations().col(best)));
+  }
+}
+
 TEST(KdTreeHeuristic, NearestNeighbourMatchesBruteForce) {
   const auto h = KdTreeHeuristic::build(hand().model, hand().checker, {3000, 2, 10.0});
   ASSERT_EQ(h->numSamples(), 3000u);
-  Rng rng(3);
-  kinematics::HandData d(hand().model);
-  for (int trial = 0; trial < 200; ++trial) {
-    // Query codes of fresh random configurations.
-    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(hand().model, rng);
-    const GraspCode code =
-        computeGraspCode(kinematics::fingertipContacts(hand().model, q, d), h->codeOptions());
-    Eigen::Index best;
-    const double d2 = (h->codes().colwise() - code.values).colwise().squaredNorm().minCoeff(&best);
-    const auto est = h->evaluate(code);
-    EXPECT_NEAR(est.score, -std::sqrt(d2), 1e-12);
-    EXPECT_EQ(est.q, Eigen::VectorXd(h->configurations().col(best)));
-  }
+  expectAnswersAsBruteForce(*h, 3);
 }
 
 TEST(KdTreeHeuristic, StoredCodesAreTheCodesOfStoredConfigurationsAndAllAreFree) {
@@ -98,18 +103,7 @@ TEST(KdTreeHeuristic, StoredIndexAnswersAsBruteForceAndAStaleOneIsRebuilt) {
   KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
   const auto h = KdTreeHeuristic::loadOrBuild(hand().model, hand().checker, o, dir, &loaded);
   ASSERT_TRUE(loaded);
-  Rng rng(11);
-  kinematics::HandData d(hand().model);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::VectorXd q = kinematics::sampleUniformConfiguration(hand().model, rng);
-    const GraspCode code =
-        computeGraspCode(kinematics::fingertipContacts(hand().model, q, d), h->codeOptions());
-    Eigen::Index best;
-    const double d2 = (h->codes().colwise() - code.values).colwise().squaredNorm().minCoeff(&best);
-    const auto e = h->evaluate(code);
-    EXPECT_NEAR(e.score, -std::sqrt(d2), 1e-12);
-    EXPECT_EQ(e.q, Eigen::VectorXd(h->configurations().col(best)));
-  }
+  expectAnswersAsBruteForce(*h, 11);
   // The index follows the samples and codes: its vAcc (N sample indices, after its size) starts right after
   // the root's bounding box; repeat its first entry and make the checksum fit again.
   std::filesystem::path file;
