@@ -9,6 +9,7 @@
 
 #include "cli_runner.hpp"
 #include "daemon.hpp"
+#include "tipgrasp/apps/execute_commands.hpp"
 #include "tipgrasp/apps/grasp_service.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/http_service.hpp"
@@ -165,6 +166,45 @@ TEST(GraspService, BadRequestsAndUnknownEndpointsGetTheirStatus) {
   const auto health = service().handle("GET", "/health", "");
   EXPECT_EQ(health.status, 200);
   EXPECT_EQ(health.body["status"], "ok");
+}
+
+// An object sent inline as a cloud with normals (the ball's surface samples) is planned as the same samples
+// loaded from a file would be: found, on the request's name, with contacts on the ball's surface.
+TEST(GraspService, AnInlineCloudIsPlannedOn) {
+  const auto ball = apps::loadObjectArgument("ball", std::nullopt);
+  Json points = Json::array(), normals = Json::array();
+  for (Eigen::Index i = 0; i < ball.surfacePoints().cols(); i += 2) {
+    points.push_back(toJson(Eigen::Vector3d(ball.surfacePoints().col(i))));
+    normals.push_back(toJson(Eigen::Vector3d(ball.surfaceNormals().col(i))));
+  }
+  const Json request{
+      {"cloud", {{"points", points}, {"normals", normals}}}, {"name", "sent-ball"}, {"seed", 2}};
+  const auto reply = post("/plan", request.dump());
+  EXPECT_EQ(reply["object"], "sent-ball");
+  ASSERT_EQ(reply["status"], "found") << reply.dump();
+  const double radius = ball.size().maxCoeff() / 2;
+  for (const auto& c : reply["contacts"])
+    EXPECT_NEAR((contactFromJson(c, "contact").p - ball.centerOfMass()).norm(), radius, 2e-3);
+}
+
+// execute through the service is the CLI's pick: the same plan, motion and outcome for the same seed and
+// pose.
+TEST(GraspService, AnExecutionIsTheCliPickOfTheSameSeed) {
+  const auto reply = post("/execute", R"({"object": "box", "seed": 3, "pose": [0.05, -0.05, 0.4]})");
+  const auto cell = std::make_shared<const kinematics::Cell>(kinematics::loadCell(apps::defaultCellFile()));
+  const learning::PlanningSession session(apps::loadHand(cell->hand_urdf.string()),
+                                          grasping::defaultCacheDirectory());
+  const auto box = apps::loadObjectArgument("box", std::nullopt);
+  apps::PickOptions pick;
+  pick.planner.search.alpha = learning::defaultAlpha("kdtree");
+  Rng rng(3);
+  const auto [X_WO, r] = apps::pickInCell(session, cell, box, session.hfts(box),
+                                          Eigen::VectorXd(Eigen::Vector3d(0.05, -0.05, 0.4)), 3, pick, rng);
+  const auto cli = apps::pickReport(session, box, X_WO, r, pick, 3);
+  EXPECT_EQ(reply["status"], cli["status"]);
+  EXPECT_EQ(reply["q_arm"], cli["q_arm"]);
+  EXPECT_EQ(reply["plan"]["q"], cli["plan"]["q"]);
+  EXPECT_EQ(reply["physics"]["outcome"], cli["physics"]["outcome"]);
 }
 
 // record stores a grasp the service planned (its JSON as it came) in the memory; a plan with "record" too.
