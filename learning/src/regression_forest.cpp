@@ -564,7 +564,10 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
   f->trees_.resize(static_cast<std::size_t>(o.num_trees));
   for (auto& t : f->trees_) {
     std::uint32_t nn = 0, nl = 0;
+    // A node takes 24 bytes and a leaf at least 40 (three matrix shapes and a count): counts the bytes left
+    // cannot hold are refused before anything is allocated.
     if (!rd.get(nn) || nn == 0) throw fail("a tree without nodes");
+    if (nn > rd.remaining() / 24) throw fail("more nodes than bytes");
     t.nodes.resize(nn);
     for (auto& n : t.nodes) {
       std::int32_t a, l, r, leaf;
@@ -576,6 +579,7 @@ std::shared_ptr<const RegressionForest> RegressionForest::deserialize(std::vecto
       n.leaf = leaf;
     }
     if (!rd.get(nl)) throw fail("short leaves");
+    if (nl > rd.remaining() / 40) throw fail("more leaves than bytes");
     t.leaves.resize(nl);
     for (auto& l : t.leaves) {
       std::int32_t ns = 0;

@@ -303,6 +303,20 @@ TEST(RegressionForest, CorruptBytesAndBadInputAreRefused) {
   Xn(0, 3) = std::nan("");
   EXPECT_THROW(RegressionForest::train(Xn, Y, {}, t), InvalidArgument);
   EXPECT_THROW(RegressionForest::train(X.leftCols(5), Y.leftCols(5), {}, t), InvalidArgument);
+  // A blob whose checksum fits but whose first tree claims 4 billion nodes is refused before allocating.
+  auto forged = f->serialize();
+  const std::uint32_t huge = 0xFFFFFFF0u;
+  std::memcpy(forged.data() + 8 + 9 * 4 + 2 * 8 + 4, &huge, 4);  // magic, header, λ and floor, split_samples
+  forged.resize(forged.size() - 8);
+  const std::uint64_t sum = fnv1a(forged.data(), forged.size());
+  forged.resize(forged.size() + 8);
+  std::memcpy(forged.data() + forged.size() - 8, &sum, 8);
+  try {
+    RegressionForest::deserialize(forged);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("more nodes than bytes"), std::string::npos) << e.what();
+  }
   RegressionForestOptions tiny_subsets;
   tiny_subsets.split_samples = 15;  // < 2 min_samples_leaf
   EXPECT_THROW(RegressionForest::train(X, Y, tiny_subsets, t), InvalidArgument);

@@ -113,6 +113,8 @@ class BinaryReader {
     return true;
   }
   bool atEnd() const { return pos_ == buf_.size(); }
+  /// Bytes not read yet: a count read from the data is checked against it before anything is allocated.
+  std::size_t remaining() const { return buf_.size() - pos_; }
 
  private:
   void verify() {
