@@ -252,6 +252,16 @@ TEST(RegressionForest, SplitsChosenOnSubsetsPredictAsWell) {
   EXPECT_LT(rms_subset, truth.sigma);
 }
 
+namespace {
+
+// The trailing checksum of serialized bytes (fnv1a of the rest) made to fit their edited content.
+void refreshChecksum(std::vector<char>& bytes) {
+  const std::uint64_t sum = fnv1a(bytes.data(), bytes.size() - 8);
+  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+}
+
+}  // namespace
+
 // A forest saved before split_samples existed (format 01: no such field) still loads, as trained on all
 // samples, and predicts as it did.
 TEST(RegressionForest, FormatOneStillLoads) {
@@ -263,15 +273,12 @@ TEST(RegressionForest, FormatOneStillLoads) {
   const auto f = RegressionForest::train(X, Y, {}, t);
   auto bytes = f->serialize();
   // 02 → 01: the magic's last digit, the 4 bytes of split_samples after the header (8 + 9·4 + 2·8), and
-  // the checksum (fnv1a of the rest).
+  // the checksum.
   bytes[7] = '1';
   const std::size_t at = 8 + 9 * 4 + 2 * 8;
   bytes.erase(bytes.begin() + static_cast<std::ptrdiff_t>(at),
               bytes.begin() + static_cast<std::ptrdiff_t>(at) + 4);
-  bytes.resize(bytes.size() - 8);
-  const std::uint64_t sum = fnv1a(bytes.data(), bytes.size());
-  bytes.resize(bytes.size() + 8);
-  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  refreshChecksum(bytes);
   const auto old = RegressionForest::deserialize(bytes);
   EXPECT_EQ(old->options().split_samples, 0);
   for (double x0 : {0.2, 0.7}) {
@@ -307,10 +314,7 @@ TEST(RegressionForest, CorruptBytesAndBadInputAreRefused) {
   auto forged = f->serialize();
   const std::uint32_t huge = 0xFFFFFFF0u;
   std::memcpy(forged.data() + 8 + 9 * 4 + 2 * 8 + 4, &huge, 4);  // magic, header, λ and floor, split_samples
-  forged.resize(forged.size() - 8);
-  const std::uint64_t sum = fnv1a(forged.data(), forged.size());
-  forged.resize(forged.size() + 8);
-  std::memcpy(forged.data() + forged.size() - 8, &sum, 8);
+  refreshChecksum(forged);
   try {
     RegressionForest::deserialize(forged);
     FAIL();
