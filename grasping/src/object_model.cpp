@@ -386,9 +386,8 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
   out->triangles.resize(3, static_cast<Eigen::Index>(soup.tris.size()));
   for (std::size_t t = 0; t < soup.tris.size(); ++t)
     out->triangles.col(static_cast<Eigen::Index>(t)) = soup.tris[t];
-  // The BVH (FCL's OBB tree: ~60 ms for a 29 000-triangle scan) builds on its own thread while the samples,
-  // their index and, in a caller, the heuristic and the search proceed; the first collision query waits
-  // for it (bench/results/2026-12-24-cli-startup).
+  // The BVH (FCL's OBB tree) builds on its own thread while the samples, their index and, in a caller, the
+  // heuristic and the search proceed; the first collision query waits for it.
   m.bvh_ = std::async(std::launch::async, [mesh = std::shared_ptr<const TriangleMesh>(out)] {
              return kinematics::makeFclMesh(*mesh);
            }).share();

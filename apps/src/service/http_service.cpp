@@ -25,8 +25,8 @@ HttpService::HttpService(const GraspService& service, HttpServiceOptions options
                           : std::max(8, static_cast<int>(std::thread::hardware_concurrency()));
   s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   s.set_payload_max_length(impl_->options.max_body_bytes);
-  // Replies go out at once: with Nagle's algorithm a reply written in two parts waits for the client's
-  // delayed ACK (~40 ms on Linux), four times a plan's own time.
+  // Replies go out at once (TCP_NODELAY): with Nagle's algorithm a reply written in two parts would wait
+  // for the client's delayed ACK (bench/results/2026-12-24-service-throughput).
   s.set_tcp_nodelay(true);
   s.set_read_timeout(impl_->options.read_timeout_s, 0);
   const auto answer = [this](const httplib::Request& req, httplib::Response& res) {

@@ -40,8 +40,8 @@ struct RegressionForestOptions {
   /// Thresholds tried per dimension, drawn from the node's samples.
   int thresholds_per_feature = 12;
   /// A node with more samples than this chooses its split on this many of them, drawn with replacement
-  /// (0: on all); the split then partitions all of them. ≥ 2 · min_samples_leaf when not 0. Default 4096: the
-  /// top levels' splits as good, at a third of the training time (bench/results/INDEX.md, issue 31).
+  /// (0: on all); the split then partitions all of them. 0 or ≥ 2 · min_samples_leaf; default 4096
+  /// (evidence: bench/results/2026-12-24-forest-speed).
   int split_samples = 4096;
   /// Each tree trains on N samples drawn with replacement (false: all samples).
   bool bootstrap = true;

@@ -14,8 +14,8 @@ namespace tipgrasp::grasping::detail {
 
 using tipgrasp::fnv1a;
 
-/// A checksum of large files, ~8× faster than fnv1a's byte at a time (≈ 1 ms for the 10 MB kd-tree cache):
-/// FNV-1a's step over 8-byte words in four independent lanes, then the lanes and the tail bytes by fnv1a.
+/// A checksum of large files: FNV-1a's step over 8-byte words in four independent lanes, then the lanes and
+/// the tail bytes by fnv1a (one multiply per 8 bytes instead of per byte).
 inline std::uint64_t wordChecksum(const void* data, std::size_t n) {
   const auto* p = static_cast<const unsigned char*>(data);
   constexpr std::uint64_t kPrime = 0x100000001b3ULL;
