@@ -6,6 +6,7 @@ add_library(tipgrasp_learning
   src/kdtree_heuristic.cpp
   src/gaussian_mixture.cpp
   src/regression_forest.cpp
+  src/forest_training.cpp
   src/forest_heuristic.cpp
   src/memory.cpp
   src/dreaming.cpp
