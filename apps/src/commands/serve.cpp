@@ -4,7 +4,6 @@
 
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <thread>
 
 #include "cell_commands.hpp"
@@ -37,7 +36,7 @@ void parseListen(const std::string& text, HttpServiceOptions& o) {
 
 Command addServe(CLI::App& app) {
   struct Args {
-    std::string listen = "127.0.0.1:8080", preload;
+    std::string listen = "127.0.0.1:8080";
     GraspServiceOptions service;
     HttpServiceOptions http;
   };
@@ -52,23 +51,17 @@ Command addServe(CLI::App& app) {
   cmd->add_option("--cell", a->service.cell, "Cell file of execute (default: the bundled KR5 cell)");
   cmd->add_option("--cache", a->service.cache_dir, "Cache folder for the kd-tree and HFTS files")
       ->capture_default_str();
-  cmd->add_option("--preload", a->preload,
+  cmd->add_option("--preload", a->service.preload,
                   "Catalog objects loaded before the first request, comma-separated ('none'; default the "
-                  "paper's six)");
+                  "paper's six)")
+      ->delimiter(',');
   cmd->add_option("--max-budget", a->service.max_budget_s, "Largest time budget of a request, s")
       ->capture_default_str();
   cmd->add_option("--connections", a->http.threads, "Connections served at once (0: max(8, cores))")
       ->capture_default_str();
   return {cmd, [a] {
             parseListen(a->listen, a->http);
-            if (a->preload == "none")
-              a->service.preload.clear();
-            else if (!a->preload.empty()) {
-              a->service.preload.clear();
-              std::stringstream names(a->preload);
-              for (std::string n; std::getline(names, n, ',');)
-                if (!n.empty()) a->service.preload.push_back(n);
-            }
+            if (a->service.preload == std::vector<std::string>{"none"}) a->service.preload.clear();
             // SIGINT and SIGTERM are taken by a thread that stops the server (blocked before any other
             // thread starts, so that every thread inherits the mask).
             sigset_t stop_signals;

@@ -61,16 +61,13 @@ GraspService::GraspService(GraspServiceOptions options) : options_(std::move(opt
   cell_ = std::make_shared<const kinematics::Cell>(
       kinematics::loadCell(options_.cell.empty() ? defaultCellFile() : options_.cell));
   session(options_.hand, "kdtree");
-  if (!options_.memory.empty() && std::filesystem::exists(options_.memory)) {
-    try {
-      session(options_.hand, "forest");
-    } catch (const Error&) {  // a memory without R yet: such requests get 422
+  if (!options_.memory.empty() && std::filesystem::exists(options_.memory))
+    for (const char* learned : {"forest", "rstar"}) {
+      try {
+        session(options_.hand, learned);
+      } catch (const Error&) {  // a memory without R or R* yet: such requests get 422
+      }
     }
-    try {
-      session(options_.hand, "rstar");
-    } catch (const Error&) {
-    }
-  }
   for (const auto& name : options_.preload) {
     ObjectRequest r;
     r.name = name;
