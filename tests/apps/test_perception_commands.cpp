@@ -357,8 +357,10 @@ TEST(PerceptionCommands, RunGraspsAnObjectLargerThanTheHandsSpanAtAPartThatFits)
   const learning::PlanningSession session(apps::loadHand("sdh"), grasping::defaultCacheDirectory());
   const auto library = apps::loadObjectLibrary({"rivella"});
   apps::RunOptions o;
-  o.planner.termination.time_limit =
-      30;  // far above the plans' times: a sanitized build is not refused by time
+  // Ended by restarts, not by time: a sanitized build on a loaded machine plans the same grasps. Seed 2 needs
+  // 1738 restarts (2.6 s in Release), seed 1 856.
+  o.planner.termination.time_limit = 600;
+  o.planner.termination.max_restarts = 4000;
   int grasped = 0;
   for (const std::uint64_t seed : {1u, 2u}) {
     fs::remove_all(dir);

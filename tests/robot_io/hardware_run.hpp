@@ -27,10 +27,11 @@ struct Outcome {
 };
 
 /// One execution on freshly started emulated devices; with `emergency_after_s` ≥ 0, the emergency stop is
-/// requested that long after the execution began.
+/// requested that long after the execution began; `hand_driver` configures the SDH's driver (its defaults).
 inline Outcome runOnEmulators(const kinematics::Cell& cell_model, const kinematics::HandModel& hand_model,
                               const grasping::PickPlaceMotion& motion, const SdhEmulatorOptions& hand_options,
-                              const RsiSimulatorOptions& arm_options, double emergency_after_s = -1.0) {
+                              const RsiSimulatorOptions& arm_options, double emergency_after_s = -1.0,
+                              const SdhHandOptions& hand_driver = {}) {
   const auto cell = std::make_shared<const kinematics::Cell>(cell_model);
   auto pc = std::make_unique<UdpSocket>("127.0.0.1", 0);
   RsiSimulatorOptions so = arm_options;
@@ -38,7 +39,7 @@ inline Outcome runOnEmulators(const kinematics::Cell& cell_model, const kinemati
   EmulatedController controller(pc->port(), so);
   EmulatedHand emulated(false, hand_options);
   RsiArm arm(std::move(pc), *cell->arm);
-  SdhHand hand(openStream(parsePortSpec(emulated.port(), "test"), 1.0), hand_model);
+  SdhHand hand(openStream(parsePortSpec(emulated.port(), "test"), 1.0), hand_model, hand_driver);
   std::string setup;
   for (const auto& r : {hand.connect(), hand.setPower(true), arm.connect(2.0)})
     if (!r.ok()) setup += r.message + "; ";

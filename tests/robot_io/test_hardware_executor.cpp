@@ -177,8 +177,13 @@ TEST(HardwareExecutor, EachArmFaultInEachPhaseStopsBothDevicesAndSaysWhich) {
       SCOPED_TRACE(spec);
       RsiSimulatorOptions ao;
       ao.faults.push_back(parseRsiFault(spec));
-      expectStoppedByFault(runOnEmulators(*cell(), sdhModel(), motion(), blockedAtTheObject(), ao), "arm",
-                           phase);
+      // The arm's faults are under test: the hand's driver waits 0.2 s for a reply (default 0.03), so a
+      // sanitized build on a loaded machine does not lose the hand's link first.
+      SdhHandOptions hand_driver;
+      hand_driver.reply_timeout_s = 0.2;
+      expectStoppedByFault(
+          runOnEmulators(*cell(), sdhModel(), motion(), blockedAtTheObject(), ao, -1.0, hand_driver), "arm",
+          phase);
     }
 }
 
