@@ -15,6 +15,7 @@ option(TIPGRASP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(TIPGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TIPGRASP_BUILD_BENCH "Build the Google Benchmark harness" ON)
 option(TIPGRASP_TEST_KDL "Test kinematics against Orocos KDL (kdl_parser)" ON)
+option(TIPGRASP_FUZZ "Build the libFuzzer targets (fuzz/; clang only, with TIPGRASP_SANITIZE)" OFF)
 
 # Debian's ROS-flavoured CMake configs (kdl_parser) run the python3 they find; pyenv's has none of Debian's modules.
 if(EXISTS /usr/bin/python3)
@@ -33,6 +34,20 @@ if(TIPGRASP_SANITIZE)
   # PCL + ASan crash in Eigen::aligned_free without this (docs/design.md "Dependencies").
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
+if(TIPGRASP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT TIPGRASP_SANITIZE)
+    message(FATAL_ERROR "TIPGRASP_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14) and TIPGRASP_SANITIZE=ON; "
+                        "got ${CMAKE_CXX_COMPILER_ID}, TIPGRASP_SANITIZE=${TIPGRASP_SANITIZE}")
+  endif()
+endif()
+# The parsers' translation units, the ones a user's file reaches: with TIPGRASP_FUZZ compiled with libFuzzer's
+# coverage (-fsanitize=fuzzer-no-link) so that their branches guide the fuzzer (docs/fuzzing.md). The rest of
+# the tree is not: with coverage everywhere the sanitizer build's tests ran about 2.5 times slower.
+function(tipgrasp_fuzzed_sources)
+  if(TIPGRASP_FUZZ)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 # Where the bundled data lives; overridable at run time with TIPGRASP_DATA_DIR.
 set(TIPGRASP_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/datasets" CACHE PATH "Bundled data directory")
@@ -55,6 +70,10 @@ endif()
 if(TIPGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TIPGRASP_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 if(TIPGRASP_BUILD_BENCH)
   add_subdirectory(bench)

@@ -44,3 +44,4 @@ add_executable(tipgrasp-cell src/main_cell.cpp src/commands/plan_execute.cpp
   src/commands/perceive.cpp src/commands/run.cpp src/commands/execute.cpp src/commands/hardware.cpp
   src/commands/serve.cpp)
 target_link_libraries(tipgrasp-cell PRIVATE tipgrasp_planning_commands tipgrasp_service tipgrasp_warnings)
+tipgrasp_fuzzed_sources(src/service_requests.cpp src/grasp_commands.cpp)

@@ -7,3 +7,4 @@ add_library(tipgrasp_core
 add_library(tipgrasp::core ALIAS tipgrasp_core)
 target_include_directories(tipgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE tipgrasp_warnings)
+tipgrasp_fuzzed_sources(src/json.cpp)

@@ -27,3 +27,4 @@ target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(tipgrasp_grasping
   PUBLIC tipgrasp::core tipgrasp::kinematics
   PRIVATE fcl Qhull::qhull_r octomap octomath nanoflann::nanoflann tipgrasp_warnings)
+tipgrasp_fuzzed_sources(src/object_model.cpp)

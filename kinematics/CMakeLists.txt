@@ -8,6 +8,8 @@ add_library(tipgrasp_kinematics
   src/self_collision.cpp
   src/configuration_sampling.cpp
   src/mesh_io.cpp
+  src/mesh_formats.cpp
+  src/ply_format.cpp
   src/fcl_geometry.cpp
   src/urdf_io.cpp
   src/arm_model.cpp
@@ -21,3 +23,5 @@ target_include_directories(tipgrasp_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(tipgrasp_kinematics
   PUBLIC tipgrasp::core
   PRIVATE urdfdom::urdfdom_model fcl assimp::assimp tipgrasp_warnings)
+tipgrasp_fuzzed_sources(src/mesh_io.cpp src/mesh_formats.cpp src/ply_format.cpp src/urdf_io.cpp src/hand_model.cpp
+                        src/cell.cpp)

@@ -16,6 +16,8 @@ PACKAGES=(
   libmujoco-dev libtinyxml2-dev
   # The grasp service (tipgrasp serve): HTTP/1.1 with cpp-httplib.
   libcpp-httplib-dev
+  # The sanitizer build and its libFuzzer targets (CMakePresets.json "asan", fuzz/).
+  clang-14 libclang-rt-14-dev
   # Reference values (Debian's own Python, /usr/bin/python3); scikit-learn for bench/compare_sklearn.py.
   python3-numpy python3-scipy python3-sklearn
 )

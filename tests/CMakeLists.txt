@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(assimp REQUIRED)
 include(GoogleTest)
 
 # How ctest runs a test program: each test case in its own process (TIPGRASP_TEST_SHARDS 0, the default: one
@@ -40,8 +41,8 @@ tipgrasp_add_test(test_kinematics
   SOURCES kinematics/test_hand_model.cpp kinematics/test_forward_kinematics.cpp kinematics/test_self_collision.cpp
           kinematics/test_configuration_sampling.cpp kinematics/test_four_finger_hand.cpp
           kinematics/test_collision_shapes.cpp kinematics/test_arm_kinematics.cpp
-          kinematics/test_cell.cpp kinematics/test_joint_trajectory.cpp
-  LIBS tipgrasp::kinematics)
+          kinematics/test_cell.cpp kinematics/test_joint_trajectory.cpp kinematics/test_mesh_formats.cpp
+  LIBS tipgrasp::kinematics assimp::assimp)
 
 tipgrasp_add_test(test_apps
   SOURCES apps/test_hand_commands.cpp apps/test_grasp_commands.cpp apps/test_plan_commands.cpp

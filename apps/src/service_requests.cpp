@@ -35,7 +35,8 @@ class Fields {
     }
     if (!json_.is_object())
       throw RequestError("", "the body: expected a JSON object, got " + describe(json_));
-    for (const auto& [key, value] : json_.items()) {
+    for (const auto& item : json_.items()) {
+      const std::string& key = item.key();
       if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
         std::string known;
         for (const char* a : allowed) known += (known.empty() ? "" : ", ") + std::string(a);

@@ -4,18 +4,57 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <fstream>
 #include <functional>
 #include <vector>
 
+#include "detail/mesh_formats.hpp"
 #include "tipgrasp/core/error.hpp"
 
 namespace tipgrasp::kinematics {
+namespace {
+
+// The whole file; FileError if it cannot be read.
+std::string readBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : -1;
+  std::string bytes(size > 0 ? static_cast<std::size_t>(size) : 0, '\0');
+  in.seekg(0);
+  if (size < 0 || !in.read(bytes.data(), size))
+    throw FileError(describeMismatch(file.string(), "a readable file", "a read error"));
+  return bytes;
+}
+
+TriangleMesh toTriangleMesh(const detail::MeshData& d, const Eigen::Vector3d& scale) {
+  TriangleMesh m;
+  m.vertices.resize(3, static_cast<Eigen::Index>(d.vertices.size()));
+  for (std::size_t i = 0; i < d.vertices.size(); ++i)
+    m.vertices.col(static_cast<Eigen::Index>(i)) = d.vertices[i].cwiseProduct(scale);
+  m.triangles.resize(3, static_cast<Eigen::Index>(d.triangles.size()));
+  for (std::size_t i = 0; i < d.triangles.size(); ++i)
+    m.triangles.col(static_cast<Eigen::Index>(i)) = d.triangles[i];
+  return m;
+}
+
+void requireTrianglesAndFinite(const TriangleMesh& m, const std::filesystem::path& file) {
+  if (m.numTriangles() == 0)
+    throw FileError(describeMismatch(file.string(), "a mesh with triangles", "no triangles"));
+  if (!m.vertices.allFinite())
+    throw FileError(describeMismatch(file.string(), "finite vertex coordinates", "NaN or inf"));
+}
+
+}  // namespace
 
 TriangleMesh loadTriangleMesh(const std::filesystem::path& file, const Eigen::Vector3d& scale) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw FileError(
         describeMismatch(file.string(), "an existing mesh file (STL, PLY, OBJ, DAE)", "no such file"));
+  if (const auto format = detail::ownMeshFormat(file)) {
+    const TriangleMesh m = toTriangleMesh(detail::parseMesh(readBytes(file), *format, file.string()), scale);
+    requireTrianglesAndFinite(m, file);
+    return m;
+  }
   Assimp::Importer importer;
   // Keep the file's own coordinates: no pre-transform beyond the node hierarchy, no re-centring.
   const aiScene* scene = importer.ReadFile(
@@ -34,7 +73,7 @@ TriangleMesh loadTriangleMesh(const std::filesystem::path& file, const Eigen::Ve
       const int base = static_cast<int>(verts.size());
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
         const aiVector3D p = T * mesh->mVertices[v];
-        verts.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+        verts.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());  // scaled here
       }
       for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
         const aiFace& face = mesh->mFaces[f];
@@ -47,15 +86,8 @@ TriangleMesh loadTriangleMesh(const std::filesystem::path& file, const Eigen::Ve
     for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T);
   };
   visit(scene->mRootNode, aiMatrix4x4());
-  if (tris.empty()) throw FileError(describeMismatch(file.string(), "a mesh with triangles", "no triangles"));
-
-  TriangleMesh m;
-  m.vertices.resize(3, static_cast<Eigen::Index>(verts.size()));
-  for (std::size_t i = 0; i < verts.size(); ++i) m.vertices.col(static_cast<Eigen::Index>(i)) = verts[i];
-  m.triangles.resize(3, static_cast<Eigen::Index>(tris.size()));
-  for (std::size_t i = 0; i < tris.size(); ++i) m.triangles.col(static_cast<Eigen::Index>(i)) = tris[i];
-  if (!m.vertices.allFinite())
-    throw FileError(describeMismatch(file.string(), "finite vertex coordinates", "NaN or inf"));
+  const TriangleMesh m = toTriangleMesh({verts, {}, tris}, Eigen::Vector3d::Ones());
+  requireTrianglesAndFinite(m, file);
   return m;
 }
 
@@ -68,6 +100,18 @@ PointCloudWithNormals loadPointCloud(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file, ec))
     throw FileError(
         describeMismatch(file.string(), "an existing point-cloud file (PLY with normals)", "no such file"));
+  if (const auto format = detail::ownMeshFormat(file)) {
+    const auto d = detail::parseMesh(readBytes(file), *format, file.string());
+    if (d.vertices.empty())
+      throw FileError(describeMismatch(file.string(), "a point cloud with points", "no vertices"));
+    PointCloudWithNormals out;
+    out.points = Eigen::Map<const Eigen::Matrix3Xd>(d.vertices.data()->data(), 3,
+                                                    static_cast<Eigen::Index>(d.vertices.size()));
+    if (!d.normals.empty())
+      out.normals = Eigen::Map<const Eigen::Matrix3Xd>(d.normals.data()->data(), 3,
+                                                       static_cast<Eigen::Index>(d.normals.size()));
+    return out;
+  }
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(file.string(), 0);
   if (!scene || !scene->mRootNode)

@@ -176,7 +176,8 @@ GaussianMixture GaussianMixture::fromJson(const Json& j) {
       w[k++] = c.at("weight").get<double>();
       const auto mu = c.at("mean").get<std::vector<double>>();
       const auto cov = c.at("covariance").get<std::vector<double>>();
-      if (static_cast<int>(mu.size()) != d || static_cast<int>(cov.size()) != d * d)
+      if (d < 1 || mu.size() != static_cast<std::size_t>(d) ||
+          cov.size() != static_cast<std::size_t>(d) * static_cast<std::size_t>(d))
         throw InvalidArgument(describeMismatch(
             "GaussianMixture JSON component",
             "mean of " + std::to_string(d) + " and covariance of " + std::to_string(d * d) + " numbers",

@@ -148,7 +148,10 @@ class Transaction {
 
 Eigen::MatrixXd matrixFromBlob(const std::vector<char>& b, std::int64_t rows, std::int64_t cols,
                                Memory::Db& db, const char* what) {
-  if (rows < 0 || cols < 0 || b.size() != sizeof(double) * static_cast<std::size_t>(rows * cols))
+  // rows × cols compared without overflow: a corrupt row may hold any two integers.
+  const auto n = static_cast<std::size_t>(std::max<std::int64_t>(rows, 0));
+  if (rows < 0 || cols < 0 || (n > 0 && static_cast<std::size_t>(cols) > b.size() / sizeof(double) / n) ||
+      b.size() != sizeof(double) * n * static_cast<std::size_t>(cols))
     throw FileError(describeMismatch(
         "memory database " + db.file,
         std::string(what) + " of " + std::to_string(rows) + " x " + std::to_string(cols) + " doubles",
@@ -156,6 +159,17 @@ Eigen::MatrixXd matrixFromBlob(const std::vector<char>& b, std::int64_t rows, st
   Eigen::MatrixXd m(rows, cols);
   if (!b.empty()) std::memcpy(m.data(), b.data(), b.size());
   return m;
+}
+
+// A JSON text column (a generation's durations, parameters, figures; an evaluation's extra). Throws
+// FileError naming the column for text that is not JSON.
+Json jsonColumn(const std::string& text, Memory::Db& db, const char* what) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::exception& e) {
+    throw FileError(describeMismatch("memory database " + db.file, std::string(what) + " as JSON text",
+                                     "'" + text.substr(0, 40) + "' (" + e.what() + ")"));
+  }
 }
 
 }  // namespace
@@ -289,9 +303,9 @@ std::vector<GenerationRecord> Memory::generations() const {
     g.components = static_cast<int>(s.i64(2));
     g.bic = s.f64(3);
     g.experiences = static_cast<std::size_t>(s.i64(4));
-    g.durations = Json::parse(s.text(5));
-    g.parameters = Json::parse(s.text(6));
-    g.figures = Json::parse(s.text(7));
+    g.durations = jsonColumn(s.text(5), *db_, "a generation's durations");
+    g.parameters = jsonColumn(s.text(6), *db_, "a generation's parameters");
+    g.figures = jsonColumn(s.text(7), *db_, "a generation's figures");
     out.push_back(std::move(g));
   }
   return out;
@@ -514,7 +528,7 @@ std::vector<EvaluationRecord> Memory::evaluations() const {
     e.std_q1 = q ? nan : s.f64(8);
     e.mean_time_s = t ? nan : s.f64(9);
     e.std_time_s = t ? nan : s.f64(10);
-    e.extra = Json::parse(s.text(11));
+    e.extra = jsonColumn(s.text(11), *db_, "an evaluation's extra figures");
     out.push_back(std::move(e));
   }
   return out;

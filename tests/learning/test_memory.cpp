@@ -386,3 +386,42 @@ TEST(Memory, SurvivesSigkillAtAnyMoment) {
   }
   EXPECT_GE(last_generation_seen, 1) << "the writer never committed: the test did not exercise anything";
 }
+
+// Rows damaged in place (what fuzz/targets/memory_database.cpp found): a generation's JSON text that is not
+// JSON, and a manifold whose rows × cols overflows 64 bits, are refused with a FileError naming the memory
+// and the field; the readers of the other rows still answer.
+TEST(Memory, DamagedRowsAreRefusedWithTheirField) {
+  const FreshFile file("damaged");
+  {
+    auto m = Memory::open(file, sdh());
+    m->addExperience(experience(0.1));
+    m->commitGeneration(GenerationRecord{}, Eigen::MatrixXd::Constant(7, 50, 0.3), {}, {});
+  }
+  auto sql = [&](const char* statement) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(file.path().c_str(), &db), SQLITE_OK);
+    char* err = nullptr;
+    EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+    sqlite3_free(err);
+    sqlite3_close(db);
+  };
+  sql("UPDATE generations SET durations = '{\"dreaming_s\": 1.' ; "
+      "UPDATE manifold SET rows = 4294967296, cols = 4294967296;");
+  const auto m = Memory::open(file, sdh());
+  auto refusal = [](auto read) -> std::string {
+    try {
+      read();
+    } catch (const FileError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string json = refusal([&] { m->generations(); });
+  EXPECT_NE(json.find(file.path().string()), std::string::npos) << json;
+  EXPECT_NE(json.find("a generation's durations as JSON text"), std::string::npos) << json;
+  const std::string matrix = refusal([&] { m->manifold(); });
+  EXPECT_NE(matrix.find("a manifold of 4294967296 x 4294967296 doubles"), std::string::npos) << matrix;
+  EXPECT_NE(matrix.find("2800 bytes"), std::string::npos) << matrix;
+  EXPECT_EQ(m->allExperiences().size(), 1u);
+  EXPECT_EQ(m->manifoldHistory(0).cols(), 50);
+}

@@ -102,7 +102,6 @@ class SdhEmulator {
   std::array<double, sdh::kNumAxes> pos_{}, vel_{}, target_{}, speed_{}, accel_{}, vlim_{}, alim_{};
   std::array<bool, sdh::kNumAxes> power_{}, moving_{}, blocked_{}, stalled_{};
   int moves_ = 0, answered_ = 0;
-  double move_started_ = 0.0;
   std::vector<double> move_times_;  ///< start time of each `m`
   std::vector<bool> fault_active_;
   std::vector<double> fault_onsets_;
