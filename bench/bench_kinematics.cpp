@@ -1,5 +1,9 @@
 // Kinematics speed figures for later work to report ratios against. Run: build/release/bench/bench_kinematics
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 #include <benchmark/benchmark.h>
+
+#include <assimp/Importer.hpp>
 
 #include "tipgrasp/core/grasp_code.hpp"
 #include "tipgrasp/core/rng.hpp"
@@ -7,6 +11,7 @@
 #include "tipgrasp/kinematics/arm_model.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
+#include "tipgrasp/kinematics/mesh_io.hpp"
 
 namespace {
 
@@ -131,6 +136,28 @@ void BM_ArmTipPose(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ArmTipPose);
+
+// Loading a bundled object's mesh: tipgrasp's STL/PLY readers (loadTriangleMesh) against Assimp's import with
+// the flags mesh_io.cpp used before them (the same triangles: tests/kinematics/test_mesh_formats.cpp).
+const char* kMeshes[] = {"rivella.ply", "crayola.ply", "cheezit.stl", "glue_mm.stl"};
+
+void BM_LoadMeshOwnReader(benchmark::State& state) {
+  const std::string file = std::string(TIPGRASP_DATA_DIR) + "/objects/" + kMeshes[state.range(0)];
+  state.SetLabel(kMeshes[state.range(0)]);
+  for (auto _ : state) benchmark::DoNotOptimize(loadTriangleMesh(file).vertices.data());
+}
+BENCHMARK(BM_LoadMeshOwnReader)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+void BM_LoadMeshAssimp(benchmark::State& state) {
+  const std::string file = std::string(TIPGRASP_DATA_DIR) + "/objects/" + kMeshes[state.range(0)];
+  state.SetLabel(kMeshes[state.range(0)]);
+  for (auto _ : state) {
+    Assimp::Importer importer;
+    benchmark::DoNotOptimize(importer.ReadFile(
+        file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType));
+  }
+}
+BENCHMARK(BM_LoadMeshAssimp)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Runs every libFuzzer target (fuzz/, built by the asan preset) for a fixed number of executions from its
+"""Runs every libFuzzer target (fuzz/, built by the fuzz preset: cmake --preset fuzz && cmake --build --preset fuzz) for a fixed number of executions from its
 seed corpus, two at a time (one per core), and reports per target: executions, executions per second,
 coverage (libFuzzer's cov and ft), corpus size, and any finding (crash, leak, timeout, sanitizer report)
 with the file libFuzzer saved. Issue 31's target: >= 10^6 executions per target with no finding.
@@ -20,7 +20,7 @@ import subprocess
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-BUILD = ROOT / "build" / "asan" / "fuzz"
+BUILD = ROOT / "build" / "fuzz" / "fuzz"
 TARGETS = ["cloud_file", "mesh_file", "hand_urdf", "contacts_json", "cell_file", "recording", "model_blob",
            "memory_database", "service_request"]
 

@@ -220,8 +220,9 @@ void readElement(const Element& e, Values& v, RawMesh& raw, const std::string& w
         continue;
       }
       const double n = v.next(p.count_type);
-      if (!(n >= 0) || n > static_cast<double>(v.remaining()))
-        failMesh(where, "a list length within the file", std::to_string(n) + " in element '" + e.name + "'");
+      if (!(n >= 0) || n != std::floor(n) || n > static_cast<double>(v.remaining()))
+        failMesh(where, "a list length, an integer within the file",
+                 std::to_string(n) + " in element '" + e.name + "'");
       const bool corners = face && (p.name == "vertex_indices" || p.name == "vertex_index");
       for (int k = 0; k < static_cast<int>(n); ++k) {
         const double c = v.next(p.type);

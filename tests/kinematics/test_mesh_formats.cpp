@@ -244,7 +244,7 @@ TEST(MeshFormats, MalformedFilesAreRefusedWithWhatWasExpected) {
        "ply\nformat binary_little_endian 1.0\nelement face 1\nproperty list uint int "
        "vertex_indices\nend_header\n" +
            std::string("\xff\xff\xff\xff", 4),
-       "a list length within the file"},
+       "a list length, an integer within the file"},
       {"empty_element.ply", "ply\nformat ascii 1.0\nelement nothing 1000000000000\nend_header\n",
        "an element with properties"},
       {"unknown_statement.ply", "ply\nformat ascii 1.0\nelemnt vertex 1\nend_header\n",
