@@ -4,7 +4,7 @@ seed corpus, two at a time (one per core), and reports per target: executions, e
 coverage (libFuzzer's cov and ft), corpus size, and any finding (crash, leak, timeout, sanitizer report)
 with the file libFuzzer saved. Issue 31's target: >= 10^6 executions per target with no finding.
 
-  /usr/bin/python3 bench/fuzz.py [--runs 1000000] [--jobs 2] [--only cloud_file,mesh_file] [--out DIR]
+  /usr/bin/python3 bench/fuzz.py [--runs 1000000] [--jobs 2] [--only cloud_file,mesh_file] [--out DIR] [--build DIR]
 
 Each run starts from fuzz/corpus/<target> plus what earlier runs of this script found (DIR/corpus/<target>),
 with seed 1; a finding's input is left in DIR/findings/<target>/ (make it a regression test: docs/fuzzing.md).
@@ -25,7 +25,7 @@ TARGETS = ["cloud_file", "mesh_file", "hand_urdf", "contacts_json", "cell_file",
            "memory_database", "service_request"]
 
 
-def run(target, runs, out):
+def run(target, runs, out, build):
     corpus = out / "corpus" / target
     findings = out / "findings" / target
     corpus.mkdir(parents=True, exist_ok=True)
@@ -38,7 +38,7 @@ def run(target, runs, out):
                LSAN_OPTIONS="suppressions=%s" % (ROOT / "tests" / "lsan.supp"))
     t0 = time.monotonic()
     with open(log, "w") as f:
-        code = subprocess.call([str(BUILD / ("fuzz_" + target)), "-runs=%d" % runs, "-seed=1", "-timeout=20",
+        code = subprocess.call([str(build / ("fuzz_" + target)), "-runs=%d" % runs, "-seed=1", "-timeout=20",
                                 "-rss_limit_mb=4096", "-print_final_stats=1", "-artifact_prefix=%s/" % findings,
                                 str(corpus), str(ROOT / "fuzz" / "corpus" / target)],
                                stdout=f, stderr=subprocess.STDOUT, env=env)
@@ -59,10 +59,11 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="")
     ap.add_argument("--out", type=pathlib.Path, default=ROOT / "build" / "fuzz-runs")
+    ap.add_argument("--build", type=pathlib.Path, default=BUILD, help="folder of the fuzz_<target> programs")
     a = ap.parse_args()
     targets = [t for t in TARGETS if not a.only or t in a.only.split(",")]
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        results = list(pool.map(lambda t: run(t, a.runs, a.out), targets))
+        results = list(pool.map(lambda t: run(t, a.runs, a.out, a.build), targets))
     print("%-16s %5s %9s %8s %8s %6s %6s %6s  %s" % ("target", "exit", "runs", "exec/s", "wall s", "cov", "ft",
                                                      "corpus", "findings"))
     for r in results:

@@ -17,16 +17,6 @@ void failMesh(const std::string& where, const std::string& expected, const std::
   throw FileError(describeMismatch(where, expected, got));
 }
 
-bool parseNumber(std::string_view token, double& value) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  if (token.empty()) return false;
-  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
-  return ec == std::errc() && end == token.data() + token.size();
-}
-
-namespace {
-
-// Up to 40 characters of the text at a failure, printable.
 std::string excerpt(std::string_view text) {
   std::string out(text.substr(0, 40));
   for (char& c : out)
@@ -35,6 +25,15 @@ std::string excerpt(std::string_view text) {
   out.push_back('\'');
   return out;
 }
+
+bool parseNumber(std::string_view token, double& value) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+  return ec == std::errc() && end == token.data() + token.size();
+}
+
+namespace {
 
 // Whitespace-separated tokens of a text, in order.
 class Tokens {

@@ -34,15 +34,6 @@ struct Element {
   std::vector<Property> properties;
 };
 
-std::string excerpt(std::string_view text) {
-  std::string out(text.substr(0, 40));
-  for (char& c : out)
-    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-  out.insert(out.begin(), '\'');  // (not "'" + out + "'": GCC 12's -Wrestrict false positive)
-  out.push_back('\'');
-  return out;
-}
-
 std::vector<std::string_view> words(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;

@@ -64,6 +64,16 @@ Experience experience(double v, const std::string& object = "box") {
   return e;
 }
 
+// Runs SQL on the memory's file directly (to damage or age it as another program would).
+void execSql(const fs::path& file, const char* statement) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  char* err = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
 }  // namespace
 
 TEST(Memory, ExperiencesGenerationsAndModelsRoundTrip) {
@@ -262,14 +272,7 @@ TEST(Memory, OlderSchemasAreUpgradedAndUnknownSchemasRefused) {
     GenerationRecord r;
     m->commitGeneration(r, Eigen::MatrixXd::Constant(7, 50, 0.3), {}, {});
   }
-  auto sql = [&](const char* statement) {
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(file.path().c_str(), &db), SQLITE_OK);
-    char* err = nullptr;
-    EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
-    sqlite3_free(err);
-    sqlite3_close(db);
-  };
+  auto sql = [&](const char* statement) { execSql(file.path(), statement); };
   auto schema = [&] {
     sqlite3* db = nullptr;
     sqlite3_open(file.path().c_str(), &db);
@@ -397,14 +400,7 @@ TEST(Memory, DamagedRowsAreRefusedWithTheirField) {
     m->addExperience(experience(0.1));
     m->commitGeneration(GenerationRecord{}, Eigen::MatrixXd::Constant(7, 50, 0.3), {}, {});
   }
-  auto sql = [&](const char* statement) {
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(file.path().c_str(), &db), SQLITE_OK);
-    char* err = nullptr;
-    EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
-    sqlite3_free(err);
-    sqlite3_close(db);
-  };
+  auto sql = [&](const char* statement) { execSql(file.path(), statement); };
   sql("UPDATE generations SET durations = '{\"dreaming_s\": 1.' ; "
       "UPDATE manifold SET rows = 4294967296, cols = 4294967296;");
   const auto m = Memory::open(file, sdh());

@@ -38,6 +38,9 @@ RawMesh parsePly(std::string_view bytes, const std::string& where);
 /// Throws FileError "<where>: expected <expected>, got <got>".
 [[noreturn]] void failMesh(const std::string& where, const std::string& expected, const std::string& got);
 
+/// Up to 40 characters of a file's text at a failure, quoted, unprintable ones as '?': for messages.
+std::string excerpt(std::string_view text);
+
 /// A number as written in a text format (decimal or exponent form, "nan", "inf", a leading '+'); false if
 /// the token is not one.
 bool parseNumber(std::string_view token, double& value);
