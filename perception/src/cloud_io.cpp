@@ -137,16 +137,23 @@ Frame readCloudFile(const std::filesystem::path& file, const CloudFileOptions& o
   const std::string ext = lower(file.extension().string());
   pcl::PCLPointCloud2 blob;
   int rc = -1;
-  if (ext == ".pcd") {
-    checkPcdHeader(file);
-    pcl::PCDReader reader;
-    rc = reader.read(file.string(), blob);
-  } else if (ext == ".ply") {
-    checkPlyHeader(file);
-    pcl::PLYReader reader;
-    rc = reader.read(file.string(), blob);
-  } else {
+  if (ext != ".pcd" && ext != ".ply")
     throw FileError(describeMismatch(where, "a .pcd or .ply file", "extension '" + ext + "'"));
+  try {  // PCL's readers throw on some malformed headers (std::out_of_range: fuzz/targets/cloud_file.cpp)
+    if (ext == ".pcd") {
+      checkPcdHeader(file);
+      pcl::PCDReader reader;
+      rc = reader.read(file.string(), blob);
+    } else {
+      checkPlyHeader(file);
+      pcl::PLYReader reader;
+      rc = reader.read(file.string(), blob);
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw FileError(describeMismatch(where, "a readable " + ext.substr(1) + " point cloud",
+                                     std::string("a file PCL's reader failed on (") + e.what() + ")"));
   }
   if (rc < 0)
     throw FileError(

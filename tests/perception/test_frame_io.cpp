@@ -106,6 +106,21 @@ TEST(FrameIo, BadCloudFilesGiveClearErrors) {
   fs::remove_all(dir);
 }
 
+// A header on which PCL's PCD reader throws std::out_of_range (found by fuzz/targets/cloud_file.cpp) is
+// refused with a FileError that names the file and PCL's reason.
+TEST(FrameIo, APcdHeaderPclThrowsOnIsRefusedWithAMessage) {
+  const fs::path file =
+      fs::path(TIPGRASP_TEST_DATA_DIR) / "fuzz" / "cloud_file" / "pcl_header_out_of_range.pcd";
+  try {
+    readCloudFile(file);
+    ADD_FAILURE() << "read";
+  } catch (const FileError& e) {
+    const std::string why = e.what();
+    EXPECT_NE(why.find(file.string()), std::string::npos) << why;
+    EXPECT_NE(why.find("PCL's reader failed on"), std::string::npos) << why;
+  }
+}
+
 TEST(FrameIo, DepthPngRoundTripAndEightBitRefused) {
   const auto dir = test::tempDir("png");
   DepthImage d{5, 4, 1, {}};
