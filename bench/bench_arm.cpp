@@ -85,10 +85,10 @@ int main(int argc, char** argv) {
     int arm_ok = 0, free_ok = 0, motion_ok = 0, sim_ok = 0;
     std::string outcomes;
     for (int p = 0; p < placements; ++p) {
-      const Pose X_WO =
-          restingPoseOnTable(object, place_rng.uniform(cell->placement.x[0], cell->placement.x[1]),
-                             place_rng.uniform(cell->placement.y[0], cell->placement.y[1]),
-                             place_rng.uniform(cell->placement.yaw[0], cell->placement.yaw[1]));
+      const double x = place_rng.uniform(cell->placement.x[0], cell->placement.x[1]);
+      const double y = place_rng.uniform(cell->placement.y[0], cell->placement.y[1]);
+      const double yaw = place_rng.uniform(cell->placement.yaw[0], cell->placement.yaw[1]);
+      const Pose X_WO = restingPoseOnTable(object, x, y, yaw);
       PlannerOptions o;
       o.scene.obstacles = tableOnlyScene(X_WO);
       const std::uint64_t seed = 100 + static_cast<std::uint64_t>(p);

@@ -23,6 +23,7 @@
 #include "ceres_grasp_refinement.hpp"
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
@@ -286,8 +287,7 @@ void BM_NearestSurfaceSample(benchmark::State& state) {
   std::vector<Eigen::Vector3d> queries;
   for (int i = 0; i < 256; ++i) {
     const auto j = static_cast<Eigen::Index>(rng.uniformIndex(static_cast<std::uint64_t>(P.cols())));
-    queries.push_back(P.col(j) + 0.005 * Eigen::Vector3d(rng.uniform01() - 0.5, rng.uniform01() - 0.5,
-                                                         rng.uniform01() - 0.5));
+    queries.push_back(P.col(j) + 0.005 * tipgrasp::uniformVector3(rng, -0.5, 0.5));
   }
   std::size_t i = 0;
   for (auto _ : state) {
@@ -348,9 +348,7 @@ void BM_RefineGrasp(benchmark::State& state, bool use_ceres) {
   for (int i = 0; i < 64; ++i) {
     const Eigen::VectorXd q_true = kinematics::sampleUniformConfiguration(hand, rng);
     Pose X = Pose::Identity();
-    X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                     .normalized()
-                     .toRotationMatrix();
+    X.linear() = tipgrasp::uniformRotation(rng).toRotationMatrix();
     std::vector<Contact> contacts;
     for (const auto& t : kinematics::fingertipContacts(hand, q_true, data)) {
       Contact c = transform(X, t);
@@ -397,8 +395,7 @@ void BM_FitHandPose(benchmark::State& state) {
     qs.push_back(q);
     const auto tips = kinematics::fingertipContacts(hand, q, data);
     std::vector<Contact> contacts;
-    for (const auto& t : tips)
-      contacts.push_back({t.p + 0.01 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()), -t.n});
+    for (const auto& t : tips) contacts.push_back({t.p + 0.01 * tipgrasp::normalVector3(rng), -t.n});
     problems.emplace_back(tips, contacts);
   }
   std::size_t i = 0;

@@ -3,6 +3,7 @@ add_library(tipgrasp_core
   src/types.cpp
   src/grasp_code.cpp
   src/rng.cpp
+  src/random_geometry.cpp
   src/json.cpp)
 add_library(tipgrasp::core ALIAS tipgrasp_core)
 target_include_directories(tipgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

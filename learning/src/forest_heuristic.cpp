@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <numbers>
 
 #include "detail/parallel.hpp"
@@ -61,7 +60,10 @@ Eigen::MatrixXd graspCodesOf(const kinematics::HandModel& hand, const Eigen::Mat
           auto tips = kinematics::fingertipContacts(hand, Q.col(c), data);
           if (max_normal_turn > 0)
             for (auto& t : tips) {  // turn by an angle uniform on the cap of half-angle max_normal_turn
-              Eigen::Vector3d axis(rng.normal(), rng.normal(), rng.normal());
+              // Drawn z, y, x: the order GCC evaluated this constructor's three arguments in before the
+              // order was fixed (random_geometry.hpp), so that the forests and plans recorded since stay.
+              const double az = rng.normal(), ay = rng.normal(), ax = rng.normal();
+              Eigen::Vector3d axis(ax, ay, az);
               axis -= axis.dot(t.n) * t.n;
               axis = axis.norm() > 1e-9 ? axis.normalized() : t.n.unitOrthogonal();
               t.n = Eigen::AngleAxisd(std::acos(rng.uniform(cos_max, 1.0)), axis) * t.n;

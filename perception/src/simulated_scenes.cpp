@@ -57,8 +57,11 @@ SimulatedScene makeTabletopScene(const grasping::ObjectCatalog& catalog,
     bool ok = false;
     Eigen::Vector2d c;
     for (int t = 0; t < o.max_placement_tries && !ok; ++t) {
-      c = Eigen::Vector2d(rng.uniform(-0.5 * o.region_x, 0.5 * o.region_x),
-                          rng.uniform(-0.5 * o.region_y, 0.5 * o.region_y));
+      // Drawn y, then x: the order GCC evaluated the two arguments in before the order was fixed
+      // (random_geometry.hpp), so that every scene recorded since stays the scene of its seed.
+      const double y = rng.uniform(-0.5 * o.region_y, 0.5 * o.region_y);
+      const double x = rng.uniform(-0.5 * o.region_x, 0.5 * o.region_x);
+      c = Eigen::Vector2d(x, y);
       ok = std::all_of(placed.begin(), placed.end(),
                        [&](const Placed& p) { return (p.c - c).norm() > p.r + radius + o.min_gap; });
     }

@@ -5,6 +5,7 @@
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/grasp_code.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 
 namespace {
@@ -14,17 +15,16 @@ using namespace tipgrasp;
 std::vector<Contact> randomContacts(int f, Rng& rng) {
   std::vector<Contact> cs(f);
   for (auto& c : cs) {
-    c.p = Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
-    c.n = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    c.p = tipgrasp::uniformVector3(rng, -0.1, 0.1);
+    c.n = tipgrasp::normalVector3(rng).normalized();
   }
   return cs;
 }
 
 Pose randomPose(Rng& rng) {
   Pose X = Pose::Identity();
-  const Eigen::Quaterniond q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
-  X.linear() = q.normalized().toRotationMatrix();
-  X.translation() = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  X.linear() = tipgrasp::uniformRotation(rng).toRotationMatrix();
+  X.translation() = tipgrasp::uniformVector3(rng, -1, 1);
   return X;
 }
 

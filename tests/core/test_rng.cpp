@@ -4,6 +4,7 @@
 #include <utility>
 #include <vector>
 
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 
 namespace {
@@ -108,6 +109,47 @@ TEST(Rng, GammaAndBetaMomentsMatchTheory) {
     EXPECT_NEAR(mean, a / (a + b), 5 * std::sqrt(want_var / n)) << a << "," << b;
     EXPECT_NEAR(var, want_var, 0.05 * want_var) << a << "," << b;
   }
+}
+
+TEST(RandomGeometry, VectorsAndRotationsDrawTheirComponentsInOrder) {
+  // The oracle: a twin generator drawn one component at a time, x before y before z (w first for a rotation).
+  Rng r(11), twin(11);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d n = tipgrasp::normalVector3(r);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(n[k], twin.normal()) << i << " component " << k;
+    const Eigen::Vector3d u =
+        tipgrasp::uniformVector3(r, Eigen::Vector3d(-1, 0, 2), Eigen::Vector3d(1, 0.5, 3));
+    ASSERT_EQ(u.x(), twin.uniform(-1, 1));
+    ASSERT_EQ(u.y(), twin.uniform(0, 0.5));
+    ASSERT_EQ(u.z(), twin.uniform(2, 3));
+    const Eigen::Quaterniond q = tipgrasp::uniformRotation(r);
+    const double w = twin.normal(), x = twin.normal(), y = twin.normal(), z = twin.normal();
+    const double norm = std::sqrt(w * w + x * x + y * y + z * z);
+    ASSERT_NEAR(q.w(), w / norm, 1e-15);
+    ASSERT_NEAR(q.z(), z / norm, 1e-15);
+  }
+}
+
+TEST(RandomGeometry, RotationsAreUniformOnSO3) {
+  // For R uniform on SO(3), R e_x is uniform on the sphere (mean 0, E[x²] = 1/3) and the rotation angle θ has
+  // density (1 - cos θ) / π on [0, π], so E[cos θ] = ∫ cos θ (1 - cos θ) / π dθ = -1/2 (sd of cos θ: 1/2).
+  Rng r(12);
+  const int n = 100000;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double x2 = 0, cos_angle = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Quaterniond q = tipgrasp::uniformRotation(r);
+    ASSERT_NEAR(q.norm(), 1.0, 1e-12);
+    const Eigen::Vector3d v = q * Eigen::Vector3d::UnitX();
+    mean += v / n;
+    x2 += v.x() * v.x() / n;
+    cos_angle += std::cos(Eigen::AngleAxisd(q).angle()) / n;
+  }
+  // Standard errors: 1/sqrt(3n) = 1.8e-3 for each mean component, sqrt(4/45 / n) = 9.4e-4 for E[x²],
+  // 0.5/sqrt(n) = 1.6e-3 for E[cos θ]; the bounds are 5 of them.
+  EXPECT_LT(mean.norm(), 5 * 1.8e-3 * std::sqrt(3.0));
+  EXPECT_NEAR(x2, 1.0 / 3.0, 5 * 9.4e-4);
+  EXPECT_NEAR(cos_angle, -0.5, 5 * 1.6e-3);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/planner.hpp"
@@ -66,9 +67,7 @@ inline std::pair<Eigen::VectorXd, Pose> randomHand(Rng& rng, const Eigen::Vector
   for (Eigen::Index j = 0; j < q.size(); ++j)
     q[j] = rng.uniform(fx().hand.lowerLimits()[j], fx().hand.upperLimits()[j]);
   Pose X_OH = Pose::Identity();
-  X_OH.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                      .normalized()
-                      .toRotationMatrix();
+  X_OH.linear() = tipgrasp::uniformRotation(rng).toRotationMatrix();
   for (int k = 0; k < 3; ++k) X_OH.translation()[k] = center[k] + rng.uniform(-half, half);
   return {q, X_OH};
 }

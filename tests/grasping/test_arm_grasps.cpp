@@ -10,6 +10,7 @@
 #include "arm_fixture.hpp"
 #include "planner_fixture.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/grasping/arm_grasp_check.hpp"
 #include "tipgrasp/grasping/placement.hpp"
 #include "tipgrasp/grasping/planner.hpp"
@@ -194,10 +195,9 @@ TEST(ArmGrasps, TheTablesDepthOfAMeshIsItsLowestVertexBelowTheTop) {
   int above = 0, below = 0;
   for (int i = 0; i < 200; ++i) {
     Pose X = Pose::Identity();
-    X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                     .normalized()
-                     .toRotationMatrix();
-    X.translation() = Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(0.0, 0.2));
+    X.linear() = tipgrasp::uniformRotation(rng).toRotationMatrix();
+    X.translation() =
+        tipgrasp::uniformVector3(rng, Eigen::Vector3d(-0.1, -0.1, 0.0), Eigen::Vector3d(0.1, 0.1, 0.2));
     double lowest = 1e9;
     for (Eigen::Index v = 0; v < mesh.vertices.cols(); ++v)
       lowest = std::min(lowest, (X * mesh.vertices.col(v)).z());

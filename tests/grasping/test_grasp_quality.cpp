@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
 
@@ -121,8 +122,7 @@ TEST(Q1, RandomGraspsSitAtOrUnderTheSupportFunctionBound) {
   int closed = 0, exact = 0;
   for (int trial = 0; trial < 30; ++trial) {
     std::vector<Contact> cs;
-    for (int i = 0; i < 3 + trial % 2; ++i)
-      cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    for (int i = 0; i < 3 + trial % 2; ++i) cs.push_back(onSphere(tipgrasp::normalVector3(rng)));
     const auto q = computeQ1(cs, Eigen::Vector3d(0.005, -0.003, 0.002), GraspQualityOptions{0.8, 8, 20.0});
     if (!q.force_closure) continue;
     ++closed;
@@ -147,9 +147,7 @@ TEST(Q1, InvariantUnderRigidTransformsAndContactPermutations) {
   ASSERT_GT(q0, 0);
   for (int trial = 0; trial < 20; ++trial) {
     Pose X = Pose::Identity();
-    X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                     .normalized()
-                     .toRotationMatrix();
+    X.linear() = tipgrasp::uniformRotation(rng).toRotationMatrix();
     X.translation() << rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1);
     std::vector<Contact> moved;
     for (const auto& k : cs) moved.push_back(transform(X, k));
@@ -211,7 +209,7 @@ TEST(Q1, AxisUpperBoundHoldsOnRandomGrasps) {
   int closed = 0;
   for (int trial = 0; trial < 300; ++trial) {
     std::vector<tipgrasp::Contact> cs;
-    for (int i = 0; i < 3; ++i) cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    for (int i = 0; i < 3; ++i) cs.push_back(onSphere(tipgrasp::normalVector3(rng)));
     const auto W = tipgrasp::grasping::contactWrenches(cs, Eigen::Vector3d::Zero(), {1.0, 4, 20.0});
     const auto q = tipgrasp::grasping::computeQ1(W);
     closed += q.force_closure;
@@ -264,7 +262,7 @@ TEST(Q1RayBound, BoundsQ1FromAboveAndIsExactFromTheWeakestDirection) {
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<tipgrasp::Contact> cs;
     const int contacts = 3 + trial % 2;
-    for (int i = 0; i < contacts; ++i) cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    for (int i = 0; i < contacts; ++i) cs.push_back(onSphere(tipgrasp::normalVector3(rng)));
     const auto W = contactWrenches(cs, Eigen::Vector3d(0.01, -0.005, 0.0), {1.0, trial % 3 ? 4 : 8, 20.0});
     const auto q = computeQ1(W);
     for (int k = 0; k < 5; ++k) {
@@ -292,7 +290,7 @@ TEST(Q1RayBound, FindsTheFacetTheRayCrosses) {
   int checked = 0;
   for (int trial = 0; trial < 60 && checked < 25; ++trial) {
     std::vector<tipgrasp::Contact> cs;
-    for (int i = 0; i < 3; ++i) cs.push_back(onSphere({rng.normal(), rng.normal(), rng.normal()}));
+    for (int i = 0; i < 3; ++i) cs.push_back(onSphere(tipgrasp::normalVector3(rng)));
     const auto W = contactWrenches(cs, Eigen::Vector3d::Zero(), {1.0, 4, 20.0});
     if (!computeQ1(W).force_closure) continue;
     const auto facets = bruteForceFacets(W);

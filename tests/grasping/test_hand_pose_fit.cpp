@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/hand_pose_fit.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
@@ -19,9 +20,7 @@ const kinematics::HandModel& sdh() {
 
 Pose randomPose(Rng& rng) {
   Pose X = Pose::Identity();
-  X.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
-                   .normalized()
-                   .toRotationMatrix();
+  X.linear() = tipgrasp::uniformRotation(rng).toRotationMatrix();
   X.translation() << rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3);
   return X;
 }

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/primitive_shapes.hpp"
@@ -245,8 +246,7 @@ TEST(ObjectModel, NearestSurfaceSampleIsExact) {
   const auto& P = ball.surfacePoints();
   Rng rng(8);
   for (int k = 0; k < 300; ++k) {
-    const Eigen::Vector3d p(0.12 * (rng.uniform01() - 0.5), 0.12 * (rng.uniform01() - 0.5),
-                            0.12 * (rng.uniform01() - 0.5));
+    const Eigen::Vector3d p = tipgrasp::uniformVector3(rng, -0.06, 0.06);
     Eigen::Index brute = 0;
     (P.colwise() - p).colwise().squaredNorm().minCoeff(&brute);
     const auto fast = ball.nearestSurfaceSample(p);

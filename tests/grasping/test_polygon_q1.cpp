@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/detail/polygon_q1.hpp"
 #include "tipgrasp/grasping/grasp_quality.hpp"
@@ -57,7 +58,7 @@ void expectAgreesWithQhull(const std::vector<Contact>& cs, const Eigen::Vector3d
 }
 
 Eigen::Vector3d randomUnit(Rng& rng) {
-  return Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+  return tipgrasp::normalVector3(rng).normalized();
 }
 
 TEST(PolygonQ1, AgreesWithQhullOnRandomThreeContactGrasps) {
@@ -73,10 +74,10 @@ TEST(PolygonQ1, AgreesWithQhullOnRandomThreeContactGrasps) {
     std::vector<Contact> cs;
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d d = randomUnit(rng);
-      cs.push_back({0.05 * d, (d + 0.5 * rng.uniform01() * randomUnit(rng)).normalized()});
+      const double tilt = 0.5 * rng.uniform01();
+      cs.push_back({0.05 * d, (d + tilt * randomUnit(rng)).normalized()});
     }
-    const Eigen::Vector3d centre(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01),
-                                 rng.uniform(-0.01, 0.01));
+    const Eigen::Vector3d centre = tipgrasp::uniformVector3(rng, -0.01, 0.01);
     expectAgreesWithQhull(cs, centre, o, tally, "trial " + std::to_string(trial));
     if (HasFatalFailure()) return;
   }

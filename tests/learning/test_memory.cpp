@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/learning/memory.hpp"
 
@@ -233,9 +234,8 @@ TEST(Memory, ExperienceContactsRoundTripAndBadOnesAreRefused) {
   Rng rng(9);
   auto e = experience(0.4);
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d n(rng.normal(), rng.normal(), rng.normal());
-    e.contacts.push_back(
-        Contact{Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.03, n.normalized()});
+    const Eigen::Vector3d n = tipgrasp::normalVector3(rng);
+    e.contacts.push_back(Contact{tipgrasp::normalVector3(rng) * 0.03, n.normalized()});
   }
   {
     auto m = Memory::open(file, sdh());
