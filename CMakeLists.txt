@@ -43,9 +43,31 @@ endif()
 # The parsers' translation units, the ones a user's file reaches: with TIPGRASP_FUZZ compiled with libFuzzer's
 # coverage (-fsanitize=fuzzer-no-link) so that their branches guide the fuzzer (docs/fuzzing.md). The rest of
 # the tree is not: with coverage everywhere the sanitizer build's tests ran about 2.5 times slower.
+# (Without the precompiled headers, which are compiled without the coverage flag.)
 function(tipgrasp_fuzzed_sources)
   if(TIPGRASP_FUZZ)
-    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link
+                                                   SKIP_PRECOMPILE_HEADERS ON)
+  endif()
+endfunction()
+
+# Precompiled headers: the standard library, Eigen and nlohmann/json that nearly every translation unit parses
+# (GoogleTest too in the tests), compiled once per target instead of once per file
+# (bench/results/2026-12-24-precompiled-headers). tipgrasp_precompile(<target> [extra headers...]) on targets
+# of three or more files.
+option(TIPGRASP_PCH "Precompile the common heavy headers" ON)
+set(TIPGRASP_PCH_HEADERS <algorithm> <cmath> <cstdint> <filesystem> <functional> <map> <memory> <optional>
+    <string> <string_view> <vector> <Eigen/Dense> <nlohmann/json.hpp>)
+# GCC 12 reports its known false -Warray-bounds, -Wstringop-overflow and -Wrestrict inside libstdc++'s string
+# code (char_traits.h) once the standard headers come from a precompiled header: the PCH loses their
+# system-header status, which hides them otherwise (the same files compile clean without it). Those three
+# are off in GCC's PCH targets; clang's sanitizer build checks every access at run time.
+function(tipgrasp_precompile target)
+  if(TIPGRASP_PCH)
+    target_precompile_headers(${target} PRIVATE ${TIPGRASP_PCH_HEADERS} ${ARGN})
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-array-bounds -Wno-stringop-overflow -Wno-restrict)
+    endif()
   endif()
 endfunction()
 

@@ -45,3 +45,7 @@ add_executable(tipgrasp-cell src/main_cell.cpp src/commands/plan_execute.cpp
   src/commands/serve.cpp)
 target_link_libraries(tipgrasp-cell PRIVATE tipgrasp_planning_commands tipgrasp_service tipgrasp_warnings)
 tipgrasp_fuzzed_sources(src/service_requests.cpp src/grasp_commands.cpp)
+tipgrasp_precompile(tipgrasp_cli_planning)
+tipgrasp_precompile(tipgrasp_cli)
+tipgrasp_precompile(tipgrasp_planning_commands <CLI/CLI.hpp>)
+tipgrasp_precompile(tipgrasp-cell <CLI/CLI.hpp>)

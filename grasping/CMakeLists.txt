@@ -28,3 +28,5 @@ target_link_libraries(tipgrasp_grasping
   PUBLIC tipgrasp::core tipgrasp::kinematics
   PRIVATE fcl Qhull::qhull_r octomap octomath nanoflann::nanoflann tipgrasp_warnings)
 tipgrasp_fuzzed_sources(src/object_model.cpp)
+
+tipgrasp_precompile(tipgrasp_grasping)

@@ -25,3 +25,5 @@ target_link_libraries(tipgrasp_kinematics
   PRIVATE urdfdom::urdfdom_model fcl assimp::assimp tipgrasp_warnings)
 tipgrasp_fuzzed_sources(src/mesh_io.cpp src/mesh_formats.cpp src/ply_format.cpp src/urdf_io.cpp src/hand_model.cpp
                         src/cell.cpp)
+
+tipgrasp_precompile(tipgrasp_kinematics)

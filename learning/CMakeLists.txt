@@ -21,3 +21,5 @@ target_link_libraries(tipgrasp_learning
   PUBLIC tipgrasp::grasping tipgrasp::kinematics tipgrasp::core
   PRIVATE nanoflann::nanoflann TBB::tbb SQLite::SQLite3 tipgrasp_warnings)
 tipgrasp_fuzzed_sources(src/memory.cpp src/regression_forest_format.cpp src/forest_heuristic_format.cpp)
+
+tipgrasp_precompile(tipgrasp_learning)

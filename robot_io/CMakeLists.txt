@@ -32,3 +32,5 @@ target_link_libraries(tipgrasp-sdh-emulator PRIVATE tipgrasp::robot_io tipgrasp_
 add_executable(tipgrasp-rsi-simulator tools/rsi_simulator_main.cpp)
 target_link_libraries(tipgrasp-rsi-simulator PRIVATE tipgrasp::robot_io tipgrasp_warnings)
 target_compile_definitions(tipgrasp-rsi-simulator PRIVATE TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}")
+
+tipgrasp_precompile(tipgrasp_robot_io)

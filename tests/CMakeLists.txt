@@ -31,10 +31,11 @@ function(tipgrasp_add_test name)
     TIPGRASP_DATA_DIR="${TIPGRASP_DATA_DIR}"
     TIPGRASP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   tipgrasp_register_gtest(${name})
+  tipgrasp_precompile(${name} <gtest/gtest.h>)
 endfunction()
 
 tipgrasp_add_test(test_core
-  SOURCES core/test_grasp_code.cpp core/test_rng.cpp core/test_json.cpp
+  SOURCES core/test_grasp_code.cpp core/test_rng.cpp core/test_json.cpp core/test_file_io.cpp
   LIBS tipgrasp::core)
 
 tipgrasp_add_test(test_kinematics

@@ -9,6 +9,7 @@
 
 #include "detail/urdf_io.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/file_io.hpp"
 #include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/core/rng.hpp"
 
@@ -309,7 +310,7 @@ void ArmModel::checkConfiguration(const Eigen::VectorXd& q, double tolerance) co
 
 ArmModel ArmModel::fromUrdfFile(const std::filesystem::path& urdf,
                                 const std::optional<std::filesystem::path>& sidecar) {
-  const std::string xml = readTextFile(urdf, "URDF");
+  const std::string xml = readFileBytes(urdf, "URDF");
   const std::filesystem::path sidecar_path =
       sidecar ? *sidecar : urdf.parent_path() / (urdf.stem().string() + ".arm.json");
   std::error_code ec;
@@ -317,7 +318,7 @@ ArmModel ArmModel::fromUrdfFile(const std::filesystem::path& urdf,
     throw FileError(describeMismatch(sidecar_path.string(), "the arm sidecar file next to " + urdf.string(),
                                      "no such file. Write one naming the chain and its accelerations, e.g. "
                                      "{\"tip_link\": \"tool0\", \"acceleration_limits\": [...]}"));
-  return fromUrdfString(xml, readTextFile(sidecar_path, "arm sidecar"), urdf.parent_path(), urdf.string());
+  return fromUrdfString(xml, readFileBytes(sidecar_path, "arm sidecar"), urdf.parent_path(), urdf.string());
 }
 
 ArmModel ArmModel::fromUrdfString(const std::string& urdf_xml, const std::string& sidecar_json,

@@ -12,6 +12,7 @@
 
 #include "detail/urdf_io.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/file_io.hpp"
 #include "tipgrasp/core/hash.hpp"
 
 namespace tipgrasp::kinematics {
@@ -51,7 +52,7 @@ void HandModel::checkConfiguration(const Eigen::VectorXd& q, double tolerance) c
 
 HandModel HandModel::fromUrdfFile(const std::filesystem::path& urdf,
                                   const std::optional<std::filesystem::path>& sidecar) {
-  const std::string xml = readTextFile(urdf, "URDF");
+  const std::string xml = readFileBytes(urdf, "URDF");
   const std::filesystem::path sidecar_path =
       sidecar ? *sidecar : urdf.parent_path() / (urdf.stem().string() + ".hand.json");
   std::error_code ec;
@@ -60,7 +61,7 @@ HandModel HandModel::fromUrdfFile(const std::filesystem::path& urdf,
                                      "no such file. Write one naming the fingertip links, e.g. "
                                      "{\"fingertips\": [{\"name\": \"f1\", \"link\": "
                                      "\"<link>\", \"point\": [0,0,0], \"normal\": [1,0,0]}, ...]}"));
-  const std::string side = readTextFile(sidecar_path, "hand sidecar");
+  const std::string side = readFileBytes(sidecar_path, "hand sidecar");
   return fromUrdfString(xml, side, urdf.parent_path(), urdf.string());
 }
 

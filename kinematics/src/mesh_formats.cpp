@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/hash.hpp"
 
 namespace tipgrasp::kinematics::detail {
 
@@ -26,6 +27,13 @@ std::string excerpt(std::string_view text) {
   return out;
 }
 
+std::string_view Tokens::next() {
+  while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+  const std::size_t begin = pos_;
+  while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+  return text_.substr(begin, pos_ - begin);
+}
+
 bool parseNumber(std::string_view token, double& value) {
   if (!token.empty() && token.front() == '+') token.remove_prefix(1);
   if (token.empty()) return false;
@@ -35,40 +43,40 @@ bool parseNumber(std::string_view token, double& value) {
 
 namespace {
 
-// Whitespace-separated tokens of a text, in order.
-class Tokens {
- public:
-  explicit Tokens(std::string_view text) : text_(text) {}
-  // The next token; empty at the end.
-  std::string_view next() {
-    while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
-    const std::size_t begin = pos_;
-    while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
-    return text_.substr(begin, pos_ - begin);
-  }
-
- private:
-  std::string_view text_;
-  std::size_t pos_ = 0;
+// A corner's position and normal as bits, -0 taken as +0 (so that the two are one coordinate): corners with
+// equal keys are one vertex.
+struct CornerKey {
+  std::array<std::uint64_t, 6> bits{};
+  bool operator==(const CornerKey&) const = default;
 };
+
+struct CornerKeyHash {
+  std::size_t operator()(const CornerKey& k) const { return fnv1a(k.bits.data(), sizeof(k.bits)); }
+};
+
+CornerKey cornerKey(const Eigen::Vector3d& p, const Eigen::Vector3d* n) {
+  CornerKey key;
+  for (int i = 0; i < 3; ++i) {
+    key.bits[static_cast<std::size_t>(i)] = std::bit_cast<std::uint64_t>(p[i] == 0.0 ? 0.0 : p[i]);
+    if (n)
+      key.bits[static_cast<std::size_t>(i) + 3] =
+          std::bit_cast<std::uint64_t>((*n)[i] == 0.0 ? 0.0 : (*n)[i]);
+  }
+  return key;
+}
 
 // The faces' corners as a soup joined at identical vertices (position, and normal where the file has
 // them), numbered in the order of first use.
 MeshData joinCorners(const RawMesh& raw) {
   MeshData out;
   const bool normals = !raw.normals.empty();
-  std::unordered_map<std::string, int> index;  // key: the corner's coordinates' bytes
+  std::unordered_map<CornerKey, int, CornerKeyHash> index;
   index.reserve(raw.corners.size());
   std::vector<int> joined(raw.corners.size());
   for (std::size_t k = 0; k < raw.corners.size(); ++k) {
     const auto v = static_cast<std::size_t>(raw.corners[k]);
-    std::array<double, 6> key{raw.vertices[v].x(), raw.vertices[v].y(), raw.vertices[v].z(), 0, 0, 0};
-    if (normals) std::copy(raw.normals[v].data(), raw.normals[v].data() + 3, key.begin() + 3);
-    for (double& x : key)
-      if (x == 0.0) x = 0.0;  // -0 and +0 are one coordinate
-    const auto [it, added] =
-        index.emplace(std::string(reinterpret_cast<const char*>(key.data()), sizeof(key)),
-                      static_cast<int>(out.vertices.size()));
+    const auto [it, added] = index.emplace(cornerKey(raw.vertices[v], normals ? &raw.normals[v] : nullptr),
+                                           static_cast<int>(out.vertices.size()));
     if (added) {
       out.vertices.push_back(raw.vertices[v]);
       if (normals) out.normals.push_back(raw.normals[v]);

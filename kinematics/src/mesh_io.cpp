@@ -4,26 +4,15 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
-#include <fstream>
 #include <functional>
 #include <vector>
 
 #include "detail/mesh_formats.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/file_io.hpp"
 
 namespace tipgrasp::kinematics {
 namespace {
-
-// The whole file; FileError if it cannot be read.
-std::string readBytes(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : -1;
-  std::string bytes(size > 0 ? static_cast<std::size_t>(size) : 0, '\0');
-  in.seekg(0);
-  if (size < 0 || !in.read(bytes.data(), size))
-    throw FileError(describeMismatch(file.string(), "a readable file", "a read error"));
-  return bytes;
-}
 
 TriangleMesh toTriangleMesh(const detail::MeshData& d, const Eigen::Vector3d& scale) {
   TriangleMesh m;
@@ -51,7 +40,8 @@ TriangleMesh loadTriangleMesh(const std::filesystem::path& file, const Eigen::Ve
     throw FileError(
         describeMismatch(file.string(), "an existing mesh file (STL, PLY, OBJ, DAE)", "no such file"));
   if (const auto format = detail::ownMeshFormat(file)) {
-    const TriangleMesh m = toTriangleMesh(detail::parseMesh(readBytes(file), *format, file.string()), scale);
+    const TriangleMesh m =
+        toTriangleMesh(detail::parseMesh(readFileBytes(file, "mesh"), *format, file.string()), scale);
     requireTrianglesAndFinite(m, file);
     return m;
   }
@@ -101,7 +91,7 @@ PointCloudWithNormals loadPointCloud(const std::filesystem::path& file) {
     throw FileError(
         describeMismatch(file.string(), "an existing point-cloud file (PLY with normals)", "no such file"));
   if (const auto format = detail::ownMeshFormat(file)) {
-    const auto d = detail::parseMesh(readBytes(file), *format, file.string());
+    const auto d = detail::parseMesh(readFileBytes(file, "mesh"), *format, file.string());
     if (d.vertices.empty())
       throw FileError(describeMismatch(file.string(), "a point cloud with points", "no vertices"));
     PointCloudWithNormals out;

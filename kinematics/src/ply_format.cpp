@@ -36,13 +36,8 @@ struct Element {
 
 std::vector<std::string_view> words(std::string_view line) {
   std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    const std::size_t begin = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    if (i > begin) out.push_back(line.substr(begin, i - begin));
-  }
+  Tokens t(line);
+  for (auto w = t.next(); !w.empty(); w = t.next()) out.push_back(w);
   return out;
 }
 
@@ -138,8 +133,9 @@ Header parseHeader(std::string_view b, const std::string& where) {
 // The body's values in order, as doubles, from ASCII tokens or binary scalars.
 class Values {
  public:
-  Values(std::string_view body, Encoding e, std::string where) : b_(body), e_(e), where_(std::move(where)) {}
-  std::size_t remaining() const { return b_.size() - pos_; }
+  Values(std::string_view body, Encoding e, std::string where)
+      : b_(body), e_(e), where_(std::move(where)), tokens_(body) {}
+  std::size_t remaining() const { return b_.size() - (e_ == Encoding::Ascii ? tokens_.position() : pos_); }
   double next(const ScalarType& t) {
     if (e_ == Encoding::Ascii) return nextToken();
     if (remaining() < static_cast<std::size_t>(t.bytes))
@@ -159,19 +155,17 @@ class Values {
 
  private:
   double nextToken() {
-    while (pos_ < b_.size() && std::isspace(static_cast<unsigned char>(b_[pos_]))) ++pos_;
-    const std::size_t begin = pos_;
-    while (pos_ < b_.size() && !std::isspace(static_cast<unsigned char>(b_[pos_]))) ++pos_;
-    if (pos_ == begin) failMesh(where_, "a PLY body as long as its header says", "the end of the file");
+    const std::string_view token = tokens_.next();
+    if (token.empty()) failMesh(where_, "a PLY body as long as its header says", "the end of the file");
     double v;
-    if (!parseNumber(b_.substr(begin, pos_ - begin), v))
-      failMesh(where_, "a number in the PLY body", excerpt(b_.substr(begin, pos_ - begin)));
+    if (!parseNumber(token, v)) failMesh(where_, "a number in the PLY body", excerpt(token));
     return v;
   }
   std::string_view b_;
   Encoding e_;
   std::string where_;
-  std::size_t pos_ = 0;
+  Tokens tokens_;        // the ASCII body's
+  std::size_t pos_ = 0;  // the binary body's next byte
 };
 
 // The fewest bytes one row of `e` takes: its properties' sizes (a list: its count), or in ASCII 2 per value.

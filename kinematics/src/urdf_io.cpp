@@ -1,28 +1,11 @@
 #include "detail/urdf_io.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 
 namespace tipgrasp::kinematics::detail {
-
-std::string readTextFile(const std::filesystem::path& path, const std::string& what) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw FileError(describeMismatch(path.string(), "an existing " + what + " file", "no such file"));
-  if (std::filesystem::is_directory(path, ec))
-    throw FileError(describeMismatch(path.string(), "a " + what + " file", "a directory"));
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw FileError(
-        describeMismatch(path.string(), "a readable " + what + " file", "a file that cannot be opened"));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Pose toPose(const urdf::Pose& p) {
   Pose X = Pose::Identity();

@@ -5,6 +5,7 @@
 
 #include "detail/forest_training.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/file_io.hpp"
 #include "tipgrasp/grasping/detail/binary_io.hpp"
 #include "tipgrasp/learning/regression_forest.hpp"
 
@@ -161,10 +162,8 @@ void RegressionForest::save(const std::filesystem::path& file) const {
 }
 
 std::shared_ptr<const RegressionForest> RegressionForest::load(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw FileError(describeMismatch("RegressionForest::load", "a readable file", file.string()));
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
-  return deserialize(std::move(bytes));
+  const std::string bytes = readFileBytes(file, "regression forest");
+  return deserialize(std::vector<char>(bytes.begin(), bytes.end()));
 }
 
 }  // namespace tipgrasp::learning

@@ -7,6 +7,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -25,6 +26,30 @@ std::string lower(std::string s) {
 bool hasField(const pcl::PCLPointCloud2& c, const std::string& name) {
   return std::any_of(c.fields.begin(), c.fields.end(),
                      [&](const pcl::PCLPointField& f) { return f.name == name; });
+}
+
+// PCL's PCDReader reads on past DATA while the next line (after empty lines and comments) begins with one of
+// its header keywords, and such a line, the body's first bytes, redefines the header under the body it
+// already located (a binary body starting "FIELDS" segfaults in PCDReader::read: found by
+// fuzz/targets/cloud_file.cpp). Refuses that body.
+void checkBodyStart(std::istream& in, const std::string& where) {
+  static constexpr const char* kKeywords[] = {"VERSION", "FIELDS", "COLUMNS",   "SIZE",   "TYPE", "COUNT",
+                                              "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    std::istringstream ls(line);
+    std::string first;
+    ls >> first;
+    if (!first.empty() && first[0] == '#') continue;
+    std::string shown = line.substr(0, 40);
+    for (char& c : shown)
+      if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+    for (const char* k : kKeywords)
+      if (first.rfind(k, 0) == 0)
+        throw FileError(
+            describeMismatch(where, "the points after DATA", "another header line '" + shown + "'"));
+    return;
+  }
 }
 
 // PCL's readers crash on some malformed files (a PCD without FIELDS segfaults in PCDReader::read): check the
@@ -78,6 +103,7 @@ void checkPcdHeader(const std::filesystem::path& file) {
       continue;
     else if (key == "DATA" && values.size() == 1) {
       data = values[0];
+      checkBodyStart(in, where);
       break;
     } else {
       throw FileError(describeMismatch(where,

@@ -51,10 +51,19 @@ std::vector<Eigen::Matrix3d> triangles(const TriangleMesh& m) {
   return out;
 }
 
+// A folder of this test program's own, removed when it exits.
+struct ScratchFolder {
+  fs::path dir = fs::temp_directory_path() / ("tipgrasp_mesh_formats_" + std::to_string(::getpid()));
+  ScratchFolder() { fs::create_directories(dir); }
+  ~ScratchFolder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
 fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("tipgrasp_mesh_formats_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  static const ScratchFolder folder;
+  return folder.dir / name;
 }
 
 fs::path writeFile(const std::string& name, const std::string& bytes) {

@@ -131,7 +131,10 @@ TEST(SelfCollision, SidecarExclusionsRemovePairs) {
   std::string side =
       test::readFile(std::filesystem::path(test::fourFingerUrdf()).replace_extension(".hand.json"));
   const auto base = HandModel::fromUrdfString(urdf, side, test::fourFingerUrdf().parent_path());
-  side.replace(side.find(R"([["f2_prox", "f2_dist"]])"), 24, "[]");
+  const std::string pair = R"([["f2_prox", "f2_dist"]])";
+  const std::size_t at = side.find(pair);
+  ASSERT_NE(at, std::string::npos);
+  side.replace(at, pair.size(), "[]");
   const auto without = HandModel::fromUrdfString(urdf, side, test::fourFingerUrdf().parent_path());
   EXPECT_EQ(SelfCollisionChecker(without).numCheckedPairs(),
             SelfCollisionChecker(base).numCheckedPairs() + 1);

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/perception/simulated_scenes.hpp"
@@ -17,11 +18,23 @@ inline const grasping::ObjectCatalog& catalog() {
   return c;
 }
 
+// The folders tempDir made, removed when the test program exits (a recording's frames are read from its
+// folder while the test runs).
+struct MadeFolders {
+  std::vector<std::filesystem::path> folders;
+  ~MadeFolders() {
+    std::error_code ec;
+    for (const auto& d : folders) std::filesystem::remove_all(d, ec);
+  }
+};
+
 inline std::filesystem::path tempDir(const std::string& name) {
+  static MadeFolders made;
   const auto d = std::filesystem::temp_directory_path() /
                  ("tipgrasp_perception_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  made.folders.push_back(d);
   return d;
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "perception_test_support.hpp"
@@ -106,8 +107,9 @@ TEST(FrameIo, BadCloudFilesGiveClearErrors) {
   fs::remove_all(dir);
 }
 
-// A header on which PCL's PCD reader throws std::out_of_range (found by fuzz/targets/cloud_file.cpp) is
-// refused with a FileError that names the file and PCL's reason.
+// A header on which PCL's PCD reader throws std::out_of_range (found by fuzz/targets/cloud_file.cpp), a
+// second DATA line as the body's first bytes, is refused with a FileError that names the file, before PCL
+// reads it (as any header line after DATA).
 TEST(FrameIo, APcdHeaderPclThrowsOnIsRefusedWithAMessage) {
   const fs::path file =
       fs::path(TIPGRASP_TEST_DATA_DIR) / "fuzz" / "cloud_file" / "pcl_header_out_of_range.pcd";
@@ -117,7 +119,23 @@ TEST(FrameIo, APcdHeaderPclThrowsOnIsRefusedWithAMessage) {
   } catch (const FileError& e) {
     const std::string why = e.what();
     EXPECT_NE(why.find(file.string()), std::string::npos) << why;
-    EXPECT_NE(why.find("PCL's reader failed on"), std::string::npos) << why;
+    EXPECT_NE(why.find("expected the points after DATA, got another header line 'DATA"), std::string::npos)
+        << why;
+  }
+}
+
+TEST(FrameIo, AHeaderLineAfterDataIsRefusedBeforePclReadsIt) {
+  // A binary body whose first bytes spell "FIELDS": PCL's reader takes them for a header line and segfaults.
+  const fs::path file =
+      fs::path(TIPGRASP_TEST_DATA_DIR) / "fuzz" / "cloud_file" / "pcl_header_line_after_data.pcd";
+  try {
+    readCloudFile(file);
+    ADD_FAILURE() << "read";
+  } catch (const FileError& e) {
+    const std::string why = e.what();
+    EXPECT_EQ(
+        why.rfind(file.string() + ": expected the points after DATA, got another header line 'FIELDS", 0), 0u)
+        << why;
   }
 }
 

@@ -41,6 +41,20 @@ RawMesh parsePly(std::string_view bytes, const std::string& where);
 /// Up to 40 characters of a file's text at a failure, quoted, unprintable ones as '?': for messages.
 std::string excerpt(std::string_view text);
 
+/// Whitespace-separated tokens of a text, in order: the one tokenizer of the text formats.
+class Tokens {
+ public:
+  explicit Tokens(std::string_view text) : text_(text) {}
+  /// The next token; empty at the end.
+  std::string_view next();
+  /// Characters consumed so far.
+  std::size_t position() const { return pos_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+};
+
 /// A number as written in a text format (decimal or exponent form, "nan", "inf", a leading '+'); false if
 /// the token is not one.
 bool parseNumber(std::string_view token, double& value);

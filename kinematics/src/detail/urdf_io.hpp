@@ -14,8 +14,6 @@
 
 namespace tipgrasp::kinematics::detail {
 
-/// The whole file as text; FileError naming `what` if it is missing, a directory or unreadable.
-std::string readTextFile(const std::filesystem::path& path, const std::string& what);
 /// A URDF <origin> as a Pose (quaternion normalized).
 Pose toPose(const urdf::Pose& p);
 /// A mesh URI (file://, package://<pkg>/<rest> relative to base_dir, relative or absolute path).
