@@ -1,4 +1,5 @@
 find_package(urdfdom REQUIRED)
+find_package(tinyxml2 REQUIRED)  # the joints' tree checked before urdfdom reads them (urdf_io.cpp)
 find_package(fcl REQUIRED)
 find_package(assimp REQUIRED)
 
@@ -22,7 +23,7 @@ add_library(tipgrasp::kinematics ALIAS tipgrasp_kinematics)
 target_include_directories(tipgrasp_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_kinematics
   PUBLIC tipgrasp::core
-  PRIVATE urdfdom::urdfdom_model fcl assimp::assimp tipgrasp_warnings)
+  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 fcl assimp::assimp tipgrasp_warnings)
 tipgrasp_fuzzed_sources(src/mesh_io.cpp src/mesh_formats.cpp src/ply_format.cpp src/urdf_io.cpp src/hand_model.cpp
                         src/cell.cpp)
 

@@ -89,6 +89,7 @@ struct UrdfHandLoader {
 void UrdfHandLoader::parse(const std::string& urdf_xml, const std::string& sidecar_json) {
   if (urdf_xml.find_first_not_of(" \t\r\n") == std::string::npos)
     throw FileError(describeMismatch(source, "a URDF document", "an empty file"));
+  checkJointsFormATree(urdf_xml, source);
   try {
     model = urdf::parseURDF(urdf_xml);
   } catch (const std::exception& e) {

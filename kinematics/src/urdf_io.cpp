@@ -1,6 +1,9 @@
 #include "detail/urdf_io.hpp"
 
+#include <tinyxml2.h>
+
 #include <cmath>
+#include <map>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
@@ -85,6 +88,42 @@ Eigen::Vector3d readVector3(const nlohmann::json& j, const std::string& where) {
   Eigen::Vector3d v(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
   if (!v.allFinite()) throw ModelError(describeMismatch(where, "finite numbers", j.dump()));
   return v;
+}
+
+void checkJointsFormATree(const std::string& urdf_xml, const std::string& source) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS) return;  // urdfdom says why
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child link: (parent link, joint)
+  for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const auto* p = j->FirstChildElement("parent");
+    const auto* c = j->FirstChildElement("child");
+    const char* parent = p ? p->Attribute("link") : nullptr;
+    const char* child = c ? c->Attribute("link") : nullptr;
+    if (!parent || !child) continue;  // urdfdom refuses it with its reason
+    const char* name = j->Attribute("name");
+    const auto [it, added] =
+        parent_of.emplace(child, std::make_pair(std::string(parent), std::string(name ? name : "")));
+    if (!added)
+      throw FileError(describeMismatch(source, "links and joints forming a tree",
+                                       "joint '" + std::string(name ? name : "") + "' giving link '" + child +
+                                           "' a second parent (joint '" + it->second.second +
+                                           "' gave it one)"));
+  }
+  for (const auto& [child, up] : parent_of) {
+    // Up from `child` at most as many steps as there are joints: back at `child` is a cycle.
+    std::string at = up.first;
+    for (std::size_t step = 0; step <= parent_of.size(); ++step) {
+      if (at == child)
+        throw FileError(
+            describeMismatch(source, "links and joints forming a tree",
+                             "joint '" + up.second + "' closing a cycle through link '" + child + "'"));
+      const auto next = parent_of.find(at);
+      if (next == parent_of.end()) break;
+      at = next->second.first;
+    }
+  }
 }
 
 std::string joinNames(const std::vector<std::string>& names) {

@@ -83,6 +83,34 @@ TEST(HandModel, MimicCycleIsRefused) {
       {"cycle", "b -> c -> b"});
 }
 
+TEST(HandModel, JointsThatDoNotFormATreeAreRefusedNamingTheJoint) {
+  // Checked before urdfdom reads the joints: urdfdom 3.0 leaks the links of a cyclic model, which
+  // LeakSanitizer reports in the sanitizer build if urdfdom sees one.
+  const auto with = [](const std::string& from, const std::string& to) {
+    std::string s = tiny("", "");
+    const std::size_t at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? s : s.replace(at, from.size(), to);
+  };
+  const std::string cycle =
+      with(R"(<parent link="base"/>)", R"(<parent link="l3"/>)");  // l1 -> l2 -> l3 -> l1
+  expectThrowWith<FileError>(
+      [&] { HandModel::fromUrdfString(cycle, kTinySidecar); },
+      {"expected links and joints forming a tree", "joint 'a' closing a cycle through link 'l1'"});
+  const std::string two_parents = with(R"(<child link="l3"/>)", R"(<child link="l2"/>)");
+  expectThrowWith<FileError>([&] { HandModel::fromUrdfString(two_parents, kTinySidecar); },
+                             {"joint 'c' giving link 'l2' a second parent (joint 'b' gave it one)"});
+  // The fuzzer's input (fuzz/targets/hand_urdf.cpp: URDF, separator, sidecar): the SDH with joint
+  // sdh_finger_23_joint's child made its parent.
+  std::string input = test::readFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/fuzz/hand_urdf/urdfdom_leak");
+  const std::string separator = "\n--tipgrasp-fuzz-part--\n";
+  const std::size_t at = input.find(separator);
+  ASSERT_NE(at, std::string::npos);
+  expectThrowWith<FileError>(
+      [&] { HandModel::fromUrdfString(input.substr(0, at), input.substr(at + separator.size())); },
+      {"joint 'sdh_finger_23_joint' giving link 'sdh_finger_22_link' a second parent"});
+}
+
 TEST(HandModel, MimicOfAMissingJointIsRefused) {
   expectThrowWith<ModelError>(
       [] { HandModel::fromUrdfString(tiny(R"(<mimic joint="nope"/>)", ""), kTinySidecar); }, {"'nope'"});
