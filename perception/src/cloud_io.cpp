@@ -41,14 +41,13 @@ void checkBodyStart(std::istream& in, const std::string& where) {
     std::string first;
     ls >> first;
     if (!first.empty() && first[0] == '#') continue;
-    std::string shown = line.substr(0, 40);
+    const bool header_line = std::any_of(std::begin(kKeywords), std::end(kKeywords),
+                                         [&](const char* k) { return first.rfind(k, 0) == 0; });
+    if (!header_line) return;
+    std::string shown = line.substr(0, 40);  // for the message, unprintable bytes as '?'
     for (char& c : shown)
       if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-    for (const char* k : kKeywords)
-      if (first.rfind(k, 0) == 0)
-        throw FileError(
-            describeMismatch(where, "the points after DATA", "another header line '" + shown + "'"));
-    return;
+    throw FileError(describeMismatch(where, "the points after DATA", "another header line '" + shown + "'"));
   }
 }
 

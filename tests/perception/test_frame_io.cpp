@@ -107,36 +107,40 @@ TEST(FrameIo, BadCloudFilesGiveClearErrors) {
   fs::remove_all(dir);
 }
 
+// A file saved from a fuzzer's finding (tests/data/fuzz/cloud_file/).
+fs::path fuzzFinding(const std::string& name) {
+  return fs::path(TIPGRASP_TEST_DATA_DIR) / "fuzz" / "cloud_file" / name;
+}
+
+// readCloudFile's FileError message for `file`; a test failure if it reads the file.
+std::string refusalOf(const fs::path& file) {
+  try {
+    readCloudFile(file);
+    ADD_FAILURE() << "read " << file;
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // A header on which PCL's PCD reader throws std::out_of_range (found by fuzz/targets/cloud_file.cpp), a
 // second DATA line as the body's first bytes, is refused with a FileError that names the file, before PCL
 // reads it (as any header line after DATA).
 TEST(FrameIo, APcdHeaderPclThrowsOnIsRefusedWithAMessage) {
-  const fs::path file =
-      fs::path(TIPGRASP_TEST_DATA_DIR) / "fuzz" / "cloud_file" / "pcl_header_out_of_range.pcd";
-  try {
-    readCloudFile(file);
-    ADD_FAILURE() << "read";
-  } catch (const FileError& e) {
-    const std::string why = e.what();
-    EXPECT_NE(why.find(file.string()), std::string::npos) << why;
-    EXPECT_NE(why.find("expected the points after DATA, got another header line 'DATA"), std::string::npos)
-        << why;
-  }
+  const fs::path file = fuzzFinding("pcl_header_out_of_range.pcd");
+  const std::string why = refusalOf(file);
+  EXPECT_NE(why.find(file.string()), std::string::npos) << why;
+  EXPECT_NE(why.find("expected the points after DATA, got another header line 'DATA"), std::string::npos)
+      << why;
 }
 
 TEST(FrameIo, AHeaderLineAfterDataIsRefusedBeforePclReadsIt) {
   // A binary body whose first bytes spell "FIELDS": PCL's reader takes them for a header line and segfaults.
-  const fs::path file =
-      fs::path(TIPGRASP_TEST_DATA_DIR) / "fuzz" / "cloud_file" / "pcl_header_line_after_data.pcd";
-  try {
-    readCloudFile(file);
-    ADD_FAILURE() << "read";
-  } catch (const FileError& e) {
-    const std::string why = e.what();
-    EXPECT_EQ(
-        why.rfind(file.string() + ": expected the points after DATA, got another header line 'FIELDS", 0), 0u)
-        << why;
-  }
+  const fs::path file = fuzzFinding("pcl_header_line_after_data.pcd");
+  const std::string why = refusalOf(file);
+  EXPECT_EQ(why.rfind(file.string() + ": expected the points after DATA, got another header line 'FIELDS", 0),
+            0u)
+      << why;
 }
 
 TEST(FrameIo, DepthPngRoundTripAndEightBitRefused) {
