@@ -1,6 +1,6 @@
 // Perception figures (issue #5) on 640x480 simulated Kinect v1 frames of seeded tabletop scenes: time per
-// segmentation stage, recognition + pose per object, the scene map, the renderer; and the pose-error
-// distribution (ADD-S against the ground truth) over SCENES seeded scenes (env, default 12).
+// segmentation stage, the library's build, recognition + pose per object, the scene map, the renderer; and
+// the pose-error distribution (ADD-S against the ground truth) over SCENES seeded scenes (env, default 12).
 // Run: build/release/bench/bench_perception [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
@@ -50,6 +50,13 @@ Scene makeScene(std::size_t i) {
   s.frame = depthToFrame(r.depth.data, CameraIntrinsics{}, r.color.data);
   return s;
 }
+
+// The recognition library of the eight objects: meshes read, sampled, voxelized, kd-trees and rest poses.
+void BM_LibraryBuild(benchmark::State& state) {
+  const auto& catalog = setup().catalog;
+  for (auto _ : state) benchmark::DoNotOptimize(ObjectLibrary::build(catalog, kLibrary));
+}
+BENCHMARK(BM_LibraryBuild)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_RenderKinect(benchmark::State& state) {
   const auto s = makeScene(0);

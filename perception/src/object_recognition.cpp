@@ -85,7 +85,8 @@ struct EigenCloud {
 };
 
 double principalAngle(const Eigen::Matrix2Xd& Q) {
-  const Eigen::Matrix2Xd C = Q.colwise() - Q.rowwise().mean();
+  const Eigen::Vector2d mean = Q.rowwise().mean();  // evaluated once, not per column of the expression
+  const Eigen::Matrix2Xd C = Q.colwise() - mean;
   const Eigen::Matrix2d S = C * C.transpose();
   return 0.5 * std::atan2(2 * S(0, 1), S(0, 0) - S(1, 1));
 }
@@ -93,7 +94,8 @@ double principalAngle(const Eigen::Matrix2Xd& Q) {
 // Largest distance between two points, from below within ~15% (two farthest-point sweeps).
 double diameter(const Eigen::Matrix3Xd& P) {
   Eigen::Index a = 0;
-  (P.colwise() - P.rowwise().mean()).colwise().squaredNorm().maxCoeff(&a);
+  const Eigen::Vector3d mean = P.rowwise().mean();
+  (P.colwise() - mean).colwise().squaredNorm().maxCoeff(&a);
   return std::sqrt((P.colwise() - P.col(a)).colwise().squaredNorm().maxCoeff());
 }
 
@@ -176,7 +178,9 @@ ObjectLibrary ObjectLibrary::build(const grasping::ObjectCatalog& catalog,
     e->coarse = std::make_unique<EigenCloud>(*downsample(e->cloud, options.coarse_voxel_size));
     e->kd = std::make_unique<detail::PointKdTree>(e->full->points);
     e->largest_side = e->model->size().maxCoeff();
-    e->diameter = 2 * (S.colwise() - S.rowwise().mean()).colwise().norm().maxCoeff();
+    // The mean is evaluated first: inside the expression Eigen recomputes it for every column (O(n^2)).
+    const Eigen::Vector3d mean = S.rowwise().mean();
+    e->diameter = 2 * (S.colwise() - mean).colwise().norm().maxCoeff();
     for (int axis = 0; axis < 3; ++axis)
       for (double sign : {1.0, -1.0}) {
         Data::Entry::Rest r;

@@ -24,6 +24,7 @@
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/learning/memory.hpp"
 #include "tipgrasp/learning/rstar_planner.hpp"
 
@@ -43,7 +44,10 @@ fs::path tempDir(const std::string& tag) {
 apps::EvolveOptions smallEvolution(const fs::path& dir, int generations) {
   apps::EvolveOptions o;
   o.memory = dir / "memory.db";
-  o.cache_dir = dir / "cache";
+  // The kd-tree and HFTS caches are keyed by content and written atomically: shared with the rest of the
+  // suite, so that each test does not rebuild the kd-tree (1e5 checked samples, about a minute under the
+  // sanitizers).
+  o.cache_dir = grasping::defaultCacheDirectory();
   o.out_dir = dir / "out";
   o.generations = generations;
   o.dreaming.manifold_samples = 3000;
@@ -540,6 +544,9 @@ TEST(Evolve, SigkillAtAnyMomentLosesNothingAndTheRunCompletes) {
     return pid;
   };
   const auto hand = apps::loadHand("sdh");
+  // The kd-tree in the cache first, so that the kills fall in gathering, dreaming and training, not in its
+  // build.
+  (void)learning::PlanningSession(hand, o.cache_dir);
   Rng rng(7);
   int killed = 0;
   for (int round = 0; round < 5; ++round) {
