@@ -26,9 +26,13 @@ inline Pose onTable(const ObjectModel& object, double x, double y, double yaw) {
   return X;
 }
 
-// Penetration of box A (size a, centre frame X_WA) into box B (size b, X_WB): exact, by separating axes.
+// Penetration of box A (size a, centre frame X_WA) into box B (size b, X_WB): exact, by separating axes; ≤ 0
+// when they are apart.
 inline double boxIntoBox(const Eigen::Vector3d& a, const Pose& X_WA, const Eigen::Vector3d& b,
                          const Pose& X_WB) {
+  // Boxes whose circumscribed spheres are apart are separated: the negative gap, without the axes' test.
+  const double gap = (X_WA.translation() - X_WB.translation()).norm() - 0.5 * (a.norm() + b.norm());
+  if (gap > 0) return -gap;
   const Pose X_BA = X_WB.inverse() * X_WA;
   std::vector<Eigen::Vector3d> vertices, normals, edges;
   for (int i = 0; i < 8; ++i)

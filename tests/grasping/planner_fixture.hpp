@@ -1,6 +1,7 @@
 #pragma once
 // The planner tests' shared fixture: the SDH, a small kd-tree heuristic (for test speed), its planner and
-// the object catalog, built once per test executable.
+// the object catalog, built once per test executable (the kd-tree read from the content-keyed cache when it
+// is there: ctest runs each test in a process of its own).
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <limits>
@@ -11,6 +12,7 @@
 
 #include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
@@ -21,8 +23,8 @@ struct Fixture {
   kinematics::HandModel hand =
       kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
   kinematics::SelfCollisionChecker checker{hand};
-  std::shared_ptr<const learning::KdTreeHeuristic> heuristic =
-      learning::KdTreeHeuristic::build(hand, checker, learning::KdTreeHeuristicOptions{20000, 1, 10.0});
+  std::shared_ptr<const learning::KdTreeHeuristic> heuristic = learning::KdTreeHeuristic::loadOrBuild(
+      hand, checker, learning::KdTreeHeuristicOptions{20000, 1, 10.0}, defaultCacheDirectory());
   GraspPlanner planner{hand, checker, *heuristic};
   ObjectCatalog catalog = ObjectCatalog::load(std::string(TIPGRASP_DATA_DIR) + "/objects/catalog.json");
 };

@@ -9,6 +9,7 @@
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/rng.hpp"
+#include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/grasping/primitive_shapes.hpp"
@@ -110,7 +111,8 @@ TEST(ObjectCloud, PlannerFindsValidatedGraspsOnACloud) {
   const auto hand =
       kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
   const kinematics::SelfCollisionChecker checker(hand);
-  const auto kd = learning::KdTreeHeuristic::build(hand, checker, {20000, 1, 10.0});
+  const auto kd =
+      learning::KdTreeHeuristic::loadOrBuild(hand, checker, {20000, 1, 10.0}, defaultCacheDirectory());
   const GraspPlanner planner(hand, checker, *kd);
   const auto cloud = ballCloud();
   PlannerOptions o;
@@ -160,7 +162,8 @@ TEST(ObjectCloud, ThePlannerPrefersContactsOnObservedPoints) {
   const auto hand =
       kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
   const kinematics::SelfCollisionChecker checker(hand);
-  const auto kd = learning::KdTreeHeuristic::build(hand, checker, {20000, 1, 10.0});
+  const auto kd =
+      learning::KdTreeHeuristic::loadOrBuild(hand, checker, {20000, 1, 10.0}, defaultCacheDirectory());
   const GraspPlanner planner(hand, checker, *kd);
   const auto hfts = Hfts::build(cloud);
   auto observedContacts = [&](const PlanResult& r) {

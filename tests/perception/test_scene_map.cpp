@@ -5,6 +5,7 @@
 
 #include "perception_test_support.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/planner.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/learning/kdtree_heuristic.hpp"
@@ -94,8 +95,8 @@ struct Planning {
   kinematics::HandModel hand =
       kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
   kinematics::SelfCollisionChecker checker{hand};
-  std::shared_ptr<const learning::KdTreeHeuristic> heuristic =
-      learning::KdTreeHeuristic::build(hand, checker, learning::KdTreeHeuristicOptions{20000, 1, 10.0});
+  std::shared_ptr<const learning::KdTreeHeuristic> heuristic = learning::KdTreeHeuristic::loadOrBuild(
+      hand, checker, learning::KdTreeHeuristicOptions{20000, 1, 10.0}, grasping::defaultCacheDirectory());
   grasping::GraspPlanner planner{hand, checker, *heuristic};
 };
 
