@@ -181,16 +181,36 @@ learning::Experience experienceOf(const grasping::ObjectModel& object, const gra
   return e;
 }
 
+namespace {
+
+std::unique_ptr<learning::Memory> openForRecording(const std::filesystem::path& memory_file,
+                                                   const kinematics::HandModel& hand) {
+  if (memory_file.empty())
+    throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory)", "none"));
+  return learning::Memory::open(memory_file, hand);
+}
+
+}  // namespace
+
 std::int64_t recordExperience(const std::filesystem::path& memory_file, const kinematics::HandModel& hand,
                               const grasping::ObjectModel& object, const grasping::PlanResult& plan,
                               const std::string& outcome) {
-  if (memory_file.empty())
-    throw InvalidArgument(describeMismatch("plan --record", "a memory database (--memory)", "none"));
-  auto e = experienceOf(object, plan, 0);
-  const auto memory = learning::Memory::open(memory_file, hand);
+  auto e = experienceOf(object, plan, 0);  // refuses a plan without a grasp before the memory is made
+  const auto memory = openForRecording(memory_file, hand);
   e.generation = memory->latestGeneration().value_or(0);
   e.outcome = outcome;
   return memory->addExperience(e);
+}
+
+Json recordGrasps(const std::filesystem::path& memory_file, const kinematics::HandModel& hand,
+                  const grasping::ObjectModel& object, const learning::ManyGrasps& grasps) {
+  Json ids = Json::array();
+  if (grasps.grasps.empty()) return ids;
+  const auto memory = openForRecording(memory_file, hand);
+  const int generation = memory->latestGeneration().value_or(0);
+  for (const auto& g : grasps.grasps)
+    ids.push_back(memory->addExperience(experienceOf(object, g.plan.result, generation)));
+  return ids;
 }
 
 namespace {

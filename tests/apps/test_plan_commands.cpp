@@ -234,3 +234,39 @@ TEST(PlanCommands, RecordedGraspsBecomePendingExperiences) {
   }
   std::filesystem::remove_all(dir);
 }
+
+// plan --grasps N --record: every distinct grasp stored, ids in the grasps' order, each the grasp it names;
+// none planned, nothing recorded and no memory made.
+TEST(PlanCommands, ManyRecordedGraspsAreEachStoredInTheirOrder) {
+  const auto ball = apps::loadObjectArgument("ball", std::nullopt);
+  learning::ManyGraspsOptions many;
+  many.grasps = 3;
+  many.threads = 1;
+  const auto grasps =
+      learning::planManyGrasps(session(), ball, session().hfts(ball), patientOptions(), 4, many);
+  ASSERT_GE(grasps.grasps.size(), 2u);
+  const auto dir = tempDir("record_many");
+  std::filesystem::create_directories(dir);
+  const auto db = dir / "memory.db";
+  EXPECT_THROW(apps::recordGrasps({}, session().hand(), ball, grasps), InvalidArgument);
+  EXPECT_TRUE(
+      apps::recordGrasps(dir / "untouched.db", session().hand(), ball, learning::ManyGrasps{}).empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "untouched.db"));
+  const Json ids = apps::recordGrasps(db, session().hand(), ball, grasps);
+  ASSERT_EQ(ids.size(), grasps.grasps.size());
+  const auto memory = learning::Memory::open(db, session().hand());
+  const auto pending = memory->pendingExperiences();
+  ASSERT_EQ(pending.size(), grasps.grasps.size());
+  for (std::size_t k = 0; k < grasps.grasps.size(); ++k) {
+    const auto& g = grasps.grasps[k].plan.result;
+    const auto it = std::find_if(pending.begin(), pending.end(),
+                                 [&](const auto& e) { return e.id == ids[k].get<std::int64_t>(); });
+    ASSERT_NE(it, pending.end()) << k;
+    EXPECT_EQ(it->object, "ball");
+    EXPECT_TRUE(it->q.isApprox(g.q, 1e-12)) << k;
+    EXPECT_DOUBLE_EQ(it->q1, g.q1) << k;
+    ASSERT_EQ(it->contacts.size(), g.contacts.size());
+    for (std::size_t i = 0; i < g.contacts.size(); ++i) EXPECT_EQ(it->contacts[i].p, g.contacts[i].p) << k;
+  }
+  std::filesystem::remove_all(dir);
+}

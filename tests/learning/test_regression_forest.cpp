@@ -2,6 +2,7 @@
 // grows away from the data, determinism, save/load, corrupt bytes and bad input.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
@@ -185,7 +187,9 @@ TEST(RegressionForest, SameSeedSameForestAndSaveLoadRoundTrip) {
   const auto fc = RegressionForest::train(X, Y, {}, c);
   EXPECT_EQ(fa->serialize(), fb->serialize());
   EXPECT_NE(fa->serialize(), fc->serialize());
-  const auto file = std::filesystem::temp_directory_path() / "tipgrasp_test_forest.bin";
+  // Named by the process: the Release and sanitizer suites may run this test at the same time.
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("tipgrasp_test_forest_" + std::to_string(::getpid()) + ".bin");
   fa->save(file);
   const auto loaded = RegressionForest::load(file);
   std::filesystem::remove(file);

@@ -18,12 +18,7 @@ namespace {
 int planMany(const PlanArgs& a, const learning::PlanningSession& session, const grasping::ObjectModel& obj) {
   const auto many = learning::planManyGrasps(session, obj, session.hfts(obj), a.planner, a.seed, a.many);
   auto report = manyGraspsReport(session, obj, many, a.many, a.planner, a.seed);
-  if (a.record) {
-    Json ids = Json::array();
-    for (const auto& g : many.grasps)
-      ids.push_back(recordExperience(a.heuristic.memory, session.hand(), obj, g.plan.result));
-    report["recorded_experiences"] = ids;
-  }
+  if (a.record) report["recorded_experiences"] = recordGrasps(a.heuristic.memory, session.hand(), obj, many);
   printAndWrite(formatJson(report), a.json_file);
   if (!a.scene_file.empty() && !many.grasps.empty()) {
     const auto& best = many.grasps.front().plan.result;

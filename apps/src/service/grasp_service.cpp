@@ -137,10 +137,7 @@ ServiceReply GraspService::plan(const PlanRequest& q) const {
     report = manyGraspsReport(s, obj->model, grasps, many, planner, q.seed);
     if (q.record) {
       std::lock_guard lock(record_mutex_);
-      Json ids = Json::array();
-      for (const auto& g : grasps.grasps)
-        ids.push_back(recordExperience(options_.memory, s.hand(), obj->model, g.plan.result));
-      report["recorded_experiences"] = ids;
+      report["recorded_experiences"] = recordGrasps(options_.memory, s.hand(), obj->model, grasps);
     }
   } else {
     Rng rng(q.seed);

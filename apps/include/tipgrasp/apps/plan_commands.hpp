@@ -59,6 +59,12 @@ std::int64_t recordExperience(const std::filesystem::path& memory, const kinemat
                               const grasping::ObjectModel& object, const grasping::PlanResult& plan,
                               const std::string& outcome = "");
 
+/// `plan --grasps N --record` (and the service's `"record": true` with `"grasps"`): recordExperience for each
+/// of `grasps` (planManyGrasps' distinct grasps), the memory opened once. Returns their ids in the grasps'
+/// order, as a JSON array (empty for none). Throws as recordExperience.
+Json recordGrasps(const std::filesystem::path& memory, const kinematics::HandModel& hand,
+                  const grasping::ObjectModel& object, const learning::ManyGrasps& grasps);
+
 struct DemoOptions {
   /// The paper's six evaluation objects.
   std::vector<std::string> objects = {"rivella", "box", "pen", "jug", "ball", "key"};
