@@ -92,7 +92,11 @@ Eigen::Vector3d readVector3(const nlohmann::json& j, const std::string& where) {
 
 void checkJointsFormATree(const std::string& urdf_xml, const std::string& source) {
   tinyxml2::XMLDocument doc;
-  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS) return;  // urdfdom says why
+  // Not well-formed XML is refused here: urdfdom's TinyXML 1 reads on past such errors (a '<' followed by
+  // blanks, say) and would meet the joints this function exists to check unchecked.
+  if (doc.Parse(urdf_xml.c_str(), urdf_xml.size()) != tinyxml2::XML_SUCCESS)
+    throw FileError(
+        describeMismatch(source, "a well-formed URDF (XML)", std::string("an XML error: ") + doc.ErrorStr()));
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (!robot) return;
   std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child link: (parent link, joint)

@@ -63,15 +63,15 @@ std::shared_ptr<const ForestHeuristic> ForestHeuristic::deserialize(const kinema
   if (!rd.getBytes(h->lower_.data(), sizeof(double) * static_cast<std::size_t>(d)) ||
       !rd.getBytes(h->upper_.data(), sizeof(double) * static_cast<std::size_t>(d)) ||
       !rd.get(h->code_position_weight_) || !rd.get(h->centroid_distance_weight_) ||
-      !rd.get(h->reference_log_density_) || !rd.get(h->coverage_threshold_) || !rd.get(fsize) ||
-      fsize > (1ULL << 34))
+      !rd.get(h->reference_log_density_) || !rd.get(h->coverage_threshold_) || !rd.get(fsize))
     throw fail("a short header");
+  if (fsize > rd.remaining()) throw fail("a truncated forest");  // before allocating what the count says
   std::vector<char> f(fsize);
   if (!rd.getBytes(f.data(), f.size())) throw fail("a truncated forest");
   h->forest_ = RegressionForest::deserialize(std::move(f));
   if (!v1) {
     std::uint64_t dsize = 0;
-    if (!rd.get(dsize) || dsize > (1ULL << 30)) throw fail("a truncated experience density");
+    if (!rd.get(dsize) || dsize > rd.remaining()) throw fail("a truncated experience density");
     std::string density(dsize, '\0');
     if (!rd.getBytes(density.data(), density.size())) throw fail("a truncated experience density");
     if (dsize > 0) {

@@ -152,7 +152,7 @@ std::shared_ptr<const KdTreeHeuristic> KdTreeHeuristic::loadOrBuild(
       std::string index_bytes;
       if (r.getBytes(h->configurations_.data(), sizeof(double) * rows_q * cols) &&
           r.getBytes(h->codes_.data(), sizeof(double) * rows_c * cols) && r.get(index_size) &&
-          index_size < (std::uint64_t{1} << 40)) {
+          index_size <= r.remaining()) {  // before allocating what the count says
         index_bytes.resize(index_size);
         if (r.getBytes(index_bytes.data(), index_size) && r.atEnd()) {
           try {

@@ -8,9 +8,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
 
 #include "tipgrasp/core/error.hpp"
 
@@ -49,6 +51,36 @@ void checkBodyStart(std::istream& in, const std::string& where) {
       if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
     throw FileError(describeMismatch(where, "the points after DATA", "another header line '" + shown + "'"));
   }
+}
+
+// PCL's reader of a compressed PCD body allocates the uncompressed size the body states before comparing it
+// with the header's points (a fuzzed file stating 3.96 GB for 192 points: fuzz/targets/cloud_file.cpp). The
+// body begins at `offset` with two little-endian 32-bit sizes, compressed then uncompressed: the
+// uncompressed one must be POINTS x the point's bytes, the compressed one within the file.
+void checkCompressedBody(const std::filesystem::path& file, std::size_t offset, std::size_t expected) {
+  const std::string where = file.string();
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  unsigned char b[8] = {};
+  in.read(reinterpret_cast<char*>(b), sizeof(b));
+  if (!in)
+    throw FileError(
+        describeMismatch(where, "a compressed body's two sizes after DATA", "the end of the file"));
+  auto u32 = [&](int k) {
+    return std::uint32_t{b[k]} | std::uint32_t{b[k + 1]} << 8 | std::uint32_t{b[k + 2]} << 16 |
+           std::uint32_t{b[k + 3]} << 24;
+  };
+  const std::uint64_t compressed = u32(0), uncompressed = u32(4),
+                      file_bytes = std::filesystem::file_size(file);
+  if (uncompressed != expected)
+    throw FileError(describeMismatch(
+        where,
+        "a compressed body of " + std::to_string(expected) + " bytes uncompressed (POINTS x point size)",
+        std::to_string(uncompressed) + " bytes"));
+  if (offset + 8 + compressed > file_bytes)
+    throw FileError(describeMismatch(
+        where, "a compressed body of " + std::to_string(compressed) + " bytes",
+        "a file that ends " + std::to_string(offset + 8 + compressed - file_bytes) + " bytes early"));
 }
 
 // PCL's readers crash on some malformed files (a PCD without FIELDS segfaults in PCDReader::read): check the
@@ -131,6 +163,8 @@ void checkPcdHeader(const std::filesystem::path& file) {
     throw FileError(describeMismatch(
         where, std::to_string(points) + " points of " + std::to_string(point_bytes) + " bytes",
         "a truncated file (" + std::to_string(std::filesystem::file_size(file)) + " bytes)"));
+  if (data == "binary_compressed")
+    checkCompressedBody(file, header_bytes, static_cast<std::size_t>(points) * point_bytes);
 }
 
 void checkPlyHeader(const std::filesystem::path& file) {

@@ -1,5 +1,6 @@
 #include "tipgrasp/perception/recording.hpp"
 
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -50,10 +51,13 @@ Recording Recording::load(const std::filesystem::path& folder) {
     throw FileError(describeMismatch(file.string(), "JSON", std::string("malformed JSON: ") + e.what()));
   }
   const std::string w = file.string();
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  // Typed before compared: Json::value() throws nlohmann's type_error on a field of another type.
+  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() ||
+      j["format"].get<std::string>() != kFormat)
     throw FileError(describeMismatch(w + ".format", std::string("\"") + kFormat + "\"",
                                      j.is_object() && j.contains("format") ? j["format"].dump() : "nothing"));
-  if (j.value("version", 0) != kVersion)
+  if (!j.contains("version") || !j["version"].is_number_integer() ||
+      j["version"].get<std::int64_t>() != kVersion)
     throw FileError(describeMismatch(w + ".version", std::to_string(kVersion),
                                      j.contains("version") ? j["version"].dump() : "nothing"));
   Recording r;
@@ -91,6 +95,9 @@ Recording Recording::load(const std::filesystem::path& folder) {
     }
     if (j.contains("ground_truth")) {
       const Json& g = j["ground_truth"];
+      if (!g.is_object() || (g.contains("objects") && !g["objects"].is_array()))
+        throw FileError(describeMismatch(w + ".ground_truth", "{\"objects\": [...], \"table\": {...}}",
+                                         g.dump().substr(0, 80)));
       for (std::size_t i = 0; g.contains("objects") && i < g["objects"].size(); ++i) {
         const Json& o = g["objects"][i];
         const std::string ow = w + ".ground_truth.objects[" + std::to_string(i) + "]";
@@ -100,10 +107,14 @@ Recording Recording::load(const std::filesystem::path& folder) {
         r.objects.push_back(
             {o["id"].get<std::string>(), o["label"].get<int>(), poseFromJson(o["X_WO"], ow + ".X_WO")});
       }
-      if (g.contains("table") && g["table"].is_object())
-        r.table_W =
-            std::make_pair(vector3FromJson(g["table"]["normal_W"], w + ".ground_truth.table.normal_W"),
-                           g["table"].value("d", 0.0));
+      if (g.contains("table") && g["table"].is_object()) {
+        const Json& t = g["table"];
+        if (!t.contains("normal_W") || (t.contains("d") && !t["d"].is_number()))
+          throw FileError(describeMismatch(
+              w + ".ground_truth.table", "{\"normal_W\": [x, y, z], \"d\": metres}", t.dump().substr(0, 80)));
+        r.table_W = std::make_pair(vector3FromJson(t["normal_W"], w + ".ground_truth.table.normal_W"),
+                                   t.contains("d") ? t["d"].get<double>() : 0.0);
+      }
     }
     for (std::size_t i = 0; i < r.frames.size(); ++i)
       if (!r.frames[i].X_WO.empty() && r.frames[i].X_WO.size() != r.objects.size())
@@ -113,6 +124,9 @@ Recording Recording::load(const std::filesystem::path& folder) {
                              std::to_string(r.frames[i].X_WO.size()) + " poses"));
   } catch (const InvalidArgument& e) {
     throw FileError(e.what());
+  } catch (const Json::exception& e) {  // a field of another type than the format says, not named above
+    throw FileError(describeMismatch(w, "a recording.json of the tipgrasp-recording format",
+                                     std::string("a field of another type: ") + e.what()));
   }
   return r;
 }

@@ -102,13 +102,26 @@ TEST(HandModel, JointsThatDoNotFormATreeAreRefusedNamingTheJoint) {
                              {"joint 'c' giving link 'l2' a second parent (joint 'b' gave it one)"});
   // The fuzzer's input (fuzz/targets/hand_urdf.cpp: URDF, separator, sidecar): the SDH with joint
   // sdh_finger_23_joint's child made its parent.
-  std::string input = test::readFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/fuzz/hand_urdf/urdfdom_leak");
-  const std::string separator = "\n--tipgrasp-fuzz-part--\n";
-  const std::size_t at = input.find(separator);
-  ASSERT_NE(at, std::string::npos);
+  const auto refuseFinding = [](const std::string& name, const std::string& message) {
+    const std::string input = test::readFile(std::string(TIPGRASP_TEST_DATA_DIR) + "/fuzz/hand_urdf/" + name);
+    const std::string separator = "\n--tipgrasp-fuzz-part--\n";
+    const std::size_t at = input.find(separator);
+    ASSERT_NE(at, std::string::npos) << name;
+    expectThrowWith<FileError>(
+        [&] { HandModel::fromUrdfString(input.substr(0, at), input.substr(at + separator.size())); },
+        {message});
+  };
+  refuseFinding("urdfdom_leak",
+                "joint 'sdh_finger_23_joint' giving link 'sdh_finger_22_link' a second parent");
+  // The long run's input: sdh_finger_12_joint's child made its own parent, in a file that is not well-formed
+  // XML ('<  r  oigin' on line 234), which urdfdom's TinyXML 1 reads on past: refused as XML first.
+  refuseFinding("urdfdom_leak_malformed_xml", "expected a well-formed URDF (XML), got an XML error");
+  // The self-loop alone, in well-formed XML: a cycle.
   expectThrowWith<FileError>(
-      [&] { HandModel::fromUrdfString(input.substr(0, at), input.substr(at + separator.size())); },
-      {"joint 'sdh_finger_23_joint' giving link 'sdh_finger_22_link' a second parent"});
+      [&] {
+        HandModel::fromUrdfString(with(R"(<child link="l1"/>)", R"(<child link="base"/>)"), kTinySidecar);
+      },
+      {"joint 'a' closing a cycle through link 'base'"});
 }
 
 TEST(HandModel, MimicOfAMissingJointIsRefused) {

@@ -427,6 +427,34 @@ TEST(ForestHeuristic, LoadsVersion01BlobsWithoutDensity) {
               h->evaluate(GraspCode{codes.col(i)}, 0.03).score);
 }
 
+// A blob's forest of 0 bytes (the model_blob fuzzer's long run: memcpy of nothing to an empty vector's null
+// data(), undefined behaviour UBSan reports in the sanitizer build) and one stating more bytes than the blob
+// holds (allocated before: up to 16 GB): both refused as a truncated forest, nothing allocated.
+TEST(ForestHeuristic, AForestSizeThatIsZeroOrPastTheBlobsEndIsRefused) {
+  const auto& s = setup();
+  for (const std::uint64_t forest_bytes : {std::uint64_t{0}, std::uint64_t{1} << 33}) {
+    grasping::detail::BinaryWriter w;  // the version-02 header, then the forest's size and nothing more
+    const char magic[8] = {'T', 'G', 'H', 'E', 'U', 'R', '0', '2'};
+    w.putBytes(magic, 8);
+    w.put(s.r->handHash());
+    w.put(std::int32_t{0});
+    w.put(static_cast<std::int32_t>(s.model.numActuated()));
+    w.putBytes(s.model.lowerLimits().data(),
+               sizeof(double) * static_cast<std::size_t>(s.model.numActuated()));
+    w.putBytes(s.model.upperLimits().data(),
+               sizeof(double) * static_cast<std::size_t>(s.model.numActuated()));
+    for (int k = 0; k < 4; ++k) w.put(0.5);  // the weights, the reference density, the threshold
+    w.put(forest_bytes);
+    try {
+      ForestHeuristic::deserialize(s.model, w.finish());
+      ADD_FAILURE() << "loaded a forest of " << forest_bytes << " bytes";
+    } catch (const InvalidArgument& e) {
+      const std::string why = e.what();
+      EXPECT_NE(why.find(forest_bytes ? "a truncated forest" : "forest"), std::string::npos) << why;
+    }
+  }
+}
+
 TEST(ForestHeuristic, SerializeRoundTripAndRefusals) {
   const auto& s = setup();
   const auto bytes = s.r->serialize();

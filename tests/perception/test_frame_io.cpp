@@ -143,6 +143,21 @@ TEST(FrameIo, AHeaderLineAfterDataIsRefusedBeforePclReadsIt) {
       << why;
 }
 
+// A compressed body stating 3 959 430 912 bytes uncompressed for 192 points of 16 bytes: PCL's reader
+// allocated them before comparing (a 4 GB out-of-memory, found by the cloud_file fuzzer's long run); refused
+// first. (The real Kinect frames of tests/data/real, compressed as PCL writes them, read: RealFrames.*.)
+TEST(FrameIo, ACompressedBodyThatStatesAnotherSizeIsRefusedBeforePclAllocatesIt) {
+  const fs::path file = fuzzFinding("pcl_compressed_size_4gb.pcd");
+  const std::string why = refusalOf(file);
+  EXPECT_EQ(
+      why.rfind(file.string() +
+                    ": expected a compressed body of 3072 bytes uncompressed (POINTS x point size), got "
+                    "3959430912 bytes",
+                0),
+      0u)
+      << why;
+}
+
 TEST(FrameIo, DepthPngRoundTripAndEightBitRefused) {
   const auto dir = test::tempDir("png");
   DepthImage d{5, 4, 1, {}};
@@ -218,6 +233,23 @@ TEST(FrameIo, CorruptRecordingsAreRefusedNamingTheField) {
   j = good;  // per-frame object poses: one per ground-truth object (here one)
   j["frames"][0]["X_WO"] = Json::array({good["frames"][0]["X_WC"], good["frames"][0]["X_WC"]});
   expectRefused(j, "one pose per ground-truth object (1)");
+  // Fields of another type than the format's (the recording fuzzer's long run: a version that is an array
+  // escaped nlohmann's type_error): refused naming the field.
+  j = good;
+  j["version"] = Json::array({1});
+  expectRefused(j, "recording.json.version: expected 1, got [1]");
+  j = good;
+  j["format"] = 7;
+  expectRefused(j, "recording.json.format");
+  j = good;
+  j["ground_truth"]["objects"] = Json::object({{"id", "ball"}});
+  expectRefused(j, "recording.json.ground_truth: expected {\"objects\": [...]");
+  j = good;
+  j["ground_truth"]["table"] = Json::object({{"d", 0.1}});
+  expectRefused(j, "recording.json.ground_truth.table: expected {\"normal_W\"");
+  j = good;
+  j["ground_truth"]["table"] = Json::object({{"normal_W", Json::array({0, 0, 1})}, {"d", "high"}});
+  expectRefused(j, "recording.json.ground_truth.table");
   std::ofstream(dir / "recording.json") << "{ not json";
   EXPECT_THROW(Recording::load(dir), FileError);
   fs::remove_all(dir / "recording.json");

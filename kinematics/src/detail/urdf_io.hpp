@@ -27,7 +27,9 @@ Eigen::Vector3d readVector3(const nlohmann::json& j, const std::string& where);
 /// Throws FileError "<source>: expected links and joints forming a tree, got joint 'J' closing a cycle
 /// through link 'L'" when the joints' parent and child links make a cycle, or "... got joint 'J' giving link
 /// 'L' a second parent ..." (urdfdom 3.0 leaks the links of a cyclic model: found by
-/// fuzz/targets/hand_urdf.cpp). Anything else malformed is left to urdfdom.
+/// fuzz/targets/hand_urdf.cpp), and "<source>: expected a well-formed URDF (XML), got an XML error: ..." for
+/// text that is not well-formed XML (tinyxml2's message, with its line). Anything else malformed is left to
+/// urdfdom.
 void checkJointsFormATree(const std::string& urdf_xml, const std::string& source);
 /// "a, b, c".
 std::string joinNames(const std::vector<std::string>& names);

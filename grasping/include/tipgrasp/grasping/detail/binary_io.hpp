@@ -108,6 +108,7 @@ class BinaryReader {
   }
   bool getBytes(void* out, std::size_t n) {
     if (!ok_ || n > buf_.size() - pos_) return ok_ = false;
+    if (n == 0) return true;  // `out` may then be null (an empty vector's data()), which memcpy must not get
     std::memcpy(out, buf_.data() + pos_, n);
     pos_ += n;
     return true;
