@@ -85,7 +85,7 @@ void UrdfArmLoader::parse(const std::string& urdf_xml, const std::string& sideca
   m.name_ = model->getName();
   try {
     side = json::parse(sidecar_json);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
     throw FileError(
         describeMismatch(source + " arm sidecar", "valid JSON", std::string("a parse error: ") + e.what()));
   }

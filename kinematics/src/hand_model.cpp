@@ -104,7 +104,7 @@ void UrdfHandLoader::parse(const std::string& urdf_xml, const std::string& sidec
   m.name_ = model->getName();
   try {
     side = json::parse(sidecar_json);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number past double
     throw FileError(
         describeMismatch(source + " sidecar", "valid JSON", std::string("a parse error: ") + e.what()));
   }

@@ -167,22 +167,59 @@ void checkPcdHeader(const std::filesystem::path& file) {
     checkCompressedBody(file, header_bytes, static_cast<std::size_t>(points) * point_bytes);
 }
 
+// Bytes a PLY scalar type takes in a binary file (0: not a PLY type).
+std::size_t plyTypeBytes(const std::string& type) {
+  static const std::pair<const char*, std::size_t> kTypes[] = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  for (const auto& [name, bytes] : kTypes)
+    if (type == name) return bytes;
+  return 0;
+}
+
+// PCL's PLY reader crashes or allocates without bound on some headers: a vertex count that is not a
+// non-negative integer is read as unsigned (-1: 48 GB allocated, found by fuzz/targets/cloud_file.cpp).
+// Checks the header's shape, and that the vertices fit in the file: each takes at least its properties' bytes
+// (binary) or two characters a property (ASCII).
 void checkPlyHeader(const std::filesystem::path& file) {
+  const std::string where = file.string();
   std::ifstream in(file, std::ios::binary);
   std::string line;
   std::getline(in, line);
   if (line.rfind("ply", 0) != 0)
-    throw FileError(
-        describeMismatch(file.string(), "a PLY file (first line 'ply')", "'" + line.substr(0, 40) + "'"));
-  bool vertex = false;
+    throw FileError(describeMismatch(where, "a PLY file (first line 'ply')", "'" + line.substr(0, 40) + "'"));
+  bool vertex = false, in_vertex = false, binary = false;
+  std::uint64_t vertices = 0, vertex_bytes = 0;
   for (int n = 0; std::getline(in, line) && n < 1000; ++n) {
-    if (line.rfind("element vertex", 0) == 0) vertex = true;
-    if (line.rfind("end_header", 0) == 0) {
-      if (!vertex) throw FileError(describeMismatch(file.string(), "a PLY with an 'element vertex'", "none"));
+    std::istringstream ls(line);
+    std::string key, a, b;
+    ls >> key >> a >> b;
+    if (key == "format") binary = a != "ascii";
+    if (key == "element") {
+      in_vertex = a == "vertex";
+      if (in_vertex) {
+        vertex = true;
+        if (b.empty() || b.size() > 12 || b.find_first_not_of("0123456789") != std::string::npos)
+          throw FileError(describeMismatch(where, "a PLY vertex count (a non-negative integer)",
+                                           "'" + b.substr(0, 20) + "'"));
+        vertices = std::stoull(b);
+      }
+    }
+    if (key == "property" && in_vertex)
+      vertex_bytes += binary ? (a == "list" ? 1 : std::max<std::size_t>(plyTypeBytes(a), 1)) : 2;
+    if (key == "end_header") {
+      if (!vertex) throw FileError(describeMismatch(where, "a PLY with an 'element vertex'", "none"));
+      const std::uint64_t file_bytes = std::filesystem::file_size(file);
+      if (vertices * std::max<std::uint64_t>(vertex_bytes, 1) > file_bytes)
+        throw FileError(describeMismatch(
+            where,
+            std::to_string(vertices) + " vertices of at least " + std::to_string(vertex_bytes) + " bytes",
+            "a file of " + std::to_string(file_bytes) + " bytes"));
       return;
     }
   }
-  throw FileError(describeMismatch(file.string(), "a PLY header ending in end_header", "no end_header"));
+  throw FileError(describeMismatch(where, "a PLY header ending in end_header", "no end_header"));
 }
 
 }  // namespace

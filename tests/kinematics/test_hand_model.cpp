@@ -124,6 +124,13 @@ TEST(HandModel, JointsThatDoNotFormATreeAreRefusedNamingTheJoint) {
       {"joint 'a' closing a cycle through link 'base'"});
 }
 
+// A sidecar number past double's range: nlohmann throws out_of_range, not parse_error, which escaped (the
+// hand_urdf fuzzer's long run). Refused as JSON that is not valid.
+TEST(HandModel, ASidecarNumberPastDoublesRangeIsRefusedAsInvalidJson) {
+  expectThrowWith<FileError>([] { HandModel::fromUrdfString(tiny("", ""), R"({"fingertips": 1.3e96263})"); },
+                             {"sidecar", "expected valid JSON", "number overflow"});
+}
+
 TEST(HandModel, MimicOfAMissingJointIsRefused) {
   expectThrowWith<ModelError>(
       [] { HandModel::fromUrdfString(tiny(R"(<mimic joint="nope"/>)", ""), kTinySidecar); }, {"'nope'"});

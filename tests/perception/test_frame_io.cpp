@@ -158,6 +158,22 @@ TEST(FrameIo, ACompressedBodyThatStatesAnotherSizeIsRefusedBeforePclAllocatesIt)
       << why;
 }
 
+// A PLY header with "element vertex -01": PCL's reader takes the count as unsigned and allocates 48 GB (the
+// cloud_file fuzzer's long run); refused first, as is a count of vertices that cannot fit in the file.
+TEST(FrameIo, APlyVertexCountThatIsNegativeOrPastTheFileIsRefused) {
+  const fs::path file = fuzzFinding("pcl_ply_vertex_count_negative.ply");
+  std::string why = refusalOf(file);
+  EXPECT_EQ(why.rfind(file.string() + ": expected a PLY vertex count (a non-negative integer), got '-01'", 0),
+            0u)
+      << why;
+  const auto dir = test::tempDir("ply_count");
+  std::ofstream(dir / "many.ply") << "ply\nformat ascii 1.0\nelement vertex 1000\nproperty float x\n"
+                                     "property float y\nproperty float z\nend_header\n0 0 0\n";
+  why = refusalOf(dir / "many.ply");
+  EXPECT_NE(why.find("expected 1000 vertices of at least 6 bytes, got a file of"), std::string::npos) << why;
+  fs::remove_all(dir);
+}
+
 TEST(FrameIo, DepthPngRoundTripAndEightBitRefused) {
   const auto dir = test::tempDir("png");
   DepthImage d{5, 4, 1, {}};
