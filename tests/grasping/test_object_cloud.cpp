@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "planner_fixture.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/rng.hpp"
 #include "tipgrasp/grasping/hfts.hpp"
@@ -108,12 +109,8 @@ TEST(ObjectCloud, PlyPointCloudFileLoadsWithNormalsAndWithoutIsRefused) {
 }
 
 TEST(ObjectCloud, PlannerFindsValidatedGraspsOnACloud) {
-  const auto hand =
-      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
-  const kinematics::SelfCollisionChecker checker(hand);
-  const auto kd =
-      learning::KdTreeHeuristic::loadOrBuild(hand, checker, {20000, 1, 10.0}, defaultCacheDirectory());
-  const GraspPlanner planner(hand, checker, *kd);
+  const auto& hand = test::fx().hand;  // the SDH and the planner of the shared fixture (planner_fixture.hpp)
+  const GraspPlanner& planner = test::fx().planner;
   const auto cloud = ballCloud();
   PlannerOptions o;
   o.termination.time_limit = 30;
@@ -159,12 +156,7 @@ TEST(ObjectCloud, ThePlannerPrefersContactsOnObservedPoints) {
   short_list.observed.pop_back();
   EXPECT_THROW(ObjectModel::fromCloud("short", P, mesh.surfaceNormals(), short_list), InvalidArgument);
 
-  const auto hand =
-      kinematics::HandModel::fromUrdfFile(std::string(TIPGRASP_DATA_DIR) + "/hands/sdh/sdh.urdf");
-  const kinematics::SelfCollisionChecker checker(hand);
-  const auto kd =
-      learning::KdTreeHeuristic::loadOrBuild(hand, checker, {20000, 1, 10.0}, defaultCacheDirectory());
-  const GraspPlanner planner(hand, checker, *kd);
+  const GraspPlanner& planner = test::fx().planner;  // the shared fixture (planner_fixture.hpp)
   const auto hfts = Hfts::build(cloud);
   auto observedContacts = [&](const PlanResult& r) {
     int seen = 0;
