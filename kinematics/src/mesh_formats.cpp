@@ -71,17 +71,23 @@ MeshData joinCorners(const RawMesh& raw) {
   MeshData out;
   const bool normals = !raw.normals.empty();
   std::unordered_map<CornerKey, int, CornerKeyHash> index;
-  index.reserve(raw.corners.size());
+  index.reserve(std::min(raw.corners.size(), raw.vertices.size()));
+  // The joined number of each file vertex, looked up once per vertex rather than once per corner (an indexed
+  // PLY or OBJ names each vertex in ~6 corners); -1: not used yet.
+  std::vector<int> of_vertex(raw.vertices.size(), -1);
   std::vector<int> joined(raw.corners.size());
   for (std::size_t k = 0; k < raw.corners.size(); ++k) {
     const auto v = static_cast<std::size_t>(raw.corners[k]);
-    const auto [it, added] = index.emplace(cornerKey(raw.vertices[v], normals ? &raw.normals[v] : nullptr),
-                                           static_cast<int>(out.vertices.size()));
-    if (added) {
-      out.vertices.push_back(raw.vertices[v]);
-      if (normals) out.normals.push_back(raw.normals[v]);
+    if (of_vertex[v] < 0) {
+      const auto [it, added] = index.emplace(cornerKey(raw.vertices[v], normals ? &raw.normals[v] : nullptr),
+                                             static_cast<int>(out.vertices.size()));
+      if (added) {
+        out.vertices.push_back(raw.vertices[v]);
+        if (normals) out.normals.push_back(raw.normals[v]);
+      }
+      of_vertex[v] = it->second;
     }
-    joined[k] = it->second;
+    joined[k] = of_vertex[v];
   }
   std::size_t begin = 0;
   for (const int n : raw.face_sizes) {
