@@ -10,6 +10,7 @@
 #include "tipgrasp/kinematics/arm_inverse_kinematics.hpp"
 #include "tipgrasp/kinematics/arm_model.hpp"
 #include "tipgrasp/kinematics/configuration_sampling.hpp"
+#include "tipgrasp/kinematics/fcl_geometry.hpp"
 #include "tipgrasp/kinematics/forward_kinematics.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 
@@ -158,6 +159,19 @@ void BM_LoadMeshAssimp(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LoadMeshAssimp)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+// A mesh's OBB tree: FCL's build (a fit per node) against its replay from a record of that build (the same
+// nodes: tests/kinematics/test_fcl_geometry.cpp). Arg 0: FCL's build; 1: the replay.
+void BM_ObbTreeBuild(benchmark::State& state) {
+  const TriangleMesh mesh =
+      loadTriangleMesh(std::string(TIPGRASP_DATA_DIR) + "/objects/" + kMeshes[state.range(1)]);
+  state.SetLabel(std::string(state.range(0) ? "replay " : "fcl ") + kMeshes[state.range(1)]);
+  ObbTreeRecord record;
+  makeFclMesh(mesh, record);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(state.range(0) ? replayFclMesh(mesh, record) : makeFclMesh(mesh, record));
+}
+BENCHMARK(BM_ObbTreeBuild)->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

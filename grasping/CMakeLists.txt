@@ -21,7 +21,7 @@ add_library(tipgrasp_grasping
   src/scene_obstacles.cpp
   src/arm_grasp_check.cpp
   src/pick_place_motion.cpp src/hand_preshape.cpp
-  src/placement.cpp)
+  src/placement.cpp src/obb_tree_cache.cpp)
 add_library(tipgrasp::grasping ALIAS tipgrasp_grasping)
 target_include_directories(tipgrasp_grasping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tipgrasp_grasping

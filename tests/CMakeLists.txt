@@ -43,6 +43,7 @@ tipgrasp_add_test(test_kinematics
           kinematics/test_configuration_sampling.cpp kinematics/test_four_finger_hand.cpp
           kinematics/test_collision_shapes.cpp kinematics/test_arm_kinematics.cpp
           kinematics/test_cell.cpp kinematics/test_joint_trajectory.cpp kinematics/test_mesh_formats.cpp
+          kinematics/test_fcl_geometry.cpp
   LIBS tipgrasp::kinematics assimp::assimp)
 
 tipgrasp_add_test(test_apps

@@ -20,14 +20,17 @@ std::filesystem::path catalogPath() {
   return dataDirectory() / "objects" / "catalog.json";
 }
 
-grasping::ObjectModel loadObjectArgument(const std::string& object, const std::optional<std::string>& unit) {
+grasping::ObjectModel loadObjectArgument(const std::string& object, const std::optional<std::string>& unit,
+                                         const std::filesystem::path& cache_dir) {
+  grasping::ObjectModelOptions o;
+  o.obb_tree_cache_dir = cache_dir;
   const auto catalog = grasping::ObjectCatalog::load(catalogPath());
   if (catalog.contains(object)) {
     const auto& e = catalog.find(object);
     if (unit && grasping::unitScale(*unit) != e.unit_scale)
       throw InvalidArgument(describeMismatch("--unit " + *unit + " for catalog object '" + object + "'",
                                              "the catalog's own unit, or no --unit", "a different unit"));
-    return catalog.loadObject(object);
+    return catalog.loadObject(object, o);
   }
   std::error_code ec;
   if (!std::filesystem::is_regular_file(object, ec)) {
@@ -36,7 +39,6 @@ grasping::ObjectModel loadObjectArgument(const std::string& object, const std::o
     throw InvalidArgument(describeMismatch(
         "--object", "a catalog name (" + names + ") or a mesh file (PLY, STL, OBJ)", "'" + object + "'"));
   }
-  grasping::ObjectModelOptions o;
   o.unit_scale = grasping::unitScale(unit.value_or("m"));
   return grasping::ObjectModel::fromFile(std::filesystem::path(object).stem().string(), object, o);
 }

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "detail/obb_tree_cache.hpp"
 #include "detail/surface_index.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/core/hash.hpp"
@@ -388,8 +389,9 @@ ObjectModel ObjectModel::fromMesh(const std::string& name, TriangleMesh mesh,
     out->triangles.col(static_cast<Eigen::Index>(t)) = soup.tris[t];
   // The BVH (FCL's OBB tree) builds on its own thread while the samples, their index and, in a caller, the
   // heuristic and the search proceed; the first collision query waits for it.
-  m.bvh_ = std::async(std::launch::async, [mesh = std::shared_ptr<const TriangleMesh>(out)] {
-             return kinematics::makeFclMesh(*mesh);
+  m.bvh_ = std::async(std::launch::async, [mesh = std::shared_ptr<const TriangleMesh>(out),
+                                           dir = options.obb_tree_cache_dir] {
+             return detail::loadOrBuildObbTree(*mesh, dir);
            }).share();
   m.com_ = options.com ? *options.com : centreOfMass(soup, m.repair_.watertight, centroid);
   m.mass_ = checkedMass(name, options.mass);

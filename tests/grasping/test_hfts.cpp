@@ -1,10 +1,10 @@
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <numeric>
 
+#include "temp_dir.hpp"
 #include "tipgrasp/core/error.hpp"
 #include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/primitive_shapes.hpp"
@@ -18,20 +18,6 @@ const ObjectModel& jug() {
   static const ObjectModel m = ObjectModel::fromMesh("jug", makeFrustum(0.05, 0.04, 0.16));
   return m;
 }
-
-class TempDir {
- public:
-  TempDir()
-      : path_(std::filesystem::temp_directory_path() / ("tipgrasp_hfts_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 TEST(Hfts, ReferenceDepthAndLevelSizes) {
   const Hfts h = Hfts::build(jug());
@@ -132,7 +118,7 @@ TEST(Hfts, SameSeedSameHierarchy) {
 }
 
 TEST(Hfts, CacheRoundTripsAndRebuildsWhenCorruptOrStale) {
-  TempDir dir;
+  const test::TempDir dir("hfts");
   bool loaded = true;
   const Hfts a = Hfts::loadOrBuild(jug(), {}, dir.path(), &loaded);
   EXPECT_FALSE(loaded);

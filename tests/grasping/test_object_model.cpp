@@ -1,12 +1,16 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
+#include "temp_dir.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/core/hash.hpp"
 #include "tipgrasp/core/random_geometry.hpp"
 #include "tipgrasp/grasping/object_catalog.hpp"
 #include "tipgrasp/grasping/object_model.hpp"
 #include "tipgrasp/grasping/primitive_shapes.hpp"
+#include "tipgrasp/kinematics/fcl_geometry.hpp"
 
 namespace {
 
@@ -252,6 +256,78 @@ TEST(ObjectModel, NearestSurfaceSampleIsExact) {
     const auto fast = ball.nearestSurfaceSample(p);
     EXPECT_NEAR((P.col(fast) - p).norm(), (P.col(brute) - p).norm(), 1e-12);
   }
+}
+
+// The collision tree of a mesh read back from its record in the cache folder: FCL's own tree (every node's
+// box and children), the record written once and then read; a damaged record is rebuilt whole, and a mesh
+// FCL builds faster than a file is read gets none.
+std::uint64_t treeFingerprint(const ObjectModel& m) {
+  const auto& bvh = dynamic_cast<const fcl::BVHModel<fcl::OBBd>&>(*m.collisionGeometry());
+  std::uint64_t h = fnv1a(&bvh.num_tris, sizeof(int));
+  for (int i = 0; i < bvh.getNumBVs(); ++i) {
+    const auto& node = bvh.getBV(i);
+    h = fnv1a(node.bv.axis.data(), 9 * sizeof(double), h);
+    h = fnv1a(node.bv.To.data(), 3 * sizeof(double), h);
+    h = fnv1a(node.bv.extent.data(), 3 * sizeof(double), h);
+    const int ints[3] = {node.first_child, node.first_primitive, node.num_primitives};
+    h = fnv1a(ints, sizeof(ints), h);
+  }
+  return h;
+}
+
+std::vector<std::filesystem::path> treeRecords(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& f : std::filesystem::directory_iterator(dir))
+    if (f.path().filename().string().rfind("obbtree-", 0) == 0) out.push_back(f.path());
+  return out;
+}
+
+std::string bytesOf(const std::filesystem::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(ObjectModel, CollisionTreeReadFromItsRecordIsTheBuiltOne) {
+  const test::TempDir dir("obbtree");
+  ObjectModelOptions cached;
+  cached.obb_tree_cache_dir = dir.path();
+  const std::uint64_t built = treeFingerprint(catalog().loadObject("glue"));  // 5 256 triangles
+  EXPECT_EQ(treeFingerprint(catalog().loadObject("glue", cached)), built);
+  const auto records = treeRecords(dir.path());
+  ASSERT_EQ(records.size(), 1u);
+  const auto written = std::filesystem::last_write_time(records[0]);
+  const std::string bytes = bytesOf(records[0]);
+  EXPECT_GT(bytes.size(), 5256u * 15 * sizeof(double));  // a box per node, about 2 nodes per triangle
+  EXPECT_EQ(treeFingerprint(catalog().loadObject("glue", cached)), built);
+  EXPECT_EQ(std::filesystem::last_write_time(records[0]), written);  // read, not written again
+  EXPECT_EQ(treeRecords(dir.path()).size(), 1u);
+}
+
+TEST(ObjectModel, ADamagedCollisionTreeRecordIsRebuiltWhole) {
+  const test::TempDir dir("obbtree_damaged");
+  ObjectModelOptions cached;
+  cached.obb_tree_cache_dir = dir.path();
+  const std::uint64_t built = treeFingerprint(catalog().loadObject("glue"));
+  catalog().loadObject("glue", cached);
+  const auto file = treeRecords(dir.path()).at(0);
+  const std::string whole = bytesOf(file);
+  std::string flipped = whole;
+  flipped[whole.size() / 2] = static_cast<char>(flipped[whole.size() / 2] ^ 0x10);
+  for (const std::string& damaged : {whole.substr(0, whole.size() / 2), flipped, std::string()}) {
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << damaged;
+    EXPECT_EQ(treeFingerprint(catalog().loadObject("glue", cached)), built);
+    EXPECT_EQ(bytesOf(file), whole);  // the same record written again
+  }
+}
+
+TEST(ObjectModel, ASmallMeshLeavesNoCollisionTreeRecord) {
+  const test::TempDir dir("obbtree_small");
+  ObjectModelOptions cached;
+  cached.obb_tree_cache_dir = dir.path();
+  const auto box = ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.05, 0.07, 0.1)), cached);
+  EXPECT_EQ(treeFingerprint(box),
+            treeFingerprint(ObjectModel::fromMesh("box", makeBox(Eigen::Vector3d(0.05, 0.07, 0.1)))));
+  EXPECT_TRUE(treeRecords(dir.path()).empty());
 }
 
 }  // namespace

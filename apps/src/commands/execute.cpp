@@ -76,8 +76,8 @@ Command addExecute(CLI::App& app) {
           throw InvalidArgument(describeMismatch("--max-trials", ">= 1", std::to_string(a->pick.max_trials)));
         const auto cell = std::make_shared<const kinematics::Cell>(
             kinematics::loadCell(a->cell.empty() ? defaultCellFile() : std::filesystem::path(a->cell)));
-        const auto obj =
-            loadObjectArgument(a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit));
+        const auto obj = loadObjectArgument(
+            a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit), a->cache_dir);
         std::optional<Eigen::VectorXd> pose;
         if (!a->pose.empty()) pose = parseNumberList(a->pose, "--pose");
         const learning::PlanningSession session(

@@ -98,8 +98,8 @@ Command addPlan(CLI::App& app, PlanExecution execute) {
           if (execute == nullptr) throw NeedsCellExecutable{};
           return execute(*a);
         }
-        const auto obj =
-            loadObjectArgument(a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit));
+        const auto obj = loadObjectArgument(
+            a->object, a->unit.empty() ? std::nullopt : std::optional(a->unit), a->cache_dir);
         const learning::PlanningSession session(loadHand(a->hand), a->cache_dir, a->heuristic);
         if (a->many_given) return planMany(*a, session, obj);
         Rng rng(a->seed);

@@ -16,7 +16,8 @@ namespace tipgrasp::apps::commands {
 // plan --executor sim: the plan as execute makes it (arm and motion in the loop), run in MuJoCo; the plan's
 // report with the run's beside it ("execution"); recorded only if it succeeded. Exit 0 for a success.
 int planAndExecute(const PlanArgs& a) {
-  const auto obj = loadObjectArgument(a.object, a.unit.empty() ? std::nullopt : std::optional(a.unit));
+  const auto obj =
+      loadObjectArgument(a.object, a.unit.empty() ? std::nullopt : std::optional(a.unit), a.cache_dir);
   const learning::PlanningSession session(loadHand(a.hand), a.cache_dir, a.heuristic);
   Rng rng(a.seed);
   const auto cell = std::make_shared<const kinematics::Cell>(

@@ -30,12 +30,14 @@ std::string objectKey(const ObjectRequest& r) {
   }
 }
 
-grasping::ObjectModel loadObject(const ObjectRequest& r) {
+// Catalog objects and mesh files record their collision tree in `cache_dir`; inline meshes and clouds do not
+// (a client's each new mesh would leave a file).
+grasping::ObjectModel loadObject(const ObjectRequest& r, const std::filesystem::path& cache_dir) {
   grasping::ObjectModelOptions o;
   o.unit_scale = grasping::unitScale(r.unit.value_or("m"));
   switch (r.kind) {
     case ObjectRequest::Kind::Named:
-      return loadObjectArgument(r.name, r.unit);
+      return loadObjectArgument(r.name, r.unit, cache_dir);
     case ObjectRequest::Kind::CloudFile:
       return perception::loadUserModel({std::filesystem::path(r.name).stem().string(), r.name, o.unit_scale},
                                        o);
@@ -83,7 +85,7 @@ std::shared_ptr<const GraspService::LoadedObject> GraspService::object(const Obj
     std::lock_guard lock(mutex_);
     if (const auto it = objects_.find(key); it != objects_.end()) return it->second;
   }
-  auto model = loadObject(r);
+  auto model = loadObject(r, options_.cache_dir);
   auto hfts = grasping::Hfts::loadOrBuild(model, {}, options_.cache_dir);
   auto loaded = std::make_shared<const LoadedObject>(LoadedObject{std::move(model), std::move(hfts)});
   if (!key.empty()) {

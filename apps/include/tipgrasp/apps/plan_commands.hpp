@@ -28,8 +28,10 @@ namespace tipgrasp::apps {
 std::filesystem::path catalogPath();
 
 /// --object: a catalog name, or a mesh file read in `unit` (m if not given). A unit that contradicts the
-/// catalog's is refused.
-grasping::ObjectModel loadObjectArgument(const std::string& object, const std::optional<std::string>& unit);
+/// catalog's is refused. `cache_dir`: where the mesh's collision tree is recorded and read again
+/// (ObjectModelOptions::obb_tree_cache_dir); empty (default): built on every load.
+grasping::ObjectModel loadObjectArgument(const std::string& object, const std::optional<std::string>& unit,
+                                         const std::filesystem::path& cache_dir = {});
 
 /// The JSON of one plan (docs/cli.md "plan"): status, contacts, q, X_OH, fingertips_achieved, com, q1,
 /// epsilon_cm, time_s, params, and statistics.
