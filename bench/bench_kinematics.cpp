@@ -168,8 +168,12 @@ void BM_ObbTreeBuild(benchmark::State& state) {
   state.SetLabel(std::string(state.range(0) ? "replay " : "fcl ") + kMeshes[state.range(1)]);
   ObbTreeRecord record;
   makeFclMesh(mesh, record);
-  for (auto _ : state)
-    benchmark::DoNotOptimize(state.range(0) ? replayFclMesh(mesh, record) : makeFclMesh(mesh, record));
+  for (auto _ : state) {
+    if (state.range(0))
+      benchmark::DoNotOptimize(replayFclMesh(mesh, record));
+    else
+      benchmark::DoNotOptimize(makeFclMesh(mesh));
+  }
 }
 BENCHMARK(BM_ObbTreeBuild)->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
 
