@@ -8,6 +8,7 @@
 #include "tipgrasp/apps/hand_commands.hpp"
 #include "tipgrasp/apps/plan_commands.hpp"
 #include "tipgrasp/core/error.hpp"
+#include "tipgrasp/grasping/hfts.hpp"
 #include "tipgrasp/grasping/plan_cost.hpp"
 #include "tipgrasp/kinematics/mesh_io.hpp"
 #include "tipgrasp/learning/memory.hpp"
@@ -23,15 +24,10 @@ std::filesystem::path tempDir(const std::string& tag) {
   return d;
 }
 
-// The session's HFTS cache, removed when the test program exits (after the session, built after it).
-struct CacheDir {
-  std::filesystem::path path = tempDir("plan_cache");
-  ~CacheDir() { std::filesystem::remove_all(path); }
-};
-
+// The session reads its kd-tree and HFTS from the suite's shared cache (content-keyed, written atomically:
+// docs/design.md), as the planner fixtures do, instead of building them in every test process.
 const learning::PlanningSession& session() {
-  static const CacheDir cache;
-  static const learning::PlanningSession s(apps::loadHand("sdh"), cache.path,
+  static const learning::PlanningSession s(apps::loadHand("sdh"), grasping::defaultCacheDirectory(),
                                            learning::HeuristicChoice{"kdtree", {}, {20000, 1, 10.0}});
   return s;
 }
@@ -56,6 +52,29 @@ TEST(PlanCommands, ObjectArgumentTakesCatalogNamesAndMeshFilesWithUnits) {
   EXPECT_THROW(apps::loadObjectArgument("glue", "m"), InvalidArgument);  // contradicts the catalog
   EXPECT_THROW(apps::loadObjectArgument("unicorn", std::nullopt), InvalidArgument);
   EXPECT_THROW(apps::loadObjectArgument("ball", "furlong"), InvalidArgument);
+}
+
+// With a cache folder, a scanned mesh's collision tree is recorded there once, by catalog name or by file;
+// without one nothing is written.
+TEST(PlanCommands, ObjectArgumentRecordsAScanCollisionTreeInTheCacheFolder) {
+  const auto dir = tempDir("obbtree");
+  auto records = [&] {
+    std::size_t n = 0;
+    std::error_code ec;
+    for (const auto& f : std::filesystem::directory_iterator(dir, ec))
+      n += f.path().filename().string().rfind("obbtree-", 0) == 0;
+    return n;
+  };
+  apps::loadObjectArgument("glue", std::nullopt).collisionGeometry();
+  EXPECT_EQ(records(), 0u);
+  apps::loadObjectArgument("glue", std::nullopt, dir).collisionGeometry();
+  EXPECT_EQ(records(), 1u);
+  const auto glue_file = (apps::dataDirectory() / "objects" / "glue_mm.stl").string();
+  apps::loadObjectArgument(glue_file, "mm", dir).collisionGeometry();  // the same mesh: the same record
+  EXPECT_EQ(records(), 1u);
+  apps::loadObjectArgument("cheezit", std::nullopt, dir).collisionGeometry();
+  EXPECT_EQ(records(), 2u);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PlanCommands, PlanReportHasTheDocumentedFields) {

@@ -67,9 +67,9 @@ struct ObjectModelOptions {
   /// a book) or standing on the end of its longest axis (false; a bottle, a cereal box). Default false.
   bool rests_flat = false;
   /// Meshes: the folder where the build of the mesh's collision tree (FCL's OBB tree) is recorded and read
-  /// again on the next load of the same mesh, ~9× faster than building it (meshes of 1 000 triangles or more;
-  /// bench_kinematics --benchmark_filter=ObbTree). Empty (default): built on every load. Not part of the
-  /// content hash (the tree is the same either way).
+  /// again on the next load of the same mesh, 5–10× faster than building it (meshes of 1 000 triangles or
+  /// more; bench_kinematics --benchmark_filter=ObbTree). Empty (default): built on every load. Not part of
+  /// the content hash (the tree is the same either way).
   std::filesystem::path obb_tree_cache_dir;
 };
 
