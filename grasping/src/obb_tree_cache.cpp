@@ -77,10 +77,6 @@ std::filesystem::path fileFor(std::uint64_t key, const std::filesystem::path& ca
 
 }  // namespace
 
-std::filesystem::path obbTreeCacheFile(const TriangleMesh& mesh, const std::filesystem::path& cache_dir) {
-  return fileFor(contentKey(mesh), cache_dir);
-}
-
 std::shared_ptr<fcl::CollisionGeometryd> loadOrBuildObbTree(const TriangleMesh& mesh,
                                                             const std::filesystem::path& cache_dir) {
   if (cache_dir.empty() || mesh.numTriangles() < kMinCachedObbTreeTriangles)

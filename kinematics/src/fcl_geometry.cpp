@@ -88,11 +88,13 @@ class ReplaySplitter final : public FclSplitter {
   mutable bool overrun_ = false;
 };
 
-// Builds the tree with the given fitter and splitter, then gives the model FCL's defaults back (a later
-// refit must not reach a record that has gone).
+// Builds the tree with the given fitter and splitter (null: FCL's own), then gives the model FCL's own back
+// (a later refit must not reach a record that has gone).
 std::shared_ptr<ObbModel> buildObbTree(const TriangleMesh& mesh, std::shared_ptr<FclFitter> fitter,
                                        std::shared_ptr<FclSplitter> splitter) {
   auto bvh = std::make_shared<ObbModel>();
+  const auto own_fitter = bvh->bv_fitter;
+  const auto own_splitter = bvh->bv_splitter;
   if (fitter) bvh->bv_fitter = std::move(fitter);
   if (splitter) bvh->bv_splitter = std::move(splitter);
   std::vector<fcl::Vector3d> v;
@@ -106,8 +108,8 @@ std::shared_ptr<ObbModel> buildObbTree(const TriangleMesh& mesh, std::shared_ptr
   bvh->addSubModel(v, t);
   bvh->endModel();
   bvh->computeLocalAABB();  // the mesh's box in its frame, for the callers' quick rejections
-  bvh->bv_fitter = std::make_shared<fcl::detail::BVFitter<fcl::OBBd>>();
-  bvh->bv_splitter = std::make_shared<fcl::detail::BVSplitter<fcl::OBBd>>(fcl::detail::SPLIT_METHOD_MEAN);
+  bvh->bv_fitter = own_fitter;
+  bvh->bv_splitter = own_splitter;
   return bvh;
 }
 

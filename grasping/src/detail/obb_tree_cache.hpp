@@ -20,7 +20,4 @@ inline constexpr std::size_t kMinCachedObbTreeTriangles = 1000;
 std::shared_ptr<fcl::CollisionGeometryd> loadOrBuildObbTree(const TriangleMesh& mesh,
                                                             const std::filesystem::path& cache_dir);
 
-/// The cache file loadOrBuildObbTree reads and writes for `mesh` under `cache_dir`.
-std::filesystem::path obbTreeCacheFile(const TriangleMesh& mesh, const std::filesystem::path& cache_dir);
-
 }  // namespace tipgrasp::grasping::detail
